@@ -1,0 +1,106 @@
+cmake_minimum_required(VERSION 3.25)
+project(floc VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(FLOC_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(FLOC_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(FLOC_WERROR "Treat warnings as errors" OFF)
+option(FLOC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FLOC_TSAN "Build with ThreadSanitizer" OFF)
+set(FLOC_ARCH "native" CACHE STRING "Value for -march (results do not depend on it: FP contraction is off)")
+
+find_package(PkgConfig REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Threads REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(glm REQUIRED)
+pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
+pkg_check_modules(GL REQUIRED IMPORTED_TARGET gl)
+pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)
+find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
+
+# Git revision for run.json.
+execute_process(COMMAND git describe --always --dirty --abbrev=12
+                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE FLOC_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET)
+if(NOT FLOC_GIT_REVISION)
+  set(FLOC_GIT_REVISION "unknown")
+endif()
+
+# Flags shared by every floc target.
+add_library(floc_flags INTERFACE)
+target_compile_options(floc_flags INTERFACE
+  -Wall -Wextra -Wpedantic -Wconversion -Wshadow
+  # No fused multiply-add contraction: results are bit-identical whatever -march says.
+  -ffp-contract=off)
+if(FLOC_ARCH)
+  target_compile_options(floc_flags INTERFACE -march=${FLOC_ARCH})
+endif()
+if(FLOC_WERROR)
+  target_compile_options(floc_flags INTERFACE -Werror)
+endif()
+if(FLOC_SANITIZE)
+  target_compile_options(floc_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                              -fno-sanitize-recover=undefined)
+  target_link_options(floc_flags INTERFACE -fsanitize=address,undefined)
+endif()
+if(FLOC_TSAN)
+  target_compile_options(floc_flags INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
+  target_link_options(floc_flags INTERFACE -fsanitize=thread)
+endif()
+
+# --- floc_sim: the model. No GL, no files, no threads of its own (OpenMP loops only).
+file(GLOB FLOC_SIM_SOURCES CONFIGURE_DEPENDS src/sim/*.cpp)
+add_library(floc_sim STATIC ${FLOC_SIM_SOURCES})
+target_include_directories(floc_sim PUBLIC src)
+target_link_libraries(floc_sim PUBLIC floc_flags PRIVATE OpenMP::OpenMP_CXX)
+
+# --- floc_scene: TOML scenes -> validated settings.
+file(GLOB FLOC_SCENE_SOURCES CONFIGURE_DEPENDS src/scene/*.cpp)
+add_library(floc_scene STATIC ${FLOC_SCENE_SOURCES})
+target_link_libraries(floc_scene PUBLIC floc_sim floc_render_settings tomlplusplus::tomlplusplus)
+
+# --- floc_render: EGL + OpenGL 3.3 core, trails, cube, overlay. Knows no simulation.
+add_library(floc_render_settings INTERFACE)
+target_include_directories(floc_render_settings INTERFACE src)
+file(GLOB FLOC_RENDER_SOURCES CONFIGURE_DEPENDS src/render/*.cpp)
+add_library(floc_render STATIC ${FLOC_RENDER_SOURCES})
+target_include_directories(floc_render PUBLIC src PRIVATE ${STB_INCLUDE_DIR})
+target_link_libraries(floc_render PUBLIC floc_flags floc_render_settings glm::glm
+                      PRIVATE PkgConfig::EGL PkgConfig::GL)
+target_compile_definitions(floc_render PUBLIC
+  FLOC_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders" FLOC_ASSET_DIR="${CMAKE_SOURCE_DIR}/assets")
+
+# --- floc_record: PNG and MP4 writers. Takes RGBA pixels; knows no GL.
+file(GLOB FLOC_RECORD_SOURCES CONFIGURE_DEPENDS src/record/*.cpp)
+add_library(floc_record STATIC ${FLOC_RECORD_SOURCES})
+target_include_directories(floc_record PUBLIC src PRIVATE ${STB_INCLUDE_DIR})
+target_link_libraries(floc_record PUBLIC floc_flags PRIVATE PkgConfig::FFMPEG)
+
+# --- the floc command.
+file(GLOB FLOC_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cpp)
+list(FILTER FLOC_APP_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
+add_library(floc_app STATIC ${FLOC_APP_SOURCES})
+target_link_libraries(floc_app PUBLIC floc_scene floc_sim floc_render floc_record CLI11::CLI11
+                      Threads::Threads OpenMP::OpenMP_CXX)
+target_compile_definitions(floc_app PRIVATE FLOC_VERSION="${PROJECT_VERSION}"
+                           FLOC_GIT_REVISION="${FLOC_GIT_REVISION}")
+add_executable(floc src/app/main.cpp)
+target_link_libraries(floc PRIVATE floc_app)
+
+if(FLOC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(FLOC_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
