@@ -41,7 +41,9 @@ add_library(floc_flags INTERFACE)
 target_compile_options(floc_flags INTERFACE
   -Wall -Wextra -Wpedantic -Wconversion -Wshadow
   # No fused multiply-add contraction: results are bit-identical whatever -march says.
-  -ffp-contract=off)
+  -ffp-contract=off
+  # sqrt never sees a negative here; without errno it compiles to one instruction.
+  -fno-math-errno)
 if(FLOC_ARCH)
   target_compile_options(floc_flags INTERFACE -march=${FLOC_ARCH})
 endif()

@@ -1,0 +1,83 @@
+#include "app/cli.h"
+
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "app/output.h"
+#include "app/run_command.h"
+#include "app/run_info.h"
+#include "scene/scene.h"
+#include "sim/simulation.h"
+
+namespace floc {
+
+namespace {
+
+struct Common {
+  std::string scene_path;
+  std::vector<std::string> sets;
+  JobOptions job;
+};
+
+void add_common(CLI::App* cmd, Common& c) {
+  cmd->add_option("scene", c.scene_path, "scene file (TOML)")->required();
+  cmd->add_option("-o,--out", c.job.out_dir, "output directory (default: out/<scene name>)");
+  cmd->add_option("--set", c.sets, "override a scene key, e.g. --set model.noise=50")
+      ->type_name("KEY=VALUE");
+  cmd->add_flag("--force", c.job.force, "write into an existing non-empty output directory");
+  cmd->add_flag("-q,--quiet", c.job.quiet, "no progress on stderr");
+  cmd->add_option("--threads", c.job.threads, "threads for the simulation (default: all cores)")
+      ->check(CLI::Range(1, 1024));
+}
+
+}  // namespace
+
+int floc_main(int argc, char** argv) {
+  CLI::App app{"floc: the Farkas-Wang 3D flocking model, simulated and recorded headlessly"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("floc ") + floc_version() + " (" +
+                                        floc_git_revision() + ")");
+  Common run_args;
+  CLI::App* run = app.add_subcommand("run", "simulate a scene: efficiency.tsv and run.json");
+  add_common(run, run_args);
+  CLI::App* keys = app.add_subcommand("keys", "list every scene key with its default and range");
+  (void)keys;
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::cerr << "floc: " << e.what() << " (see floc --help)\n";
+    return kExitBadInput;
+  }
+
+  try {
+    if (keys->parsed()) {
+      std::cout << describe_keys();
+      return kExitOk;
+    }
+    if (run->parsed()) {
+      const Scene scene = load_scene(run_args.scene_path, run_args.sets);
+      return run_command(scene, run_args.job);
+    }
+  } catch (const SceneError& e) {
+    std::cerr << "floc: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const PlacementError& e) {
+    std::cerr << "floc: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "floc: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const OutputError& e) {
+    std::cerr << "floc: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "floc: " << e.what() << "\n";
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
+}  // namespace floc

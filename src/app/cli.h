@@ -1,0 +1,8 @@
+#pragma once
+
+namespace floc {
+
+/// The `floc` command line: subcommands run, render, still, keys. Returns the exit code.
+int floc_main(int argc, char** argv);
+
+}  // namespace floc

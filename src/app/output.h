@@ -1,0 +1,25 @@
+#pragma once
+// Output directories and files that are never half-written.
+
+#include <stdexcept>
+#include <string>
+
+namespace floc {
+
+/// Thrown for problems with output paths; what() is one line naming the path.
+class OutputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Creates `dir` (and parents) when missing. An existing non-empty `dir` is refused unless
+/// `force`. Checks the directory is writable. Throws OutputError.
+void prepare_output_dir(const std::string& dir, bool force);
+
+/// Writes `text` to `path` through `path.part` and a rename. Throws OutputError.
+void write_file_atomic(const std::string& path, const std::string& text);
+
+/// Escapes a string for a JSON string literal (without the quotes).
+std::string json_escape(const std::string& s);
+
+}  // namespace floc

@@ -1,0 +1,11 @@
+#pragma once
+// SIGINT/SIGTERM: ask the running job to stop cleanly at the next check.
+
+namespace floc {
+
+/// Installs the handlers (idempotent).
+void install_stop_handlers();
+/// True once SIGINT or SIGTERM arrived.
+bool stop_requested();
+
+}  // namespace floc

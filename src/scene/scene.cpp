@@ -1,0 +1,633 @@
+#include "scene/scene.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+namespace floc {
+
+namespace {
+
+// ---------------------------------------------------------------------------------------
+// The key table. Each key knows how to read itself from a TOML node into a Scene, how to
+// write its current value back (for run.json and `floc keys`), and what it allows.
+
+struct Key {
+  std::string name;     // "model.noise"
+  std::string allowed;  // human-readable range, "0 <= model.noise"
+  std::string doc;
+  // Returns "" on success, else what was wrong with the value ("must be an integer").
+  std::function<std::string(const toml::node&, Scene&)> read;
+  std::function<void(const Scene&, toml::table&, const std::string&)> write;
+};
+
+// Inserts `value` at a dotted path, creating tables on the way.
+template <class T>
+void put(toml::table& root, const std::string& dotted, T&& value) {
+  toml::table* t = &root;
+  std::size_t begin = 0;
+  for (;;) {
+    const std::size_t dot = dotted.find('.', begin);
+    const std::string part = dotted.substr(begin, dot - begin);
+    if (dot == std::string::npos) {
+      t->insert_or_assign(part, std::forward<T>(value));
+      return;
+    }
+    auto [it, inserted] = t->emplace<toml::table>(part);
+    t = it->second.as_table();
+    begin = dot + 1;
+  }
+}
+
+std::string format_number(double v) {
+  std::ostringstream s;
+  s.precision(15);
+  s << v;
+  return s.str();
+}
+
+std::string range_text(const std::string& name, double lo, double hi, bool lo_open,
+                       bool hi_open) {
+  const std::string leaf = name.substr(name.find('.') + 1);
+  std::string s;
+  if (std::isfinite(lo)) s += format_number(lo) + (lo_open ? " < " : " <= ");
+  s += leaf;
+  if (std::isfinite(hi)) s += std::string(hi_open ? " < " : " <= ") + format_number(hi);
+  return s;
+}
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+Key real(std::string name, std::function<double&(Scene&)> ref, double lo, double hi, bool lo_open,
+         bool hi_open, std::string doc) {
+  Key k;
+  k.allowed = range_text(name, lo, hi, lo_open, hi_open);
+  k.doc = std::move(doc);
+  k.read = [=](const toml::node& n, Scene& s) -> std::string {
+    if (!n.is_number()) return "must be a number";
+    const double v = n.value<double>().value();
+    const bool ok = std::isfinite(v) && (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+    if (!ok) return "is out of range";
+    ref(s) = v;
+    return "";
+  };
+  k.write = [ref](const Scene& s, toml::table& t, const std::string& key) {
+    put(t, key, ref(const_cast<Scene&>(s)));
+  };
+  k.name = std::move(name);
+  return k;
+}
+
+Key integer(std::string name, std::function<std::int64_t(const Scene&)> get,
+            std::function<void(Scene&, std::int64_t)> set, std::int64_t lo, std::int64_t hi,
+            std::string doc) {
+  Key k;
+  k.allowed = format_number(static_cast<double>(lo)) + " <= " + name.substr(name.find('.') + 1) +
+              (hi < std::numeric_limits<std::int64_t>::max()
+                   ? " <= " + format_number(static_cast<double>(hi))
+                   : "");
+  k.doc = std::move(doc);
+  k.read = [=](const toml::node& n, Scene& s) -> std::string {
+    if (!n.is_integer()) return "must be an integer";
+    const std::int64_t v = n.value<std::int64_t>().value();
+    if (v < lo || v > hi) return "is out of range";
+    set(s, v);
+    return "";
+  };
+  k.write = [get](const Scene& s, toml::table& t, const std::string& key) { put(t, key, get(s)); };
+  k.name = std::move(name);
+  return k;
+}
+
+Key int_key(std::string name, std::function<int&(Scene&)> ref, int lo, int hi, std::string doc) {
+  return integer(
+      std::move(name), [ref](const Scene& s) { return std::int64_t{ref(const_cast<Scene&>(s))}; },
+      [ref](Scene& s, std::int64_t v) { ref(s) = static_cast<int>(v); }, lo, hi, std::move(doc));
+}
+
+Key boolean(std::string name, std::function<bool&(Scene&)> ref, std::string doc) {
+  Key k;
+  k.allowed = "true or false";
+  k.doc = std::move(doc);
+  k.read = [ref](const toml::node& n, Scene& s) -> std::string {
+    if (!n.is_boolean()) return "must be true or false";
+    ref(s) = n.value<bool>().value();
+    return "";
+  };
+  k.write = [ref](const Scene& s, toml::table& t, const std::string& key) {
+    put(t, key, ref(const_cast<Scene&>(s)));
+  };
+  k.name = std::move(name);
+  return k;
+}
+
+template <class E>
+Key choice(std::string name, std::function<E&(Scene&)> ref,
+           std::vector<std::pair<std::string, E>> options, std::string doc) {
+  Key k;
+  for (std::size_t i = 0; i < options.size(); ++i)
+    k.allowed += (i ? ", " : "") + ("\"" + options[i].first + "\"");
+  k.allowed = "one of " + k.allowed;
+  k.doc = std::move(doc);
+  k.read = [ref, options](const toml::node& n, Scene& s) -> std::string {
+    if (!n.is_string()) return "must be a string";
+    const std::string v = n.value<std::string>().value();
+    for (const auto& [label, value] : options)
+      if (label == v) {
+        ref(s) = value;
+        return "";
+      }
+    return "is not allowed";
+  };
+  k.write = [ref, options](const Scene& s, toml::table& t, const std::string& key) {
+    for (const auto& [label, value] : options)
+      if (value == ref(const_cast<Scene&>(s))) put(t, key, label);
+  };
+  k.name = std::move(name);
+  return k;
+}
+
+Key text(std::string name, std::function<std::string&(Scene&)> ref, std::string allowed,
+         std::function<bool(const std::string&)> check, std::string doc) {
+  Key k;
+  k.allowed = std::move(allowed);
+  k.doc = std::move(doc);
+  k.read = [ref, check](const toml::node& n, Scene& s) -> std::string {
+    if (!n.is_string()) return "must be a string";
+    const std::string v = n.value<std::string>().value();
+    if (!check(v)) return "is not allowed";
+    ref(s) = v;
+    return "";
+  };
+  k.write = [ref](const Scene& s, toml::table& t, const std::string& key) {
+    put(t, key, ref(const_cast<Scene&>(s)));
+  };
+  k.name = std::move(name);
+  return k;
+}
+
+Key color(std::string name, std::function<std::array<float, 3>&(Scene&)> ref, std::string doc) {
+  Key k;
+  k.allowed = "[r, g, b] with 0 <= r, g, b <= 1";
+  k.doc = std::move(doc);
+  k.read = [ref](const toml::node& n, Scene& s) -> std::string {
+    const toml::array* a = n.as_array();
+    if (!a || a->size() != 3) return "must be an array of 3 numbers";
+    std::array<float, 3> c{};
+    for (std::size_t i = 0; i < 3; ++i) {
+      const auto v = (*a)[i].value<double>();
+      if (!v || !(*v >= 0 && *v <= 1)) return "is out of range";
+      c[i] = static_cast<float>(*v);
+    }
+    ref(s) = c;
+    return "";
+  };
+  k.write = [ref](const Scene& s, toml::table& t, const std::string& key) {
+    const auto& c = ref(const_cast<Scene&>(s));
+    put(t, key, toml::array{double{c[0]}, double{c[1]}, double{c[2]}});
+  };
+  k.name = std::move(name);
+  return k;
+}
+
+bool is_file_name(const std::string& v) {
+  return v.find('/') == std::string::npos && v != "." && v != "..";
+}
+
+const std::vector<Key>& keys() {
+  static const std::vector<Key> table = [] {
+    std::vector<Key> k;
+    using S = Scene;
+    // model
+    k.push_back(int_key("model.agents", [](S& s) -> int& { return s.sim.model.agents; }, 1,
+                        10000000, "N, number of agents"));
+    k.push_back(real("model.box", [](S& s) -> double& { return s.sim.model.box; }, 0, kInf, true,
+                     false, "L, side of the periodic cube (m)"));
+    k.push_back(real("model.cutoff", [](S& s) -> double& { return s.sim.model.cutoff; }, 0, kInf,
+                     false, false, "R, repulsion acts while r < R (m); 0 = no cutoff"));
+    k.push_back(real("model.speed", [](S& s) -> double& { return s.sim.model.speed; }, 0, kInf,
+                     true, false, "v0, preferred speed (m/s)"));
+    k.push_back(real("model.relaxation_time",
+                     [](S& s) -> double& { return s.sim.model.relaxation_time; }, 0, kInf, true,
+                     false, "tau, speed relaxation time (s)"));
+    k.push_back(real("model.repulsion", [](S& s) -> double& { return s.sim.model.repulsion; }, 0,
+                     kInf, false, false, "c in F = c/r^2 (N m^2)"));
+    k.push_back(real("model.mass", [](S& s) -> double& { return s.sim.model.mass; }, 0, kInf,
+                     true, false, "m, agent mass (kg)"));
+    k.push_back(real("model.noise", [](S& s) -> double& { return s.sim.model.noise; }, 0, kInf,
+                     false, false, "xi, noise magnitude"));
+    k.push_back(choice<NoiseConvention>(
+        "model.noise_convention", [](S& s) -> NoiseConvention& { return s.sim.model.noise_convention; },
+        {{"paper", NoiseConvention::kPaper}, {"wiener", NoiseConvention::kWiener}},
+        "paper: force xi*sqrt(h) per evaluation of step h; wiener: velocity kick xi*sqrt(dt)"));
+    k.push_back(real("model.delay", [](S& s) -> double& { return s.sim.model.delay; }, 0, 10,
+                     false, false, "t_d, delay of every force, a whole multiple of dt (s)"));
+    // integrator
+    k.push_back(real("integrator.dt", [](S& s) -> double& { return s.sim.integrator.dt; }, 0, 1,
+                     true, false, "time step (s)"));
+    k.push_back(choice<Method>("integrator.method",
+                               [](S& s) -> Method& { return s.sim.integrator.method; },
+                               {{"midpoint", Method::kMidpoint}, {"euler", Method::kEuler}},
+                               "explicit midpoint (the paper's) or forward Euler (Fig. 3)"));
+    // start
+    k.push_back(choice<StartState>(
+        "start.state", [](S& s) -> StartState& { return s.sim.start.state; },
+        {{"disordered", StartState::kDisordered}, {"ordered", StartState::kOrdered}},
+        "random headings, or one shared heading plus equilibration"));
+    k.push_back(real("start.equilibration",
+                     [](S& s) -> double& { return s.sim.start.equilibration; }, 0, 1e9, false,
+                     false, "ordered starts: noise-free run before t = 0 (s)"));
+    k.push_back(integer(
+        "start.seed", [](const S& s) { return static_cast<std::int64_t>(s.sim.start.seed); },
+        [](S& s, std::int64_t v) { s.sim.start.seed = static_cast<std::uint64_t>(v); }, 0,
+        std::numeric_limits<std::int64_t>::max(), "random seed"));
+    k.push_back(real("start.min_distance",
+                     [](S& s) -> double& { return s.sim.start.min_distance; }, 0, 2, false, false,
+                     "placement: no pair closer than this * L * N^(-1/3)"));
+    // run
+    k.push_back(real("run.duration", [](S& s) -> double& { return s.run.duration; }, 0, 1e12,
+                     false, false, "simulated time after t = 0 (s)"));
+    k.push_back(int_key("run.log_per_decade", [](S& s) -> int& { return s.run.log_per_decade; }, 1,
+                        1000, "efficiency.tsv points per decade of time"));
+    // render: frames
+    k.push_back(int_key("render.width", [](S& s) -> int& { return s.render.width; }, 16, 8192,
+                        "frame width (pixels, even)"));
+    k.push_back(int_key("render.height", [](S& s) -> int& { return s.render.height; }, 16, 8192,
+                        "frame height (pixels, even)"));
+    k.push_back(int_key("render.fps", [](S& s) -> int& { return s.frames.fps; }, 1, 240,
+                        "movie frames per second"));
+    k.push_back(int_key("render.frames", [](S& s) -> int& { return s.frames.count; }, 1, 1000000,
+                        "number of frames"));
+    k.push_back(choice<FrameSpacing>("render.schedule",
+                                     [](S& s) -> FrameSpacing& { return s.frames.spacing; },
+                                     {{"linear", FrameSpacing::kLinear}, {"log", FrameSpacing::kLog}},
+                                     "frame times evenly or geometrically spaced"));
+    k.push_back(real("render.start", [](S& s) -> double& { return s.frames.start; }, 0, 1e12,
+                     false, false, "time of the first frame (s); > 0 for log"));
+    k.push_back(real("render.end", [](S& s) -> double& { return s.frames.end; }, 0, 1e12, false,
+                     false, "time of the last frame (s); 0 = run.duration"));
+    k.push_back(real("render.trail", [](S& s) -> double& { return s.frames.trail; }, 0, 1000,
+                     false, false, "trail length (s of path behind each agent)"));
+    k.push_back(int_key("render.trail_samples", [](S& s) -> int& { return s.frames.trail_samples; },
+                        2, 4096, "samples per trail"));
+    k.push_back(int_key("render.msaa", [](S& s) -> int& { return s.render.samples; }, 1, 16,
+                        "multisample anti-aliasing samples (1 = off)"));
+    k.push_back(real("render.trail_width", [](S& s) -> double& { return s.render.trail_width; },
+                     0, 64, true, false, "trail width (pixels at 1080p, scaled with height)"));
+    k.push_back(real("render.head_size", [](S& s) -> double& { return s.render.head_size; }, 0,
+                     0.5, false, false, "head radius (fraction of L)"));
+    k.push_back(choice<HeadShape>("render.head_shape",
+                                  [](S& s) -> HeadShape& { return s.render.head_shape; },
+                                  {{"sphere", HeadShape::kSphere},
+                                   {"disc", HeadShape::kDisc},
+                                   {"arrow", HeadShape::kArrow},
+                                   {"none", HeadShape::kNone}},
+                                  "agent head marker"));
+    k.push_back(choice<ColorMode>("render.color", [](S& s) -> ColorMode& { return s.render.color_mode; },
+                                  {{"heading", ColorMode::kHeading}, {"palette", ColorMode::kPalette}},
+                                  "colour by heading, or one palette colour"));
+    k.push_back(color("render.palette_color",
+                      [](S& s) -> std::array<float, 3>& { return s.render.palette_color; },
+                      "agent colour in palette mode"));
+    k.push_back(color("render.background",
+                      [](S& s) -> std::array<float, 3>& { return s.render.background; },
+                      "background colour"));
+    k.push_back(color("render.cube_color",
+                      [](S& s) -> std::array<float, 3>& { return s.render.cube_color; },
+                      "cube wireframe colour"));
+    k.push_back(boolean("render.cube_faces", [](S& s) -> bool& { return s.render.cube_faces; },
+                        "faint translucent cube faces"));
+    k.push_back(boolean("render.floor_grid", [](S& s) -> bool& { return s.render.floor_grid; },
+                        "faint grid on the z = 0 face"));
+    // camera
+    k.push_back(choice<Projection>("camera.projection",
+                                   [](S& s) -> Projection& { return s.render.camera.projection; },
+                                   {{"perspective", Projection::kPerspective},
+                                    {"orthographic", Projection::kOrthographic}},
+                                   "projection"));
+    k.push_back(real("camera.azimuth", [](S& s) -> double& { return s.render.camera.azimuth; },
+                     -360, 360, false, false, "degrees about z; 0 looks along +y"));
+    k.push_back(real("camera.elevation",
+                     [](S& s) -> double& { return s.render.camera.elevation; }, -90, 90, false,
+                     false, "degrees above the xy plane"));
+    k.push_back(real("camera.distance", [](S& s) -> double& { return s.render.camera.distance; },
+                     0.5, 100, false, false, "eye distance from the cube centre (units of L)"));
+    k.push_back(real("camera.fov", [](S& s) -> double& { return s.render.camera.fov; }, 1, 120,
+                     false, false, "vertical field of view (degrees)"));
+    k.push_back(real("camera.orbit_rate",
+                     [](S& s) -> double& { return s.render.camera.orbit_rate; }, -3600, 3600,
+                     false, false, "azimuth change per second of movie (degrees/s)"));
+    // overlay
+    const std::vector<std::pair<std::string, Corner>> corners{
+        {"top-left", Corner::kTopLeft},
+        {"top-right", Corner::kTopRight},
+        {"bottom-left", Corner::kBottomLeft},
+        {"bottom-right", Corner::kBottomRight}};
+    k.push_back(boolean("overlay.plot", [](S& s) -> bool& { return s.render.overlay.plot; },
+                        "draw the E(t) plot"));
+    k.push_back(choice<Corner>("overlay.plot_corner",
+                               [](S& s) -> Corner& { return s.render.overlay.plot_corner; },
+                               corners, "where the plot goes"));
+    k.push_back(choice<TimeAxis>("overlay.time_axis",
+                                 [](S& s) -> TimeAxis& { return s.render.overlay.plot_time_axis; },
+                                 {{"log", TimeAxis::kLog}, {"linear", TimeAxis::kLinear}},
+                                 "time axis of the plot"));
+    k.push_back(real("overlay.plot_width",
+                     [](S& s) -> double& { return s.render.overlay.plot_width; }, 0.05, 1, false,
+                     false, "plot width (fraction of the frame)"));
+    k.push_back(real("overlay.plot_height",
+                     [](S& s) -> double& { return s.render.overlay.plot_height; }, 0.05, 1, false,
+                     false, "plot height (fraction of the frame)"));
+    k.push_back(real("overlay.plot_t_min",
+                     [](S& s) -> double& { return s.render.overlay.plot_t_min; }, 0, 1e12, false,
+                     false, "left end of the time axis (s); log axes need > 0"));
+    k.push_back(real("overlay.plot_t_max",
+                     [](S& s) -> double& { return s.render.overlay.plot_t_max; }, 0, 1e12, false,
+                     false, "right end of the time axis (s); 0 = run.duration"));
+    k.push_back(boolean("overlay.text", [](S& s) -> bool& { return s.render.overlay.text; },
+                        "draw the parameter text block"));
+    k.push_back(choice<Corner>("overlay.text_corner",
+                               [](S& s) -> Corner& { return s.render.overlay.text_corner; },
+                               corners, "where the text block goes"));
+    k.push_back(boolean("overlay.legend", [](S& s) -> bool& { return s.render.overlay.legend; },
+                        "draw the colour legend"));
+    k.push_back(choice<Corner>("overlay.legend_corner",
+                               [](S& s) -> Corner& { return s.render.overlay.legend_corner; },
+                               corners, "where the legend goes"));
+    k.push_back(real("overlay.font_size",
+                     [](S& s) -> double& { return s.render.overlay.font_size; }, 0, 512, false,
+                     false, "text size in pixels; 0 = height/45"));
+    // output
+    k.push_back(text("output.movie", [](S& s) -> std::string& { return s.output.movie; },
+                     "a file name ending in .mp4, or \"\" for none",
+                     [](const std::string& v) {
+                       return v.empty() || (is_file_name(v) && v.size() > 4 &&
+                                            v.substr(v.size() - 4) == ".mp4");
+                     },
+                     "movie file in the output directory"));
+    k.push_back(boolean("output.png", [](S& s) -> bool& { return s.output.png; },
+                        "also write frames/frame_NNNNNN.png"));
+    k.push_back(boolean("output.still", [](S& s) -> bool& { return s.output.still; },
+                        "write still.png: first and last frame side by side (Fig. 2 style)"));
+    k.push_back(int_key("output.crf", [](S& s) -> int& { return s.output.crf; }, 0, 51,
+                        "x264 constant rate factor (lower = better)"));
+    static const std::vector<std::string> presets{"ultrafast", "superfast", "veryfast", "faster",
+                                                  "fast",      "medium",    "slow",     "slower",
+                                                  "veryslow"};
+    k.push_back(text(
+        "output.preset", [](S& s) -> std::string& { return s.output.preset; },
+        "one of ultrafast, superfast, veryfast, faster, fast, medium, slow, slower, veryslow",
+        [](const std::string& v) {
+          return std::find(presets.begin(), presets.end(), v) != presets.end();
+        },
+        "x264 preset"));
+    k.push_back(text("output.codec", [](S& s) -> std::string& { return s.output.codec; },
+                     "one of \"auto\", \"libx264\", \"mpeg4\"",
+                     [](const std::string& v) {
+                       return v == "auto" || v == "libx264" || v == "mpeg4";
+                     },
+                     "encoder: auto = libx264, else FFmpeg's built-in mpeg4"));
+    // camera.preset is handled apart (it sets azimuth and elevation).
+    return k;
+  }();
+  return table;
+}
+
+const Key* find_key(const std::string& name) {
+  for (const Key& k : keys())
+    if (k.name == name) return &k;
+  return nullptr;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string unknown_key_message(const std::string& name) {
+  std::string best;
+  std::size_t best_d = 4;
+  for (const Key& k : keys()) {
+    const std::size_t d = edit_distance(name, k.name);
+    if (d < best_d) best_d = d, best = k.name;
+  }
+  if (name == "camera.preset") return "";
+  std::string msg = "unknown key '" + name + "'";
+  if (!best.empty()) return msg + " (did you mean '" + best + "'?; `floc keys` lists them all)";
+  return msg + " (`floc keys` lists the allowed keys)";
+}
+
+std::string value_text(const toml::node& n);
+std::string value_text(const toml::node& n) {
+  std::ostringstream s;
+  if (n.is_string())
+    s << '"' << n.value<std::string>().value() << '"';
+  else if (n.is_floating_point())
+    s << format_number(n.value<double>().value());
+  else if (n.is_table())
+    s << "a table";
+  else if (const toml::array* a = n.as_array()) {
+    s << "[";
+    for (std::size_t i = 0; i < a->size(); ++i) s << (i ? ", " : "") << value_text((*a)[i]);
+    s << "]";
+  }
+  else
+    n.visit([&](auto&& v) { s << v; });
+  return s.str();
+}
+
+struct Origin {
+  std::string where;  // "scenes/a.toml:12" or "--set model.noise=-1"
+};
+
+// Collects every leaf of the table as (dotted key, node).
+void flatten(const toml::table& t, const std::string& prefix,
+             std::vector<std::pair<std::string, const toml::node*>>& out) {
+  for (const auto& [k, v] : t) {
+    const std::string name = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (const toml::table* sub = v.as_table(); sub && prefix.empty())
+      flatten(*sub, name, out);
+    else
+      out.emplace_back(name, &v);
+  }
+}
+
+const std::map<std::string, std::pair<double, double>>& camera_presets() {
+  static const std::map<std::string, std::pair<double, double>> p{
+      {"iso", {35, 25}}, {"front", {0, 0}}, {"top", {0, 90}}, {"side", {90, 0}}};
+  return p;
+}
+
+Scene build(toml::table table, const std::string& origin, const std::vector<std::string>& overrides) {
+  std::map<std::string, std::string> set_origin;
+  for (const std::string& o : overrides) {
+    const std::size_t eq = o.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw SceneError("--set " + o + ": expected key=value, e.g. --set model.noise=50");
+    const std::string key = o.substr(0, eq), value = o.substr(eq + 1);
+    if (!find_key(key) && key != "camera.preset")
+      throw SceneError("--set " + o + ": " + unknown_key_message(key));
+    toml::table parsed;
+    bool as_toml = false;
+    try {
+      parsed = toml::parse("v = " + value);
+      as_toml = true;
+    } catch (const toml::parse_error&) {
+    }
+    if (as_toml && parsed.contains("v") && parsed.size() == 1)
+      put(table, key, *parsed.get("v"));
+    else
+      put(table, key, value);
+    set_origin[key] = "--set " + o;
+  }
+
+  Scene s;
+  s.file = origin;
+  s.name = std::filesystem::path(origin).stem().string();
+  std::vector<std::pair<std::string, const toml::node*>> leaves;
+  flatten(table, "", leaves);
+  auto where = [&](const std::string& key, const toml::node& n) {
+    if (auto it = set_origin.find(key); it != set_origin.end()) return it->second;
+    const auto& src = n.source();
+    return origin + ":" + std::to_string(src.begin.line);
+  };
+  // The camera preset goes first, so explicit azimuth/elevation override it.
+  for (const auto& [key, node] : leaves) {
+    if (key != "camera.preset") continue;
+    const auto v = node->value<std::string>();
+    const auto it = v ? camera_presets().find(*v) : camera_presets().end();
+    if (it == camera_presets().end())
+      throw SceneError(where(key, *node) + ": camera.preset = " + value_text(*node) +
+                       " is not allowed (allowed: one of \"iso\", \"front\", \"top\", \"side\")");
+    s.render.camera.azimuth = it->second.first;
+    s.render.camera.elevation = it->second.second;
+  }
+  for (const auto& [key, node] : leaves) {
+    if (key == "camera.preset") continue;
+    const Key* k = find_key(key);
+    if (!k) throw SceneError(where(key, *node) + ": " + unknown_key_message(key));
+    const std::string problem = k->read(*node, s);
+    if (!problem.empty())
+      throw SceneError(where(key, *node) + ": " + key + " = " + value_text(*node) + " " + problem +
+                       " (allowed: " + k->allowed + ")");
+  }
+
+  // Rules that join several keys.
+  auto fail = [&](const std::string& key, const std::string& what) {
+    std::string at = origin;
+    for (const auto& [name, node] : leaves)
+      if (name == key) at = where(key, *node);
+    throw SceneError(at + ": " + what);
+  };
+  try {
+    validate(s.sim);
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    fail(what.substr(0, what.find(' ')), what);
+  }
+  if (s.render.width % 2 || s.render.height % 2)
+    fail(s.render.width % 2 ? "render.width" : "render.height",
+         "render.width x render.height = " + std::to_string(s.render.width) + "x" +
+             std::to_string(s.render.height) + " must both be even (H.264 yuv420p)");
+  const double end = s.frames.end > 0 ? s.frames.end : s.run.duration;
+  if (s.frames.end > s.run.duration)
+    fail("render.end", "render.end = " + format_number(s.frames.end) +
+                           " is after run.duration = " + format_number(s.run.duration));
+  if (s.frames.start > end)
+    fail("render.start", "render.start = " + format_number(s.frames.start) +
+                             " is after the last frame time " + format_number(end));
+  if (s.frames.spacing == FrameSpacing::kLog && !(s.frames.start > 0))
+    fail("render.start", "render.start = " + format_number(s.frames.start) +
+                             " must be > 0 for render.schedule = \"log\"");
+  if (s.render.overlay.plot_time_axis == TimeAxis::kLog && !(s.render.overlay.plot_t_min > 0))
+    fail("overlay.plot_t_min", "overlay.plot_t_min must be > 0 for overlay.time_axis = \"log\"");
+  return s;
+}
+
+}  // namespace
+
+Scene parse_scene(const std::string& text, const std::string& origin,
+                  const std::vector<std::string>& overrides) {
+  toml::table table;
+  try {
+    table = toml::parse(text, origin);
+  } catch (const toml::parse_error& e) {
+    throw SceneError(origin + ":" + std::to_string(e.source().begin.line) + ": " +
+                     std::string(e.description()));
+  }
+  return build(std::move(table), origin, overrides);
+}
+
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw SceneError(path + ": no such scene file");
+  toml::table table;
+  try {
+    table = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    throw SceneError(path + ":" + std::to_string(e.source().begin.line) + ": " +
+                     std::string(e.description()));
+  }
+  return build(std::move(table), path, overrides);
+}
+
+namespace {
+
+toml::table resolved_table(const Scene& scene) {
+  toml::table t;
+  for (const Key& k : keys()) k.write(scene, t, k.name);
+  return t;
+}
+
+}  // namespace
+
+std::string resolved_json(const Scene& scene) {
+  std::ostringstream s;
+  s << toml::json_formatter{resolved_table(scene)};
+  return s.str();
+}
+
+std::string resolved_toml(const Scene& scene) {
+  std::ostringstream s;
+  s << resolved_table(scene);
+  return s.str();
+}
+
+std::string describe_keys() {
+  const Scene defaults;
+  const toml::table t = resolved_table(defaults);
+  std::ostringstream s;
+  std::string section;
+  for (const Key& k : keys()) {
+    const std::string sec = k.name.substr(0, k.name.find('.'));
+    if (sec != section) {
+      s << (section.empty() ? "" : "\n") << "[" << sec << "]\n";
+      section = sec;
+    }
+    const toml::node* v = t.at_path(k.name).node();
+    s << "  " << k.name << " = " << (v ? value_text(*v) : "?") << "\n      " << k.doc
+      << " (allowed: " << k.allowed << ")\n";
+  }
+  s << "\n  camera.preset = \"iso\" | \"front\" | \"top\" | \"side\"\n"
+       "      sets camera.azimuth and camera.elevation (explicit keys win)\n";
+  return s.str();
+}
+
+}  // namespace floc

@@ -1,0 +1,79 @@
+#pragma once
+// Scene files (TOML) -> validated settings. Every key has a default, a range and a
+// one-line doc (see `floc keys`); unknown keys and out-of-range values are errors that
+// name the file, line, key, value and what is allowed.
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "render/render_settings.h"
+#include "sim/params.h"
+
+namespace floc {
+
+/// A scene that cannot be used; what() is one line "FILE:LINE: what is wrong (allowed: ...)".
+class SceneError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// How long to run and how often to log.
+struct RunSettings {
+  double duration = 1e4;      ///< simulated seconds after t = 0
+  int log_per_decade = 30;    ///< efficiency.tsv: points per decade of time
+};
+
+enum class FrameSpacing { kLinear, kLog };
+
+/// When frames are taken and how much trail each one shows.
+struct FrameSettings {
+  int count = 300;                         ///< render.frames
+  int fps = 30;                            ///< render.fps (movie playback rate)
+  FrameSpacing spacing = FrameSpacing::kLinear;
+  double start = 0;                        ///< time of the first frame (s); log: > 0
+  double end = 0;                          ///< time of the last frame (s); 0 = run.duration
+  double trail = 0.4;                      ///< seconds of path behind each agent
+  int trail_samples = 48;                  ///< samples per trail
+};
+
+/// What is written.
+struct OutputSettings {
+  std::string movie = "movie.mp4";         ///< file name in the output dir; "" for none
+  bool png = false;                        ///< also write numbered PNG frames
+  int crf = 20;                            ///< x264 constant rate factor
+  std::string preset = "veryfast";         ///< x264 preset
+  std::string codec = "auto";              ///< "auto" (libx264, else built-in), "libx264", "mpeg4"
+  bool still = false;                      ///< write still.png: early and late frames side by side
+};
+
+/// A whole scene.
+struct Scene {
+  std::string file;                        ///< path it was read from
+  std::string name;                        ///< file stem, for the default output dir
+  SimConfig sim;
+  RunSettings run;
+  FrameSettings frames;
+  RenderSettings render;
+  OutputSettings output;
+};
+
+/// Reads `path` and applies `overrides` ("key=value", value read as TOML, or as a string
+/// when it is not valid TOML). Throws SceneError.
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {});
+
+/// Parses scene text (for tests); `origin` is used as the file name in errors.
+Scene parse_scene(const std::string& text, const std::string& origin,
+                  const std::vector<std::string>& overrides = {});
+
+/// The fully resolved scene, every key with its value, as a JSON object.
+std::string resolved_json(const Scene& scene);
+
+/// The fully resolved scene as TOML.
+std::string resolved_toml(const Scene& scene);
+
+/// All keys, their defaults, ranges and docs, one per line, for `floc keys`.
+std::string describe_keys();
+
+}  // namespace floc

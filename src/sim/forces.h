@@ -1,0 +1,33 @@
+#pragma once
+// The right-hand side of the equation of motion, divided by the mass:
+//   a_i = (1/tau) u_i (v0 - |v_i|)  +  (1/m) sum_{j != i} c r_ij / |r_ij|^3 [r_ij < R]  +  xi_i / m
+// with u_i = v_i / |v_i| (the last heading when |v_i| = 0) and r_ij = r_i - r_j in minimum
+// image, so the repulsion pushes i away from j.
+
+#include <cstdint>
+
+#include "sim/neighbor_list.h"
+#include "sim/params.h"
+#include "sim/random.h"
+#include "sim/state.h"
+
+namespace floc {
+
+/// Where the noise of one evaluation comes from.
+struct NoiseDraw {
+  double magnitude = 0;  ///< |xi| of this evaluation (already scaled by the step length)
+  std::uint64_t seed = 0;
+  std::int64_t step = 0;
+  RandomPurpose purpose = RandomPurpose::kNoiseFull;
+};
+
+/// The noise force magnitude for an evaluation covering a step of length h.
+double noise_magnitude(const ModelParams& model, double h);
+
+/// Accelerations a(x, v) of every agent into `out` (N x 3). `list` must be valid for
+/// `position` (null when model.cutoff == 0: all pairs). Updates `heading` where |v| > 0.
+void compute_accelerations(const ModelParams& model, const NeighborList* list,
+                           const Vec3Array& position, const Vec3Array& velocity,
+                           Vec3Array& heading, const NoiseDraw& noise, Vec3Array& out);
+
+}  // namespace floc

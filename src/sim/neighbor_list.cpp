@@ -1,0 +1,113 @@
+#include "sim/neighbor_list.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace floc {
+
+void NeighborList::configure(int agents, double box, double cutoff, double skin) {
+  agents_ = agents;
+  box_ = box;
+  skin_ = skin;
+  reach_ = cutoff + skin;
+  // Cells of side >= reach: an agent's partners lie in its own or the 26 adjacent cells.
+  cells_per_side_ = std::max(1, static_cast<int>(std::floor(box / reach_)));
+  // Cap the grid so tiny cutoffs in huge boxes do not allocate billions of empty cells.
+  const int max_side = std::max(1, static_cast<int>(std::cbrt(8.0 * agents)) + 1);
+  cells_per_side_ = std::min(cells_per_side_, std::max(max_side, 3));
+  const int side = cells_per_side_;
+  const int cells = side * side * side;
+
+  // With fewer than 3 cells per side the 27 offsets wrap onto the same cell more than
+  // once; keep each distinct cell once so every pair is found exactly once.
+  stencil_ = std::min(27, cells);
+  neighbor_cells_.assign(static_cast<std::size_t>(cells) * static_cast<std::size_t>(stencil_), 0);
+  for (int cz = 0; cz < side; ++cz)
+    for (int cy = 0; cy < side; ++cy)
+      for (int cx = 0; cx < side; ++cx) {
+        const int cell = (cz * side + cy) * side + cx;
+        int* out = neighbor_cells_.data() + static_cast<std::size_t>(cell) * stencil_;
+        int n = 0;
+        for (int dz = -1; dz <= 1; ++dz)
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              const int nx = (cx + dx + side) % side, ny = (cy + dy + side) % side,
+                        nz = (cz + dz + side) % side;
+              const int other = (nz * side + ny) * side + nx;
+              if (std::find(out, out + n, other) == out + n) out[n++] = other;
+            }
+        if (n != stencil_) throw std::logic_error("neighbor_list: inconsistent stencil");
+      }
+  cell_start_.assign(static_cast<std::size_t>(cells) + 1, 0);
+  cell_of_.assign(static_cast<std::size_t>(agents), 0);
+  cell_agents_.assign(static_cast<std::size_t>(agents), 0);
+  padded_count_.assign(static_cast<std::size_t>(agents), 0);
+  // A first guess of the row length: the mean count in a sphere of radius reach, doubled.
+  const double pi = 3.14159265358979323846;
+  const double mean = agents * 4.0 / 3.0 * pi * reach_ * reach_ * reach_ / (box * box * box);
+  capacity_ = std::min(agents + kLanes, static_cast<int>(2 * mean) + 16);
+  capacity_ = (capacity_ + kLanes - 1) / kLanes * kLanes;
+  neighbors_.assign(static_cast<std::size_t>(agents) * static_cast<std::size_t>(capacity_), 0);
+}
+
+void NeighborList::bin(const Vec3Array& p) {
+  const int side = cells_per_side_;
+  const double scale = side / box_;
+  std::fill(cell_start_.begin(), cell_start_.end(), 0);
+  for (int i = 0; i < agents_; ++i) {
+    const auto idx = static_cast<std::size_t>(i);
+    const int cx = std::min(side - 1, static_cast<int>(p.x[idx] * scale));
+    const int cy = std::min(side - 1, static_cast<int>(p.y[idx] * scale));
+    const int cz = std::min(side - 1, static_cast<int>(p.z[idx] * scale));
+    const int cell = (cz * side + cy) * side + cx;
+    cell_of_[idx] = cell;
+    ++cell_start_[static_cast<std::size_t>(cell) + 1];
+  }
+  for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
+  std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
+  for (int i = 0; i < agents_; ++i)
+    cell_agents_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of_[static_cast<std::size_t>(i)])]++)] = i;
+}
+
+void NeighborList::build(const Vec3Array& p) {
+  bin(p);
+  ++builds_;
+  const double box = box_, half = box_ / 2, reach2 = reach_ * reach_;
+  for (;;) {
+    int longest = 0;
+#pragma omp parallel for schedule(static) reduction(max : longest) if (agents_ >= 4096)
+    for (int i = 0; i < agents_; ++i) {
+      const auto idx = static_cast<std::size_t>(i);
+      int* out = neighbors_.data() + idx * static_cast<std::size_t>(capacity_);
+      const double xi = p.x[idx], yi = p.y[idx], zi = p.z[idx];
+      const int* cells = neighbor_cells_.data() +
+                         static_cast<std::size_t>(cell_of_[idx]) * static_cast<std::size_t>(stencil_);
+      int n = 0;
+      for (int s = 0; s < stencil_; ++s) {
+        const auto cell = static_cast<std::size_t>(cells[s]);
+        for (int k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
+          const int j = cell_agents_[static_cast<std::size_t>(k)];
+          const auto jdx = static_cast<std::size_t>(j);
+          const double dx = minimum_image(xi - p.x[jdx], box, half);
+          const double dy = minimum_image(yi - p.y[jdx], box, half);
+          const double dz = minimum_image(zi - p.z[jdx], box, half);
+          if (j != i && dx * dx + dy * dy + dz * dz < reach2) {
+            if (n < capacity_) out[n] = j;
+            ++n;
+          }
+        }
+      }
+      const int padded = (n + kLanes - 1) / kLanes * kLanes;
+      for (int k = n; k < std::min(padded, capacity_); ++k) out[k] = i;  // masked: j == i
+      padded_count_[idx] = padded;
+      longest = std::max(longest, padded);
+    }
+    if (longest <= capacity_) return;
+    capacity_ = longest + longest / 4 + kLanes;
+    capacity_ = (capacity_ + kLanes - 1) / kLanes * kLanes;
+    neighbors_.assign(static_cast<std::size_t>(agents_) * static_cast<std::size_t>(capacity_), 0);
+  }
+}
+
+}  // namespace floc

@@ -1,0 +1,38 @@
+#pragma once
+// Loops over agents that use OpenMP threads only when there are enough agents to pay for
+// them. (An `omp parallel if(false)` region still costs a trip through the runtime, which
+// is a large part of a 3-microsecond step for N = 200.) Each agent's work is independent,
+// and max() is exact, so the results do not depend on the thread count.
+
+#include <algorithm>
+
+namespace floc {
+
+/// Agents from which loops run on several threads.
+inline constexpr int kParallelAgents = 2048;
+
+/// Calls body(i) for i in [0, n).
+template <class Body>
+void for_each_agent(int n, Body&& body) {
+  if (n < kParallelAgents) {
+    for (int i = 0; i < n; ++i) body(i);
+    return;
+  }
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) body(i);
+}
+
+/// Calls body(i) for i in [0, n) and returns the largest value it returned (0 if none).
+template <class Body>
+double max_over_agents(int n, Body&& body) {
+  double m = 0;
+  if (n < kParallelAgents) {
+    for (int i = 0; i < n; ++i) m = std::max(m, body(i));
+    return m;
+  }
+#pragma omp parallel for schedule(static) reduction(max : m)
+  for (int i = 0; i < n; ++i) m = std::max(m, body(i));
+  return m;
+}
+
+}  // namespace floc

@@ -1,0 +1,64 @@
+#pragma once
+// Model, integrator and start parameters: constant during a run (like mjModel), with the
+// paper's values as defaults. The scene loader fills and validates them.
+
+#include <cstdint>
+#include <string>
+
+namespace floc {
+
+/// How the noise vector's magnitude depends on the step length h of an evaluation.
+enum class NoiseConvention {
+  kPaper,   ///< force magnitude xi*sqrt(h): a step's velocity kick scales as xi*dt^1.5
+  kWiener,  ///< force magnitude xi/sqrt(h): a step's velocity kick is xi*sqrt(dt)
+};
+
+enum class Method { kMidpoint, kEuler };
+enum class StartState { kDisordered, kOrdered };
+
+/// Parameters of the equation of motion (MODEL.md, "Parameters and scene keys").
+struct ModelParams {
+  int agents = 200;               ///< N
+  double box = 50;                ///< L, side of the periodic cube (m)
+  double cutoff = 10;             ///< R, repulsion acts while r < R; 0 = no cutoff (m)
+  double speed = 5;               ///< v0, preferred speed (m/s)
+  double relaxation_time = 1;     ///< tau (s)
+  double repulsion = 1;           ///< c in F = c / r^2 (N m^2)
+  double mass = 1;                ///< m (kg)
+  double noise = 0;               ///< xi, noise magnitude
+  NoiseConvention noise_convention = NoiseConvention::kPaper;
+  double delay = 0;               ///< t_d, a whole multiple of dt (s)
+};
+
+/// The numerical method.
+struct IntegratorParams {
+  double dt = 1e-3;               ///< fixed step (s)
+  Method method = Method::kMidpoint;
+};
+
+/// The initial state.
+struct StartParams {
+  StartState state = StartState::kDisordered;
+  double equilibration = 1e5;     ///< ordered starts: noise-free run before t = 0 (s)
+  std::uint64_t seed = 1;
+  double min_distance = 0.6;      ///< placement: no pair closer than this * L * N^(-1/3)
+};
+
+/// Everything that defines a simulation.
+struct SimConfig {
+  ModelParams model;
+  IntegratorParams integrator;
+  StartParams start;
+};
+
+/// Number of steps of the delay t_d (t_d / dt, which must be whole).
+int delay_steps(const SimConfig& config);
+
+/// Throws std::invalid_argument naming the first parameter out of its allowed range.
+void validate(const SimConfig& config);
+
+const char* to_string(NoiseConvention c);
+const char* to_string(Method m);
+const char* to_string(StartState s);
+
+}  // namespace floc

@@ -1,0 +1,269 @@
+#include "sim/simulation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "sim/forces.h"
+#include "sim/parallel.h"
+#include "sim/random.h"
+
+namespace floc {
+
+Vec3Array place_agents(int agents, double box, double min_distance, std::uint64_t seed) {
+  Vec3Array p;
+  p.resize(agents);
+  if (min_distance <= 0) {  // no constraint: one draw per agent
+    for (int i = 0; i < agents; ++i) {
+      const auto idx = static_cast<std::size_t>(i);
+      const auto a = uniform2(seed, 0, static_cast<std::uint32_t>(i), RandomPurpose::kPlacement, 0);
+      const auto b = uniform2(seed, 0, static_cast<std::uint32_t>(i), RandomPurpose::kPlacement, 1);
+      p.x[idx] = a[0] * box;
+      p.y[idx] = a[1] * box;
+      p.z[idx] = b[0] * box;
+    }
+    return p;
+  }
+  const double half = box / 2, d2 = min_distance * min_distance;
+  // A grid of cells of side >= min_distance: a candidate is checked against 27 cells only.
+  int side = min_distance > 0 ? static_cast<int>(std::floor(box / min_distance)) : 1;
+  side = std::clamp(side, 1, std::max(1, 2 * static_cast<int>(std::cbrt(agents)) + 2));
+  const double scale = side / box;
+  std::vector<std::vector<int>> cells(static_cast<std::size_t>(side) * side * side);
+  auto cell_index = [&](int cx, int cy, int cz) {
+    return (static_cast<std::size_t>((cz + side) % side) * static_cast<std::size_t>(side) +
+            static_cast<std::size_t>((cy + side) % side)) * static_cast<std::size_t>(side) +
+           static_cast<std::size_t>((cx + side) % side);
+  };
+  constexpr std::int64_t kMaxAttemptsPerAgent = 200000;
+  std::int64_t attempt = 0;
+  std::vector<std::size_t> visited;
+  for (int i = 0; i < agents; ++i) {
+    for (std::int64_t tries = 0;; ++tries, ++attempt) {
+      if (tries == kMaxAttemptsPerAgent) {
+        std::ostringstream msg;
+        msg << "cannot place agent " << i + 1 << " of " << agents << " at least " << min_distance
+            << " m from the others in a box of side " << box << " m after "
+            << kMaxAttemptsPerAgent << " tries: lower start.min_distance, model.agents, or "
+            << "raise model.box";
+        throw PlacementError(msg.str());
+      }
+      const auto a = uniform2(seed, attempt, static_cast<std::uint32_t>(i),
+                              RandomPurpose::kPlacement, 0);
+      const auto b = uniform2(seed, attempt, static_cast<std::uint32_t>(i),
+                              RandomPurpose::kPlacement, 1);
+      const double x = a[0] * box, y = a[1] * box, z = b[0] * box;
+      const int cx = std::min(side - 1, static_cast<int>(x * scale));
+      const int cy = std::min(side - 1, static_cast<int>(y * scale));
+      const int cz = std::min(side - 1, static_cast<int>(z * scale));
+      bool clear = true;
+      visited.clear();
+      for (int dz = -1; dz <= 1 && clear; ++dz)
+        for (int dy = -1; dy <= 1 && clear; ++dy)
+          for (int dx = -1; dx <= 1 && clear; ++dx) {
+            const std::size_t c = cell_index(cx + dx, cy + dy, cz + dz);
+            if (std::find(visited.begin(), visited.end(), c) != visited.end()) continue;
+            visited.push_back(c);
+            for (int j : cells[c]) {
+              const auto jdx = static_cast<std::size_t>(j);
+              const double ex = minimum_image(x - p.x[jdx], box, half);
+              const double ey = minimum_image(y - p.y[jdx], box, half);
+              const double ez = minimum_image(z - p.z[jdx], box, half);
+              if (ex * ex + ey * ey + ez * ez < d2) {
+                clear = false;
+                break;
+              }
+            }
+          }
+      if (!clear) continue;
+      const auto idx = static_cast<std::size_t>(i);
+      p.x[idx] = x;
+      p.y[idx] = y;
+      p.z[idx] = z;
+      cells[cell_index(cx, cy, cz)].push_back(i);
+      ++attempt;
+      break;
+    }
+  }
+  return p;
+}
+
+std::string StepStatus::message() const {
+  std::ostringstream msg;
+  if (stopped) {
+    msg << "stopped at t = " << time << " s (step " << step << ")";
+    return msg.str();
+  }
+  msg << "non-finite state at t = " << time << " s (step " << step << "): agent"
+      << (bad_agents.size() == 1 ? " " : "s ");
+  const std::size_t shown = std::min<std::size_t>(bad_agents.size(), 10);
+  for (std::size_t k = 0; k < shown; ++k) msg << (k ? ", " : "") << bad_agents[k];
+  if (bad_agents.size() > shown) msg << " and " << bad_agents.size() - shown << " more";
+  msg << "; a smaller integrator.dt or a larger start.min_distance may help";
+  return msg.str();
+}
+
+Simulation::Simulation(const SimConfig& config) : config_(config) {
+  validate(config_);
+  const ModelParams& m = config_.model;
+  const int n = m.agents;
+  const double min_distance = config_.start.min_distance * m.box * std::cbrt(1.0 / n);
+  state_.position = place_agents(n, m.box, min_distance, config_.start.seed);
+  state_.velocity.resize(n);
+  state_.heading.resize(n);
+  const bool ordered = config_.start.state == StartState::kOrdered;
+  for (int i = 0; i < n; ++i) {
+    const auto idx = static_cast<std::size_t>(i);
+    const auto u = unit_vector(config_.start.seed, 0, ordered ? 0u : static_cast<std::uint32_t>(i),
+                               RandomPurpose::kHeading);
+    state_.heading.x[idx] = u[0];
+    state_.heading.y[idx] = u[1];
+    state_.heading.z[idx] = u[2];
+    state_.velocity.x[idx] = m.speed * u[0];
+    state_.velocity.y[idx] = m.speed * u[1];
+    state_.velocity.z[idx] = m.speed * u[2];
+  }
+  max_speed_ = m.speed;
+  use_list_ = m.cutoff > 0;
+  if (use_list_) {
+    // A skin of a tenth of R: rebuilds every ~R/(20 v0 dt) steps, few wasted pairs.
+    list_.configure(n, m.box, m.cutoff, 0.1 * m.cutoff);
+  }
+  displacement_bound_ = std::numeric_limits<double>::infinity();
+  const int k = delay_steps(config_);
+  history_start_.reset(k, n);
+  if (config_.integrator.method == Method::kMidpoint) history_mid_.reset(k, n);
+  mid_position_.resize(n);
+  mid_velocity_.resize(n);
+}
+
+void Simulation::set_state(const AgentState& state) {
+  state_ = state;
+  const double box = config_.model.box;
+  double vmax2 = 0;
+  for (std::size_t i = 0; i < state_.position.x.size(); ++i) {
+    state_.position.x[i] = wrap(state_.position.x[i], box);
+    state_.position.y[i] = wrap(state_.position.y[i], box);
+    state_.position.z[i] = wrap(state_.position.z[i], box);
+    const double vx = state_.velocity.x[i], vy = state_.velocity.y[i], vz = state_.velocity.z[i];
+    vmax2 = std::max(vmax2, vx * vx + vy * vy + vz * vz);
+  }
+  max_speed_ = std::sqrt(vmax2);
+  displacement_bound_ = std::numeric_limits<double>::infinity();
+}
+
+void Simulation::ensure_list(double reach_needed) {
+  if (displacement_bound_ + reach_needed <= list_.skin() / 2) return;
+  list_.build(state_.position);
+  displacement_bound_ = 0;
+}
+
+StepStatus Simulation::advance(std::int64_t steps) {
+  for (std::int64_t k = 0; k < steps; ++k) {
+    step_once(true);
+    if (bad_) return check_finite();
+  }
+  return {};
+}
+
+StepStatus Simulation::check_finite() const {
+  StepStatus s;
+  s.step = step_;
+  s.time = time();
+  const AgentState& st = state_;
+  for (std::size_t i = 0; i < st.velocity.x.size(); ++i) {
+    const bool finite = std::isfinite(st.velocity.x[i]) && std::isfinite(st.velocity.y[i]) &&
+                        std::isfinite(st.velocity.z[i]) && std::isfinite(st.position.x[i]) &&
+                        std::isfinite(st.position.y[i]) && std::isfinite(st.position.z[i]);
+    if (!finite) s.bad_agents.push_back(static_cast<int>(i));
+  }
+  s.ok = s.bad_agents.empty() && !bad_;
+  return s;
+}
+
+void Simulation::step_once(bool noise_on) {
+  const ModelParams& model = config_.model;
+  const int n = model.agents;
+  const double dt = config_.integrator.dt, box = model.box;
+  const bool midpoint = config_.integrator.method == Method::kMidpoint;
+  const double first_h = midpoint ? dt / 2 : dt;
+  const NeighborList* list = use_list_ ? &list_ : nullptr;
+  // The first evaluation sees x; the midpoint's second sees x_m = x + dt/2 v.
+  if (use_list_) ensure_list(midpoint ? first_h * max_speed_ : 0.0);
+
+  Vec3Array& pos = state_.position;
+  Vec3Array& vel = state_.velocity;
+  NoiseDraw noise{noise_on ? noise_magnitude(model, first_h) : 0.0, config_.start.seed, step_,
+                  midpoint ? RandomPurpose::kNoiseHalf : RandomPurpose::kNoiseFull};
+  compute_accelerations(model, list, pos, vel, state_.heading, noise,
+                        history_start_.write_slot(evaluations_));
+  if (evaluations_ == 0) history_start_.fill_from_first();
+  const Vec3Array& a0 = history_start_.delayed(evaluations_);
+
+  // The velocity that moves the agents over the whole step (v for Euler, v_m for midpoint).
+  const Vec3Array* drive = &vel;
+  const Vec3Array* kick = &a0;
+  if (midpoint) {
+    const double vmax2 = max_over_agents(n, [&](int i) {
+      const auto idx = static_cast<std::size_t>(i);
+      mid_position_.x[idx] = wrap(pos.x[idx] + first_h * vel.x[idx], box);
+      mid_position_.y[idx] = wrap(pos.y[idx] + first_h * vel.y[idx], box);
+      mid_position_.z[idx] = wrap(pos.z[idx] + first_h * vel.z[idx], box);
+      const double vx = vel.x[idx] + first_h * a0.x[idx];
+      const double vy = vel.y[idx] + first_h * a0.y[idx];
+      const double vz = vel.z[idx] + first_h * a0.z[idx];
+      mid_velocity_.x[idx] = vx;
+      mid_velocity_.y[idx] = vy;
+      mid_velocity_.z[idx] = vz;
+      return vx * vx + vy * vy + vz * vz;
+    });
+    NoiseDraw full{noise_on ? noise_magnitude(model, dt) : 0.0, config_.start.seed, step_,
+                   RandomPurpose::kNoiseFull};
+    compute_accelerations(model, list, mid_position_, mid_velocity_, state_.heading, full,
+                          history_mid_.write_slot(evaluations_));
+    if (evaluations_ == 0) history_mid_.fill_from_first();
+    kick = &history_mid_.delayed(evaluations_);
+    drive = &mid_velocity_;
+    displacement_bound_ += dt * std::sqrt(vmax2);
+  } else {
+    displacement_bound_ += dt * max_speed_;
+  }
+
+  const Vec3Array& a = *kick;
+  const Vec3Array& u = *drive;
+  // The largest |v'|^2, or infinity when some agent became non-finite.
+  const double vmax2 = max_over_agents(n, [&](int i) {
+    const auto idx = static_cast<std::size_t>(i);
+    // Both updates start from the state at the beginning of the step (x, v), not from
+    // the midpoint state.
+    const double x = pos.x[idx] + dt * u.x[idx];
+    const double y = pos.y[idx] + dt * u.y[idx];
+    const double z = pos.z[idx] + dt * u.z[idx];
+    const double vx = vel.x[idx] + dt * a.x[idx];
+    const double vy = vel.y[idx] + dt * a.y[idx];
+    const double vz = vel.z[idx] + dt * a.z[idx];
+    // x - x is 0 for finite x and NaN for inf or NaN.
+    const double probe = (x + y + z) + (vx + vy + vz);
+    const bool finite = probe - probe == 0.0;
+    pos.x[idx] = wrap(x, box);
+    pos.y[idx] = wrap(y, box);
+    pos.z[idx] = wrap(z, box);
+    vel.x[idx] = vx;
+    vel.y[idx] = vy;
+    vel.z[idx] = vz;
+    return finite ? vx * vx + vy * vy + vz * vz : std::numeric_limits<double>::infinity();
+  });
+  max_speed_ = std::sqrt(vmax2);
+  ++evaluations_;
+  ++step_;
+  if (!std::isfinite(vmax2)) {
+    bad_ = true;
+    // wrap() maps NaN into the box: mark the agents' positions so check_finite sees them.
+    for (std::size_t i = 0; i < vel.x.size(); ++i)
+      if (!std::isfinite(vel.x[i] + vel.y[i] + vel.z[i]))
+        pos.x[i] = std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+}  // namespace floc

@@ -1,0 +1,46 @@
+#pragma once
+// Per-agent arrays, stored as structure of arrays so the force loops vectorise.
+
+#include <cmath>
+#include <vector>
+
+namespace floc {
+
+/// N three-vectors as three arrays (x, y, z each of length N).
+struct Vec3Array {
+  std::vector<double> x, y, z;
+
+  void resize(int n) {
+    x.assign(static_cast<std::size_t>(n), 0.0);
+    y.assign(static_cast<std::size_t>(n), 0.0);
+    z.assign(static_cast<std::size_t>(n), 0.0);
+  }
+  int size() const { return static_cast<int>(x.size()); }
+};
+
+/// The mutable state of the agents (like mjData): positions wrapped into [0, L)^3,
+/// velocities, and the last well-defined heading of each agent (used when |v| = 0).
+struct AgentState {
+  Vec3Array position;  ///< m (N x 3)
+  Vec3Array velocity;  ///< m/s (N x 3)
+  Vec3Array heading;   ///< unit vectors (N x 3)
+};
+
+/// The minimum-image difference of two coordinates already wrapped into [0, L).
+inline double minimum_image(double d, double box, double half_box) {
+  return d > half_box ? d - box : (d < -half_box ? d + box : d);
+}
+
+/// Wraps a coordinate into [0, L). The fast path covers everything one step can do.
+inline double wrap(double x, double box) {
+  if (x >= 0 && x < box) return x;
+  if (x < 0 && x >= -box) {
+    x += box;
+    return x < box ? x : 0.0;  // -tiny + L rounds to L
+  }
+  if (x >= box && x < 2 * box) return x - box;
+  x -= box * std::floor(x / box);
+  return x < box && x >= 0 ? x : 0.0;
+}
+
+}  // namespace floc

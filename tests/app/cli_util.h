@@ -1,0 +1,48 @@
+#pragma once
+// Runs the real floc binary and captures its exit code and output.
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace floc::test {
+
+struct Result {
+  int code;
+  std::string out;  // stdout and stderr together
+};
+
+inline Result floc(const std::string& args) {
+  const std::string cmd = std::string(FLOC_EXE) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out};
+}
+
+inline std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// A fresh scratch directory under the build tree.
+inline std::filesystem::path scratch(const std::string& name) {
+  const auto dir = std::filesystem::path(FLOC_BINARY_DIR) / "test-scratch" / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir.parent_path());
+  return dir;
+}
+
+inline std::string scene_path(const std::string& name) {
+  return std::string(FLOC_SOURCE_DIR) + "/scenes/" + name;
+}
+
+}  // namespace floc::test

@@ -1,0 +1,134 @@
+// `floc run` end to end, through the real binary.
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
+#include "cli_util.h"
+
+namespace floc {
+namespace {
+
+namespace fs = std::filesystem;
+using test::floc;
+
+TEST(RunCommand, WritesEfficiencyAndRunJson) {
+  const auto dir = test::scratch("run-basic");
+  const auto r = floc("run " + test::scene_path("paper-n200.toml") + " -o " + dir.string() +
+                      " --set run.duration=2 --set run.log_per_decade=5 -q");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find(dir.string() + "/efficiency.tsv"), std::string::npos) << r.out;
+  const std::string tsv = test::read_text(dir / "efficiency.tsv");
+  std::istringstream lines(tsv);
+  std::string header;
+  std::getline(lines, header);
+  EXPECT_EQ(header, "t\tE\tdir_x\tdir_y\tdir_z");
+  std::vector<double> times;
+  for (std::string line; std::getline(lines, line);) {
+    double t, e, x, y, z;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf %lf %lf %lf %lf", &t, &e, &x, &y, &z), 5) << line;
+    EXPECT_GE(e, 0);
+    EXPECT_LE(e, 1);
+    EXPECT_NEAR(x * x + y * y + z * z, 1.0, 1e-9);
+    times.push_back(t);
+  }
+  ASSERT_GE(times.size(), 3u);
+  EXPECT_EQ(times.front(), 0.0);
+  EXPECT_EQ(times.back(), 2.0);
+  // 5 per decade: 1 s and 10^(1/5) = 1.585 s are among them.
+  EXPECT_NE(std::find(times.begin(), times.end(), 1.0), times.end());
+  EXPECT_NE(std::find(times.begin(), times.end(), 1.585), times.end());
+  const std::string json = test::read_text(dir / "run.json");
+  EXPECT_NE(json.find("\"status\": \"complete\""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"steps\": 2000"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"git_revision\""), std::string::npos);
+  EXPECT_NE(json.find("\"duration\" : 2.0"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"steps_per_second\""), std::string::npos);
+}
+
+TEST(RunCommand, SameSeedSameNumbersOnAnyThreadCount) {
+  const auto a = test::scratch("run-t1"), b = test::scratch("run-t2");
+  // 3000 agents: enough for the loops to run on several threads.
+  const std::string common =
+      " --set run.duration=0.2 --set model.noise=30 --set model.agents=3000 --set model.box=123.3 -q";
+  ASSERT_EQ(floc("run " + test::scene_path("paper-n200.toml") + " -o " + a.string() +
+                 " --threads 1" + common).code, 0);
+  ASSERT_EQ(floc("run " + test::scene_path("paper-n200.toml") + " -o " + b.string() +
+                 " --threads 2" + common).code, 0);
+  EXPECT_EQ(test::read_text(a / "efficiency.tsv"), test::read_text(b / "efficiency.tsv"));
+}
+
+TEST(RunCommand, RefusesNonEmptyDirectoryUnlessForced) {
+  const auto dir = test::scratch("run-force");
+  fs::create_directories(dir);
+  std::ofstream(dir / "keep.txt") << "x";
+  const std::string cmd = "run " + test::scene_path("paper-n200.toml") + " -o " + dir.string() +
+                          " --set run.duration=0.01 -q";
+  auto r = floc(cmd);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out, "floc: output directory " + dir.string() +
+                       " is not empty (use --force to write into it, or -o another directory)\n");
+  EXPECT_FALSE(fs::exists(dir / "efficiency.tsv"));
+  r = floc(cmd + " --force");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(fs::exists(dir / "efficiency.tsv"));
+}
+
+TEST(RunCommand, BadInputWritesNothing) {
+  const auto dir = test::scratch("run-bad");
+  auto r = floc("run " + test::scene_path("paper-n200.toml") + " -o " + dir.string() +
+                " --set model.noise=-1");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out, "floc: --set model.noise=-1: model.noise = -1 is out of range (allowed: 0 <= "
+                   "noise)\n");
+  EXPECT_FALSE(fs::exists(dir));
+  r = floc("run /nonexistent/scene.toml -o " + dir.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out, "floc: /nonexistent/scene.toml: no such scene file\n");
+  r = floc("run " + test::scene_path("paper-n200.toml") + " -o " + dir.string() +
+           " --set start.min_distance=1.9 -q");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("floc: cannot place agent"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir));
+  r = floc("run " + test::scene_path("paper-n200.toml") + " --threads 0");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("--threads"), std::string::npos) << r.out;
+}
+
+TEST(RunCommand, UnwritableOutputDirectory) {
+  const auto r = floc("run " + test::scene_path("paper-n200.toml") +
+                      " -o /proc/floc-cannot-write --set run.duration=0.01 -q");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out.rfind("floc: cannot create output directory /proc/floc-cannot-write: ", 0), 0u)
+      << r.out;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+}
+
+TEST(RunCommand, InterruptLeavesPartialFilesMarked) {
+  const auto dir = test::scratch("run-interrupt");
+  const std::string cmd = std::string(FLOC_EXE) + " run " + test::scene_path("paper-n200.toml") +
+                          " -o " + dir.string() + " --set run.duration=100000 -q";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", ("exec " + cmd + " >/dev/null 2>&1").c_str(), nullptr);
+    _exit(127);
+  }
+  // Wait until the run has started writing, then interrupt it.
+  for (int i = 0; i < 200 && !fs::exists(dir / "efficiency.tsv.part"); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_FALSE(fs::exists(dir / "efficiency.tsv"));
+  EXPECT_TRUE(fs::exists(dir / "efficiency.tsv.part"));
+  EXPECT_NE(test::read_text(dir / "run.json").find("\"status\": \"interrupted\""), std::string::npos);
+}
+
+}  // namespace
+}  // namespace floc

@@ -1,0 +1,2 @@
+file(GLOB FLOC_SCENE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+floc_add_test_program(floc_scene_tests SOURCES ${FLOC_SCENE_TEST_SOURCES} LIBS floc_scene)

@@ -1,0 +1,101 @@
+// Neighbour-search forces equal an all-pairs minimum-image computation.
+
+#include "sim/neighbor_list.h"
+
+#include <gtest/gtest.h>
+
+#include "sim/forces.h"
+#include "sim/random.h"
+#include "sim_test_util.h"
+
+namespace floc {
+namespace {
+
+// Independent all-pairs, minimum-image repulsion written out plainly.
+Vec3Array brute_force(const Vec3Array& p, double box, double cutoff) {
+  const int n = p.size();
+  Vec3Array a;
+  a.resize(n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      if (i == j) continue;
+      const auto I = static_cast<std::size_t>(i), J = static_cast<std::size_t>(j);
+      double d[3] = {p.x[I] - p.x[J], p.y[I] - p.y[J], p.z[I] - p.z[J]};
+      for (double& c : d) c -= box * std::round(c / box);
+      const double r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      if (cutoff > 0 && r >= cutoff) continue;
+      const double f = 1.0 / (r * r);
+      a.x[I] += f * d[0] / r;
+      a.y[I] += f * d[1] / r;
+      a.z[I] += f * d[2] / r;
+    }
+  return a;
+}
+
+struct Geometry {
+  double box_over_cutoff;
+  int agents;
+};
+
+class NeighborSearch : public ::testing::TestWithParam<Geometry> {};
+
+TEST_P(NeighborSearch, ForcesEqualAllPairs) {
+  const Geometry g = GetParam();
+  const double cutoff = g.box_over_cutoff > 0 ? 10.0 : 0.0;
+  const double box = g.box_over_cutoff > 0 ? 10.0 * g.box_over_cutoff : 37.0;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    ModelParams m;
+    m.agents = g.agents;
+    m.box = box;
+    m.cutoff = cutoff;
+    AgentState s = test::empty_state(g.agents);
+    // Random positions (some pairs very close, which makes the check sharp).
+    for (int i = 0; i < g.agents; ++i) {
+      const auto u = uniform2(seed, 7, static_cast<std::uint32_t>(i), RandomPurpose::kPlacement, 0);
+      const auto w = uniform2(seed, 7, static_cast<std::uint32_t>(i), RandomPurpose::kPlacement, 1);
+      test::set_agent(s, i, u[0] * box, u[1] * box, w[0] * box, m.speed, 0, 0);
+    }
+    NeighborList list;
+    if (cutoff > 0) {
+      list.configure(g.agents, box, cutoff, 1.0);
+      list.build(s.position);
+    }
+    Vec3Array got;
+    got.resize(g.agents);
+    compute_accelerations(m, cutoff > 0 ? &list : nullptr, s.position, s.velocity, s.heading, {},
+                          got);
+    const Vec3Array want = brute_force(s.position, box, cutoff);
+    double scale = 0;
+    for (int i = 0; i < g.agents; ++i)
+      scale = std::max(scale, std::abs(want.x[static_cast<std::size_t>(i)]));
+    for (int i = 0; i < g.agents; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      ASSERT_NEAR(got.x[k], want.x[k], 1e-11 * scale) << "agent " << i << " L/R " << g.box_over_cutoff;
+      ASSERT_NEAR(got.y[k], want.y[k], 1e-11 * scale) << "agent " << i;
+      ASSERT_NEAR(got.z[k], want.z[k], 1e-11 * scale) << "agent " << i;
+    }
+  }
+}
+
+// L/R = 5 (5 cells), 3.2 (3 cells, non-integer), 2.5 (2 cells: stencil wraps), 1.5 (1 cell),
+// and 0 meaning no cutoff.
+INSTANTIATE_TEST_SUITE_P(BoxOverCutoff, NeighborSearch,
+                         ::testing::Values(Geometry{5, 300}, Geometry{3.2, 200}, Geometry{2.5, 150},
+                                           Geometry{1.5, 80}, Geometry{0, 120}));
+
+TEST(NeighborList, FewCellsPerSideCountEachPairOnce) {
+  for (double box : {25.0, 15.0, 32.0}) {
+    NeighborList list;
+    list.configure(2, box, 10, 1);
+    AgentState s = test::empty_state(2);
+    test::set_agent(s, 0, 1, 1, 1, 0, 0, 0);
+    test::set_agent(s, 1, 3, 1, 1, 0, 0, 0);
+    list.build(s.position);
+    int found = 0;
+    for (int k = 0; k < list.row_length(0); ++k) found += list.row(0)[k] == 1;
+    EXPECT_EQ(found, 1) << "box " << box << " cells " << list.cells_per_side();
+  }
+}
+
+}  // namespace
+}  // namespace floc
