@@ -1,5 +1,6 @@
 #include "sim/forces.h"
 
+#include <array>
 #include <cmath>
 
 #include "sim/parallel.h"
@@ -14,61 +15,83 @@ double noise_magnitude(const ModelParams& model, double h) {
 
 namespace {
 
-// Four lanes of doubles as a GCC vector: the compiler maps them onto whatever SIMD the
-// target has (two SSE2 registers, one AVX register, ...), and because every lane does the
-// same IEEE operations in the same order, the bits do not depend on -march.
-using Lanes = double __attribute__((vector_size(4 * sizeof(double))));
-using LaneMask = long long __attribute__((vector_size(4 * sizeof(long long))));
+// The pair loop works on GCC vectors: the compiler maps them onto whatever SIMD the target
+// has, and because every lane does the same IEEE operations in the same order, the bits do
+// not depend on -march.
 static_assert(NeighborList::kLanes == 4);
 
-inline Lanes lane_minimum_image(Lanes d, double box, double half) {
-  const Lanes zero = {0, 0, 0, 0};
-  const Lanes plus = {box, box, box, box};
+// Four partners of one agent in one GCC vector.
+using V4 = double __attribute__((vector_size(4 * sizeof(double))));
+using M4 = long long __attribute__((vector_size(4 * sizeof(long long))));
+
+inline V4 lane_minimum_image(V4 d, double box, double half) {
+  const V4 zero = {0, 0, 0, 0};
+  const V4 plus = {box, box, box, box};
   return d - (d > half ? plus : zero) + (d < -half ? plus : zero);
 }
 
-inline Lanes lane_sqrt(Lanes v) {
-  Lanes r;
-  for (int l = 0; l < 4; ++l) r[l] = __builtin_sqrt(v[l]);
-  return r;
+// The repulsion of one block: agent i and four partners j[0..3]. Lanes of padding (j == i)
+// and of partners at or beyond R give exactly zero. Returns the block's sum, its lanes
+// added in a fixed order, so the bits do not depend on who runs it or on -march.
+inline std::array<double, 3> repulsion_block(int i, const int* j, const double* px,
+                                             const double* py, const double* pz, double box,
+                                             double cutoff2, double strength) {
+  const double half = box / 2;
+  const V4 zero = {0, 0, 0, 0};
+  const V4 one = {1, 1, 1, 1};
+  const V4 xi = {px[i], px[i], px[i], px[i]};
+  const V4 yi = {py[i], py[i], py[i], py[i]};
+  const V4 zi = {pz[i], pz[i], pz[i], pz[i]};
+  const V4 xj = {px[j[0]], px[j[1]], px[j[2]], px[j[3]]};
+  const V4 yj = {py[j[0]], py[j[1]], py[j[2]], py[j[3]]};
+  const V4 zj = {pz[j[0]], pz[j[1]], pz[j[2]], pz[j[3]]};
+  const M4 self = {i, i, i, i};
+  const M4 jv = {j[0], j[1], j[2], j[3]};
+  const V4 dx = lane_minimum_image(xi - xj, box, half);
+  const V4 dy = lane_minimum_image(yi - yj, box, half);
+  const V4 dz = lane_minimum_image(zi - zj, box, half);
+  const V4 r2 = dx * dx + dy * dy + dz * dz;
+  const M4 inside = (r2 < cutoff2) & (jv != self);
+  const V4 safe_r2 = inside ? r2 : one;  // no lane divides by zero
+  V4 root;
+  for (int l = 0; l < 4; ++l) root[l] = __builtin_sqrt(safe_r2[l]);
+  const V4 s = inside ? strength / (safe_r2 * root) : zero;
+  const V4 fx = s * dx, fy = s * dy, fz = s * dz;
+  return {(fx[0] + fx[1]) + (fx[2] + fx[3]), (fy[0] + fy[1]) + (fy[2] + fy[3]),
+          (fz[0] + fz[1]) + (fz[2] + fz[3])};
 }
 
-// Repulsion on agent i from the agents of its neighbour row, four partners at a time,
-// the lanes summed in a fixed order at the end.
-inline void repulsion_from_row(int i, const int* row, int length, const double* px,
-                               const double* py, const double* pz, double box, double cutoff2,
-                               double strength, double& ax, double& ay, double& az) {
-  const double half = box / 2;
-  const auto idx = static_cast<std::size_t>(i);
-  const Lanes xi = {px[idx], px[idx], px[idx], px[idx]};
-  const Lanes yi = {py[idx], py[idx], py[idx], py[idx]};
-  const Lanes zi = {pz[idx], pz[idx], pz[idx], pz[idx]};
-  const Lanes zero = {0, 0, 0, 0};
-  const Lanes one = {1, 1, 1, 1};
-  const LaneMask self = {i, i, i, i};
-  Lanes sx = zero, sy = zero, sz = zero;
-  for (int k = 0; k < length; k += 4) {
-    const int* j = row + k;
-    const Lanes xj = {px[j[0]], px[j[1]], px[j[2]], px[j[3]]};
-    const Lanes yj = {py[j[0]], py[j[1]], py[j[2]], py[j[3]]};
-    const Lanes zj = {pz[j[0]], pz[j[1]], pz[j[2]], pz[j[3]]};
-    const LaneMask jv = {j[0], j[1], j[2], j[3]};
-    const Lanes dx = lane_minimum_image(xi - xj, box, half);
-    const Lanes dy = lane_minimum_image(yi - yj, box, half);
-    const Lanes dz = lane_minimum_image(zi - zj, box, half);
-    const Lanes r2 = dx * dx + dy * dy + dz * dz;
-    // Padding entries (j == i) and partners at or beyond R contribute exactly zero; r2 is
-    // replaced by 1 there so no lane divides by zero.
-    const LaneMask inside = (r2 < cutoff2) & (jv != self);
-    const Lanes safe_r2 = inside ? r2 : one;
-    const Lanes s = inside ? strength / (safe_r2 * lane_sqrt(safe_r2)) : zero;
-    sx += s * dx;
-    sy += s * dy;
-    sz += s * dz;
+// Repulsion from the neighbour list for agents [a0, a1): one flat loop over their blocks
+// (no per-agent loop, whose unpredictable exits cost more than the arithmetic for rows of
+// a few blocks), four blocks per iteration so their sqrt/div latencies overlap.
+void add_repulsion_blocks(const NeighborList& list, int a0, int a1, const double* px,
+                          const double* py, const double* pz, double box, double cutoff2,
+                          double strength, Vec3Array& out) {
+  const int* blocks = list.blocks();
+  const int* owner = list.block_agent();
+  const int b0 = list.first_block()[a0], b1 = list.first_block()[a1];
+  double* ox = out.x.data();
+  double* oy = out.y.data();
+  double* oz = out.z.data();
+  auto block = [&](int b) {
+    return repulsion_block(owner[b], blocks + 4 * static_cast<std::size_t>(b), px, py, pz, box,
+                           cutoff2, strength);
+  };
+  auto add = [&](int b, const std::array<double, 3>& f) {
+    const int i = owner[b];
+    ox[i] += f[0];
+    oy[i] += f[1];
+    oz[i] += f[2];
+  };
+  int b = b0;
+  for (; b + 4 <= b1; b += 4) {
+    const auto f0 = block(b), f1 = block(b + 1), f2 = block(b + 2), f3 = block(b + 3);
+    add(b, f0);  // in block order: an agent's sum is the same however blocks are grouped
+    add(b + 1, f1);
+    add(b + 2, f2);
+    add(b + 3, f3);
   }
-  ax += (sx[0] + sx[1]) + (sx[2] + sx[3]);
-  ay += (sy[0] + sy[1]) + (sy[2] + sy[3]);
-  az += (sz[0] + sz[1]) + (sz[2] + sz[3]);
+  for (; b < b1; ++b) add(b, block(b));
 }
 
 // No cutoff: every other agent, in index order, nearest image.
@@ -129,13 +152,8 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
     const double relax = (v0 - speed) * inv_tau;
     double ax = ux * relax, ay = uy * relax, az = uz * relax;
 
-    if (strength != 0) {
-      if (list != nullptr)
-        repulsion_from_row(i, list->row(i), list->row_length(i), px, py, pz, box, cutoff2,
-                           strength, ax, ay, az);
-      else
-        repulsion_all_pairs(i, n, px, py, pz, box, strength, ax, ay, az);
-    }
+    if (strength != 0 && list == nullptr)
+      repulsion_all_pairs(i, n, px, py, pz, box, strength, ax, ay, az);
     if (noise_scale != 0) {
       const auto u = unit_vector(noise.seed, noise.step, static_cast<std::uint32_t>(i),
                                  noise.purpose);
@@ -147,6 +165,10 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
     out.y[idx] = ay;
     out.z[idx] = az;
   });
+  if (strength != 0 && list != nullptr)
+    for_each_agent_range(n, [&](int a0, int a1) {
+      add_repulsion_blocks(*list, a0, a1, px, py, pz, box, cutoff2, strength, out);
+    });
 }
 
 }  // namespace floc

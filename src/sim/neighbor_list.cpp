@@ -103,10 +103,26 @@ void NeighborList::build(const Vec3Array& p) {
       padded_count_[idx] = padded;
       longest = std::max(longest, padded);
     }
-    if (longest <= capacity_) return;
+    if (longest <= capacity_) break;
     capacity_ = longest + longest / 4 + kLanes;
     capacity_ = (capacity_ + kLanes - 1) / kLanes * kLanes;
     neighbors_.assign(static_cast<std::size_t>(agents_) * static_cast<std::size_t>(capacity_), 0);
+  }
+  // Compact the rows so the force loop can run over all blocks without a per-agent loop
+  // (whose unpredictable exits cost more than the arithmetic for short rows).
+  first_block_.resize(static_cast<std::size_t>(agents_) + 1);
+  first_block_[0] = 0;
+  for (int i = 0; i < agents_; ++i)
+    first_block_[static_cast<std::size_t>(i) + 1] =
+        first_block_[static_cast<std::size_t>(i)] + padded_count_[static_cast<std::size_t>(i)] / kLanes;
+  const auto blocks = static_cast<std::size_t>(first_block_.back());
+  blocks_.resize(blocks * kLanes);
+  block_agent_.resize(blocks);
+  for (int i = 0; i < agents_; ++i) {
+    const auto idx = static_cast<std::size_t>(i);
+    const int* src = neighbors_.data() + idx * static_cast<std::size_t>(capacity_);
+    std::copy(src, src + padded_count_[idx], blocks_.begin() + kLanes * first_block_[idx]);
+    std::fill(block_agent_.begin() + first_block_[idx], block_agent_.begin() + first_block_[idx + 1], i);
   }
 }
 

@@ -25,10 +25,19 @@ class NeighborList {
   /// Rebuilds from wrapped positions (N x 3).
   void build(const Vec3Array& position);
 
-  int row_length(int i) const { return padded_count_[static_cast<std::size_t>(i)]; }
-  const int* row(int i) const {
-    return neighbors_.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(capacity_);
+  /// Agent i's partners (a multiple of kLanes entries, padded with i itself).
+  int row_length(int i) const {
+    const auto k = static_cast<std::size_t>(i);
+    return kLanes * (first_block_[k + 1] - first_block_[k]);
   }
+  const int* row(int i) const {
+    return blocks_.data() + kLanes * static_cast<std::size_t>(first_block_[static_cast<std::size_t>(i)]);
+  }
+  /// All rows back to back as blocks of kLanes partners (blocks x kLanes).
+  const int* blocks() const { return blocks_.data(); }
+  /// The agent each block belongs to (blocks), and agent i's first block (agents + 1).
+  const int* block_agent() const { return block_agent_.data(); }
+  const int* first_block() const { return first_block_.data(); }
   double skin() const { return skin_; }
   int cells_per_side() const { return cells_per_side_; }
   long builds() const { return builds_; }
@@ -43,6 +52,9 @@ class NeighborList {
   long builds_ = 0;
   std::vector<int> neighbors_;           // agents x capacity_
   std::vector<int> padded_count_;        // agents
+  std::vector<int> blocks_;              // the rows compacted, blocks x kLanes
+  std::vector<int> block_agent_;         // blocks
+  std::vector<int> first_block_;         // agents + 1
   std::vector<int> cell_of_;             // agents
   std::vector<int> cell_start_;          // cells + 1, counting sort offsets
   std::vector<int> cell_agents_;         // agents, sorted by cell then index

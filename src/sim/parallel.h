@@ -4,6 +4,8 @@
 // is a large part of a 3-microsecond step for N = 200.) Each agent's work is independent,
 // and max() is exact, so the results do not depend on the thread count.
 
+#include <omp.h>
+
 #include <algorithm>
 
 namespace floc {
@@ -20,6 +22,21 @@ void for_each_agent(int n, Body&& body) {
   }
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < n; ++i) body(i);
+}
+
+/// Splits [0, n) into one contiguous range per thread and calls body(begin, end) on each.
+template <class Body>
+void for_each_agent_range(int n, Body&& body) {
+  if (n < kParallelAgents) {
+    body(0, n);
+    return;
+  }
+#pragma omp parallel
+  {
+    const int threads = omp_get_num_threads(), t = omp_get_thread_num();
+    const long begin = static_cast<long>(n) * t / threads, end = static_cast<long>(n) * (t + 1) / threads;
+    body(static_cast<int>(begin), static_cast<int>(end));
+  }
 }
 
 /// Calls body(i) for i in [0, n) and returns the largest value it returned (0 if none).

@@ -41,7 +41,7 @@ std::uint64_t state_hash(int threads) {
 }
 
 // Recorded with this code; a change of the numerics must update it knowingly.
-constexpr std::uint64_t kExpectedHash = 0xce178b25ec28dd9aull;
+constexpr std::uint64_t kExpectedHash = 0xaa7445f4731ca686ull;
 
 TEST(Determinism, SameBitsOnOneAndTwoThreads) {
   const std::uint64_t one = state_hash(1);

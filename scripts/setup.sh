@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Installs the Debian packages floc needs (only those missing), then configures and builds
+# with the CMake preset given as $1 (default: release). Sourced by scripts/demo and
+# scripts/test; safe to run again: with everything present it installs nothing.
+set -euo pipefail
+
+FLOC_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+PRESET="${1:-release}"
+
+PACKAGES=(
+  build-essential cmake pkg-config git
+  libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri   # EGL + OpenGL (Mesa llvmpipe when no GPU)
+  libglm-dev libstb-dev libtomlplusplus-dev libcli11-dev
+  libavcodec-dev libavformat-dev libavutil-dev libswscale-dev   # MP4 (libx264 inside)
+  libgtest-dev libbenchmark-dev
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if ((${#missing[@]})); then
+  echo "floc setup: installing ${missing[*]}" >&2
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then
+    command -v sudo >/dev/null || { echo "floc setup: need root or sudo to install ${missing[*]}" >&2; exit 1; }
+    SUDO="sudo"
+  fi
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+fi
+
+cd "$FLOC_ROOT"
+cmake --preset "$PRESET" >/dev/null
+cmake --build --preset "$PRESET" -j "$(nproc)"
