@@ -12,8 +12,11 @@
 
 namespace floc {
 
-/// One overlay vertex. Pixel coordinates with the origin at the top-left of the frame;
-/// (u, v) into the font atlas; solid fills use Font::white_uv(). Colour is straight RGBA.
+/// One overlay vertex. Pixel coordinates with the origin at the top-left of the frame (x right,
+/// y down, the frame spans [0, width] x [0, height]); (u, v) into the font atlas (v = 0 at its
+/// row 0); solid fills use Font::white_uv(). Colour is straight (not premultiplied) RGBA, RGB in
+/// the same linear space as heading_color() and RenderSettings' colours. A fragment's alpha is
+/// `a` times the atlas coverage at (u, v); edges fade out through vertex alpha, not MSAA.
 struct OverlayVertex {
   float x, y;
   float u, v;
@@ -35,19 +38,40 @@ class Font {
   /// Texture coordinate of a fully covered texel, for solid fills.
   std::array<float, 2> white_uv() const;
   /// Width in pixels of `text` set in this font.
-  float text_width(const std::string& text) const;
+  float text_width(const std::string& text) const { return text_width(text, 1.0f); }
+  /// Width in pixels of `text` set in this font, scaled by `scale`.
+  float text_width(const std::string& text, float scale) const;
   /// Appends two triangles per glyph of `text`, baseline starting at (x, y).
   void append_text(const std::string& text, float x, float y, const std::array<float, 4>& rgba,
-                   std::vector<OverlayVertex>& out) const;
+                   std::vector<OverlayVertex>& out) const {
+    append_text(text, x, y, 1.0f, rgba, out);
+  }
+  /// Appends `text` scaled by `scale` (1 = pixel_height()), baseline starting at (x, y).
+  /// Bytes outside printable ASCII are drawn as '?'.
+  void append_text(const std::string& text, float x, float y, float scale,
+                   const std::array<float, 4>& rgba, std::vector<OverlayVertex>& out) const;
+  /// Distance from the baseline up to the top of the tallest glyphs (pixels, > 0).
+  float ascent() const { return ascent_; }
+  /// Distance from the baseline down to the bottom of the lowest glyphs (pixels, > 0).
+  float descent() const { return descent_; }
+  /// Baseline-to-baseline distance of consecutive lines (pixels).
+  float line_height() const { return line_height_; }
 
  private:
-  struct Glyph;  // defined in overlay.cpp
   int atlas_width_ = 0, atlas_height_ = 0;
-  float pixel_height_ = 0, ascent_ = 0;
+  float pixel_height_ = 0, ascent_ = 0, descent_ = 0, line_height_ = 0;
+  std::array<float, 2> white_uv_{};
   std::vector<std::uint8_t> atlas_;
-  std::vector<std::array<float, 8>> glyphs_;  // per ASCII 32..126: x0 y0 x1 y1 u0 v0 u1 v1 offsets
-  std::vector<float> advance_;
+  // Per ASCII 32..126: quad corners relative to the pen on the baseline (x0 y0 x1 y1, pixels,
+  // y down) and their atlas coordinates (u0 v0 u1 v1).
+  std::vector<std::array<float, 8>> glyphs_;
+  std::vector<float> advance_;  // pen advance per glyph (pixels)
 };
+
+/// Pixel height the overlay sets its text at for `settings` (overlay.font_size, or the frame
+/// height / 45 when that is 0). Rasterise the Font at this size for the crispest text; any
+/// other size is scaled to it.
+float overlay_font_size(const RenderSettings& settings);
 
 /// Builds the overlays `settings.overlay` asks for, as triangles (3 vertices each).
 std::vector<OverlayVertex> build_overlay(const FrameData& frame, const RenderSettings& settings,

@@ -20,6 +20,10 @@ struct TrailSegment {
 /// box), the unwrapped polyline is cut where it crosses faces, edges or corners of the cube,
 /// and each piece is shifted by a whole number of box lengths back into the cube, so a trail
 /// that leaves through one face continues from the opposite face. Appends to `out`.
+/// The trail starts at age exactly `max_age` (interpolated between the samples around it); a
+/// segment that crosses no face is copied bit for bit; an agent that did not move between two
+/// samples adds nothing for them. Ages are interpolated linearly along cut segments. Throws
+/// std::invalid_argument if the array sizes do not match `agents` and `samples`, or box <= 0.
 void build_trail_segments(const FrameData& frame, float max_age, std::vector<TrailSegment>& out);
 
 }  // namespace floc

@@ -1,0 +1,716 @@
+#include "render/overlay.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <stdexcept>
+
+#include "render/color.h"
+
+// stb_truetype is compiled here, static to this file (so it cannot clash with the copy in
+// Debian's libstb), with its own warnings silenced: it is not written for -Wconversion.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wconversion"
+#pragma GCC diagnostic ignored "-Wsign-conversion"
+#pragma GCC diagnostic ignored "-Wshadow"
+#pragma GCC diagnostic ignored "-Wunused-function"
+#pragma GCC diagnostic ignored "-Wpedantic"
+#pragma GCC diagnostic ignored "-Wimplicit-fallthrough"
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+#pragma GCC diagnostic ignored "-Wdouble-promotion"
+#pragma GCC diagnostic ignored "-Wcast-qual"
+#define STBTT_STATIC
+#define STB_TRUETYPE_IMPLEMENTATION
+#include <stb_truetype.h>
+#pragma GCC diagnostic pop
+
+namespace floc {
+
+// ---------------------------------------------------------------------------------------------
+// Font
+
+namespace {
+
+constexpr int kFirstChar = 32;  // ' '
+constexpr int kCharCount = 95;  // ' ' .. '~'
+constexpr int kWhiteRows = 4;   // fully covered rows below the glyphs, for solid fills
+
+std::vector<unsigned char> read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw std::runtime_error("cannot read font file '" + path + "': " + std::strerror(errno));
+  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                   std::istreambuf_iterator<char>());
+  if (in.bad()) throw std::runtime_error("cannot read font file '" + path + "': read error");
+  return bytes;
+}
+
+}  // namespace
+
+Font::Font(const std::string& ttf_path, float pixel_height) {
+  if (!(pixel_height >= 1 && pixel_height <= 512))
+    throw std::invalid_argument("font pixel height for '" + ttf_path +
+                                "' must be in [1, 512], got " + std::to_string(pixel_height));
+  const std::vector<unsigned char> ttf = read_file(ttf_path);
+  stbtt_fontinfo info;
+  // stb_truetype trusts its input: refuse files too short to hold a font header before it reads.
+  const int offset = ttf.size() >= 12 ? stbtt_GetFontOffsetForIndex(ttf.data(), 0) : -1;
+  if (offset < 0 || !stbtt_InitFont(&info, ttf.data(), offset))
+    throw std::runtime_error("cannot parse font file '" + ttf_path + "': not a TrueType font (" +
+                             std::to_string(ttf.size()) + " bytes)");
+
+  const float scale = stbtt_ScaleForPixelHeight(&info, pixel_height);
+  int ascent = 0, descent = 0, line_gap = 0;
+  stbtt_GetFontVMetrics(&info, &ascent, &descent, &line_gap);
+  pixel_height_ = pixel_height;
+  ascent_ = static_cast<float>(ascent) * scale;
+  descent_ = -static_cast<float>(descent) * scale;
+  line_height_ = static_cast<float>(ascent - descent + line_gap) * scale;
+
+  // Small text is rasterised at twice the horizontal resolution (stb prefilters it), so glyphs
+  // can sit at fractional x positions and still look even; large text does not need it.
+  const unsigned oversample = pixel_height < 40 ? 2 : 1;
+  const int padding = 1;
+  // Guess an atlas from the glyph cell size, then grow it until everything fits.
+  const double cell_w = pixel_height * 0.7 * oversample + padding + oversample;
+  const double cell_h = pixel_height + padding + 2;
+  const double area = kCharCount * cell_w * cell_h * 1.3;
+  int width = 64;
+  while (static_cast<double>(width) * width < area) width *= 2;
+  int height = std::max(16, static_cast<int>(std::ceil(area / width)));
+  std::vector<stbtt_packedchar> packed(kCharCount);
+  for (;;) {
+    atlas_.assign(static_cast<std::size_t>(width) * static_cast<std::size_t>(height + kWhiteRows),
+                  0);
+    stbtt_pack_context pack;
+    if (!stbtt_PackBegin(&pack, atlas_.data(), width, height, width, padding, nullptr))
+      throw std::runtime_error("cannot rasterise font file '" + ttf_path + "': out of memory");
+    stbtt_PackSetOversampling(&pack, oversample, 1);
+    const int ok = stbtt_PackFontRange(&pack, ttf.data(), 0, pixel_height, kFirstChar, kCharCount,
+                                       packed.data());
+    stbtt_PackEnd(&pack);
+    if (ok) break;
+    if (height > 8192)
+      throw std::runtime_error("cannot rasterise font file '" + ttf_path + "' at " +
+                               std::to_string(pixel_height) + " px: glyphs do not fit an atlas");
+    height = height * 3 / 2;
+  }
+  atlas_width_ = width;
+  atlas_height_ = height + kWhiteRows;
+  std::fill(atlas_.begin() + static_cast<std::ptrdiff_t>(width) * height, atlas_.end(),
+            std::uint8_t{255});
+  // The middle of the white rows: with linear filtering every texel it touches is covered.
+  white_uv_ = {2.0f / static_cast<float>(width), (static_cast<float>(height) + 0.5f * kWhiteRows) /
+                                                     static_cast<float>(atlas_height_)};
+
+  glyphs_.resize(kCharCount);
+  advance_.resize(kCharCount);
+  for (int c = 0; c < kCharCount; ++c) {
+    float pen_x = 0, pen_y = 0;
+    stbtt_aligned_quad q;
+    stbtt_GetPackedQuad(packed.data(), atlas_width_, atlas_height_, c, &pen_x, &pen_y, &q, 0);
+    glyphs_[static_cast<std::size_t>(c)] = {q.x0, q.y0, q.x1, q.y1, q.s0, q.t0, q.s1, q.t1};
+    advance_[static_cast<std::size_t>(c)] = pen_x;
+  }
+}
+
+std::array<float, 2> Font::white_uv() const {
+  return white_uv_;
+}
+
+namespace {
+std::size_t glyph_index(char ch) {
+  const int c = static_cast<unsigned char>(ch);
+  return static_cast<std::size_t>(
+      c >= kFirstChar && c < kFirstChar + kCharCount ? c - kFirstChar : '?' - kFirstChar);
+}
+}  // namespace
+
+float Font::text_width(const std::string& text, float scale) const {
+  float width = 0;
+  for (const char ch : text) width += advance_[glyph_index(ch)];
+  return width * scale;
+}
+
+void Font::append_text(const std::string& text, float x, float y, float scale,
+                       const std::array<float, 4>& rgba, std::vector<OverlayVertex>& out) const {
+  // A whole-pixel baseline keeps the (vertically not oversampled) glyphs on the texel grid.
+  const float baseline = std::round(y);
+  float pen = x;
+  for (const char ch : text) {
+    const std::size_t i = glyph_index(ch);
+    const auto& g = glyphs_[i];
+    if (g[2] > g[0] && g[3] > g[1]) {
+      const float x0 = pen + g[0] * scale, y0 = baseline + g[1] * scale;
+      const float x1 = pen + g[2] * scale, y1 = baseline + g[3] * scale;
+      const OverlayVertex tl{x0, y0, g[4], g[5], rgba[0], rgba[1], rgba[2], rgba[3]};
+      const OverlayVertex tr{x1, y0, g[6], g[5], rgba[0], rgba[1], rgba[2], rgba[3]};
+      const OverlayVertex br{x1, y1, g[6], g[7], rgba[0], rgba[1], rgba[2], rgba[3]};
+      const OverlayVertex bl{x0, y1, g[4], g[7], rgba[0], rgba[1], rgba[2], rgba[3]};
+      out.insert(out.end(), {tl, tr, br, tl, br, bl});
+    }
+    pen += advance_[i] * scale;
+  }
+}
+
+float overlay_font_size(const RenderSettings& settings) {
+  const double size = settings.overlay.font_size > 0 && std::isfinite(settings.overlay.font_size)
+                          ? settings.overlay.font_size
+                          : settings.height / 45.0;
+  return static_cast<float>(std::clamp(size, 1.0, 512.0));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Overlay
+
+namespace {
+
+using Rgba = std::array<float, 4>;
+struct Point {
+  float x, y;
+};
+struct Box {
+  float x0, y0, x1, y1;
+  float width() const { return x1 - x0; }
+  float height() const { return y1 - y0; }
+};
+
+constexpr float kPi = 3.14159265358979f;
+
+// The look of a dark scientific figure: light grey type on dark translucent panels.
+constexpr Rgba kText{0.80f, 0.82f, 0.86f, 1.0f};
+constexpr Rgba kTextDim{0.56f, 0.59f, 0.65f, 1.0f};
+constexpr Rgba kAxis{0.52f, 0.55f, 0.61f, 1.0f};
+constexpr Rgba kGrid{0.52f, 0.55f, 0.61f, 0.16f};
+constexpr Rgba kCurve{0.98f, 0.62f, 0.20f, 1.0f};
+
+Rgba with_alpha(Rgba c, float a) {
+  c[3] = a;
+  return c;
+}
+
+/// Emits solid and text triangles in pixel coordinates.
+class Painter {
+ public:
+  Painter(const Font& font, float font_px, std::vector<OverlayVertex>& out)
+      : font_(font), scale_(font_px / font.pixel_height()), out_(out) {
+    const auto uv = font.white_uv();
+    u_ = uv[0];
+    v_ = uv[1];
+  }
+
+  float em() const { return font_.pixel_height() * scale_; }
+  float ascent() const { return font_.ascent() * scale_; }
+  float descent() const { return font_.descent() * scale_; }
+  float line_height() const { return font_.line_height() * scale_; }
+  float text_width(const std::string& s) const { return font_.text_width(s, scale_); }
+  void text(const std::string& s, float x, float baseline, const Rgba& c) {
+    font_.append_text(s, x, baseline, scale_, c, out_);
+  }
+
+  void vertex(Point p, const Rgba& c) {
+    out_.push_back({p.x, p.y, u_, v_, c[0], c[1], c[2], c[3]});
+  }
+  void triangle(Point a, Point b, Point c, const Rgba& ca, const Rgba& cb, const Rgba& cc) {
+    vertex(a, ca);
+    vertex(b, cb);
+    vertex(c, cc);
+  }
+  /// Quad a-b-c-d (in order around it) with a colour per corner.
+  void quad(Point a, Point b, Point c, Point d, const Rgba& ca, const Rgba& cb, const Rgba& cc,
+            const Rgba& cd) {
+    triangle(a, b, c, ca, cb, cc);
+    triangle(a, c, d, ca, cc, cd);
+  }
+  void rect(const Box& r, const Rgba& c) {
+    quad({r.x0, r.y0}, {r.x1, r.y0}, {r.x1, r.y1}, {r.x0, r.y1}, c, c, c, c);
+  }
+  /// A horizontal or vertical line snapped to whole pixels, so axes and ticks stay crisp.
+  /// Lines thinner than a pixel are a pixel wide and fainter, so small frames look alike.
+  void hline(float x0, float x1, float y, float w, const Rgba& c) {
+    const float px = std::max(1.0f, std::round(w)), y0 = std::round(y - 0.5f * px);
+    rect({std::round(x0), y0, std::round(x1), y0 + px}, with_alpha(c, c[3] * std::min(w, 1.0f)));
+  }
+  void vline(float x, float y0, float y1, float w, const Rgba& c) {
+    const float px = std::max(1.0f, std::round(w)), x0 = std::round(x - 0.5f * px);
+    rect({x0, std::round(y0), x0 + px, std::round(y1)}, with_alpha(c, c[3] * std::min(w, 1.0f)));
+  }
+
+  /// A rectangle with corners rounded by `radius`.
+  void rounded_rect(const Box& r, float radius, const Rgba& c) {
+    if (!(r.width() > 0 && r.height() > 0)) return;
+    radius = std::clamp(radius, 0.0f, 0.5f * std::min(r.width(), r.height()));
+    rect({r.x0 + radius, r.y0, r.x1 - radius, r.y1}, c);
+    rect({r.x0, r.y0 + radius, r.x0 + radius, r.y1 - radius}, c);
+    rect({r.x1 - radius, r.y0 + radius, r.x1, r.y1 - radius}, c);
+    constexpr int kSteps = 6;
+    const Point centres[4] = {{r.x1 - radius, r.y0 + radius},
+                              {r.x0 + radius, r.y0 + radius},
+                              {r.x0 + radius, r.y1 - radius},
+                              {r.x1 - radius, r.y1 - radius}};
+    for (int corner = 0; corner < 4; ++corner) {
+      const Point o = centres[corner];
+      for (int i = 0; i < kSteps; ++i) {
+        const float a0 = 0.5f * kPi * (static_cast<float>(corner) + static_cast<float>(i) / kSteps);
+        const float a1 =
+            0.5f * kPi * (static_cast<float>(corner) + static_cast<float>(i + 1) / kSteps);
+        triangle(o, {o.x + radius * std::cos(a0), o.y - radius * std::sin(a0)},
+                 {o.x + radius * std::cos(a1), o.y - radius * std::sin(a1)}, c, c, c);
+      }
+    }
+  }
+
+  /// A filled disc whose edge fades out over one pixel.
+  void disc(Point centre, float radius, const Rgba& c) {
+    constexpr int kSteps = 24;
+    const float inner = std::max(radius - 0.5f, 0.0f), outer = radius + 0.5f;
+    const Rgba clear = with_alpha(c, 0);
+    for (int i = 0; i < kSteps; ++i) {
+      const float a0 = 2 * kPi * static_cast<float>(i) / kSteps;
+      const float a1 = 2 * kPi * static_cast<float>(i + 1) / kSteps;
+      const Point d0{std::cos(a0), std::sin(a0)}, d1{std::cos(a1), std::sin(a1)};
+      const Point i0{centre.x + inner * d0.x, centre.y + inner * d0.y};
+      const Point i1{centre.x + inner * d1.x, centre.y + inner * d1.y};
+      triangle(centre, i0, i1, c, c, c);
+      quad(i0, {centre.x + outer * d0.x, centre.y + outer * d0.y},
+           {centre.x + outer * d1.x, centre.y + outer * d1.y}, i1, c, clear, clear, c);
+    }
+  }
+
+  /// A polyline `width` pixels wide with mitred joins and edges that fade out over one pixel,
+  /// which looks anti-aliased without multisampling.
+  void polyline(const std::vector<Point>& pts, float width, const Rgba& c) {
+    const std::size_t n = pts.size();
+    if (n < 2) return;
+    // The cross-section is a plateau with one-pixel ramps, covering `width` pixels in all.
+    // Lines thinner than a pixel have no plateau and a lower peak instead, so they get fainter
+    // rather than wider than they should be.
+    const float core = std::max(0.5f * width - 0.5f, 0.0f);
+    const float outer = width >= 1 ? core + 1.0f : 0.5f + 0.5f * width;
+    const float alpha = width >= 1 ? 1.0f : width / outer;
+    const Rgba solid = with_alpha(c, c[3] * alpha), clear = with_alpha(c, 0);
+    auto normal_of = [&](std::size_t i) {  // unit normal of segment i -> i+1
+      const float dx = pts[i + 1].x - pts[i].x, dy = pts[i + 1].y - pts[i].y;
+      const float len = std::sqrt(dx * dx + dy * dy);
+      return Point{-dy / len, dx / len};
+    };
+    auto offset_at = [&](std::size_t i) {  // mitre direction scaled to keep the width
+      if (i == 0) return normal_of(0);
+      if (i == n - 1) return normal_of(n - 2);
+      const Point a = normal_of(i - 1), b = normal_of(i);
+      Point m{a.x + b.x, a.y + b.y};
+      const float len = std::sqrt(m.x * m.x + m.y * m.y);
+      if (len < 1e-3f) return b;  // a full reversal has no mitre
+      m = {m.x / len, m.y / len};
+      // Limit the mitre so spikes of a noisy E(t) do not grow long points.
+      const float stretch = std::min(1.0f / std::max(m.x * b.x + m.y * b.y, 1e-3f), 2.0f);
+      return Point{m.x * stretch, m.y * stretch};
+    };
+    Point prev = offset_at(0);
+    for (std::size_t i = 0; i + 1 < n; ++i) {
+      const Point next = offset_at(i + 1);
+      const Point a = pts[i], b = pts[i + 1];
+      auto at = [](Point p, Point o, float s) { return Point{p.x + o.x * s, p.y + o.y * s}; };
+      if (core > 0)
+        quad(at(a, prev, -core), at(b, next, -core), at(b, next, core), at(a, prev, core), solid,
+             solid, solid, solid);
+      quad(at(a, prev, core), at(b, next, core), at(b, next, outer), at(a, prev, outer), solid,
+           solid, clear, clear);
+      quad(at(a, prev, -outer), at(b, next, -outer), at(b, next, -core), at(a, prev, -core), clear,
+           clear, solid, solid);
+      prev = next;
+    }
+  }
+
+ private:
+  const Font& font_;
+  float scale_;
+  std::vector<OverlayVertex>& out_;
+  float u_ = 0, v_ = 0;
+};
+
+/// Places panels in the frame's corners; panels sharing a corner stack away from it.
+class CornerLayout {
+ public:
+  CornerLayout(float width, float height, float margin)
+      : width_(width), height_(height), margin_(margin) {}
+
+  Box place(Corner corner, float w, float h) {
+    w = std::min(w, width_ - 2 * margin_);
+    h = std::min(h, height_ - 2 * margin_);
+    const auto i = static_cast<std::size_t>(corner);
+    const bool left = corner == Corner::kTopLeft || corner == Corner::kBottomLeft;
+    const bool top = corner == Corner::kTopLeft || corner == Corner::kTopRight;
+    const float x0 = left ? margin_ : width_ - margin_ - w;
+    const float y0 = top ? margin_ + used_[i] : height_ - margin_ - used_[i] - h;
+    used_[i] += h + 0.5f * margin_;
+    return {x0, y0, x0 + w, y0 + h};
+  }
+
+ private:
+  float width_, height_, margin_;
+  std::array<float, 4> used_{};
+};
+
+// ----- axis ticks
+
+struct Tick {
+  double value;
+  std::string label;  // empty: a minor tick
+};
+
+/// Formats a tick value compactly: "0", "0.5", "250", "2e5", "1.5e-3".
+std::string format_tick(double v, double step) {
+  if (v == 0) return "0";
+  char buf[32];
+  const double mag = std::abs(v);
+  if (mag >= 1e5 || mag < 1e-3) {
+    const int exponent = static_cast<int>(std::floor(std::log10(mag)));
+    double mantissa = v / std::pow(10.0, exponent);
+    mantissa = std::round(mantissa * 100) / 100;
+    std::snprintf(buf, sizeof buf, "%ge%d", mantissa, exponent);
+  } else {
+    const int decimals = std::clamp(-static_cast<int>(std::floor(std::log10(step))), 0, 6);
+    std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  }
+  return buf;
+}
+
+/// A round step (1, 2 or 5 times a power of ten) giving about `count` intervals over `span`.
+double nice_step(double span, double count) {
+  const double raw = span / std::max(count, 1.0);
+  const double decade = std::pow(10.0, std::floor(std::log10(raw)));
+  const double f = raw / decade;
+  return (f < 1.5 ? 1 : f < 3.5 ? 2 : f < 7.5 ? 5 : 10) * decade;
+}
+
+std::vector<Tick> linear_ticks(double lo, double hi, double count) {
+  std::vector<Tick> ticks;
+  const double step = nice_step(hi - lo, count);
+  const double first = std::ceil(lo / step - 1e-9);
+  for (double k = first; k * step <= hi + 1e-9 * step && ticks.size() < 64; ++k) {
+    const double v = k * step;
+    ticks.push_back({v, format_tick(v, step)});
+  }
+  return ticks;
+}
+
+/// Decades (labelled "1e2") with unlabelled minor ticks at 2..9 times each decade; ranges
+/// shorter than two decades get linear round ticks instead, which read better there.
+std::vector<Tick> log_ticks(double lo, double hi, double max_labels) {
+  const int first = static_cast<int>(std::ceil(std::log10(lo) - 1e-9));
+  const int last = static_cast<int>(std::floor(std::log10(hi) + 1e-9));
+  if (last - first < 1) return linear_ticks(lo, hi, std::min(max_labels, 4.0));
+  const int decades = last - first + 1;
+  const int every = static_cast<int>(std::ceil(decades / std::max(max_labels, 1.0)));
+  std::vector<Tick> ticks;
+  for (int k = first - 1; k <= last; ++k) {
+    const double decade = std::pow(10.0, k);
+    if (k >= first && (k - first) % every == 0) ticks.push_back({decade, "1e" + std::to_string(k)});
+    // Minor ticks would crowd a long axis; skip them when decades are narrow.
+    if (decades <= 8)
+      for (int m = 2; m <= 9; ++m)
+        if (m * decade >= lo && m * decade <= hi) ticks.push_back({m * decade, ""});
+  }
+  return ticks;
+}
+
+// ----- the three overlays
+
+struct PlotAxis {
+  bool log;
+  double lo, hi;
+  /// Fraction of the axis at t: 0 at lo, 1 at hi; t <= 0 on a log axis is at 0.
+  double fraction(double t) const {
+    if (log)
+      return t > 0 ? (std::log10(t) - std::log10(lo)) / (std::log10(hi) - std::log10(lo)) : 0;
+    return (t - lo) / (hi - lo);
+  }
+};
+
+PlotAxis time_axis(const FrameData& frame, const OverlaySettings& s) {
+  PlotAxis axis{s.plot_time_axis == TimeAxis::kLog, s.plot_t_min, s.plot_t_max};
+  const double last = frame.history_t.empty() ? frame.time : frame.history_t.back();
+  if (!std::isfinite(axis.lo) || (axis.log && axis.lo <= 0)) axis.lo = axis.log ? 1 : 0;
+  // Without an end time the axis runs to "now", but spans at least a decade from its start.
+  const double shortest = axis.lo > 0 ? axis.lo * 10 : axis.lo + 1;
+  if (!(axis.hi > 0) || !std::isfinite(axis.hi))
+    axis.hi = std::max(std::isfinite(last) ? last : 0.0, shortest);
+  if (!(axis.hi > axis.lo)) axis.hi = shortest;
+  return axis;
+}
+
+void draw_panel(Painter& p, const Box& b, const RenderSettings& settings) {
+  // A darker shade of the background, so the panel belongs to the scene rather than sitting on
+  // it; translucent so trails behind it stay faintly visible.
+  const auto& bg = settings.background;
+  p.rounded_rect(b, 0.35f * p.em(), {0.5f * bg[0], 0.5f * bg[1], 0.5f * bg[2], 0.78f});
+}
+
+void draw_plot(Painter& p, CornerLayout& layout, const FrameData& frame,
+               const RenderSettings& settings, float unit) {
+  const OverlaySettings& s = settings.overlay;
+  const float em = p.em();
+  const Box panel = layout.place(s.plot_corner, static_cast<float>(s.plot_width * settings.width),
+                                 static_cast<float>(s.plot_height * settings.height));
+  if (panel.width() <= 0 || panel.height() <= 0) return;
+  draw_panel(p, panel, settings);
+
+  const PlotAxis axis = time_axis(frame, s);
+  const float pad = 0.6f * em, tick = 0.3f * em, gap = 0.25f * em;
+  const float line_w = unit;
+  const float dot_radius = std::max(2.0f, 0.2f * em);
+  const std::string x_label = "t (s)", y_label = "E";
+  const std::string y_tick_label = "0.5";  // widest y tick label
+  // Plot area: room on the left for "E" and the y tick labels, below for the x tick labels
+  // and "t (s)", on the right for the current value, which sits right of the curve's end
+  // where it can never cover the curve (and which covers half of the last x tick label).
+  Box area{
+      panel.x0 + pad + p.text_width(y_label) + 3 * gap + p.text_width(y_tick_label) + gap + tick,
+      panel.y0 + pad + 0.5f * p.ascent(),
+      panel.x1 - pad - p.text_width("0.000") - dot_radius - 2 * gap,
+      panel.y1 - pad - tick - gap - 2 * (p.ascent() + p.descent()) - gap};
+  if (area.width() < 2 * em || area.height() < em) return;
+  auto x_at = [&](double t) {
+    return area.x0 + static_cast<float>(std::clamp(axis.fraction(t), 0.0, 1.0)) * area.width();
+  };
+  auto y_at = [&](double e) {
+    return area.y1 - static_cast<float>(std::clamp(e, 0.0, 1.0)) * area.height();
+  };
+
+  // Grid and ticks first, so the curve is drawn over them.
+  // As many x ticks as fit with at least 1.5 em between neighbouring labels.
+  std::vector<Tick> x_ticks;
+  for (double count = std::clamp(std::floor(area.width() / (3.0 * em)), 1.0, 10.0);; --count) {
+    x_ticks = axis.log ? log_ticks(axis.lo, axis.hi, count) : linear_ticks(axis.lo, axis.hi, count);
+    float widest = 0, closest = area.width();
+    float last_x = -1e9f;
+    for (const Tick& t : x_ticks) {
+      if (t.label.empty()) continue;
+      widest = std::max(widest, p.text_width(t.label));
+      closest = std::min(closest, x_at(t.value) - last_x);
+      last_x = x_at(t.value);
+    }
+    if (count <= 1 || widest + 1.5f * em <= closest) break;
+  }
+  const float label_baseline = area.y1 + tick + gap + p.ascent();
+  for (const Tick& t : x_ticks) {
+    const float x = x_at(t.value);
+    const bool major = !t.label.empty();
+    if (major) p.vline(x, area.y0, area.y1, line_w, kGrid);
+    p.vline(x, area.y1, area.y1 + (major ? tick : 0.6f * tick), line_w, kAxis);
+    if (major) p.text(t.label, x - 0.5f * p.text_width(t.label), label_baseline, kTextDim);
+  }
+  for (const double e : {0.0, 0.25, 0.5, 0.75, 1.0}) {
+    const float y = y_at(e);
+    const bool major = e == 0.0 || e == 0.5 || e == 1.0;
+    if (major && e > 0) p.hline(area.x0, area.x1, y, line_w, kGrid);
+    p.hline(area.x0 - (major ? tick : 0.6f * tick), area.x0, y, line_w, kAxis);
+    if (major) {
+      const std::string label = e == 0.0 ? "0" : e == 1.0 ? "1" : "0.5";
+      p.text(label, area.x0 - tick - gap - p.text_width(label),
+             y + 0.5f * (p.ascent() - p.descent()), kTextDim);
+    }
+  }
+  p.vline(area.x0, area.y0, area.y1 + 0.5f * line_w, line_w, kAxis);
+  p.hline(area.x0 - 0.5f * line_w, area.x1, area.y1, line_w, kAxis);
+  p.text(x_label, 0.5f * (area.x0 + area.x1 - p.text_width(x_label)),
+         label_baseline + p.descent() + gap + p.ascent(), kText);
+  p.text(y_label, panel.x0 + pad, 0.5f * (area.y0 + area.y1) + 0.5f * (p.ascent() - p.descent()),
+         kText);
+
+  // The history curve, clipped to the axis: it starts on the left edge (where t <= 0 on a log
+  // axis is put, too) and ends where it leaves on the right. Points closer than half a pixel
+  // to the last one add nothing but triangles.
+  std::vector<Point> pts;
+  const std::size_t n = std::min(frame.history_t.size(), frame.history_e.size());
+  pts.reserve(std::min<std::size_t>(n, 4096));
+  auto emit = [&](double f, double e, bool keep) {
+    const Point q{area.x0 + static_cast<float>(f) * area.width(), y_at(e)};
+    if (keep || pts.empty() || std::abs(q.x - pts.back().x) + std::abs(q.y - pts.back().y) >= 0.5f)
+      pts.push_back(q);
+  };
+  double prev_f = 0, prev_e = 0;
+  bool have_prev = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = frame.history_t[i], e = frame.history_e[i];
+    if (!std::isfinite(e) || std::isnan(t)) continue;
+    const double f = (axis.log && t <= 0) ? -INFINITY : axis.fraction(t);
+    if (f < 0) {  // before the axis: remembered only to enter at the left edge
+      prev_f = f;
+      prev_e = e;
+      have_prev = true;
+      continue;
+    }
+    if (pts.empty() && have_prev) {
+      emit(0, std::isfinite(prev_f) ? prev_e + (e - prev_e) * (0 - prev_f) / (f - prev_f) : prev_e,
+           true);
+    }
+    if (f > 1) {
+      if (have_prev && prev_f <= 1)
+        emit(1, prev_e + (e - prev_e) * (1 - std::max(prev_f, 0.0)) / (f - std::max(prev_f, 0.0)),
+             true);
+      break;
+    }
+    emit(f, e, i + 1 == n);
+    prev_f = f;
+    prev_e = e;
+    have_prev = true;
+  }
+  // Drop exact repeats (kept ends can coincide): a zero-length piece has no direction.
+  pts.erase(std::unique(pts.begin(), pts.end(),
+                        [](Point a, Point b) { return a.x == b.x && a.y == b.y; }),
+            pts.end());
+  p.polyline(pts, 2.0f * unit, kCurve);
+
+  // The current value: a dot on the curve and its number beside it.
+  const double now_f = axis.fraction(frame.time);
+  if (std::isfinite(frame.efficiency) && !std::isnan(now_f) && now_f <= 1 + 1e-9) {
+    const Point dot{x_at(frame.time), y_at(frame.efficiency)};
+    p.disc(dot, dot_radius, kCurve);
+    char buf[16];
+    std::snprintf(buf, sizeof buf, "%.3f", std::clamp(frame.efficiency, 0.0, 1.0));
+    // Centred on the dot, but inside the panel.
+    const float baseline =
+        std::max(std::min(dot.y + 0.5f * (p.ascent() - p.descent()), panel.y1 - pad),
+                 panel.y0 + pad + p.ascent());
+    p.text(buf, dot.x + dot_radius + gap, baseline, kText);
+  }
+}
+
+void draw_text_block(Painter& p, CornerLayout& layout, const FrameData& frame,
+                     const RenderSettings& settings) {
+  std::vector<std::pair<std::string, std::string>> lines;
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.1f s", frame.time);
+  lines.emplace_back("t", buf);
+  std::snprintf(buf, sizeof buf, "%.3f", frame.efficiency);
+  lines.emplace_back("E", buf);
+  lines.insert(lines.end(), frame.parameters.begin(), frame.parameters.end());
+
+  // The font is monospaced: padding the labels to one length lines up the '=' signs.
+  std::size_t label_len = 0;
+  for (const auto& l : lines) label_len = std::max(label_len, l.first.size());
+  float width = 0;
+  for (auto& l : lines) {
+    l.first.resize(label_len, ' ');
+    l.first += " = ";
+    width = std::max(width, p.text_width(l.first) + p.text_width(l.second));
+  }
+  const float pad = 0.6f * p.em();
+  const float height =
+      2 * pad + p.ascent() + p.descent() + static_cast<float>(lines.size() - 1) * p.line_height();
+  const Box panel = layout.place(settings.overlay.text_corner, width + 2 * pad, height);
+  draw_panel(p, panel, settings);
+  float baseline = panel.y0 + pad + p.ascent();
+  for (const auto& l : lines) {
+    p.text(l.first, panel.x0 + pad, baseline, kTextDim);
+    p.text(l.second, panel.x0 + pad + p.text_width(l.first), baseline, kText);
+    baseline += p.line_height();
+  }
+}
+
+/// The heading colour map as seen from above: the centre is straight up, the middle ring
+/// horizontal (azimuth around it, +x to the right, +y up) and the rim straight down: an
+/// azimuthal equidistant view of the whole sphere, so every colour a trail can have appears.
+void draw_heading_disc(Painter& p, Point centre, float radius) {
+  constexpr int kRings = 12, kSectors = 64;
+  auto point = [&](int ring, int sector) {
+    const float rho = static_cast<float>(ring) / kRings;
+    const float phi = 2 * kPi * static_cast<float>(sector) / kSectors;
+    return Point{centre.x + radius * rho * std::cos(phi), centre.y - radius * rho * std::sin(phi)};
+  };
+  auto color = [&](int ring, int sector) {
+    const float polar = kPi * static_cast<float>(ring) / kRings;
+    const float phi = 2 * kPi * static_cast<float>(sector) / kSectors;
+    const auto c = heading_color(std::sin(polar) * std::cos(phi), std::sin(polar) * std::sin(phi),
+                                 std::cos(polar));
+    return Rgba{c[0], c[1], c[2], 1.0f};
+  };
+  std::array<Rgba, kSectors + 1> inner, outer;
+  for (int j = 0; j <= kSectors; ++j) inner[static_cast<std::size_t>(j)] = color(0, j);
+  for (int ring = 0; ring < kRings; ++ring) {
+    for (int j = 0; j <= kSectors; ++j) outer[static_cast<std::size_t>(j)] = color(ring + 1, j);
+    for (int j = 0; j < kSectors; ++j) {
+      const auto a = static_cast<std::size_t>(j), b = static_cast<std::size_t>(j + 1);
+      if (ring == 0)
+        p.triangle(centre, point(1, j), point(1, j + 1), inner[a], outer[a], outer[b]);
+      else
+        p.quad(point(ring, j), point(ring + 1, j), point(ring + 1, j + 1), point(ring, j + 1),
+               inner[a], outer[a], outer[b], inner[b]);
+    }
+    inner = outer;
+  }
+  // Fade the rim over a pixel.
+  for (int j = 0; j < kSectors; ++j) {
+    const float phi0 = 2 * kPi * static_cast<float>(j) / kSectors;
+    const float phi1 = 2 * kPi * static_cast<float>(j + 1) / kSectors;
+    const float r = radius + 1;
+    const auto a = static_cast<std::size_t>(j), b = static_cast<std::size_t>(j + 1);
+    p.quad(point(kRings, j), {centre.x + r * std::cos(phi0), centre.y - r * std::sin(phi0)},
+           {centre.x + r * std::cos(phi1), centre.y - r * std::sin(phi1)}, point(kRings, j + 1),
+           outer[a], with_alpha(outer[a], 0), with_alpha(outer[b], 0), outer[b]);
+  }
+}
+
+void draw_legend(Painter& p, CornerLayout& layout, const RenderSettings& settings) {
+  const float em = p.em(), pad = 0.6f * em;
+  if (settings.color_mode == ColorMode::kHeading) {
+    const std::string caption = "heading";
+    const float radius = 2.2f * em;
+    const float width = std::max(2 * radius + 2, p.text_width(caption)) + 2 * pad;
+    const float height = 2 * pad + 2 * radius + 2 + 0.5f * em + p.ascent() + p.descent();
+    const Box panel = layout.place(settings.overlay.legend_corner, width, height);
+    draw_panel(p, panel, settings);
+    const Point centre{0.5f * (panel.x0 + panel.x1), panel.y0 + pad + 1 + radius};
+    draw_heading_disc(p, centre, radius);
+    p.text(caption, centre.x - 0.5f * p.text_width(caption),
+           centre.y + radius + 1 + 0.5f * em + p.ascent(), kText);
+  } else {
+    // One colour for every agent: a swatch of it and what it stands for.
+    const std::string caption = "agents";
+    const float swatch = 0.8f * em;
+    const float width = 2 * pad + swatch + 0.5f * em + p.text_width(caption);
+    const float height = 2 * pad + p.ascent() + p.descent();
+    const Box panel = layout.place(settings.overlay.legend_corner, width, height);
+    draw_panel(p, panel, settings);
+    const float mid = panel.y0 + pad + 0.5f * (p.ascent() + p.descent());
+    const auto& c = settings.palette_color;
+    p.rounded_rect(
+        {panel.x0 + pad, mid - 0.5f * swatch, panel.x0 + pad + swatch, mid + 0.5f * swatch},
+        0.2f * swatch, {c[0], c[1], c[2], 1.0f});
+    p.text(caption, panel.x0 + pad + swatch + 0.5f * em, panel.y0 + pad + p.ascent(), kText);
+  }
+}
+
+}  // namespace
+
+std::vector<OverlayVertex> build_overlay(const FrameData& frame, const RenderSettings& settings,
+                                         const Font& font) {
+  std::vector<OverlayVertex> out;
+  const OverlaySettings& s = settings.overlay;
+  if (settings.width <= 0 || settings.height <= 0 || !(s.plot || s.text || s.legend)) return out;
+  out.reserve(16384);
+  const auto width = static_cast<float>(settings.width);
+  const auto height = static_cast<float>(settings.height);
+  // Sizes follow the frame height (a 1080-line frame is the reference), so small and large
+  // frames look alike; lines keep at least a pixel.
+  const float unit = height / 1080.0f;
+  Painter painter(font, overlay_font_size(settings), out);
+  CornerLayout layout(width, height, 0.022f * height);
+  if (s.plot) draw_plot(painter, layout, frame, settings, unit);
+  if (s.text) draw_text_block(painter, layout, frame, settings);
+  if (s.legend) draw_legend(painter, layout, settings);
+  // Panels too large for a tiny frame are squeezed rather than drawn off it.
+  for (auto& v : out) {
+    v.x = std::clamp(v.x, 0.0f, width);
+    v.y = std::clamp(v.y, 0.0f, height);
+  }
+  return out;
+}
+
+}  // namespace floc
