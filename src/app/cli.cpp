@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "app/output.h"
+#include "app/render_command.h"
 #include "app/run_command.h"
 #include "app/run_info.h"
 #include "scene/scene.h"
@@ -41,6 +42,14 @@ int floc_main(int argc, char** argv) {
   Common run_args;
   CLI::App* run = app.add_subcommand("run", "simulate a scene: efficiency.tsv and run.json");
   add_common(run, run_args);
+  Common render_args;
+  std::string egl_device;
+  CLI::App* render = app.add_subcommand(
+      "render", "simulate and record a scene: MP4 movie, PNG frames, still, efficiency.tsv");
+  add_common(render, render_args);
+  render->add_option("--egl-device", egl_device,
+                     "EGL device: auto, software, surfaceless, default, or an index "
+                     "(default: $FLOC_EGL_DEVICE or auto)");
   CLI::App* keys = app.add_subcommand("keys", "list every scene key with its default and range");
   (void)keys;
 
@@ -56,6 +65,10 @@ int floc_main(int argc, char** argv) {
     if (keys->parsed()) {
       std::cout << describe_keys();
       return kExitOk;
+    }
+    if (render->parsed()) {
+      const Scene scene = load_scene(render_args.scene_path, render_args.sets);
+      return render_command(scene, RenderOptions{render_args.job, egl_device});
     }
     if (run->parsed()) {
       const Scene scene = load_scene(run_args.scene_path, run_args.sets);

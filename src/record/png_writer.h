@@ -1,0 +1,20 @@
+#pragma once
+// PNG frames: one RGBA image per file, written atomically (to "<path>.part", then renamed)
+// so that a crash or a full disk never leaves a truncated file that looks complete.
+
+#include <cstdint>
+#include <string>
+
+namespace floc {
+
+/// Writes `rgba` (height x width x 4 bytes, tightly packed rows) as an 8-bit RGBA PNG at
+/// `path`. `flip_rows`: the input rows are bottom-up (as glReadPixels returns them) and are
+/// written top-down. Writes "<path>.part" and renames it to `path`; on failure removes the
+/// .part file and throws std::runtime_error naming the path and the OS reason.
+void write_png(const std::string& path, int width, int height, const std::uint8_t* rgba,
+               bool flip_rows);
+
+/// File name of frame `index` in a PNG sequence: png_frame_name(123) == "frame_000123.png".
+std::string png_frame_name(int index);
+
+}  // namespace floc

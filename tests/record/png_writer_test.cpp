@@ -1,0 +1,125 @@
+// Tests src/record/png_writer.cpp: pixels survive a write/read round trip (both row
+// orders), the write is atomic (no .part left) and failures name the path.
+
+#include "record/png_writer.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wconversion"
+#pragma GCC diagnostic ignored "-Wsign-conversion"
+#pragma GCC diagnostic ignored "-Wunused-function"
+#pragma GCC diagnostic ignored "-Wshadow"
+#define STB_IMAGE_STATIC
+#define STB_IMAGE_IMPLEMENTATION
+#include <stb/stb_image.h>
+#pragma GCC diagnostic pop
+
+namespace floc {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A fresh directory per test, so tests can run in parallel (ctest -j).
+fs::path scratch_dir() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const fs::path dir = fs::path(FLOC_BINARY_DIR) / "test_scratch" / "record" /
+                       (std::string(info->test_suite_name()) + "." + info->name());
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// A 3x2 image whose every byte differs, so any swapped row, column or channel shows.
+constexpr int kWidth = 3, kHeight = 2;
+std::vector<std::uint8_t> test_image() {
+  std::vector<std::uint8_t> rgba(kWidth * kHeight * 4);
+  for (std::size_t i = 0; i < rgba.size(); ++i) rgba[i] = static_cast<std::uint8_t>(10 * i + 5);
+  return rgba;
+}
+
+std::vector<std::uint8_t> read_png(const fs::path& path, int& width, int& height) {
+  int channels = 0;
+  stbi_uc* data = stbi_load(path.c_str(), &width, &height, &channels, 4);
+  if (data == nullptr) throw std::runtime_error("stbi_load failed: " + path.string());
+  std::vector<std::uint8_t> pixels(data, data + static_cast<std::size_t>(width) * height * 4);
+  stbi_image_free(data);
+  return pixels;
+}
+
+TEST(PngWriter, RoundTripKeepsEveryPixel) {
+  const fs::path path = scratch_dir() / "top_down.png";
+  const auto rgba = test_image();
+  write_png(path.string(), kWidth, kHeight, rgba.data(), /*flip_rows=*/false);
+
+  int width = 0, height = 0;
+  EXPECT_EQ(read_png(path, width, height), rgba);
+  EXPECT_EQ(width, kWidth);
+  EXPECT_EQ(height, kHeight);
+  EXPECT_FALSE(fs::exists(path.string() + ".part"));
+}
+
+TEST(PngWriter, FlipRowsWritesBottomUpInputTopDown) {
+  const fs::path path = scratch_dir() / "bottom_up.png";
+  const auto rgba = test_image();
+  write_png(path.string(), kWidth, kHeight, rgba.data(), /*flip_rows=*/true);
+
+  int width = 0, height = 0;
+  const auto pixels = read_png(path, width, height);
+  ASSERT_EQ(pixels.size(), rgba.size());
+  const std::size_t row_bytes = kWidth * 4;
+  for (std::size_t y = 0; y < kHeight; ++y) {
+    for (std::size_t x = 0; x < row_bytes; ++x) {
+      EXPECT_EQ(pixels[y * row_bytes + x], rgba[(kHeight - 1 - y) * row_bytes + x])
+          << "row " << y << " byte " << x;
+    }
+  }
+}
+
+TEST(PngWriter, ReplacesAnExistingFile) {
+  const fs::path path = scratch_dir() / "again.png";
+  auto rgba = test_image();
+  write_png(path.string(), kWidth, kHeight, rgba.data(), false);
+  rgba[0] = 255;
+  write_png(path.string(), kWidth, kHeight, rgba.data(), false);
+  int width = 0, height = 0;
+  EXPECT_EQ(read_png(path, width, height)[0], 255);
+}
+
+TEST(PngWriter, UnwritablePathThrowsNamingIt) {
+  const std::string path = (scratch_dir() / "no_such_dir" / "frame.png").string();
+  const auto rgba = test_image();
+  try {
+    write_png(path, kWidth, kHeight, rgba.data(), false);
+    FAIL() << "expected std::runtime_error";
+  } catch (const std::runtime_error& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find(path), std::string::npos) << message;
+    EXPECT_NE(message.find("No such file or directory"), std::string::npos) << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  }
+  EXPECT_FALSE(fs::exists(path));
+}
+
+TEST(PngWriter, BadSizeThrows) {
+  const std::string path = (scratch_dir() / "empty.png").string();
+  const auto rgba = test_image();
+  EXPECT_THROW(write_png(path, 0, kHeight, rgba.data(), false), std::runtime_error);
+  EXPECT_FALSE(fs::exists(path));
+  EXPECT_FALSE(fs::exists(path + ".part"));
+}
+
+TEST(PngWriter, FrameNamesHaveSixDigits) {
+  EXPECT_EQ(png_frame_name(0), "frame_000000.png");
+  EXPECT_EQ(png_frame_name(123), "frame_000123.png");
+  EXPECT_EQ(png_frame_name(999999), "frame_999999.png");
+}
+
+}  // namespace
+}  // namespace floc
