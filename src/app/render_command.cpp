@@ -99,6 +99,7 @@ int render_command(const Scene& scene_in, const RenderOptions& options) {
   if (settings.overlay.plot_t_max <= 0) settings.overlay.plot_t_max = scene.run.duration;
   const int threads = apply_threads(job.threads);
   install_stop_handlers();
+  set_ffmpeg_log_verbose(false);  // libx264's statistics are noise on a terminal
   const auto wall_start = std::chrono::steady_clock::now();
   auto wall = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

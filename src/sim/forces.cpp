@@ -3,6 +3,8 @@
 #include <array>
 #include <cmath>
 
+#include <omp.h>
+
 #include "sim/parallel.h"
 
 namespace floc {
@@ -15,83 +17,30 @@ double noise_magnitude(const ModelParams& model, double h) {
 
 namespace {
 
-// The pair loop works on GCC vectors: the compiler maps them onto whatever SIMD the target
-// has, and because every lane does the same IEEE operations in the same order, the bits do
-// not depend on -march.
-static_assert(NeighborList::kLanes == 4);
-
-// Four partners of one agent in one GCC vector.
-using V4 = double __attribute__((vector_size(4 * sizeof(double))));
-using M4 = long long __attribute__((vector_size(4 * sizeof(long long))));
-
-inline V4 lane_minimum_image(V4 d, double box, double half) {
-  const V4 zero = {0, 0, 0, 0};
-  const V4 plus = {box, box, box, box};
-  return d - (d > half ? plus : zero) + (d < -half ? plus : zero);
-}
-
-// The repulsion of one block: agent i and four partners j[0..3]. Lanes of padding (j == i)
-// and of partners at or beyond R give exactly zero. Returns the block's sum, its lanes
-// added in a fixed order, so the bits do not depend on who runs it or on -march.
-inline std::array<double, 3> repulsion_block(int i, const int* j, const double* px,
-                                             const double* py, const double* pz, double box,
-                                             double cutoff2, double strength) {
+// The force of each listed pair on its first agent, into f (pairs x 3). A plain loop of
+// independent IEEE operations that the compiler vectorises with gathers; each element gets
+// the same bits whatever the vector width, so -march does not change results.
+void pair_forces(const NeighborList& list, int p0, int p1, const double* __restrict px,
+                 const double* __restrict py, const double* __restrict pz, double box,
+                 double cutoff2, double strength, double* __restrict fx, double* __restrict fy,
+                 double* __restrict fz) {
   const double half = box / 2;
-  const V4 zero = {0, 0, 0, 0};
-  const V4 one = {1, 1, 1, 1};
-  const V4 xi = {px[i], px[i], px[i], px[i]};
-  const V4 yi = {py[i], py[i], py[i], py[i]};
-  const V4 zi = {pz[i], pz[i], pz[i], pz[i]};
-  const V4 xj = {px[j[0]], px[j[1]], px[j[2]], px[j[3]]};
-  const V4 yj = {py[j[0]], py[j[1]], py[j[2]], py[j[3]]};
-  const V4 zj = {pz[j[0]], pz[j[1]], pz[j[2]], pz[j[3]]};
-  const M4 self = {i, i, i, i};
-  const M4 jv = {j[0], j[1], j[2], j[3]};
-  const V4 dx = lane_minimum_image(xi - xj, box, half);
-  const V4 dy = lane_minimum_image(yi - yj, box, half);
-  const V4 dz = lane_minimum_image(zi - zj, box, half);
-  const V4 r2 = dx * dx + dy * dy + dz * dz;
-  const M4 inside = (r2 < cutoff2) & (jv != self);
-  const V4 safe_r2 = inside ? r2 : one;  // no lane divides by zero
-  V4 root;
-  for (int l = 0; l < 4; ++l) root[l] = __builtin_sqrt(safe_r2[l]);
-  const V4 s = inside ? strength / (safe_r2 * root) : zero;
-  const V4 fx = s * dx, fy = s * dy, fz = s * dz;
-  return {(fx[0] + fx[1]) + (fx[2] + fx[3]), (fy[0] + fy[1]) + (fy[2] + fy[3]),
-          (fz[0] + fz[1]) + (fz[2] + fz[3])};
-}
-
-// Repulsion from the neighbour list for agents [a0, a1): one flat loop over their blocks
-// (no per-agent loop, whose unpredictable exits cost more than the arithmetic for rows of
-// a few blocks), four blocks per iteration so their sqrt/div latencies overlap.
-void add_repulsion_blocks(const NeighborList& list, int a0, int a1, const double* px,
-                          const double* py, const double* pz, double box, double cutoff2,
-                          double strength, Vec3Array& out) {
-  const int* blocks = list.blocks();
-  const int* owner = list.block_agent();
-  const int b0 = list.first_block()[a0], b1 = list.first_block()[a1];
-  double* ox = out.x.data();
-  double* oy = out.y.data();
-  double* oz = out.z.data();
-  auto block = [&](int b) {
-    return repulsion_block(owner[b], blocks + 4 * static_cast<std::size_t>(b), px, py, pz, box,
-                           cutoff2, strength);
-  };
-  auto add = [&](int b, const std::array<double, 3>& f) {
-    const int i = owner[b];
-    ox[i] += f[0];
-    oy[i] += f[1];
-    oz[i] += f[2];
-  };
-  int b = b0;
-  for (; b + 4 <= b1; b += 4) {
-    const auto f0 = block(b), f1 = block(b + 1), f2 = block(b + 2), f3 = block(b + 3);
-    add(b, f0);  // in block order: an agent's sum is the same however blocks are grouped
-    add(b + 1, f1);
-    add(b + 2, f2);
-    add(b + 3, f3);
+  const int* __restrict pi = list.pair_i();
+  const int* __restrict pj = list.pair_j();
+  for (int q = p0; q < p1; ++q) {
+    const int i = pi[q], j = pj[q];
+    const double dx = minimum_image(px[i] - px[j], box, half);
+    const double dy = minimum_image(py[i] - py[j], box, half);
+    const double dz = minimum_image(pz[i] - pz[j], box, half);
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    // Beyond R (but inside the skin) the force is exactly zero; r2 -> 1 avoids 0/0 there.
+    const bool inside = r2 < cutoff2;
+    const double safe = inside ? r2 : 1.0;
+    const double s = inside ? strength / (safe * std::sqrt(safe)) : 0.0;
+    fx[q] = s * dx;
+    fy[q] = s * dy;
+    fz[q] = s * dz;
   }
-  for (; b < b1; ++b) add(b, block(b));
 }
 
 // No cutoff: every other agent, in index order, nearest image.
@@ -122,7 +71,8 @@ inline void repulsion_all_pairs(int i, int n, const double* px, const double* py
 
 void compute_accelerations(const ModelParams& model, const NeighborList* list,
                            const Vec3Array& position, const Vec3Array& velocity,
-                           Vec3Array& heading, const NoiseDraw& noise, Vec3Array& out) {
+                           Vec3Array& heading, const NoiseDraw& noise, Vec3Array& out,
+                           Vec3Array& pair_force) {
   const int n = position.size();
   const double box = model.box, cutoff2 = model.cutoff * model.cutoff;
   const double strength = model.repulsion / model.mass;
@@ -165,10 +115,69 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
     out.y[idx] = ay;
     out.z[idx] = az;
   });
-  if (strength != 0 && list != nullptr)
-    for_each_agent_range(n, [&](int a0, int a1) {
-      add_repulsion_blocks(*list, a0, a1, px, py, pz, box, cutoff2, strength, out);
-    });
+  if (strength == 0 || list == nullptr) return;
+
+  // Each pair once, then added to both agents in increasing pair order (see neighbor_list.h).
+  const int pairs = list->pair_count();
+  if (pair_force.size() < pairs) pair_force.resize_keep(pairs + pairs / 4);
+  double* fx = pair_force.x.data();
+  double* fy = pair_force.y.data();
+  double* fz = pair_force.z.data();
+  double* ox = out.x.data();
+  double* oy = out.y.data();
+  double* oz = out.z.data();
+  if (n < kParallelAgents) {
+    pair_forces(*list, 0, pairs, px, py, pz, box, cutoff2, strength, fx, fy, fz);
+    // Scatter in pair order. Agent i's own pairs are contiguous and its partners j > i,
+    // so its sum can stay in registers while the reactions go to later agents.
+    const int* pj = list->pair_j();
+    const int* first = list->first_pair();
+    for (int i = 0; i < n; ++i) {
+      double ax = ox[i], ay = oy[i], az = oz[i];
+      for (int q = first[i]; q < first[i + 1]; ++q) {
+        const int j = pj[q];
+        ax += fx[q];
+        ay += fy[q];
+        az += fz[q];
+        ox[j] -= fx[q];
+        oy[j] -= fy[q];
+        oz[j] -= fz[q];
+      }
+      ox[i] = ax;
+      oy[i] = ay;
+      oz[i] = az;
+    }
+    return;
+  }
+#pragma omp parallel
+  {
+    const int threads = omp_get_num_threads(), t = omp_get_thread_num();
+    pair_forces(*list, static_cast<int>(static_cast<long>(pairs) * t / threads),
+                static_cast<int>(static_cast<long>(pairs) * (t + 1) / threads), px, py, pz, box,
+                cutoff2, strength, fx, fy, fz);
+#pragma omp barrier
+    const int* incident = list->incident();
+    const int* first = list->first_incident();
+#pragma omp for schedule(static)
+    for (int k = 0; k < n; ++k) {
+      double ax = ox[k], ay = oy[k], az = oz[k];
+      for (int e = first[k]; e < first[k + 1]; ++e) {
+        const int code = incident[e], q = code >> 1;
+        if (code & 1) {  // k is the pair's second agent: the reaction
+          ax -= fx[q];
+          ay -= fy[q];
+          az -= fz[q];
+        } else {
+          ax += fx[q];
+          ay += fy[q];
+          az += fz[q];
+        }
+      }
+      ox[k] = ax;
+      oy[k] = ay;
+      oz[k] = az;
+    }
+  }
 }
 
 }  // namespace floc

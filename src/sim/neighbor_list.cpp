@@ -42,13 +42,12 @@ void NeighborList::configure(int agents, double box, double cutoff, double skin)
   cell_start_.assign(static_cast<std::size_t>(cells) + 1, 0);
   cell_of_.assign(static_cast<std::size_t>(agents), 0);
   cell_agents_.assign(static_cast<std::size_t>(agents), 0);
-  padded_count_.assign(static_cast<std::size_t>(agents), 0);
+  row_count_.assign(static_cast<std::size_t>(agents), 0);
   // A first guess of the row length: the mean count in a sphere of radius reach, doubled.
   const double pi = 3.14159265358979323846;
   const double mean = agents * 4.0 / 3.0 * pi * reach_ * reach_ * reach_ / (box * box * box);
-  capacity_ = std::min(agents + kLanes, static_cast<int>(2 * mean) + 16);
-  capacity_ = (capacity_ + kLanes - 1) / kLanes * kLanes;
-  neighbors_.assign(static_cast<std::size_t>(agents) * static_cast<std::size_t>(capacity_), 0);
+  capacity_ = std::min(agents, static_cast<int>(mean) + 16);
+  rows_.assign(static_cast<std::size_t>(agents) * static_cast<std::size_t>(capacity_), 0);
 }
 
 void NeighborList::bin(const Vec3Array& p) {
@@ -70,7 +69,7 @@ void NeighborList::bin(const Vec3Array& p) {
     cell_agents_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of_[static_cast<std::size_t>(i)])]++)] = i;
 }
 
-void NeighborList::build(const Vec3Array& p) {
+void NeighborList::build(const Vec3Array& p, bool incident) {
   bin(p);
   ++builds_;
   const double box = box_, half = box_ / 2, reach2 = reach_ * reach_;
@@ -79,7 +78,7 @@ void NeighborList::build(const Vec3Array& p) {
 #pragma omp parallel for schedule(static) reduction(max : longest) if (agents_ >= 4096)
     for (int i = 0; i < agents_; ++i) {
       const auto idx = static_cast<std::size_t>(i);
-      int* out = neighbors_.data() + idx * static_cast<std::size_t>(capacity_);
+      int* out = rows_.data() + idx * static_cast<std::size_t>(capacity_);
       const double xi = p.x[idx], yi = p.y[idx], zi = p.z[idx];
       const int* cells = neighbor_cells_.data() +
                          static_cast<std::size_t>(cell_of_[idx]) * static_cast<std::size_t>(stencil_);
@@ -88,41 +87,52 @@ void NeighborList::build(const Vec3Array& p) {
         const auto cell = static_cast<std::size_t>(cells[s]);
         for (int k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
           const int j = cell_agents_[static_cast<std::size_t>(k)];
+          if (j <= i) continue;  // each pair once, from its first agent
           const auto jdx = static_cast<std::size_t>(j);
           const double dx = minimum_image(xi - p.x[jdx], box, half);
           const double dy = minimum_image(yi - p.y[jdx], box, half);
           const double dz = minimum_image(zi - p.z[jdx], box, half);
-          if (j != i && dx * dx + dy * dy + dz * dz < reach2) {
+          if (dx * dx + dy * dy + dz * dz < reach2) {
             if (n < capacity_) out[n] = j;
             ++n;
           }
         }
       }
-      const int padded = (n + kLanes - 1) / kLanes * kLanes;
-      for (int k = n; k < std::min(padded, capacity_); ++k) out[k] = i;  // masked: j == i
-      padded_count_[idx] = padded;
-      longest = std::max(longest, padded);
+      row_count_[idx] = n;
+      longest = std::max(longest, n);
     }
     if (longest <= capacity_) break;
-    capacity_ = longest + longest / 4 + kLanes;
-    capacity_ = (capacity_ + kLanes - 1) / kLanes * kLanes;
-    neighbors_.assign(static_cast<std::size_t>(agents_) * static_cast<std::size_t>(capacity_), 0);
+    capacity_ = longest + longest / 4 + 4;
+    rows_.assign(static_cast<std::size_t>(agents_) * static_cast<std::size_t>(capacity_), 0);
   }
-  // Compact the rows so the force loop can run over all blocks without a per-agent loop
-  // (whose unpredictable exits cost more than the arithmetic for short rows).
-  first_block_.resize(static_cast<std::size_t>(agents_) + 1);
-  first_block_[0] = 0;
-  for (int i = 0; i < agents_; ++i)
-    first_block_[static_cast<std::size_t>(i) + 1] =
-        first_block_[static_cast<std::size_t>(i)] + padded_count_[static_cast<std::size_t>(i)] / kLanes;
-  const auto blocks = static_cast<std::size_t>(first_block_.back());
-  blocks_.resize(blocks * kLanes);
-  block_agent_.resize(blocks);
+  pair_i_.clear();
+  pair_j_.clear();
+  first_pair_.resize(static_cast<std::size_t>(agents_) + 1);
   for (int i = 0; i < agents_; ++i) {
     const auto idx = static_cast<std::size_t>(i);
-    const int* src = neighbors_.data() + idx * static_cast<std::size_t>(capacity_);
-    std::copy(src, src + padded_count_[idx], blocks_.begin() + kLanes * first_block_[idx]);
-    std::fill(block_agent_.begin() + first_block_[idx], block_agent_.begin() + first_block_[idx + 1], i);
+    first_pair_[idx] = static_cast<int>(pair_i_.size());
+    const int* row = rows_.data() + idx * static_cast<std::size_t>(capacity_);
+    for (int k = 0; k < row_count_[idx]; ++k) {
+      pair_i_.push_back(i);
+      pair_j_.push_back(row[k]);
+    }
+  }
+  first_pair_.back() = static_cast<int>(pair_i_.size());
+  if (!incident) return;
+  // Counting sort of the pair ends by agent, visiting pairs in order: each agent's list is
+  // in increasing pair order, the order in which the serial scatter adds them.
+  first_incident_.assign(static_cast<std::size_t>(agents_) + 1, 0);
+  for (std::size_t q = 0; q < pair_i_.size(); ++q) {
+    ++first_incident_[static_cast<std::size_t>(pair_i_[q]) + 1];
+    ++first_incident_[static_cast<std::size_t>(pair_j_[q]) + 1];
+  }
+  for (std::size_t k = 1; k < first_incident_.size(); ++k) first_incident_[k] += first_incident_[k - 1];
+  incident_.resize(2 * pair_i_.size());
+  std::vector<int> fill(first_incident_.begin(), first_incident_.end() - 1);
+  for (std::size_t q = 0; q < pair_i_.size(); ++q) {
+    const int code = 2 * static_cast<int>(q);
+    incident_[static_cast<std::size_t>(fill[static_cast<std::size_t>(pair_i_[q])]++)] = code;
+    incident_[static_cast<std::size_t>(fill[static_cast<std::size_t>(pair_j_[q])]++)] = code + 1;
   }
 }
 

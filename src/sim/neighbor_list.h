@@ -1,13 +1,13 @@
 #pragma once
 // Verlet neighbour list built on a cell grid, so the cost of the force loop is O(N).
 //
-// Each agent's row holds every other agent within R + skin (minimum image) found by a
-// cell grid of side >= R + skin. The list stays valid until some agent may have moved by
-// skin/2 since the build; the simulation keeps a cheap upper bound on that displacement
-// and asks for a rebuild. Rows are full (j in i's row and i in j's row) so each agent's
-// force is summed by one thread in a fixed order: results do not depend on thread count.
-// Rows are padded to a multiple of kLanes with the agent's own index (masked by the
-// force loop), so the loop runs in fixed groups of lanes that vectorise.
+// The list holds every pair (i < j) closer than R + skin (minimum image), found with a cell
+// grid of side >= R + skin. It stays valid until some agent may have moved by skin/2 since
+// the build; the simulation keeps a cheap upper bound on that displacement and asks for a
+// rebuild. Each pair's force is computed once (Newton's third law) and then added to both
+// agents in increasing pair order: serially by scattering over the pairs, or on several
+// threads by gathering each agent's incident pairs, which are listed in that same order, so
+// both give the same bits.
 
 #include <vector>
 
@@ -17,27 +17,23 @@ namespace floc {
 
 class NeighborList {
  public:
-  static constexpr int kLanes = 4;
-
   /// Sets the geometry. `cutoff` > 0; the list holds pairs closer than cutoff + skin.
   void configure(int agents, double box, double cutoff, double skin);
 
-  /// Rebuilds from wrapped positions (N x 3).
-  void build(const Vec3Array& position);
+  /// Rebuilds from wrapped positions (N x 3). `incident` also builds incident().
+  void build(const Vec3Array& position, bool incident);
 
-  /// Agent i's partners (a multiple of kLanes entries, padded with i itself).
-  int row_length(int i) const {
-    const auto k = static_cast<std::size_t>(i);
-    return kLanes * (first_block_[k + 1] - first_block_[k]);
-  }
-  const int* row(int i) const {
-    return blocks_.data() + kLanes * static_cast<std::size_t>(first_block_[static_cast<std::size_t>(i)]);
-  }
-  /// All rows back to back as blocks of kLanes partners (blocks x kLanes).
-  const int* blocks() const { return blocks_.data(); }
-  /// The agent each block belongs to (blocks), and agent i's first block (agents + 1).
-  const int* block_agent() const { return block_agent_.data(); }
-  const int* first_block() const { return first_block_.data(); }
+  int pair_count() const { return static_cast<int>(pair_i_.size()); }
+  /// The pairs: first and second agent of each (pairs), first < second.
+  const int* pair_i() const { return pair_i_.data(); }
+  const int* pair_j() const { return pair_j_.data(); }
+  /// Pairs are grouped by first agent: agent i's are [first_pair()[i], first_pair()[i+1]).
+  const int* first_pair() const { return first_pair_.data(); }
+  /// Agent k's incident pairs, in increasing pair order, at incident()[first_incident()[k]
+  /// .. first_incident()[k+1]), each 2p (k is first of pair p) or 2p+1 (k is second).
+  const int* incident() const { return incident_.data(); }
+  const int* first_incident() const { return first_incident_.data(); }
+
   double skin() const { return skin_; }
   int cells_per_side() const { return cells_per_side_; }
   long builds() const { return builds_; }
@@ -48,13 +44,14 @@ class NeighborList {
   int agents_ = 0;
   double box_ = 0, reach_ = 0, skin_ = 0;
   int cells_per_side_ = 1;
-  int capacity_ = 0;                     // row stride, a multiple of kLanes
+  int capacity_ = 0;                     // row stride of rows_
   long builds_ = 0;
-  std::vector<int> neighbors_;           // agents x capacity_
-  std::vector<int> padded_count_;        // agents
-  std::vector<int> blocks_;              // the rows compacted, blocks x kLanes
-  std::vector<int> block_agent_;         // blocks
-  std::vector<int> first_block_;         // agents + 1
+  std::vector<int> rows_;                // agents x capacity_: partners j > i of each i
+  std::vector<int> row_count_;           // agents
+  std::vector<int> pair_i_, pair_j_;     // pairs
+  std::vector<int> first_pair_;          // agents + 1
+  std::vector<int> incident_;            // 2 x pairs
+  std::vector<int> first_incident_;      // agents + 1
   std::vector<int> cell_of_;             // agents
   std::vector<int> cell_start_;          // cells + 1, counting sort offsets
   std::vector<int> cell_agents_;         // agents, sorted by cell then index

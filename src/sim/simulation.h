@@ -81,6 +81,7 @@ class Simulation {
   std::int64_t step_ = 0;          // t = step * dt; negative during equilibration
   bool bad_ = false;
   Vec3Array mid_position_, mid_velocity_;
+  Vec3Array pair_force_;           // scratch of the force loop
 };
 
 template <class Progress>

@@ -16,6 +16,12 @@ struct Vec3Array {
     z.assign(static_cast<std::size_t>(n), 0.0);
   }
   int size() const { return static_cast<int>(x.size()); }
+  /// Resizes keeping the values (new entries are 0).
+  void resize_keep(int n) {
+    x.resize(static_cast<std::size_t>(n));
+    y.resize(static_cast<std::size_t>(n));
+    z.resize(static_cast<std::size_t>(n));
+  }
 };
 
 /// The mutable state of the agents (like mjData): positions wrapped into [0, L)^3,

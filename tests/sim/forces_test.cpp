@@ -23,12 +23,12 @@ Vec3Array two_agent_accel(double box, double cutoff, std::array<double, 3> a,
   NeighborList list;
   if (cutoff > 0) {
     list.configure(2, box, cutoff, 1.0);
-    list.build(s.position);
+    list.build(s.position, false);
   }
-  Vec3Array out;
+  Vec3Array out, scratch;
   out.resize(2);
   compute_accelerations(m, cutoff > 0 ? &list : nullptr, s.position, s.velocity, s.heading, {},
-                        out);
+                        out, scratch);
   return out;
 }
 
@@ -92,7 +92,7 @@ TEST(SelfPropulsion, RelaxesSpeedAlongHeading) {
   test::set_agent(s, 0, 1, 1, 1, 0, 1.2, 1.6);  // |v| = 2
   Vec3Array out;
   out.resize(1);
-  compute_accelerations(m, nullptr, s.position, s.velocity, s.heading, {}, out);
+  compute_accelerations(m, nullptr, s.position, s.velocity, s.heading, {}, out, out);
   // (v0 - |v|) / tau = 1.5 along (0, 0.6, 0.8)
   EXPECT_NEAR(out.x[0], 0.0, 1e-15);
   EXPECT_NEAR(out.y[0], 0.9, 1e-14);
@@ -107,7 +107,7 @@ TEST(SelfPropulsion, ZeroSpeedKeepsPreviousHeading) {
   s.heading.z[0] = 1;
   Vec3Array out;
   out.resize(1);
-  compute_accelerations(m, nullptr, s.position, s.velocity, s.heading, {}, out);
+  compute_accelerations(m, nullptr, s.position, s.velocity, s.heading, {}, out, out);
   EXPECT_EQ(out.x[0], 0.0);
   EXPECT_EQ(out.z[0], m.speed / m.relaxation_time);
   EXPECT_TRUE(std::isfinite(out.y[0]));

@@ -58,12 +58,12 @@ TEST_P(NeighborSearch, ForcesEqualAllPairs) {
     NeighborList list;
     if (cutoff > 0) {
       list.configure(g.agents, box, cutoff, 1.0);
-      list.build(s.position);
+      list.build(s.position, true);
     }
-    Vec3Array got;
+    Vec3Array got, scratch;
     got.resize(g.agents);
     compute_accelerations(m, cutoff > 0 ? &list : nullptr, s.position, s.velocity, s.heading, {},
-                          got);
+                          got, scratch);
     const Vec3Array want = brute_force(s.position, box, cutoff);
     double scale = 0;
     for (int i = 0; i < g.agents; ++i)
@@ -78,10 +78,53 @@ TEST_P(NeighborSearch, ForcesEqualAllPairs) {
 }
 
 // L/R = 5 (5 cells), 3.2 (3 cells, non-integer), 2.5 (2 cells: stencil wraps), 1.5 (1 cell),
-// and 0 meaning no cutoff.
+// and 0 meaning no cutoff; 3000 agents take the multi-threaded (gather) path.
 INSTANTIATE_TEST_SUITE_P(BoxOverCutoff, NeighborSearch,
                          ::testing::Values(Geometry{5, 300}, Geometry{3.2, 200}, Geometry{2.5, 150},
-                                           Geometry{1.5, 80}, Geometry{0, 120}));
+                                           Geometry{1.5, 80}, Geometry{0, 120}, Geometry{5, 3000}));
+
+// The serial path scatters pair forces; the threaded path (N >= 2048) gathers each agent's
+// incident pairs. Both must give the same bits: scatter here by hand and compare.
+TEST(NeighborList, GatherPathEqualsSerialScatterBitwise) {
+  const int n = 3000;
+  const double box = 50 * std::cbrt(n / 200.0);
+  ModelParams m;
+  m.agents = n;
+  m.box = box;
+  AgentState s = test::empty_state(n);
+  for (int i = 0; i < n; ++i) {
+    const auto u = uniform2(5, 3, static_cast<std::uint32_t>(i), RandomPurpose::kPlacement, 0);
+    const auto w = uniform2(5, 3, static_cast<std::uint32_t>(i), RandomPurpose::kPlacement, 1);
+    test::set_agent(s, i, u[0] * box, u[1] * box, w[0] * box, m.speed, 0, 0);  // no propulsion
+  }
+  NeighborList list;
+  list.configure(n, box, m.cutoff, 1.0);
+  list.build(s.position, true);
+  Vec3Array got, scratch;
+  got.resize(n);
+  compute_accelerations(m, &list, s.position, s.velocity, s.heading, {}, got, scratch);
+  Vec3Array want;
+  want.resize(n);
+  const double half = box / 2;
+  for (int q = 0; q < list.pair_count(); ++q) {
+    const auto i = static_cast<std::size_t>(list.pair_i()[q]);
+    const auto j = static_cast<std::size_t>(list.pair_j()[q]);
+    const double dx = minimum_image(s.position.x[i] - s.position.x[j], box, half);
+    const double dy = minimum_image(s.position.y[i] - s.position.y[j], box, half);
+    const double dz = minimum_image(s.position.z[i] - s.position.z[j], box, half);
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    const double f = r2 < 100 ? 1.0 / (r2 * std::sqrt(r2)) : 0.0;
+    want.x[i] += f * dx;
+    want.y[i] += f * dy;
+    want.z[i] += f * dz;
+    want.x[j] -= f * dx;
+    want.y[j] -= f * dy;
+    want.z[j] -= f * dz;
+  }
+  EXPECT_EQ(got.x, want.x);
+  EXPECT_EQ(got.y, want.y);
+  EXPECT_EQ(got.z, want.z);
+}
 
 TEST(NeighborList, FewCellsPerSideCountEachPairOnce) {
   for (double box : {25.0, 15.0, 32.0}) {
@@ -90,9 +133,12 @@ TEST(NeighborList, FewCellsPerSideCountEachPairOnce) {
     AgentState s = test::empty_state(2);
     test::set_agent(s, 0, 1, 1, 1, 0, 0, 0);
     test::set_agent(s, 1, 3, 1, 1, 0, 0, 0);
-    list.build(s.position);
+    list.build(s.position, true);
     int found = 0;
-    for (int k = 0; k < list.row_length(0); ++k) found += list.row(0)[k] == 1;
+    for (int k = 0; k < list.pair_count(); ++k)
+      found += list.pair_i()[k] == 0 && list.pair_j()[k] == 1;
+    EXPECT_EQ(list.pair_count(), 1);
+    EXPECT_EQ(list.first_incident()[2] - list.first_incident()[0], 2);
     EXPECT_EQ(found, 1) << "box " << box << " cells " << list.cells_per_side();
   }
 }

@@ -1,0 +1,103 @@
+// `floc render` end to end through the real binary. Suites named *GLTest need EGL
+// (llvmpipe is enough); `ctest -E GLTest` skips them on machines without it.
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
+#include "cli_util.h"
+
+namespace floc {
+namespace {
+
+namespace fs = std::filesystem;
+using test::floc;
+
+// Width and height from a PNG's IHDR chunk.
+std::pair<int, int> png_size(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  unsigned char h[24] = {};
+  in.read(reinterpret_cast<char*>(h), sizeof h);
+  auto be32 = [&](int o) { return (h[o] << 24) | (h[o + 1] << 16) | (h[o + 2] << 8) | h[o + 3]; };
+  return {be32(16), be32(20)};
+}
+
+const std::string kSmall =
+    " --set render.width=320 --set render.height=240 --set render.frames=12"
+    " --set run.duration=3 --set render.start=1 --set render.schedule=log"
+    " --set overlay.font_size=9 -q";
+
+TEST(RenderGLTest, WritesMovieFramesStillAndRunJson) {
+  const auto dir = test::scratch("render-basic");
+  const auto r = floc("render " + test::scene_path("fig2.toml") + " -o " + dir.string() + kSmall +
+                      " --set output.png=true --set output.still=true");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(fs::exists(dir / "fig2.mp4"));
+  EXPECT_FALSE(fs::exists(dir / "fig2.mp4.part"));
+  int pngs = 0;
+  for (const auto& e : fs::directory_iterator(dir / "frames")) pngs += e.path().extension() == ".png";
+  EXPECT_EQ(pngs, 12);
+  EXPECT_EQ(png_size(dir / "frames" / "frame_000000.png"), std::make_pair(320, 240));
+  EXPECT_EQ(png_size(dir / "still.png"), std::make_pair(640, 240));
+  const std::string json = test::read_text(dir / "run.json");
+  EXPECT_NE(json.find("\"status\": \"complete\""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"frames\": 12,"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"gl_renderer\": \""), std::string::npos);
+  EXPECT_NE(json.find("\"encoder\": \"libx264\""), std::string::npos) << json;
+  // The movie's efficiency log is the same as `floc run` writes for the same scene.
+  const auto plain = test::scratch("render-basic-run");
+  ASSERT_EQ(floc("run " + test::scene_path("fig2.toml") + " -o " + plain.string() + kSmall).code, 0);
+  EXPECT_EQ(test::read_text(dir / "efficiency.tsv"), test::read_text(plain / "efficiency.tsv"));
+}
+
+TEST(RenderGLTest, InterruptLeavesNoMovie) {
+  const auto dir = test::scratch("render-interrupt");
+  const std::string cmd = std::string(FLOC_EXE) + " render " + test::scene_path("fig2.toml") +
+                          " -o " + dir.string() +
+                          " --set render.width=320 --set render.height=240 -q"
+                          " --set run.duration=100000 --set render.frames=100000";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", ("exec " + cmd + " >/dev/null 2>&1").c_str(), nullptr);
+    _exit(127);
+  }
+  for (int i = 0; i < 400 && !fs::exists(dir / "fig2.mp4.part"); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_FALSE(fs::exists(dir / "fig2.mp4"));
+  EXPECT_FALSE(fs::exists(dir / "fig2.mp4.part"));
+  EXPECT_NE(test::read_text(dir / "run.json").find("\"status\": \"interrupted\""), std::string::npos);
+}
+
+// No EGL display: a one-line error, a non-zero exit, and nothing written. `floc run`
+// does not need EGL at all.
+TEST(RenderWithoutEgl, OneLineErrorAndNothingWritten) {
+  const auto dir = test::scratch("render-no-egl");
+  const auto r = floc("render " + test::scene_path("fig2.toml") + " -o " + dir.string() +
+                      " --egl-device none" + kSmall);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+  EXPECT_EQ(r.out.rfind("floc: EGL", 0), 0u) << r.out;
+  EXPECT_NE(r.out.find("libegl-mesa0"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir));
+  const auto ok = floc("run " + test::scene_path("fig2.toml") + " -o " + dir.string() + kSmall);
+  EXPECT_EQ(ok.code, 0) << ok.out;
+}
+
+TEST(RenderGLTest, UnwritableOutputDirectory) {
+  const auto r = floc("render " + test::scene_path("fig2.toml") + " -o /proc/floc-no" + kSmall);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out.rfind("floc: cannot create output directory /proc/floc-no: ", 0), 0u) << r.out;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+}
+
+}  // namespace
+}  // namespace floc
