@@ -10,6 +10,7 @@
 #include <map>
 #include <memory>
 
+#include "sim/forces.h"
 #include "sim/simulation.h"
 
 namespace {
@@ -50,6 +51,35 @@ BENCHMARK(BM_MidpointStep)
     ->MinTime(2.0)
     ->UseRealTime()
     ->Unit(benchmark::kMicrosecond);
+
+// The parts of a step, for the paper's system: one force evaluation and one list build.
+void BM_ForceEvaluation(benchmark::State& state) {
+  omp_set_num_threads(1);
+  const floc::SimConfig c = paper_density(static_cast<int>(state.range(0)));
+  floc::Simulation sim(c);
+  sim.advance(10);
+  floc::NeighborList list;
+  list.configure(c.model.agents, c.model.box, c.model.cutoff, 0.1 * c.model.cutoff);
+  list.build(sim.state().position, false);
+  floc::AgentState s = sim.state();
+  floc::Vec3Array out, scratch;
+  out.resize(c.model.agents);
+  for (auto _ : state) {
+    floc::compute_accelerations(c.model, &list, s.position, s.velocity, s.heading, {}, out, scratch);
+    benchmark::DoNotOptimize(out.x.data());
+  }
+  state.counters["pairs"] = list.pair_count();
+}
+BENCHMARK(BM_ForceEvaluation)->Arg(200)->Unit(benchmark::kMicrosecond);
+
+void BM_NeighborListBuild(benchmark::State& state) {
+  const floc::SimConfig c = paper_density(static_cast<int>(state.range(0)));
+  floc::Simulation sim(c);
+  floc::NeighborList list;
+  list.configure(c.model.agents, c.model.box, c.model.cutoff, 0.1 * c.model.cutoff);
+  for (auto _ : state) list.build(sim.state().position, false);
+}
+BENCHMARK(BM_NeighborListBuild)->Arg(200)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

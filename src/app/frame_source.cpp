@@ -71,6 +71,7 @@ void FrameSource::log_efficiency() {
   const Efficiency e = sim_.efficiency();
   std::fprintf(tsv_, "%.10g\t%.17g\t%.17g\t%.17g\t%.17g\n", sim_.time(), e.value, e.heading[0],
                e.heading[1], e.heading[2]);
+  std::fflush(tsv_);
   if (history_t_.empty() || sim_.time() > history_t_.back()) {
     history_t_.push_back(sim_.time());
     history_e_.push_back(e.value);

@@ -32,6 +32,7 @@ namespace {
 void write_efficiency_line(std::FILE* f, double t, const Efficiency& e) {
   std::fprintf(f, "%.10g\t%.17g\t%.17g\t%.17g\t%.17g\n", t, e.value, e.heading[0], e.heading[1],
                e.heading[2]);
+  std::fflush(f);  // a run can be followed with tail -f
 }
 
 }  // namespace

@@ -17,10 +17,12 @@ double noise_magnitude(const ModelParams& model, double h) {
 
 namespace {
 
-// The force of each listed pair on its first agent, into f (pairs x 3). A plain loop of
-// independent IEEE operations that the compiler vectorises with gathers; each element gets
-// the same bits whatever the vector width, so -march does not change results.
-void pair_forces(const NeighborList& list, int p0, int p1, const double* __restrict px,
+// The force of each listed pair on its first agent, into f (pairs x 3): independent IEEE
+// operations, the same bits whatever -march says.
+// Not vectorised: on the CPUs measured (AMD Zen 5) AVX-512 gathers made this loop 2x slower
+// than scalar loads.
+__attribute__((optimize("no-tree-vectorize"))) void pair_forces(
+    const NeighborList& list, int p0, int p1, const double* __restrict px,
                  const double* __restrict py, const double* __restrict pz, double box,
                  double cutoff2, double strength, double* __restrict fx, double* __restrict fy,
                  double* __restrict fz) {
@@ -40,6 +42,43 @@ void pair_forces(const NeighborList& list, int p0, int p1, const double* __restr
     fx[q] = s * dx;
     fy[q] = s * dy;
     fz[q] = s * dz;
+  }
+}
+
+// Serially: each pair's force computed once and added in pair order, agent i's sum in
+// registers (its pairs are contiguous, its partners later agents), the reaction scattered.
+// The same arithmetic, in the same order, as pair_forces + the gather of the threaded path.
+// Not vectorised, for the same reason as pair_forces.
+__attribute__((optimize("no-tree-vectorize"))) void add_repulsion_serial(
+    const NeighborList& list, int n, const double* __restrict px, const double* __restrict py,
+    const double* __restrict pz, double box, double cutoff2, double strength, double* ax,
+    double* ay, double* az) {
+  const double half = box / 2;
+  const int* pj = list.pair_j();
+  const int* first = list.first_pair();
+  for (int i = 0; i < n; ++i) {
+    double sx = ax[i], sy = ay[i], sz = az[i];
+    const double xi = px[i], yi = py[i], zi = pz[i];
+    for (int q = first[i]; q < first[i + 1]; ++q) {
+      const int j = pj[q];
+      const double dx = minimum_image(xi - px[j], box, half);
+      const double dy = minimum_image(yi - py[j], box, half);
+      const double dz = minimum_image(zi - pz[j], box, half);
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      const bool inside = r2 < cutoff2;
+      const double safe = inside ? r2 : 1.0;
+      const double f = inside ? strength / (safe * std::sqrt(safe)) : 0.0;
+      const double fx = f * dx, fy = f * dy, fz = f * dz;
+      sx += fx;
+      sy += fy;
+      sz += fz;
+      ax[j] -= fx;
+      ay[j] -= fy;
+      az[j] -= fz;
+    }
+    ax[i] = sx;
+    ay[i] = sy;
+    az[i] = sz;
   }
 }
 
@@ -80,75 +119,60 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
   const double noise_scale = noise.magnitude / model.mass;
   const double *px = position.x.data(), *py = position.y.data(), *pz = position.z.data();
 
-  for_each_agent(n, [&](int i) {
-    const auto idx = static_cast<std::size_t>(i);
-    // Self-propulsion changes only the speed, along the current heading.
-    const double vx = velocity.x[idx], vy = velocity.y[idx], vz = velocity.z[idx];
-    const double speed = std::sqrt(vx * vx + vy * vy + vz * vz);
-    double ux, uy, uz;
-    if (speed > 0) {
-      const double inv_speed = 1 / speed;
-      ux = vx * inv_speed;
-      uy = vy * inv_speed;
-      uz = vz * inv_speed;
-      heading.x[idx] = ux;
-      heading.y[idx] = uy;
-      heading.z[idx] = uz;
-    } else {  // the heading of a stopped agent is undefined: keep the previous one
-      ux = heading.x[idx];
-      uy = heading.y[idx];
-      uz = heading.z[idx];
+  // Self-propulsion changes only the speed, along the current heading. Written with
+  // selects rather than branches so the loop vectorises.
+  double* __restrict hx = heading.x.data();
+  double* __restrict hy = heading.y.data();
+  double* __restrict hz = heading.z.data();
+  const double* __restrict vxs = velocity.x.data();
+  const double* __restrict vys = velocity.y.data();
+  const double* __restrict vzs = velocity.z.data();
+  double* __restrict ax = out.x.data();
+  double* __restrict ay = out.y.data();
+  double* __restrict az = out.z.data();
+  for_each_agent_range(n, [&](int a0, int a1) {
+    for (int i = a0; i < a1; ++i) {
+      const double vx = vxs[i], vy = vys[i], vz = vzs[i];
+      const double speed = std::sqrt(vx * vx + vy * vy + vz * vz);
+      const bool moving = speed > 0;  // a stopped agent keeps its previous heading
+      const double inv_speed = 1 / (moving ? speed : 1.0);
+      const double ux = moving ? vx * inv_speed : hx[i];
+      const double uy = moving ? vy * inv_speed : hy[i];
+      const double uz = moving ? vz * inv_speed : hz[i];
+      hx[i] = ux;
+      hy[i] = uy;
+      hz[i] = uz;
+      const double relax = (v0 - speed) * inv_tau;
+      ax[i] = ux * relax;
+      ay[i] = uy * relax;
+      az[i] = uz * relax;
     }
-    const double relax = (v0 - speed) * inv_tau;
-    double ax = ux * relax, ay = uy * relax, az = uz * relax;
-
-    if (strength != 0 && list == nullptr)
-      repulsion_all_pairs(i, n, px, py, pz, box, strength, ax, ay, az);
-    if (noise_scale != 0) {
+  });
+  if (noise_scale != 0)
+    for_each_agent(n, [&](int i) {
       const auto u = unit_vector(noise.seed, noise.step, static_cast<std::uint32_t>(i),
                                  noise.purpose);
-      ax += noise_scale * u[0];
-      ay += noise_scale * u[1];
-      az += noise_scale * u[2];
-    }
-    out.x[idx] = ax;
-    out.y[idx] = ay;
-    out.z[idx] = az;
-  });
+      ax[i] += noise_scale * u[0];
+      ay[i] += noise_scale * u[1];
+      az[i] += noise_scale * u[2];
+    });
+  if (strength != 0 && list == nullptr)
+    for_each_agent(n, [&](int i) {
+      repulsion_all_pairs(i, n, px, py, pz, box, strength, ax[i], ay[i], az[i]);
+    });
   if (strength == 0 || list == nullptr) return;
 
   // Each pair once, then added to both agents in increasing pair order (see neighbor_list.h).
   const int pairs = list->pair_count();
   if (pair_force.size() < pairs) pair_force.resize_keep(pairs + pairs / 4);
+  if (n < kParallelAgents) {
+    add_repulsion_serial(*list, n, px, py, pz, box, cutoff2, strength, ax, ay, az);
+    return;
+  }
+  // On threads: all pair forces first, then each agent gathers its incident pairs.
   double* fx = pair_force.x.data();
   double* fy = pair_force.y.data();
   double* fz = pair_force.z.data();
-  double* ox = out.x.data();
-  double* oy = out.y.data();
-  double* oz = out.z.data();
-  if (n < kParallelAgents) {
-    pair_forces(*list, 0, pairs, px, py, pz, box, cutoff2, strength, fx, fy, fz);
-    // Scatter in pair order. Agent i's own pairs are contiguous and its partners j > i,
-    // so its sum can stay in registers while the reactions go to later agents.
-    const int* pj = list->pair_j();
-    const int* first = list->first_pair();
-    for (int i = 0; i < n; ++i) {
-      double ax = ox[i], ay = oy[i], az = oz[i];
-      for (int q = first[i]; q < first[i + 1]; ++q) {
-        const int j = pj[q];
-        ax += fx[q];
-        ay += fy[q];
-        az += fz[q];
-        ox[j] -= fx[q];
-        oy[j] -= fy[q];
-        oz[j] -= fz[q];
-      }
-      ox[i] = ax;
-      oy[i] = ay;
-      oz[i] = az;
-    }
-    return;
-  }
 #pragma omp parallel
   {
     const int threads = omp_get_num_threads(), t = omp_get_thread_num();
@@ -160,22 +184,22 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
     const int* first = list->first_incident();
 #pragma omp for schedule(static)
     for (int k = 0; k < n; ++k) {
-      double ax = ox[k], ay = oy[k], az = oz[k];
+      double sx = ax[k], sy = ay[k], sz = az[k];
       for (int e = first[k]; e < first[k + 1]; ++e) {
         const int code = incident[e], q = code >> 1;
         if (code & 1) {  // k is the pair's second agent: the reaction
-          ax -= fx[q];
-          ay -= fy[q];
-          az -= fz[q];
+          sx -= fx[q];
+          sy -= fy[q];
+          sz -= fz[q];
         } else {
-          ax += fx[q];
-          ay += fy[q];
-          az += fz[q];
+          sx += fx[q];
+          sy += fy[q];
+          sz += fz[q];
         }
       }
-      ox[k] = ax;
-      oy[k] = ay;
-      oz[k] = az;
+      ax[k] = sx;
+      ay[k] = sy;
+      az[k] = sz;
     }
   }
 }

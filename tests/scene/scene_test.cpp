@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 namespace floc {
 namespace {
 
@@ -122,6 +124,22 @@ INSTANTIATE_TEST_SUITE_P(
                "bad.toml:3: render.start = 0 must be > 0 for render.schedule = \"log\""},
         Broken{"model = 3\n", {},
                "bad.toml:1: unknown key 'model' (`floc keys` lists the allowed keys)"}));
+
+}  // namespace
+}  // namespace floc
+
+namespace floc {
+namespace {
+
+TEST(Scene, EveryShippedSceneLoads) {
+  int count = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(FLOC_SOURCE_DIR) + "/scenes")) {
+    if (e.path().extension() != ".toml") continue;
+    EXPECT_NO_THROW(load_scene(e.path().string())) << e.path();
+    ++count;
+  }
+  EXPECT_GE(count, 2);
+}
 
 }  // namespace
 }  // namespace floc

@@ -1,0 +1,35 @@
+#pragma once
+// The camera: view and projection matrices from CameraSettings (glm, no GL).
+
+#include <glm/glm.hpp>
+
+#include "render/render_settings.h"
+
+namespace floc {
+
+/// View and projection of one frame, in world units (m). z is up; the camera looks at the
+/// cube centre (L/2, L/2, L/2) from `distance * L` away.
+struct Camera {
+  glm::mat4 view{1.0f};        ///< world -> eye (right-handed, looking down -z)
+  glm::mat4 projection{1.0f};  ///< eye -> clip (OpenGL conventions, y up)
+  glm::vec3 eye{0.0f};         ///< eye position (m); for orthographic, a point on the axis
+  glm::vec3 forward{0.0f};     ///< unit view direction
+  bool orthographic = false;
+  int width = 1, height = 1;   ///< the frame size the aspect ratio was taken from (pixels)
+
+  /// Pixel position of world point `p` with the origin at the top-left of the frame, and
+  /// the eye-space depth (distance in front of the eye, m) in z.
+  glm::vec3 to_pixels(const glm::vec3& p) const;
+  /// Pixels per metre at world point `p` (for sizes given in metres, e.g. heads).
+  float pixels_per_metre(const glm::vec3& p) const;
+};
+
+/// Builds the camera of a frame: `settings.azimuth + orbit_rate * movie_time` degrees about
+/// z (0 looks along +y, positive turns counter-clockwise seen from above), `elevation`
+/// degrees above the xy plane (90 looks straight down; the image's up is then the azimuth
+/// direction), `distance` in units of `box` from the cube centre. Orthographic views show
+/// the same extent at the cube centre as the perspective `fov` would.
+Camera make_camera(const CameraSettings& settings, double box, int width, int height,
+                   double movie_time);
+
+}  // namespace floc

@@ -1,0 +1,176 @@
+#include "render/gl_instances.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+
+#include "render/color.h"
+
+namespace floc {
+
+std::vector<Rgb> agent_colors(const FrameData& frame, const RenderSettings& settings) {
+  const auto n = static_cast<std::size_t>(std::max(frame.agents, 0));
+  std::vector<Rgb> colors(n, settings.palette_color);
+  if (settings.color_mode == ColorMode::kPalette) return colors;
+  const bool have_velocity = frame.velocity.size() >= 3 * n;
+  for (std::size_t i = 0; i < n; ++i) {
+    // Without velocities heading_color's zero-velocity grey is the honest answer.
+    colors[i] = have_velocity ? heading_color(frame.velocity[3 * i], frame.velocity[3 * i + 1],
+                                              frame.velocity[3 * i + 2])
+                              : heading_color(0, 0, 0);
+  }
+  return colors;
+}
+
+float trail_alpha(float age, float max_age) {
+  if (!(max_age > 0)) return 1.0f;
+  const float fresh = std::clamp(1.0f - age / max_age, 0.0f, 1.0f);
+  // Blending is in linear light, where a linear ramp looks as if it lingered at full
+  // strength and then vanished; a power makes the fade look even.
+  return std::pow(fresh, 1.3f);
+}
+
+float trail_taper(float age, float max_age) {
+  if (!(max_age > 0)) return 1.0f;
+  const float fresh = std::clamp(1.0f - age / max_age, 0.0f, 1.0f);
+  return 0.35f + 0.65f * fresh;
+}
+
+void build_trail_instances(const std::vector<TrailSegment>& segments,
+                           const std::vector<Rgb>& colors, float max_age, float width_px,
+                           std::vector<TrailInstance>& out) {
+  out.clear();
+  const std::size_t count = segments.size();
+  out.resize(count);
+  // Pieces i-1 and i are one polyline when they belong to one agent and meet (to rounding:
+  // cuts at faces produce the shared point from the same arithmetic, but be tolerant).
+  auto joined = [&](std::size_t i) {
+    if (i == 0 || i >= count) return false;
+    const TrailSegment& p = segments[i - 1];
+    const TrailSegment& q = segments[i];
+    if (p.agent != q.agent) return false;
+    const float tolerance = 1e-5f * (1.0f + std::abs(p.b[0]) + std::abs(p.b[1]) + std::abs(p.b[2]));
+    for (int k = 0; k < 3; ++k) {
+      if (std::abs(p.b[static_cast<std::size_t>(k)] - q.a[static_cast<std::size_t>(k)]) > tolerance)
+        return false;
+    }
+    return true;
+  };
+  const Rgb grey{0.6f, 0.6f, 0.6f};
+  float start_age = 0;
+  for (std::size_t i = 0; i < count; ++i) {
+    const TrailSegment& s = segments[i];
+    TrailInstance& t = out[i];
+    const bool from_previous = joined(i);
+    // A joined piece starts exactly where the previous one ends, with the same age, so both
+    // compute the same joint in the shader.
+    t.start = from_previous ? segments[i - 1].b : s.a;
+    start_age = from_previous ? segments[i - 1].age_b : s.age_a;
+    t.prev = from_previous ? out[i - 1].start : t.start;
+    t.end = s.b;
+    t.next = joined(i + 1) ? segments[i + 1].b : s.b;
+    const auto agent = static_cast<std::size_t>(s.agent);
+    t.color = agent < colors.size() ? colors[agent] : grey;
+    t.fade = {trail_alpha(start_age, max_age), trail_alpha(s.age_b, max_age),
+              width_px * trail_taper(start_age, max_age), width_px * trail_taper(s.age_b, max_age)};
+  }
+}
+
+void build_cube_lines(double box, const RenderSettings& settings, float pixel_scale,
+                      std::vector<LineInstance>& out) {
+  out.clear();
+  const auto l = static_cast<float>(box);
+  const Rgb& c = settings.cube_color;
+  if (settings.floor_grid) {
+    // Ten cells a side, faint, thinner than the edges; the outermost lines are cube edges.
+    constexpr int kCells = 10;
+    const std::array<float, 4> grid{c[0], c[1], c[2], 0.16f};
+    const float width = std::max(1.0f * pixel_scale, 0.75f);
+    for (int i = 1; i < kCells; ++i) {
+      const float x = l * static_cast<float>(i) / kCells;
+      out.push_back({{x, 0, 0}, {x, l, 0}, grid, width});
+      out.push_back({{0, x, 0}, {l, x, 0}, grid, width});
+    }
+  }
+  // Edges stay at least one pixel wide and nearly opaque: the cube frames every frame.
+  const std::array<float, 4> edge{c[0], c[1], c[2], 0.9f};
+  const float width = std::max(1.5f * pixel_scale, 1.0f);
+  for (int axis = 0; axis < 3; ++axis) {
+    const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+    for (int corner = 0; corner < 4; ++corner) {
+      Vec3f a{}, b{};
+      a[static_cast<std::size_t>(u)] = b[static_cast<std::size_t>(u)] = (corner & 1) ? l : 0;
+      a[static_cast<std::size_t>(v)] = b[static_cast<std::size_t>(v)] = (corner & 2) ? l : 0;
+      b[static_cast<std::size_t>(axis)] = l;
+      out.push_back({a, b, edge, width});
+    }
+  }
+}
+
+void build_head_instances(const FrameData& frame, const RenderSettings& settings,
+                          const std::vector<Rgb>& colors, std::vector<HeadInstance>& out) {
+  out.clear();
+  if (settings.head_shape == HeadShape::kNone || frame.samples < 1) return;
+  const auto n = static_cast<std::size_t>(std::max(frame.agents, 0));
+  const auto s = static_cast<std::size_t>(frame.samples);
+  if (frame.trail.size() < n * s * 3) return;
+  const bool have_velocity = frame.velocity.size() >= 3 * n;
+  const auto radius = static_cast<float>(settings.head_size * frame.box);
+  out.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float* p = frame.trail.data() + (i * s + s - 1) * 3;
+    HeadInstance& h = out[i];
+    h.centre = {p[0], p[1], p[2]};
+    h.direction = have_velocity ? Vec3f{frame.velocity[3 * i], frame.velocity[3 * i + 1],
+                                        frame.velocity[3 * i + 2]}
+                                : Vec3f{1, 0, 0};
+    h.color = i < colors.size() ? colors[i] : settings.palette_color;
+    h.radius = radius;
+  }
+}
+
+std::vector<float> arrow_cone_mesh(int sides) {
+  // Tip 2.2 radii ahead, base 0.8 behind: the cone's centre of area sits near the agent.
+  constexpr float kTip = 2.2f, kBase = -0.8f;
+  constexpr float kHeight = kTip - kBase;
+  std::vector<float> mesh;
+  auto vertex = [&](float x, float y, float z, float nx, float ny, float nz) {
+    mesh.insert(mesh.end(), {x, y, z, nx, ny, nz});
+  };
+  const float slope = 1.0f / std::sqrt(kHeight * kHeight + 1.0f);
+  for (int i = 0; i < sides; ++i) {
+    const float t0 = 6.2831853f * static_cast<float>(i) / static_cast<float>(sides);
+    const float t1 = 6.2831853f * static_cast<float>(i + 1) / static_cast<float>(sides);
+    const float tm = 0.5f * (t0 + t1);
+    const float c0 = std::cos(t0), s0 = std::sin(t0), c1 = std::cos(t1), s1 = std::sin(t1);
+    // Side: smooth normals, the tip's normal taken mid-way between the two base vertices.
+    vertex(c0, s0, kBase, kHeight * c0 * slope, kHeight * s0 * slope, slope);
+    vertex(c1, s1, kBase, kHeight * c1 * slope, kHeight * s1 * slope, slope);
+    vertex(0, 0, kTip, kHeight * std::cos(tm) * slope, kHeight * std::sin(tm) * slope, slope);
+    // Base.
+    vertex(0, 0, kBase, 0, 0, -1);
+    vertex(c1, s1, kBase, 0, 0, -1);
+    vertex(c0, s0, kBase, 0, 0, -1);
+  }
+  return mesh;
+}
+
+std::vector<float> unit_cube_faces() {
+  std::vector<float> mesh;
+  for (int axis = 0; axis < 3; ++axis) {
+    const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+    for (float side : {0.0f, 1.0f}) {
+      const float corners[6][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 0}, {1, 1}, {0, 1}};
+      for (const auto& c : corners) {
+        float p[3];
+        p[axis] = side;
+        p[u] = c[0];
+        p[v] = c[1];
+        mesh.insert(mesh.end(), {p[0], p[1], p[2]});
+      }
+    }
+  }
+  return mesh;
+}
+
+}  // namespace floc

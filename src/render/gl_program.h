@@ -1,0 +1,40 @@
+#pragma once
+// GLSL programs loaded from shaders/ at run time (one file per stage).
+
+#include <string>
+
+#include "render/gl_functions.h"
+
+namespace floc {
+
+/// The folder shaders are read from: $FLOC_SHADER_DIR if set, else the build's FLOC_SHADER_DIR.
+std::string shader_directory();
+
+/// A linked vertex + fragment program. Move-only; deletes the program with it (the GL
+/// context must still be current then).
+class GlProgram {
+ public:
+  GlProgram() = default;
+  /// Reads `<shader_directory()>/<vertex_file>` and `.../<fragment_file>`, compiles and links;
+  /// `defines` (e.g. "#define HEAD_DISC\n") goes after each file's #version line, to build
+  /// variants of one file. Throws std::runtime_error with one line naming a missing file, or
+  /// the file and the GL info log of a failed compile or link.
+  GlProgram(const GlFunctions& gl, const std::string& vertex_file,
+            const std::string& fragment_file, const std::string& defines = "");
+  ~GlProgram();
+  GlProgram(GlProgram&& other) noexcept;
+  GlProgram& operator=(GlProgram&& other) noexcept;
+  GlProgram(const GlProgram&) = delete;
+  GlProgram& operator=(const GlProgram&) = delete;
+
+  /// The GL program name (0 when empty).
+  GLuint id() const { return id_; }
+  /// Location of uniform `name`, -1 if the program has none by that name (GL ignores -1).
+  GLint uniform(const char* name) const { return gl_->GetUniformLocation(id_, name); }
+
+ private:
+  const GlFunctions* gl_ = nullptr;
+  GLuint id_ = 0;
+};
+
+}  // namespace floc

@@ -1,0 +1,554 @@
+#include "render/renderer.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstddef>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include "render/camera.h"
+#include "render/gl_functions.h"
+#include "render/gl_instances.h"
+#include "render/gl_program.h"
+#include "render/overlay.h"
+#include "render/trail_geometry.h"
+
+namespace floc {
+namespace {
+
+/// A vertex buffer rewritten every frame. Its storage only grows (geometrically) and is
+/// otherwise rewritten in place: the renderer keeps one set of these per readback slot, so
+/// the frame that last used a buffer has finished (its pixels were read) before it is
+/// rewritten and the driver never has to wait or allocate. (Orphaning with glBufferData
+/// instead costs llvmpipe a fresh, page-faulting allocation per buffer and frame.)
+struct StreamBuffer {
+  GLuint id = 0;
+  GLsizeiptr capacity = 0;
+
+  void upload(const GlFunctions& gl, const void* data, std::size_t bytes) {
+    gl.BindBuffer(GL_ARRAY_BUFFER, id);
+    const auto size = static_cast<GLsizeiptr>(bytes);
+    if (size > capacity) {
+      capacity = std::max<GLsizeiptr>({size, capacity + capacity / 2, 64 * 1024});
+      gl.BufferData(GL_ARRAY_BUFFER, capacity, nullptr, GL_DYNAMIC_DRAW);
+    }
+    if (size > 0) gl.BufferSubData(GL_ARRAY_BUFFER, 0, size, data);
+  }
+};
+
+/// Per-frame vertex data of one frame in flight, with the vertex arrays that read it.
+struct StreamSet {
+  StreamBuffer lines, trails, heads, overlay;
+  GLuint line_vao = 0, trail_vao = 0, head_vao = 0, arrow_vao = 0, overlay_vao = 0;
+};
+
+/// Points attribute `index` of the bound VAO at `components` floats at byte `offset` of the
+/// buffer bound to GL_ARRAY_BUFFER, advancing per instance (divisor 1) or per vertex (0).
+void float_attribute(const GlFunctions& gl, GLuint index, GLint components, std::size_t stride,
+                     std::size_t offset, GLuint divisor) {
+  gl.EnableVertexAttribArray(index);
+  gl.VertexAttribPointer(index, components, GL_FLOAT, GL_FALSE, static_cast<GLsizei>(stride),
+                         reinterpret_cast<const void*>(offset));
+  gl.VertexAttribDivisor(index, divisor);
+}
+
+std::string asset_path(const char* file) {
+  const char* dir = std::getenv("FLOC_ASSET_DIR");
+  return std::string(dir != nullptr && *dir != '\0' ? dir : FLOC_ASSET_DIR) + "/" + file;
+}
+
+/// One frame's readback in flight: a pixel buffer object and the fence after its glReadPixels.
+struct ReadbackSlot {
+  GLuint pbo = 0;
+  GLsizeiptr capacity = 0;
+  GLsync fence = nullptr;
+  int width = 0, height = 0;
+};
+
+}  // namespace
+
+struct Renderer::Impl {
+  EglContext& context;
+  const GlFunctions& gl;
+  int width = 0, height = 0, samples = 1;
+  GLint max_samples = 1;
+
+  // Targets: multisampled colour + depth (samples > 1) resolved into a single-sample colour
+  // buffer that the readback reads; with samples == 1 the scene is drawn straight into the
+  // single-sample buffer, which then has the depth buffer.
+  GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
+  GLuint resolve_fbo = 0, resolve_color = 0, resolve_depth = 0;
+
+  GlProgram line_program, trail_program, sphere_program, disc_program, arrow_program,
+      face_program, overlay_program;
+  std::array<StreamSet, kReadbackRing> streams{};
+  std::size_t frame_index = 0;  // frames drawn; picks the StreamSet
+  GLuint face_vao = 0, arrow_mesh = 0, face_mesh = 0;
+  GLsizei arrow_vertices = 0, face_vertices = 0;
+
+  GLuint atlas = 0;
+  std::unique_ptr<Font> font;
+
+  // Scratch kept between frames so steady-state frames allocate nothing.
+  std::vector<TrailSegment> segments;
+  std::vector<TrailInstance> trails;
+  std::vector<LineInstance> lines;
+  std::vector<HeadInstance> heads;
+
+  std::array<ReadbackSlot, kReadbackRing> ring{};
+  int ring_head = 0, ring_count = 0;
+
+  Impl(EglContext& ctx, int w, int h, int msaa);
+  ~Impl();
+  void create_pipelines();
+  void allocate_targets(int w, int h, int msaa);
+  void release_targets();
+  void draw(const FrameData& frame, const RenderSettings& settings, double movie_time);
+  void draw_overlay(const FrameData& frame, const RenderSettings& settings, StreamSet& set);
+  void queue_readback();
+  void wait(ReadbackSlot& slot);
+  int clamp_samples(int msaa) const { return std::clamp(msaa, 1, std::max(max_samples, 1)); }
+};
+
+Renderer::Impl::Impl(EglContext& ctx, int w, int h, int msaa)
+    : context(ctx), gl(gl_functions()) {
+  gl.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
+  create_pipelines();
+  allocate_targets(w, h, msaa);
+  for (ReadbackSlot& slot : ring) gl.GenBuffers(1, &slot.pbo);
+  // Colours are linear; the targets are sRGB, so GL blends in linear light and encodes on
+  // write (clears included).
+  gl.Enable(GL_FRAMEBUFFER_SRGB);
+  gl.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+  gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  check_gl(gl, "creating the renderer");
+}
+
+void Renderer::Impl::create_pipelines() {
+  line_program = GlProgram(gl, "line.vert", "line.frag");
+  trail_program = GlProgram(gl, "trail.vert", "trail.frag");
+  sphere_program = GlProgram(gl, "head.vert", "head.frag");
+  // A separate build rather than a uniform branch: llvmpipe would run both sides.
+  disc_program = GlProgram(gl, "head.vert", "head.frag", "#define HEAD_DISC\n");
+  arrow_program = GlProgram(gl, "arrow.vert", "arrow.frag");
+  face_program = GlProgram(gl, "face.vert", "face.frag");
+  overlay_program = GlProgram(gl, "overlay.vert", "overlay.frag");
+
+  gl.GenBuffers(1, &arrow_mesh);
+  gl.GenBuffers(1, &face_mesh);
+  gl.GenVertexArrays(1, &face_vao);
+
+  const std::vector<float> cone = arrow_cone_mesh(18);
+  arrow_vertices = static_cast<GLsizei>(cone.size() / 6);
+  gl.BindBuffer(GL_ARRAY_BUFFER, arrow_mesh);
+  gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(cone.size() * sizeof(float)),
+                cone.data(), GL_STATIC_DRAW);
+
+  const std::vector<float> faces = unit_cube_faces();
+  face_vertices = static_cast<GLsizei>(faces.size() / 3);
+  gl.BindVertexArray(face_vao);
+  gl.BindBuffer(GL_ARRAY_BUFFER, face_mesh);
+  gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(faces.size() * sizeof(float)),
+                faces.data(), GL_STATIC_DRAW);
+  float_attribute(gl, 0, 3, 3 * sizeof(float), 0, 0);
+
+  // The stream buffers keep their names when their storage grows, so each set's vertex
+  // layouts are set once, here.
+  for (StreamSet& set : streams) {
+    GLuint buffers[4];
+    gl.GenBuffers(4, buffers);
+    set.lines.id = buffers[0];
+    set.trails.id = buffers[1];
+    set.heads.id = buffers[2];
+    set.overlay.id = buffers[3];
+    GLuint vaos[5];
+    gl.GenVertexArrays(5, vaos);
+    set.line_vao = vaos[0];
+    set.trail_vao = vaos[1];
+    set.head_vao = vaos[2];
+    set.arrow_vao = vaos[3];
+    set.overlay_vao = vaos[4];
+
+    gl.BindVertexArray(set.line_vao);
+    gl.BindBuffer(GL_ARRAY_BUFFER, set.lines.id);
+    constexpr std::size_t kLine = sizeof(LineInstance);
+    float_attribute(gl, 0, 3, kLine, offsetof(LineInstance, start), 1);
+    float_attribute(gl, 1, 3, kLine, offsetof(LineInstance, end), 1);
+    float_attribute(gl, 2, 4, kLine, offsetof(LineInstance, color), 1);
+    float_attribute(gl, 3, 1, kLine, offsetof(LineInstance, width), 1);
+
+    gl.BindVertexArray(set.trail_vao);
+    gl.BindBuffer(GL_ARRAY_BUFFER, set.trails.id);
+    constexpr std::size_t kTrail = sizeof(TrailInstance);
+    float_attribute(gl, 0, 3, kTrail, offsetof(TrailInstance, prev), 1);
+    float_attribute(gl, 1, 3, kTrail, offsetof(TrailInstance, start), 1);
+    float_attribute(gl, 2, 3, kTrail, offsetof(TrailInstance, end), 1);
+    float_attribute(gl, 3, 3, kTrail, offsetof(TrailInstance, next), 1);
+    float_attribute(gl, 4, 3, kTrail, offsetof(TrailInstance, color), 1);
+    float_attribute(gl, 5, 4, kTrail, offsetof(TrailInstance, fade), 1);
+
+    gl.BindVertexArray(set.head_vao);
+    gl.BindBuffer(GL_ARRAY_BUFFER, set.heads.id);
+    constexpr std::size_t kHead = sizeof(HeadInstance);
+    float_attribute(gl, 0, 3, kHead, offsetof(HeadInstance, centre), 1);
+    float_attribute(gl, 1, 3, kHead, offsetof(HeadInstance, color), 1);
+    float_attribute(gl, 2, 1, kHead, offsetof(HeadInstance, radius), 1);
+
+    gl.BindVertexArray(set.arrow_vao);
+    gl.BindBuffer(GL_ARRAY_BUFFER, arrow_mesh);
+    float_attribute(gl, 0, 3, 6 * sizeof(float), 0, 0);
+    float_attribute(gl, 1, 3, 6 * sizeof(float), 3 * sizeof(float), 0);
+    gl.BindBuffer(GL_ARRAY_BUFFER, set.heads.id);
+    float_attribute(gl, 2, 3, kHead, offsetof(HeadInstance, centre), 1);
+    float_attribute(gl, 3, 3, kHead, offsetof(HeadInstance, direction), 1);
+    float_attribute(gl, 4, 3, kHead, offsetof(HeadInstance, color), 1);
+    float_attribute(gl, 5, 1, kHead, offsetof(HeadInstance, radius), 1);
+
+    gl.BindVertexArray(set.overlay_vao);
+    gl.BindBuffer(GL_ARRAY_BUFFER, set.overlay.id);
+    constexpr std::size_t kOverlay = sizeof(OverlayVertex);
+    float_attribute(gl, 0, 2, kOverlay, offsetof(OverlayVertex, x), 0);
+    float_attribute(gl, 1, 2, kOverlay, offsetof(OverlayVertex, u), 0);
+    float_attribute(gl, 2, 4, kOverlay, offsetof(OverlayVertex, r), 0);
+  }
+  gl.BindVertexArray(0);
+  gl.BindBuffer(GL_ARRAY_BUFFER, 0);
+
+  gl.GenTextures(1, &atlas);
+  gl.BindTexture(GL_TEXTURE_2D, atlas);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  gl.BindTexture(GL_TEXTURE_2D, 0);
+}
+
+void Renderer::Impl::release_targets() {
+  const GLuint fbos[] = {msaa_fbo, resolve_fbo};
+  const GLuint rbos[] = {msaa_color, msaa_depth, resolve_color, resolve_depth};
+  gl.DeleteFramebuffers(2, fbos);
+  gl.DeleteRenderbuffers(4, rbos);
+  msaa_fbo = msaa_color = msaa_depth = resolve_fbo = resolve_color = resolve_depth = 0;
+}
+
+void Renderer::Impl::allocate_targets(int w, int h, int msaa) {
+  GLint max_size = 0;
+  gl.GetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_size);
+  if (w < 1 || h < 1 || w > max_size || h > max_size) {
+    throw std::invalid_argument("Renderer: frame size " + std::to_string(w) + "x" +
+                                std::to_string(h) + " is outside 1.." + std::to_string(max_size) +
+                                " (GL_MAX_RENDERBUFFER_SIZE)");
+  }
+  release_targets();
+  width = w;
+  height = h;
+  samples = clamp_samples(msaa);
+
+  auto renderbuffer = [&](GLenum format, GLsizei count) {
+    GLuint id = 0;
+    gl.GenRenderbuffers(1, &id);
+    gl.BindRenderbuffer(GL_RENDERBUFFER, id);
+    if (count > 1) {
+      gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, count, format, w, h);
+    } else {
+      gl.RenderbufferStorage(GL_RENDERBUFFER, format, w, h);
+    }
+    return id;
+  };
+  auto framebuffer = [&](GLuint color, GLuint depth, const char* what) {
+    GLuint id = 0;
+    gl.GenFramebuffers(1, &id);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, id);
+    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color);
+    if (depth != 0) {
+      gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+    }
+    const GLenum status = gl.CheckFramebufferStatus(GL_FRAMEBUFFER);
+    if (status != GL_FRAMEBUFFER_COMPLETE) {
+      char code[16];
+      std::snprintf(code, sizeof code, "0x%04X", status);
+      throw std::runtime_error(std::string("GL: the ") + what + " framebuffer (" +
+                               std::to_string(w) + "x" + std::to_string(h) + ", " +
+                               std::to_string(samples) + " samples) is incomplete: " + code);
+    }
+    return id;
+  };
+
+  resolve_color = renderbuffer(GL_SRGB8_ALPHA8, 1);
+  if (samples > 1) {
+    msaa_color = renderbuffer(GL_SRGB8_ALPHA8, samples);
+    msaa_depth = renderbuffer(GL_DEPTH_COMPONENT24, samples);
+    msaa_fbo = framebuffer(msaa_color, msaa_depth, "multisampled");
+    resolve_fbo = framebuffer(resolve_color, 0, "resolve");
+  } else {
+    resolve_depth = renderbuffer(GL_DEPTH_COMPONENT24, 1);
+    resolve_fbo = framebuffer(resolve_color, resolve_depth, "single-sample");
+  }
+  gl.BindRenderbuffer(GL_RENDERBUFFER, 0);
+  gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+  check_gl(gl, "allocating the render targets");
+}
+
+Renderer::Impl::~Impl() {
+  for (ReadbackSlot& slot : ring) {
+    if (slot.fence != nullptr) gl.DeleteSync(slot.fence);
+    gl.DeleteBuffers(1, &slot.pbo);
+  }
+  release_targets();
+  for (StreamSet& set : streams) {
+    const GLuint buffers[] = {set.lines.id, set.trails.id, set.heads.id, set.overlay.id};
+    gl.DeleteBuffers(4, buffers);
+    const GLuint vaos[] = {set.line_vao, set.trail_vao, set.head_vao, set.arrow_vao,
+                           set.overlay_vao};
+    gl.DeleteVertexArrays(5, vaos);
+  }
+  gl.DeleteBuffers(1, &arrow_mesh);
+  gl.DeleteBuffers(1, &face_mesh);
+  gl.DeleteVertexArrays(1, &face_vao);
+  gl.DeleteTextures(1, &atlas);
+}
+
+void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings,
+                          double movie_time) {
+  const Camera camera = make_camera(settings.camera, frame.box, width, height, movie_time);
+  // Flipping y in clip space makes GL's bottom-up rows come out top-down: the readback is
+  // then in image order with no copy. Triangle winding flips too; nothing here is culled.
+  const glm::mat4 projection =
+      glm::scale(glm::mat4(1.0f), glm::vec3(1.0f, -1.0f, 1.0f)) * camera.projection;
+  const glm::mat4 view_projection = projection * camera.view;
+  const float pixel_scale = static_cast<float>(height) / 1080.0f;
+  const auto viewport_w = static_cast<float>(width), viewport_h = static_cast<float>(height);
+  // At most kReadbackRing - 1 frames are in flight when this one is drawn (render() refuses
+  // more), so the set it gets was last used by a frame whose pixels were already read.
+  StreamSet& set = streams[frame_index++ % kReadbackRing];
+
+  gl.BindFramebuffer(GL_FRAMEBUFFER, samples > 1 ? msaa_fbo : resolve_fbo);
+  gl.Viewport(0, 0, width, height);
+  gl.DepthMask(GL_TRUE);
+  gl.ClearColor(settings.background[0], settings.background[1], settings.background[2], 1.0f);
+  gl.ClearDepth(1.0);
+  gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  gl.Enable(GL_BLEND);
+  gl.Enable(GL_DEPTH_TEST);
+  gl.DepthFunc(GL_LEQUAL);
+
+  // 1. Faint walls first, behind everything else; they write no depth.
+  if (settings.cube_faces) {
+    gl.DepthMask(GL_FALSE);
+    gl.UseProgram(face_program.id());
+    gl.UniformMatrix4fv(face_program.uniform("u_view_projection"), 1, GL_FALSE,
+                        glm::value_ptr(view_projection));
+    gl.Uniform1f(face_program.uniform("u_box"), static_cast<float>(frame.box));
+    gl.Uniform4f(face_program.uniform("u_color"), settings.cube_color[0], settings.cube_color[1],
+                 settings.cube_color[2], 0.025f);
+    gl.BindVertexArray(face_vao);
+    gl.DrawArrays(GL_TRIANGLES, 0, face_vertices);
+  }
+
+  // 2. Heads: the only geometry that writes depth, so the translucent lines and trails
+  //    drawn after them are hidden behind heads but never hide one another.
+  const std::vector<Rgb> colors = agent_colors(frame, settings);
+  build_head_instances(frame, settings, colors, heads);
+  if (!heads.empty()) {
+    gl.DepthMask(GL_TRUE);
+    set.heads.upload(gl, heads.data(), heads.size() * sizeof(HeadInstance));
+    const auto count = static_cast<GLsizei>(heads.size());
+    const int orthographic = camera.orthographic ? 1 : 0;
+    if (settings.head_shape == HeadShape::kArrow) {
+      gl.UseProgram(arrow_program.id());
+      gl.UniformMatrix4fv(arrow_program.uniform("u_view"), 1, GL_FALSE,
+                          glm::value_ptr(camera.view));
+      gl.UniformMatrix4fv(arrow_program.uniform("u_projection"), 1, GL_FALSE,
+                          glm::value_ptr(projection));
+      gl.Uniform1i(arrow_program.uniform("u_orthographic"), orthographic);
+      gl.BindVertexArray(set.arrow_vao);
+      gl.DrawArraysInstanced(GL_TRIANGLES, 0, arrow_vertices, count);
+    } else {
+      const GlProgram& program =
+          settings.head_shape == HeadShape::kDisc ? disc_program : sphere_program;
+      gl.UseProgram(program.id());
+      gl.UniformMatrix4fv(program.uniform("u_view"), 1, GL_FALSE, glm::value_ptr(camera.view));
+      gl.UniformMatrix4fv(program.uniform("u_projection"), 1, GL_FALSE,
+                          glm::value_ptr(projection));
+      gl.Uniform1i(program.uniform("u_orthographic"), orthographic);
+      gl.Uniform1f(program.uniform("u_pixels_per_metre_at_unit_depth"),
+                   0.5f * viewport_h * std::abs(camera.projection[1][1]));
+      gl.BindVertexArray(set.head_vao);
+      gl.DrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, count);
+    }
+  }
+
+  // 3. Floor grid and cube edges, 4. trails: translucent, depth-tested, no depth writes.
+  gl.DepthMask(GL_FALSE);
+  build_cube_lines(frame.box, settings, pixel_scale, lines);
+  set.lines.upload(gl, lines.data(), lines.size() * sizeof(LineInstance));
+  gl.UseProgram(line_program.id());
+  gl.UniformMatrix4fv(line_program.uniform("u_view_projection"), 1, GL_FALSE,
+                      glm::value_ptr(view_projection));
+  gl.Uniform2f(line_program.uniform("u_viewport"), viewport_w, viewport_h);
+  gl.BindVertexArray(set.line_vao);
+  gl.DrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(lines.size()));
+
+  segments.clear();
+  const float max_age = frame.trail_age.empty()
+                            ? 0.0f
+                            : *std::max_element(frame.trail_age.begin(), frame.trail_age.end());
+  if (max_age > 0) build_trail_segments(frame, max_age, segments);
+  if (!segments.empty()) {
+    build_trail_instances(segments, colors, max_age,
+                          static_cast<float>(settings.trail_width) * pixel_scale, trails);
+    set.trails.upload(gl, trails.data(), trails.size() * sizeof(TrailInstance));
+    gl.UseProgram(trail_program.id());
+    gl.UniformMatrix4fv(trail_program.uniform("u_view_projection"), 1, GL_FALSE,
+                        glm::value_ptr(view_projection));
+    gl.Uniform2f(trail_program.uniform("u_viewport"), viewport_w, viewport_h);
+    gl.BindVertexArray(set.trail_vao);
+    gl.DrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(trails.size()));
+  }
+
+  // 5. The overlay on top, in pixel space.
+  gl.Disable(GL_DEPTH_TEST);
+  draw_overlay(frame, settings, set);
+  gl.DepthMask(GL_TRUE);
+  gl.BindVertexArray(0);
+}
+
+void Renderer::Impl::draw_overlay(const FrameData& frame, const RenderSettings& settings,
+                                  StreamSet& set) {
+  const OverlaySettings& o = settings.overlay;
+  if (!o.plot && !o.text && !o.legend) return;
+  // build_overlay lays out for settings.width x height; the targets have that size already.
+  const float size = overlay_font_size(settings);
+  if (!font || font->pixel_height() != size) {
+    font = std::make_unique<Font>(asset_path("DejaVuSansMono.ttf"), size);
+    gl.BindTexture(GL_TEXTURE_2D, atlas);
+    gl.TexImage2D(GL_TEXTURE_2D, 0, GL_R8, font->atlas_width(), font->atlas_height(), 0, GL_RED,
+                  GL_UNSIGNED_BYTE, font->atlas().data());
+  }
+  const std::vector<OverlayVertex> vertices = build_overlay(frame, settings, *font);
+  if (vertices.empty()) return;
+  set.overlay.upload(gl, vertices.data(), vertices.size() * sizeof(OverlayVertex));
+  gl.UseProgram(overlay_program.id());
+  gl.Uniform2f(overlay_program.uniform("u_viewport"), static_cast<float>(width),
+               static_cast<float>(height));
+  gl.Uniform1f(overlay_program.uniform("u_flip_y"), 1.0f);  // see draw(): rows are top-down
+  gl.Uniform1i(overlay_program.uniform("u_atlas"), 0);
+  gl.ActiveTexture(GL_TEXTURE0);
+  gl.BindTexture(GL_TEXTURE_2D, atlas);
+  gl.BindVertexArray(set.overlay_vao);
+  gl.DrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(vertices.size()));
+}
+
+void Renderer::Impl::queue_readback() {
+  if (samples > 1) {
+    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, msaa_fbo);
+    gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, resolve_fbo);
+    gl.BlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  }
+  ReadbackSlot& slot = ring[static_cast<std::size_t>((ring_head + ring_count) % kReadbackRing)];
+  const auto bytes = static_cast<GLsizeiptr>(width) * height * 4;
+  gl.BindBuffer(GL_PIXEL_PACK_BUFFER, slot.pbo);
+  if (slot.capacity != bytes) {
+    gl.BufferData(GL_PIXEL_PACK_BUFFER, bytes, nullptr, GL_STREAM_READ);
+    slot.capacity = bytes;
+  }
+  gl.BindFramebuffer(GL_READ_FRAMEBUFFER, resolve_fbo);
+  // Into the bound PBO: returns at once; the copy runs when the GL gets to it.
+  gl.ReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+  gl.BindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+  slot.fence = gl.FenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
+  slot.width = width;
+  slot.height = height;
+  ++ring_count;
+  gl.Flush();  // start the GL on it now rather than when the frame is read
+  check_gl(gl, "rendering a frame");
+}
+
+void Renderer::Impl::wait(ReadbackSlot& slot) {
+  const auto start = std::chrono::steady_clock::now();
+  for (;;) {
+    const GLenum result = gl.ClientWaitSync(slot.fence, GL_SYNC_FLUSH_COMMANDS_BIT, 100'000'000);
+    if (result == GL_ALREADY_SIGNALED || result == GL_CONDITION_SATISFIED) return;
+    if (result == GL_WAIT_FAILED) throw std::runtime_error("GL: glClientWaitSync failed");
+    if (std::chrono::steady_clock::now() - start > std::chrono::seconds(60)) {
+      throw std::runtime_error("GL: a frame's readback did not finish within 60 s (GPU hung?)");
+    }
+  }
+}
+
+Renderer::Renderer(EglContext& context, int width, int height, int msaa_samples)
+    : impl_(std::make_unique<Impl>(context, width, height, msaa_samples)) {}
+
+Renderer::~Renderer() = default;
+
+void Renderer::render(const FrameData& frame, const RenderSettings& settings, double movie_time) {
+  Impl& r = *impl_;
+  if (r.ring_count == kReadbackRing) {
+    throw std::logic_error("Renderer::render: " + std::to_string(kReadbackRing) +
+                           " frames are waiting for read_pixels(); read one first");
+  }
+  if (settings.width != r.width || settings.height != r.height ||
+      r.clamp_samples(settings.samples) != r.samples) {
+    r.allocate_targets(settings.width, settings.height, settings.samples);
+  }
+  r.draw(frame, settings, movie_time);
+  r.queue_readback();
+}
+
+bool Renderer::read_pixels(std::vector<std::uint8_t>& rgba, int* width, int* height) {
+  Impl& r = *impl_;
+  if (r.ring_count == 0) return false;
+  ReadbackSlot& slot = r.ring[static_cast<std::size_t>(r.ring_head)];
+  r.wait(slot);
+  const auto bytes = static_cast<std::size_t>(slot.width) * static_cast<std::size_t>(slot.height) * 4;
+  const GlFunctions& gl = r.gl;
+  gl.BindBuffer(GL_PIXEL_PACK_BUFFER, slot.pbo);
+  const void* mapped =
+      gl.MapBufferRange(GL_PIXEL_PACK_BUFFER, 0, static_cast<GLsizeiptr>(bytes), GL_MAP_READ_BIT);
+  if (mapped == nullptr) {
+    gl.BindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+    check_gl(gl, "glMapBufferRange of a readback buffer");
+    throw std::runtime_error("GL: glMapBufferRange of a readback buffer returned null");
+  }
+  rgba.resize(bytes);
+  std::memcpy(rgba.data(), mapped, bytes);
+  gl.UnmapBuffer(GL_PIXEL_PACK_BUFFER);
+  gl.BindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+  gl.DeleteSync(slot.fence);
+  slot.fence = nullptr;
+  if (width != nullptr) *width = slot.width;
+  if (height != nullptr) *height = slot.height;
+  r.ring_head = (r.ring_head + 1) % kReadbackRing;
+  --r.ring_count;
+  return true;
+}
+
+bool Renderer::pixels_ready() {
+  Impl& r = *impl_;
+  if (r.ring_count == 0) return false;
+  const GLenum result =
+      r.gl.ClientWaitSync(r.ring[static_cast<std::size_t>(r.ring_head)].fence, 0, 0);
+  return result == GL_ALREADY_SIGNALED || result == GL_CONDITION_SATISFIED;
+}
+
+void Renderer::finish(std::vector<std::vector<std::uint8_t>>& frames) {
+  std::vector<std::uint8_t> rgba;
+  while (read_pixels(rgba)) frames.push_back(rgba);
+}
+
+int Renderer::pending() const { return impl_->ring_count; }
+int Renderer::width() const { return impl_->width; }
+int Renderer::height() const { return impl_->height; }
+int Renderer::samples() const { return impl_->samples; }
+const std::string& Renderer::vendor() const { return impl_->context.vendor(); }
+const std::string& Renderer::renderer() const { return impl_->context.renderer(); }
+
+}  // namespace floc
