@@ -207,9 +207,9 @@ void Simulation::step_once(bool noise_on) {
   if (midpoint) {
     const double vmax2 = max_over_agents(n, [&](int i) {
       const auto idx = static_cast<std::size_t>(i);
-      mid_position_.x[idx] = wrap(pos.x[idx] + first_h * vel.x[idx], box);
-      mid_position_.y[idx] = wrap(pos.y[idx] + first_h * vel.y[idx], box);
-      mid_position_.z[idx] = wrap(pos.z[idx] + first_h * vel.z[idx], box);
+      mid_position_.x[idx] = wrap_step(pos.x[idx] + first_h * vel.x[idx], box);
+      mid_position_.y[idx] = wrap_step(pos.y[idx] + first_h * vel.y[idx], box);
+      mid_position_.z[idx] = wrap_step(pos.z[idx] + first_h * vel.z[idx], box);
       const double vx = vel.x[idx] + first_h * a0.x[idx];
       const double vy = vel.y[idx] + first_h * a0.y[idx];
       const double vz = vel.z[idx] + first_h * a0.z[idx];
@@ -246,17 +246,41 @@ void Simulation::step_once(bool noise_on) {
     // x - x is 0 for finite x and NaN for inf or NaN.
     const double probe = (x + y + z) + (vx + vy + vz);
     const bool finite = probe - probe == 0.0;
-    pos.x[idx] = wrap(x, box);
-    pos.y[idx] = wrap(y, box);
-    pos.z[idx] = wrap(z, box);
+    const double wx = wrap_step(x, box), wy = wrap_step(y, box), wz = wrap_step(z, box);
+    pos.x[idx] = wx;
+    pos.y[idx] = wy;
+    pos.z[idx] = wz;
     vel.x[idx] = vx;
     vel.y[idx] = vy;
     vel.z[idx] = vz;
-    return finite ? vx * vx + vy * vy + vz * vz : std::numeric_limits<double>::infinity();
+    const bool ok = finite && in_box(wx, box) && in_box(wy, box) && in_box(wz, box);
+    return ok ? vx * vx + vy * vy + vz * vz : std::numeric_limits<double>::infinity();
   });
-  max_speed_ = std::sqrt(vmax2);
   ++evaluations_;
   ++step_;
+  double vmax2_checked = vmax2;
+  if (!std::isfinite(vmax2)) {
+    // Rare: an agent moved a box length or more in one step (wrap it the slow way), or the
+    // state is no longer finite.
+    vmax2_checked = 0;
+    bool all_finite = true;
+    for (std::size_t i = 0; i < vel.x.size(); ++i) {
+      const double v2 = vel.x[i] * vel.x[i] + vel.y[i] * vel.y[i] + vel.z[i] * vel.z[i];
+      if (!std::isfinite(v2) || !std::isfinite(pos.x[i] + pos.y[i] + pos.z[i])) {
+        all_finite = false;
+        continue;
+      }
+      pos.x[i] = wrap(pos.x[i], box);
+      pos.y[i] = wrap(pos.y[i], box);
+      pos.z[i] = wrap(pos.z[i], box);
+      vmax2_checked = std::max(vmax2_checked, v2);
+    }
+    if (all_finite) {
+      max_speed_ = std::sqrt(vmax2_checked);
+      return;
+    }
+  }
+  max_speed_ = std::sqrt(vmax2_checked);
   if (!std::isfinite(vmax2)) {
     bad_ = true;
     // wrap() maps NaN into the box: mark the agents' positions so check_finite sees them.

@@ -37,7 +37,17 @@ inline double minimum_image(double d, double box, double half_box) {
   return d > half_box ? d - box : (d < -half_box ? d + box : d);
 }
 
-/// Wraps a coordinate into [0, L). The fast path covers everything one step can do.
+/// Wraps a coordinate that moved by less than L since it was last wrapped into [0, L),
+/// without branches (so loops over agents vectorise). Returns a value outside [0, L) (or
+/// NaN) only if the move was L or more; callers check with in_box().
+inline double wrap_step(double x, double box) {
+  x = x < 0 ? x + box : x;
+  return x >= box ? x - box : x;  // also catches -tiny + L rounding to exactly L
+}
+
+inline bool in_box(double x, double box) { return x >= 0 && x < box; }
+
+/// Wraps any finite coordinate into [0, L).
 inline double wrap(double x, double box) {
   if (x >= 0 && x < box) return x;
   if (x < 0 && x >= -box) {
