@@ -1,0 +1,88 @@
+// What the recorder's stages cost at 1920x1080 for the paper's N = 200 system, 0.4 s
+// trails sampled 48 times, overlay on, 300 frames:
+//   1. simulation + trail sampling alone (FrameSource),
+//   2. render + readback alone (EGL, llvmpipe here),
+//   3. libx264 alone encoding those same frames with the scene's settings.
+// Frames are 1/30 s of simulated time apart (a real-time movie). Compare with the same job
+// end to end, `scripts/bench-render` (run.json: frames_per_second), where the pipeline
+// overlaps the three stages.
+//   build/release/render_bench [frames]
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "app/frame_source.h"
+#include "record/mp4_encoder.h"
+#include "render/egl_context.h"
+#include "render/renderer.h"
+#include "scene/scene.h"
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int frames = argc > 1 ? std::atoi(argv[1]) : 300;
+  floc::Scene scene = floc::load_scene(std::string(FLOC_SOURCE_DIR) + "/scenes/fig2.toml",
+                                       {"render.width=1920", "render.height=1080",
+                                        "render.frames=" + std::to_string(frames),
+                                        // a real-time movie: one frame per 1/30 s
+                                        "render.schedule=linear", "render.start=0.4",
+                                        "render.end=" + std::to_string(0.4 + frames / 30.0),
+                                        "run.duration=" + std::to_string(0.4 + frames / 30.0),
+                                        "overlay.time_axis=linear"});
+  scene.render.overlay.plot_t_max = scene.run.duration;
+  floc::Simulation sim(scene.sim);
+  std::FILE* devnull = std::fopen("/dev/null", "w");
+  floc::FrameSource source(sim, scene, devnull);
+
+  auto t0 = std::chrono::steady_clock::now();
+  std::vector<floc::FrameData> data(static_cast<std::size_t>(frames));
+  for (auto& f : data) source.next(f);
+  const double sim_s = seconds_since(t0);
+
+  floc::EglContext context;
+  floc::Renderer renderer(context, scene.render.width, scene.render.height, scene.render.samples);
+  std::vector<std::vector<std::uint8_t>> pixels;
+  pixels.reserve(static_cast<std::size_t>(frames));
+  t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < frames; ++k) {
+    if (renderer.pending() >= floc::Renderer::kReadbackRing - 1) {
+      pixels.emplace_back();
+      renderer.read_pixels(pixels.back());
+    }
+    renderer.render(data[static_cast<std::size_t>(k)], scene.render, k / 30.0);
+  }
+  renderer.finish(pixels);
+  const double render_s = seconds_since(t0);
+
+  floc::set_ffmpeg_log_verbose(false);
+  floc::Mp4Settings ms;
+  ms.width = scene.render.width;
+  ms.height = scene.render.height;
+  ms.fps = scene.frames.fps;
+  ms.crf = scene.output.crf;
+  ms.preset = scene.output.preset;
+  ms.codec = scene.output.codec;
+  t0 = std::chrono::steady_clock::now();
+  {
+    floc::Mp4Encoder encoder("/tmp/floc_render_bench.mp4", ms);
+    for (const auto& p : pixels) encoder.add_frame_rgba(p.data(), ms.width * 4, false);
+    encoder.finish();
+  }
+  const double encode_s = seconds_since(t0);
+  std::printf("renderer: %s\n", context.renderer().c_str());
+  std::printf("frames: %d at %dx%d, preset %s crf %d\n", frames, ms.width, ms.height,
+              ms.preset.c_str(), ms.crf);
+  std::printf("simulation + sampling: %8.1f frames/s\n", frames / sim_s);
+  std::printf("render + readback:     %8.1f frames/s\n", frames / render_s);
+  std::printf("libx264 alone:         %8.1f frames/s\n", frames / encode_s);
+  return 0;
+}
