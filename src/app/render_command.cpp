@@ -108,6 +108,7 @@ int render_command(const Scene& scene_in, const RenderOptions& options) {
   // Everything that can fail on bad input or a missing GL happens before any file exists.
   Simulation sim(scene.sim);
   EglContext context(options.egl_device);
+  settings.samples = scene.frames.msaa > 0 ? scene.frames.msaa : context.software() ? 1 : 4;
   Renderer renderer(context, settings.width, settings.height, settings.samples);
   if (!job.quiet)
     std::cerr << "floc render: " << context.renderer() << " (" << context.platform() << ", GL "

@@ -11,7 +11,13 @@ namespace floc {
 const char* floc_version() { return FLOC_VERSION; }
 const char* floc_git_revision() { return FLOC_GIT_REVISION; }
 
-std::string json_string(const std::string& s) { return "\"" + json_escape(s) + "\""; }
+std::string json_string(const std::string& s) {
+  // Appended piecewise: GCC 12 warns falsely (-Wrestrict) about "literal" + std::string.
+  std::string out = "\"";
+  out += json_escape(s);
+  out += '"';
+  return out;
+}
 
 std::string json_number(double v) {
   if (!std::isfinite(v)) return "null";

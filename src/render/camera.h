@@ -15,7 +15,7 @@ struct Camera {
   glm::vec3 eye{0.0f};         ///< eye position (m); for orthographic, a point on the axis
   glm::vec3 forward{0.0f};     ///< unit view direction
   bool orthographic = false;
-  int width = 1, height = 1;   ///< the frame size the aspect ratio was taken from (pixels)
+  int width = 1, height = 1;  ///< the frame size the aspect ratio was taken from (pixels)
 
   /// Pixel position of world point `p` with the origin at the top-left of the frame, and
   /// the eye-space depth (distance in front of the eye, m) in z.

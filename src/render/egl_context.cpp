@@ -24,22 +24,38 @@ constexpr const char* kInstallHint =
 
 const char* egl_error_name(EGLint error) {
   switch (error) {
-    case EGL_SUCCESS: return "EGL_SUCCESS";
-    case EGL_NOT_INITIALIZED: return "EGL_NOT_INITIALIZED";
-    case EGL_BAD_ACCESS: return "EGL_BAD_ACCESS";
-    case EGL_BAD_ALLOC: return "EGL_BAD_ALLOC";
-    case EGL_BAD_ATTRIBUTE: return "EGL_BAD_ATTRIBUTE";
-    case EGL_BAD_CONFIG: return "EGL_BAD_CONFIG";
-    case EGL_BAD_CONTEXT: return "EGL_BAD_CONTEXT";
-    case EGL_BAD_CURRENT_SURFACE: return "EGL_BAD_CURRENT_SURFACE";
-    case EGL_BAD_DISPLAY: return "EGL_BAD_DISPLAY";
-    case EGL_BAD_MATCH: return "EGL_BAD_MATCH";
-    case EGL_BAD_NATIVE_PIXMAP: return "EGL_BAD_NATIVE_PIXMAP";
-    case EGL_BAD_NATIVE_WINDOW: return "EGL_BAD_NATIVE_WINDOW";
-    case EGL_BAD_PARAMETER: return "EGL_BAD_PARAMETER";
-    case EGL_BAD_SURFACE: return "EGL_BAD_SURFACE";
-    case EGL_CONTEXT_LOST: return "EGL_CONTEXT_LOST";
-    default: return "unknown EGL error";
+    case EGL_SUCCESS:
+      return "EGL_SUCCESS";
+    case EGL_NOT_INITIALIZED:
+      return "EGL_NOT_INITIALIZED";
+    case EGL_BAD_ACCESS:
+      return "EGL_BAD_ACCESS";
+    case EGL_BAD_ALLOC:
+      return "EGL_BAD_ALLOC";
+    case EGL_BAD_ATTRIBUTE:
+      return "EGL_BAD_ATTRIBUTE";
+    case EGL_BAD_CONFIG:
+      return "EGL_BAD_CONFIG";
+    case EGL_BAD_CONTEXT:
+      return "EGL_BAD_CONTEXT";
+    case EGL_BAD_CURRENT_SURFACE:
+      return "EGL_BAD_CURRENT_SURFACE";
+    case EGL_BAD_DISPLAY:
+      return "EGL_BAD_DISPLAY";
+    case EGL_BAD_MATCH:
+      return "EGL_BAD_MATCH";
+    case EGL_BAD_NATIVE_PIXMAP:
+      return "EGL_BAD_NATIVE_PIXMAP";
+    case EGL_BAD_NATIVE_WINDOW:
+      return "EGL_BAD_NATIVE_WINDOW";
+    case EGL_BAD_PARAMETER:
+      return "EGL_BAD_PARAMETER";
+    case EGL_BAD_SURFACE:
+      return "EGL_BAD_SURFACE";
+    case EGL_CONTEXT_LOST:
+      return "EGL_CONTEXT_LOST";
+    default:
+      return "unknown EGL error";
   }
 }
 
@@ -99,6 +115,11 @@ struct DeviceList {
 
 DeviceList enumerate_devices(const char* client_extensions) {
   DeviceList list;
+  if (!has_extension(client_extensions, "EGL_EXT_platform_base")) {
+    // glvnd's libEGL offers the platform extensions only when a vendor library loaded.
+    list.problem = "libEGL loaded no vendor driver (is libegl-mesa0 installed?)";
+    return list;
+  }
   if (!has_extension(client_extensions, "EGL_EXT_device_enumeration") ||
       !has_extension(client_extensions, "EGL_EXT_platform_device")) {
     list.problem = "EGL_EXT_device_enumeration/EGL_EXT_platform_device missing";
@@ -145,9 +166,8 @@ DeviceList enumerate_devices(const char* client_extensions) {
 std::string lower_trimmed(std::string s) {
   auto blank = [](unsigned char c) { return std::isspace(c) != 0; };
   while (!s.empty() && blank(static_cast<unsigned char>(s.back()))) s.pop_back();
-  s.erase(s.begin(), std::find_if(s.begin(), s.end(), [&](char c) {
-            return !blank(static_cast<unsigned char>(c));
-          }));
+  s.erase(s.begin(), std::find_if(s.begin(), s.end(),
+                                  [&](char c) { return !blank(static_cast<unsigned char>(c)); }));
   std::transform(s.begin(), s.end(), s.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return s;
@@ -190,10 +210,10 @@ Attempt try_candidate(const Candidate& candidate, const char* client_extensions)
     auto get_platform_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
         eglGetProcAddress("eglGetPlatformDisplayEXT"));
     if (get_platform_display == nullptr) return fail("eglGetPlatformDisplayEXT missing");
-    display = candidate.kind == Kind::kDevice
-                  ? get_platform_display(EGL_PLATFORM_DEVICE_EXT, candidate.device, nullptr)
-                  : get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY,
-                                         nullptr);
+    display =
+        candidate.kind == Kind::kDevice
+            ? get_platform_display(EGL_PLATFORM_DEVICE_EXT, candidate.device, nullptr)
+            : get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
     if (display == EGL_NO_DISPLAY) return fail(egl_failure("eglGetPlatformDisplayEXT"));
   }
 
@@ -236,7 +256,24 @@ Attempt try_candidate(const Candidate& candidate, const char* client_extensions)
                                        EGL_NONE};
   attempt.context = eglCreateContext(display, config, EGL_NO_CONTEXT, context_attributes);
   if (attempt.context == EGL_NO_CONTEXT) {
-    return fail(egl_failure("eglCreateContext(OpenGL 3.3 core)"));
+    std::string why = egl_failure("eglCreateContext(OpenGL 3.3 core)");
+    // Usually the driver's GL is too old: say which version it does offer, if it makes any.
+    const EGLContext fallback = eglCreateContext(display, config, EGL_NO_CONTEXT, nullptr);
+    if (fallback != EGL_NO_CONTEXT) {
+      if (eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, fallback) == EGL_TRUE) {
+        const GlFunctions& gl = gl_functions();
+        const GLubyte* version = gl.GetString(GL_VERSION);
+        const GLubyte* renderer = gl.GetString(GL_RENDERER);
+        if (version != nullptr && renderer != nullptr) {
+          why = std::string("OpenGL 3.3 core needed, the driver offers ") +
+                reinterpret_cast<const char*>(version) + " on " +
+                reinterpret_cast<const char*>(renderer) + " (" + why + ")";
+        }
+        eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+      }
+      eglDestroyContext(display, fallback);
+    }
+    return fail(why);
   }
   if (eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, attempt.context) != EGL_TRUE) {
     return fail(egl_failure("eglMakeCurrent(no surface)"));

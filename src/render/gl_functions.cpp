@@ -16,7 +16,7 @@ GlFunctions load_gl_functions() {
   gl.name = reinterpret_cast<type>(eglGetProcAddress("gl" #name));                     \
   if (gl.name == nullptr) {                                                            \
     throw std::runtime_error("GL: eglGetProcAddress(\"gl" #name                        \
-                             "\") returned null; the EGL/GL driver lacks OpenGL 3.3 " \
+                             "\") returned null; the EGL/GL driver lacks OpenGL 3.3 "  \
                              "core (install libegl-mesa0 libgl1-mesa-dri on Debian)"); \
   }
   FLOC_GL_FUNCTIONS(FLOC_GL_LOAD)
@@ -26,12 +26,18 @@ GlFunctions load_gl_functions() {
 
 const char* gl_error_name(GLenum error) {
   switch (error) {
-    case GL_INVALID_ENUM: return "GL_INVALID_ENUM";
-    case GL_INVALID_VALUE: return "GL_INVALID_VALUE";
-    case GL_INVALID_OPERATION: return "GL_INVALID_OPERATION";
-    case GL_INVALID_FRAMEBUFFER_OPERATION: return "GL_INVALID_FRAMEBUFFER_OPERATION";
-    case GL_OUT_OF_MEMORY: return "GL_OUT_OF_MEMORY";
-    default: return "unknown GL error";
+    case GL_INVALID_ENUM:
+      return "GL_INVALID_ENUM";
+    case GL_INVALID_VALUE:
+      return "GL_INVALID_VALUE";
+    case GL_INVALID_OPERATION:
+      return "GL_INVALID_OPERATION";
+    case GL_INVALID_FRAMEBUFFER_OPERATION:
+      return "GL_INVALID_FRAMEBUFFER_OPERATION";
+    case GL_OUT_OF_MEMORY:
+      return "GL_OUT_OF_MEMORY";
+    default:
+      return "unknown GL error";
   }
 }
 

@@ -3,10 +3,41 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <stdexcept>
+#include <string>
 
 #include "render/color.h"
 
 namespace floc {
+
+void check_frame_data(const FrameData& frame) {
+  auto fail = [](const std::string& what) { throw std::invalid_argument("FrameData: " + what); };
+  if (!(frame.box > 0) || !std::isfinite(frame.box)) {
+    fail("box must be positive and finite, got " + std::to_string(frame.box));
+  }
+  if (frame.agents < 0 || frame.samples < 0) {
+    fail("agents and samples must be >= 0, got " + std::to_string(frame.agents) + " and " +
+         std::to_string(frame.samples));
+  }
+  const auto n = static_cast<std::size_t>(frame.agents);
+  const auto s = static_cast<std::size_t>(frame.samples);
+  auto expect_size = [&](const char* name, std::size_t got, std::size_t expected,
+                         const char* shape) {
+    if (got != expected) {
+      fail(std::string(name) + " has " + std::to_string(got) + " values but expected " + shape +
+           " = " + std::to_string(expected));
+    }
+  };
+  expect_size("trail", frame.trail.size(), n * s * 3, "agents x samples x 3");
+  expect_size("trail_age", frame.trail_age.size(), s, "samples");
+  expect_size("velocity", frame.velocity.size(), n * 3, "agents x 3");
+  expect_size("history_e", frame.history_e.size(), frame.history_t.size(), "history_t's size");
+}
+
+float srgb_encode(float linear) {
+  const float c = std::clamp(linear, 0.0f, 1.0f);
+  return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+}
 
 std::vector<Rgb> agent_colors(const FrameData& frame, const RenderSettings& settings) {
   const auto n = static_cast<std::size_t>(std::max(frame.agents, 0));
@@ -25,9 +56,8 @@ std::vector<Rgb> agent_colors(const FrameData& frame, const RenderSettings& sett
 float trail_alpha(float age, float max_age) {
   if (!(max_age > 0)) return 1.0f;
   const float fresh = std::clamp(1.0f - age / max_age, 0.0f, 1.0f);
-  // Blending is in linear light, where a linear ramp looks as if it lingered at full
-  // strength and then vanished; a power makes the fade look even.
-  return std::pow(fresh, 1.3f);
+  // Blending happens in display (sRGB) space, where a linear ramp already looks even.
+  return fresh;
 }
 
 float trail_taper(float age, float max_age) {
@@ -94,7 +124,7 @@ void build_cube_lines(double box, const RenderSettings& settings, float pixel_sc
   }
   // Edges stay at least one pixel wide and nearly opaque: the cube frames every frame.
   const std::array<float, 4> edge{c[0], c[1], c[2], 0.9f};
-  const float width = std::max(1.5f * pixel_scale, 1.0f);
+  const float width = std::max(1.5f * pixel_scale, 1.25f);
   for (int axis = 0; axis < 3; ++axis) {
     const int u = (axis + 1) % 3, v = (axis + 2) % 3;
     for (int corner = 0; corner < 4; ++corner) {

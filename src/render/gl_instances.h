@@ -26,9 +26,9 @@ struct TrailInstance {
 
 /// One line for line.vert (cube edge or floor grid line).
 struct LineInstance {
-  Vec3f start, end;             ///< m
-  std::array<float, 4> color;   ///< straight RGBA, linear
-  float width;                  ///< pixels
+  Vec3f start, end;            ///< m
+  std::array<float, 4> color;  ///< straight RGBA, linear
+  float width;                 ///< pixels
 };
 
 /// One head for head.vert / arrow.vert.
@@ -42,6 +42,13 @@ struct HeadInstance {
 static_assert(sizeof(TrailInstance) == 19 * sizeof(float), "trail.vert reads packed floats");
 static_assert(sizeof(LineInstance) == 11 * sizeof(float), "line.vert reads packed floats");
 static_assert(sizeof(HeadInstance) == 10 * sizeof(float), "head.vert reads packed floats");
+
+/// Throws std::invalid_argument, naming the field, what it holds and what was expected, if
+/// `frame`'s arrays disagree with its sizes (N agents, S samples) or its box is not positive.
+void check_frame_data(const FrameData& frame);
+
+/// sRGB encoding of a linear channel in [0, 1] (the renderer's output space; see common.glsl).
+float srgb_encode(float linear);
 
 /// Colour of each agent (N): heading_color(velocity) or the palette colour.
 std::vector<Rgb> agent_colors(const FrameData& frame, const RenderSettings& settings);

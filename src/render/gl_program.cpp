@@ -32,14 +32,12 @@ std::string one_line(std::string log) {
 }
 
 GLuint compile(const GlFunctions& gl, GLenum stage, const std::string& path,
-               const std::string& defines) {
+               const std::string& prelude) {
   std::string source = read_shader(path);
-  if (!defines.empty()) {
-    // #version must stay the first line; the compiler's line numbers then shift by the
-    // number of lines inserted, which the log's file name makes easy to allow for.
-    const std::size_t eol = source.find('\n');
-    source.insert(eol == std::string::npos ? source.size() : eol + 1, defines);
-  }
+  // #version must stay the first line. "#line 2" after the prelude keeps the info log's
+  // line numbers those of the file.
+  const std::size_t eol = source.find('\n');
+  source.insert(eol == std::string::npos ? source.size() : eol + 1, prelude + "#line 2\n");
   const GLuint shader = gl.CreateShader(stage);
   if (shader == 0) throw std::runtime_error("GL: glCreateShader failed for " + path);
   const char* text = source.c_str();
@@ -71,10 +69,11 @@ GlProgram::GlProgram(const GlFunctions& gl, const std::string& vertex_file,
                      const std::string& fragment_file, const std::string& defines)
     : gl_(&gl) {
   const std::string dir = shader_directory() + "/";
-  const GLuint vertex = compile(gl, GL_VERTEX_SHADER, dir + vertex_file, defines);
+  const std::string prelude = defines + read_shader(dir + "common.glsl") + "\n";
+  const GLuint vertex = compile(gl, GL_VERTEX_SHADER, dir + vertex_file, prelude);
   GLuint fragment = 0;
   try {
-    fragment = compile(gl, GL_FRAGMENT_SHADER, dir + fragment_file, defines);
+    fragment = compile(gl, GL_FRAGMENT_SHADER, dir + fragment_file, prelude);
   } catch (...) {
     gl.DeleteShader(vertex);
     throw;

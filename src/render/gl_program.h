@@ -15,12 +15,13 @@ std::string shader_directory();
 class GlProgram {
  public:
   GlProgram() = default;
-  /// Reads `<shader_directory()>/<vertex_file>` and `.../<fragment_file>`, compiles and links;
-  /// `defines` (e.g. "#define HEAD_DISC\n") goes after each file's #version line, to build
-  /// variants of one file. Throws std::runtime_error with one line naming a missing file, or
-  /// the file and the GL info log of a failed compile or link.
-  GlProgram(const GlFunctions& gl, const std::string& vertex_file,
-            const std::string& fragment_file, const std::string& defines = "");
+  /// Reads `<shader_directory()>/<vertex_file>` and `.../<fragment_file>`, compiles and links.
+  /// After each file's #version line go `defines` (e.g. "#define HEAD_DISC\n", to build
+  /// variants of one file) and shaders/common.glsl (functions every stage shares). Throws
+  /// std::runtime_error with one line naming a missing file, or the file and the GL info log of a
+  /// failed compile or link.
+  GlProgram(const GlFunctions& gl, const std::string& vertex_file, const std::string& fragment_file,
+            const std::string& defines = "");
   ~GlProgram();
   GlProgram(GlProgram&& other) noexcept;
   GlProgram& operator=(GlProgram&& other) noexcept;

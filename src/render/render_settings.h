@@ -19,7 +19,7 @@ struct CameraSettings {
   Projection projection = Projection::kPerspective;
   double azimuth = 35;       ///< degrees, about the z axis, 0 looks along +y
   double elevation = 25;     ///< degrees above the xy plane
-  double distance = 2.4;     ///< eye distance from the cube centre, in units of L
+  double distance = 2.9;     ///< eye distance from the cube centre, in units of L
   double fov = 35;           ///< vertical field of view, degrees (perspective)
   double orbit_rate = 0;     ///< degrees of azimuth per second of movie time
 };
@@ -51,7 +51,7 @@ struct RenderSettings {
   HeadShape head_shape = HeadShape::kSphere;
   ColorMode color_mode = ColorMode::kHeading;
   std::array<float, 3> palette_color{0.95f, 0.55f, 0.15f};  ///< kPalette: one colour
-  std::array<float, 3> background{0.035f, 0.04f, 0.055f};
+  std::array<float, 3> background{0.012f, 0.014f, 0.02f};  ///< linear RGB
   std::array<float, 3> cube_color{0.55f, 0.6f, 0.7f};
   bool cube_faces = false;           ///< faint translucent faces
   bool floor_grid = true;            ///< a faint grid on the z = 0 face

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
+#include <cmath>
 #include <cstddef>
 #include <cstdio>
 #include <cstdlib>
@@ -64,12 +64,20 @@ std::string asset_path(const char* file) {
   return std::string(dir != nullptr && *dir != '\0' ? dir : FLOC_ASSET_DIR) + "/" + file;
 }
 
-/// One frame's readback in flight: a pixel buffer object and the fence after its glReadPixels.
+/// A single-sample colour target (with depth when the scene is drawn into it directly).
+struct Target {
+  GLuint fbo = 0, color = 0, depth = 0;
+};
+
+/// One frame waiting for read_pixels(): its pixel buffer object, and once glReadPixels into it
+/// was issued (`copied`), the fence after that.
 struct ReadbackSlot {
   GLuint pbo = 0;
   GLsizeiptr capacity = 0;
   GLsync fence = nullptr;
   int width = 0, height = 0;
+  std::size_t target = 0;  // the Target holding the frame until it is copied
+  bool copied = false;
 };
 
 }  // namespace
@@ -81,15 +89,16 @@ struct Renderer::Impl {
   GLint max_samples = 1;
 
   // Targets: multisampled colour + depth (samples > 1) resolved into a single-sample colour
-  // buffer that the readback reads; with samples == 1 the scene is drawn straight into the
-  // single-sample buffer, which then has the depth buffer.
+  // target that the readback reads; with samples == 1 the scene is drawn straight into the
+  // single-sample target, which then has a depth buffer. Two single-sample targets alternate,
+  // so frame k can be drawn while frame k-1 still waits in the other to be copied out.
   GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
-  GLuint resolve_fbo = 0, resolve_color = 0, resolve_depth = 0;
+  std::array<Target, 2> targets{};
 
-  GlProgram line_program, trail_program, sphere_program, disc_program, arrow_program,
-      face_program, overlay_program;
+  GlProgram line_program, trail_program, sphere_program, disc_program, arrow_program, face_program,
+      overlay_program;
   std::array<StreamSet, kReadbackRing> streams{};
-  std::size_t frame_index = 0;  // frames drawn; picks the StreamSet
+  std::size_t frame_index = 0;  // frames drawn so far; picks the StreamSet and the Target
   GLuint face_vao = 0, arrow_mesh = 0, face_mesh = 0;
   GLsizei arrow_vertices = 0, face_vertices = 0;
 
@@ -110,22 +119,20 @@ struct Renderer::Impl {
   void create_pipelines();
   void allocate_targets(int w, int h, int msaa);
   void release_targets();
-  void draw(const FrameData& frame, const RenderSettings& settings, double movie_time);
+  void draw(const FrameData& frame, const RenderSettings& settings, double movie_time,
+            std::size_t index);
   void draw_overlay(const FrameData& frame, const RenderSettings& settings, StreamSet& set);
-  void queue_readback();
-  void wait(ReadbackSlot& slot);
+  void resolve_and_queue(std::size_t target);
+  void copy_out(ReadbackSlot& slot);
+  void copy_out_newest();
   int clamp_samples(int msaa) const { return std::clamp(msaa, 1, std::max(max_samples, 1)); }
 };
 
-Renderer::Impl::Impl(EglContext& ctx, int w, int h, int msaa)
-    : context(ctx), gl(gl_functions()) {
+Renderer::Impl::Impl(EglContext& ctx, int w, int h, int msaa) : context(ctx), gl(gl_functions()) {
   gl.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
   create_pipelines();
   allocate_targets(w, h, msaa);
   for (ReadbackSlot& slot : ring) gl.GenBuffers(1, &slot.pbo);
-  // Colours are linear; the targets are sRGB, so GL blends in linear light and encodes on
-  // write (clears included).
-  gl.Enable(GL_FRAMEBUFFER_SRGB);
   gl.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
   gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
   gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
@@ -149,8 +156,8 @@ void Renderer::Impl::create_pipelines() {
   const std::vector<float> cone = arrow_cone_mesh(18);
   arrow_vertices = static_cast<GLsizei>(cone.size() / 6);
   gl.BindBuffer(GL_ARRAY_BUFFER, arrow_mesh);
-  gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(cone.size() * sizeof(float)),
-                cone.data(), GL_STATIC_DRAW);
+  gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(cone.size() * sizeof(float)), cone.data(),
+                GL_STATIC_DRAW);
 
   const std::vector<float> faces = unit_cube_faces();
   face_vertices = static_cast<GLsizei>(faces.size() / 3);
@@ -232,11 +239,16 @@ void Renderer::Impl::create_pipelines() {
 }
 
 void Renderer::Impl::release_targets() {
-  const GLuint fbos[] = {msaa_fbo, resolve_fbo};
-  const GLuint rbos[] = {msaa_color, msaa_depth, resolve_color, resolve_depth};
-  gl.DeleteFramebuffers(2, fbos);
-  gl.DeleteRenderbuffers(4, rbos);
-  msaa_fbo = msaa_color = msaa_depth = resolve_fbo = resolve_color = resolve_depth = 0;
+  gl.DeleteFramebuffers(1, &msaa_fbo);
+  const GLuint msaa_buffers[] = {msaa_color, msaa_depth};
+  gl.DeleteRenderbuffers(2, msaa_buffers);
+  msaa_fbo = msaa_color = msaa_depth = 0;
+  for (Target& t : targets) {
+    gl.DeleteFramebuffers(1, &t.fbo);
+    const GLuint buffers[] = {t.color, t.depth};
+    gl.DeleteRenderbuffers(2, buffers);
+    t = Target{};
+  }
 }
 
 void Renderer::Impl::allocate_targets(int w, int h, int msaa) {
@@ -247,6 +259,7 @@ void Renderer::Impl::allocate_targets(int w, int h, int msaa) {
                                 std::to_string(h) + " is outside 1.." + std::to_string(max_size) +
                                 " (GL_MAX_RENDERBUFFER_SIZE)");
   }
+  copy_out_newest();  // a frame still in a target must leave it before the target goes
   release_targets();
   width = w;
   height = h;
@@ -282,15 +295,17 @@ void Renderer::Impl::allocate_targets(int w, int h, int msaa) {
     return id;
   };
 
-  resolve_color = renderbuffer(GL_SRGB8_ALPHA8, 1);
+  // Plain RGBA8: the shaders write sRGB-encoded colour and blending happens in that space
+  // (common.glsl says why); sRGB targets would cost llvmpipe a decode and encode per pixel.
   if (samples > 1) {
-    msaa_color = renderbuffer(GL_SRGB8_ALPHA8, samples);
+    msaa_color = renderbuffer(GL_RGBA8, samples);
     msaa_depth = renderbuffer(GL_DEPTH_COMPONENT24, samples);
     msaa_fbo = framebuffer(msaa_color, msaa_depth, "multisampled");
-    resolve_fbo = framebuffer(resolve_color, 0, "resolve");
-  } else {
-    resolve_depth = renderbuffer(GL_DEPTH_COMPONENT24, 1);
-    resolve_fbo = framebuffer(resolve_color, resolve_depth, "single-sample");
+  }
+  for (Target& t : targets) {
+    t.color = renderbuffer(GL_RGBA8, 1);
+    if (samples == 1) t.depth = renderbuffer(GL_DEPTH_COMPONENT24, 1);
+    t.fbo = framebuffer(t.color, t.depth, samples > 1 ? "resolve" : "single-sample");
   }
   gl.BindRenderbuffer(GL_RENDERBUFFER, 0);
   gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
@@ -316,8 +331,8 @@ Renderer::Impl::~Impl() {
   gl.DeleteTextures(1, &atlas);
 }
 
-void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings,
-                          double movie_time) {
+void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings, double movie_time,
+                          std::size_t index) {
   const Camera camera = make_camera(settings.camera, frame.box, width, height, movie_time);
   // Flipping y in clip space makes GL's bottom-up rows come out top-down: the readback is
   // then in image order with no copy. Triangle winding flips too; nothing here is culled.
@@ -328,12 +343,14 @@ void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings
   const auto viewport_w = static_cast<float>(width), viewport_h = static_cast<float>(height);
   // At most kReadbackRing - 1 frames are in flight when this one is drawn (render() refuses
   // more), so the set it gets was last used by a frame whose pixels were already read.
-  StreamSet& set = streams[frame_index++ % kReadbackRing];
+  StreamSet& set = streams[index % kReadbackRing];
+  const Target& target = targets[index % targets.size()];
 
-  gl.BindFramebuffer(GL_FRAMEBUFFER, samples > 1 ? msaa_fbo : resolve_fbo);
+  gl.BindFramebuffer(GL_FRAMEBUFFER, samples > 1 ? msaa_fbo : target.fbo);
   gl.Viewport(0, 0, width, height);
   gl.DepthMask(GL_TRUE);
-  gl.ClearColor(settings.background[0], settings.background[1], settings.background[2], 1.0f);
+  gl.ClearColor(srgb_encode(settings.background[0]), srgb_encode(settings.background[1]),
+                srgb_encode(settings.background[2]), 1.0f);
   gl.ClearDepth(1.0);
   gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   gl.Enable(GL_BLEND);
@@ -347,8 +364,8 @@ void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings
     gl.UniformMatrix4fv(face_program.uniform("u_view_projection"), 1, GL_FALSE,
                         glm::value_ptr(view_projection));
     gl.Uniform1f(face_program.uniform("u_box"), static_cast<float>(frame.box));
-    gl.Uniform4f(face_program.uniform("u_color"), settings.cube_color[0], settings.cube_color[1],
-                 settings.cube_color[2], 0.025f);
+    gl.Uniform4f(face_program.uniform("u_color"), srgb_encode(settings.cube_color[0]),
+                 srgb_encode(settings.cube_color[1]), srgb_encode(settings.cube_color[2]), 0.025f);
     gl.BindVertexArray(face_vao);
     gl.DrawArrays(GL_TRIANGLES, 0, face_vertices);
   }
@@ -376,8 +393,7 @@ void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings
           settings.head_shape == HeadShape::kDisc ? disc_program : sphere_program;
       gl.UseProgram(program.id());
       gl.UniformMatrix4fv(program.uniform("u_view"), 1, GL_FALSE, glm::value_ptr(camera.view));
-      gl.UniformMatrix4fv(program.uniform("u_projection"), 1, GL_FALSE,
-                          glm::value_ptr(projection));
+      gl.UniformMatrix4fv(program.uniform("u_projection"), 1, GL_FALSE, glm::value_ptr(projection));
       gl.Uniform1i(program.uniform("u_orthographic"), orthographic);
       gl.Uniform1f(program.uniform("u_pixels_per_metre_at_unit_depth"),
                    0.5f * viewport_h * std::abs(camera.projection[1][1]));
@@ -447,41 +463,47 @@ void Renderer::Impl::draw_overlay(const FrameData& frame, const RenderSettings& 
   gl.DrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(vertices.size()));
 }
 
-void Renderer::Impl::queue_readback() {
+void Renderer::Impl::resolve_and_queue(std::size_t target) {
   if (samples > 1) {
     gl.BindFramebuffer(GL_READ_FRAMEBUFFER, msaa_fbo);
-    gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, resolve_fbo);
+    gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, targets[target].fbo);
     gl.BlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
   }
+  // Hand the frame to the GL now: on llvmpipe this starts its rasteriser threads on it.
+  gl.Flush();
+  // Only then copy out the previous frame. glReadPixels into a PBO is asynchronous on a GPU,
+  // but llvmpipe waits in it for that frame's rasterisation; issued here, that wait overlaps
+  // this frame's rasterisation, and the CPU work of this frame overlapped the previous one's.
+  copy_out_newest();
   ReadbackSlot& slot = ring[static_cast<std::size_t>((ring_head + ring_count) % kReadbackRing)];
-  const auto bytes = static_cast<GLsizeiptr>(width) * height * 4;
+  slot.width = width;
+  slot.height = height;
+  slot.target = target;
+  slot.copied = false;
+  ++ring_count;
+  check_gl(gl, "rendering a frame");
+}
+
+void Renderer::Impl::copy_out_newest() {
+  if (ring_count == 0) return;
+  ReadbackSlot& newest =
+      ring[static_cast<std::size_t>((ring_head + ring_count - 1) % kReadbackRing)];
+  if (!newest.copied) copy_out(newest);
+}
+
+void Renderer::Impl::copy_out(ReadbackSlot& slot) {
+  const auto bytes = static_cast<GLsizeiptr>(slot.width) * slot.height * 4;
   gl.BindBuffer(GL_PIXEL_PACK_BUFFER, slot.pbo);
   if (slot.capacity != bytes) {
     gl.BufferData(GL_PIXEL_PACK_BUFFER, bytes, nullptr, GL_STREAM_READ);
     slot.capacity = bytes;
   }
-  gl.BindFramebuffer(GL_READ_FRAMEBUFFER, resolve_fbo);
-  // Into the bound PBO: returns at once; the copy runs when the GL gets to it.
-  gl.ReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+  gl.BindFramebuffer(GL_READ_FRAMEBUFFER, targets[slot.target].fbo);
+  gl.ReadPixels(0, 0, slot.width, slot.height, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
   gl.BindBuffer(GL_PIXEL_PACK_BUFFER, 0);
   slot.fence = gl.FenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
-  slot.width = width;
-  slot.height = height;
-  ++ring_count;
-  gl.Flush();  // start the GL on it now rather than when the frame is read
-  check_gl(gl, "rendering a frame");
-}
-
-void Renderer::Impl::wait(ReadbackSlot& slot) {
-  const auto start = std::chrono::steady_clock::now();
-  for (;;) {
-    const GLenum result = gl.ClientWaitSync(slot.fence, GL_SYNC_FLUSH_COMMANDS_BIT, 100'000'000);
-    if (result == GL_ALREADY_SIGNALED || result == GL_CONDITION_SATISFIED) return;
-    if (result == GL_WAIT_FAILED) throw std::runtime_error("GL: glClientWaitSync failed");
-    if (std::chrono::steady_clock::now() - start > std::chrono::seconds(60)) {
-      throw std::runtime_error("GL: a frame's readback did not finish within 60 s (GPU hung?)");
-    }
-  }
+  slot.copied = true;
+  gl.Flush();
 }
 
 Renderer::Renderer(EglContext& context, int width, int height, int msaa_samples)
@@ -495,20 +517,37 @@ void Renderer::render(const FrameData& frame, const RenderSettings& settings, do
     throw std::logic_error("Renderer::render: " + std::to_string(kReadbackRing) +
                            " frames are waiting for read_pixels(); read one first");
   }
+  check_frame_data(frame);  // before any GL call, so a bad frame leaves no half-drawn state
   if (settings.width != r.width || settings.height != r.height ||
       r.clamp_samples(settings.samples) != r.samples) {
     r.allocate_targets(settings.width, settings.height, settings.samples);
   }
-  r.draw(frame, settings, movie_time);
-  r.queue_readback();
+  // Frames alternate between the two targets: the previous one may still be waiting in
+  // the other to be copied out (see resolve_and_queue).
+  const std::size_t index = r.frame_index++;
+  r.draw(frame, settings, movie_time, index);
+  r.resolve_and_queue(index % r.targets.size());
+}
+
+bool Renderer::pixels_ready() {
+  Impl& r = *impl_;
+  if (r.ring_count == 0) return false;
+  const ReadbackSlot& slot = r.ring[static_cast<std::size_t>(r.ring_head)];
+  if (!slot.copied) return false;
+  const GLenum result = r.gl.ClientWaitSync(slot.fence, 0, 0);
+  return result == GL_ALREADY_SIGNALED || result == GL_CONDITION_SATISFIED;
 }
 
 bool Renderer::read_pixels(std::vector<std::uint8_t>& rgba, int* width, int* height) {
   Impl& r = *impl_;
   if (r.ring_count == 0) return false;
   ReadbackSlot& slot = r.ring[static_cast<std::size_t>(r.ring_head)];
-  r.wait(slot);
-  const auto bytes = static_cast<std::size_t>(slot.width) * static_cast<std::size_t>(slot.height) * 4;
+  if (!slot.copied) r.copy_out(slot);  // the newest frame, when nothing was rendered after it
+  // No glClientWaitSync on the fence: mapping synchronises implicitly and waits exactly for
+  // the copy. (llvmpipe signals a fence only when everything queued before it is done, which
+  // here includes the whole next frame; waiting on it would throw the overlap away.)
+  const auto bytes =
+      static_cast<std::size_t>(slot.width) * static_cast<std::size_t>(slot.height) * 4;
   const GlFunctions& gl = r.gl;
   gl.BindBuffer(GL_PIXEL_PACK_BUFFER, slot.pbo);
   const void* mapped =
@@ -531,24 +570,28 @@ bool Renderer::read_pixels(std::vector<std::uint8_t>& rgba, int* width, int* hei
   return true;
 }
 
-bool Renderer::pixels_ready() {
-  Impl& r = *impl_;
-  if (r.ring_count == 0) return false;
-  const GLenum result =
-      r.gl.ClientWaitSync(r.ring[static_cast<std::size_t>(r.ring_head)].fence, 0, 0);
-  return result == GL_ALREADY_SIGNALED || result == GL_CONDITION_SATISFIED;
-}
-
 void Renderer::finish(std::vector<std::vector<std::uint8_t>>& frames) {
   std::vector<std::uint8_t> rgba;
   while (read_pixels(rgba)) frames.push_back(rgba);
 }
 
-int Renderer::pending() const { return impl_->ring_count; }
-int Renderer::width() const { return impl_->width; }
-int Renderer::height() const { return impl_->height; }
-int Renderer::samples() const { return impl_->samples; }
-const std::string& Renderer::vendor() const { return impl_->context.vendor(); }
-const std::string& Renderer::renderer() const { return impl_->context.renderer(); }
+int Renderer::pending() const {
+  return impl_->ring_count;
+}
+int Renderer::width() const {
+  return impl_->width;
+}
+int Renderer::height() const {
+  return impl_->height;
+}
+int Renderer::samples() const {
+  return impl_->samples;
+}
+const std::string& Renderer::vendor() const {
+  return impl_->context.vendor();
+}
+const std::string& Renderer::renderer() const {
+  return impl_->context.renderer();
+}
 
 }  // namespace floc

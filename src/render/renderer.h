@@ -18,10 +18,10 @@ namespace floc {
 /// read_pixels() then hands out the oldest queued frame, so frame k-1's pixels are copied
 /// while frame k is drawn.
 ///
-/// Pixels are 8-bit RGBA, sRGB-encoded (all colours in RenderSettings, heading_color() and
-/// the overlay are linear; blending happens in linear light), alpha 255, rows TOP-DOWN (the
-/// projection is flipped on the GPU so no copy is needed): pass flip_rows = false to
-/// write_png / Mp4Encoder.
+/// Pixels are 8-bit RGBA, sRGB-encoded (the colours in RenderSettings, heading_color() and
+/// the overlay are linear and encoded per vertex; blending happens in display space, as in
+/// most plotting tools), alpha 255, rows TOP-DOWN (the projection is flipped on the GPU, so
+/// no copy is needed): pass flip_rows = false to write_png / Mp4Encoder.
 ///
 /// Threading: every call, the destructor included, must come from the thread on which the
 /// EglContext is current, and the context must outlive the renderer.
@@ -41,14 +41,16 @@ class Renderer {
   /// Draws `frame` as `settings` say at `movie_time` (seconds of movie, for the camera
   /// orbit) and queues its readback. settings.width/height/samples are read every frame:
   /// if they differ from the current targets, the targets are reallocated (queued frames
-  /// keep their own size). Throws std::logic_error if kReadbackRing frames are queued.
+  /// keep their own size). Throws std::invalid_argument if `frame`'s arrays disagree with
+  /// its sizes, std::logic_error if kReadbackRing frames are queued.
   void render(const FrameData& frame, const RenderSettings& settings, double movie_time);
 
   /// Takes the oldest queued frame's pixels into `rgba` (resized to width x height x 4),
   /// waiting for the GL if it is not done yet; false if none is queued. The frame's size
   /// goes to `width` and `height` if given.
   bool read_pixels(std::vector<std::uint8_t>& rgba, int* width = nullptr, int* height = nullptr);
-  /// True if the oldest queued frame can be read without waiting (false if none is queued).
+  /// True if read_pixels() would not wait: the oldest queued frame's copy is known complete
+  /// (a hint for a live view; conservative, false if none is queued).
   bool pixels_ready();
   /// Reads every queued frame, oldest first, appending them to `frames` (the end of a run).
   void finish(std::vector<std::vector<std::uint8_t>>& frames);

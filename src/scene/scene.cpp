@@ -276,8 +276,9 @@ const std::vector<Key>& keys() {
                      false, false, "trail length (s of path behind each agent)"));
     k.push_back(int_key("render.trail_samples", [](S& s) -> int& { return s.frames.trail_samples; },
                         2, 4096, "samples per trail"));
-    k.push_back(int_key("render.msaa", [](S& s) -> int& { return s.render.samples; }, 1, 16,
-                        "multisample anti-aliasing samples (1 = off)"));
+    k.push_back(int_key("render.msaa", [](S& s) -> int& { return s.frames.msaa; }, 0, 16,
+                        "multisample anti-aliasing samples; 1 = off, 0 = auto (4 on a GPU, 1 on "
+                        "llvmpipe, whose shaders anti-alias edges themselves)"));
     k.push_back(real("render.trail_width", [](S& s) -> double& { return s.render.trail_width; },
                      0, 64, true, false, "trail width (pixels at 1080p, scaled with height)"));
     k.push_back(real("render.head_size", [](S& s) -> double& { return s.render.head_size; }, 0,

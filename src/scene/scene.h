@@ -36,6 +36,9 @@ struct FrameSettings {
   double end = 0;                          ///< time of the last frame (s); 0 = run.duration
   double trail = 0.4;                      ///< seconds of path behind each agent
   int trail_samples = 48;                  ///< samples per trail
+  /// MSAA samples; 0 = auto: 4 on a GPU, 1 on a software renderer (llvmpipe), where the
+  /// shaders' own edge anti-aliasing looks the same at a quarter of the cost.
+  int msaa = 0;
 };
 
 /// What is written.

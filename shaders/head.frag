@@ -1,0 +1,57 @@
+#version 330 core
+// Ray-traced sphere (or, compiled with HEAD_DISC, a flat disc) on an impostor quad, with a
+// soft anti-aliased outline and the true depth of the surface, so heads intersect one
+// another and hide the trails behind them.
+
+in vec3 v_eye;
+flat in vec3 v_centre;
+flat in vec3 v_color;
+flat in float v_radius;
+
+uniform mat4 u_projection;
+uniform int u_orthographic;  // 1: rays parallel to -z
+uniform float u_pixels_per_metre_at_unit_depth;
+
+out vec4 frag_color;
+
+const vec3 kLight = vec3(-0.45, 0.6, 0.66);  // from the upper left, towards the viewer
+
+void main() {
+  vec3 origin = u_orthographic == 1 ? vec3(v_eye.xy, 0.0) : vec3(0.0);
+  vec3 ray = u_orthographic == 1 ? vec3(0.0, 0.0, -1.0) : normalize(v_eye);
+  vec3 to_centre = v_centre - origin;
+  float along = dot(to_centre, ray);
+  // Distance of the ray from the centre, and how many pixels a metre spans there.
+  float miss = length(to_centre - along * ray);
+  float pixels_per_metre = u_pixels_per_metre_at_unit_depth /
+                           (u_orthographic == 1 ? 1.0 : max(-v_centre.z, 1e-6));
+  float coverage = clamp((v_radius - miss) * pixels_per_metre + 0.5, 0.0, 1.0);
+  if (coverage <= 0.0) discard;
+
+#ifdef HEAD_DISC
+  vec3 hit = v_eye;
+  // A flat token with a lighter rim, so touching discs stay apart.
+  float rim = smoothstep(0.62, 0.78, miss / v_radius);
+  vec3 color = mix(v_color, min(v_color * 1.35 + 0.08, vec3(1.0)), rim);
+#else
+  float chord = sqrt(max(v_radius * v_radius - miss * miss, 0.0));
+  vec3 hit = origin + (along - chord) * ray;
+  vec3 normal = (hit - v_centre) / v_radius;
+  vec3 light = normalize(kLight);
+  vec3 view = -ray;
+  float diffuse = max(dot(normal, light), 0.0);
+  // Highlight exponent 32 by squaring: pow() costs two transcendentals per pixel.
+  float s = max(dot(reflect(-light, normal), view), 0.0);
+  s *= s;
+  s *= s;
+  s *= s;
+  s *= s;
+  s *= s;
+  float edge = 1.0 - max(dot(normal, view), 0.0);
+  float rim = edge * edge * edge;
+  vec3 color = v_color * (0.32 + 0.78 * diffuse + 0.35 * rim) + vec3(0.35 * s);
+#endif
+  vec4 clip = u_projection * vec4(hit, 1.0);
+  gl_FragDepth = clamp(0.5 * clip.z / clip.w + 0.5, 0.0, 1.0);
+  frag_color = vec4(to_srgb(color), coverage);
+}

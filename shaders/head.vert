@@ -1,0 +1,36 @@
+#version 330 core
+// Agent heads as impostors: a camera-facing quad per agent, on which head.frag traces a
+// sphere (or draws a flat disc). Far cheaper than a tessellated sphere, and exactly round.
+
+layout(location = 0) in vec3 a_centre;  // per instance (m)
+layout(location = 1) in vec3 a_color;   // linear RGB
+layout(location = 2) in float a_radius; // m
+
+uniform mat4 u_view;
+uniform mat4 u_projection;
+uniform int u_orthographic;
+uniform float u_pixels_per_metre_at_unit_depth;  // perspective: at depth 1; orthographic: all
+
+out vec3 v_eye;  // eye-space position on the quad
+flat out vec3 v_centre;
+flat out vec3 v_color;
+flat out float v_radius;
+
+void main() {
+  vec3 centre = (u_view * vec4(a_centre, 1.0)).xyz;
+  // Off the view axis a sphere's perspective outline is an ellipse, longer by 1/cos of the
+  // angle off the axis (|c| / -c.z) than the radius, on the quad through its centre; plus
+  // a pixel for the anti-aliased rim. Tight, because every pixel of the quad is shaded.
+  float depth = max(-centre.z, 1e-6);
+  float stretch = u_orthographic == 1 ? 1.0 : length(centre) / depth;
+  float pixel = u_orthographic == 1 ? 1.0 / u_pixels_per_metre_at_unit_depth
+                                    : depth / u_pixels_per_metre_at_unit_depth;
+  float half_size = a_radius * stretch * 1.02 + pixel;
+  vec2 corner = vec2((gl_VertexID & 1) == 1 ? 1.0 : -1.0, gl_VertexID >= 2 ? 1.0 : -1.0);
+  vec3 eye = centre + vec3(corner * half_size, 0.0);
+  gl_Position = u_projection * vec4(eye, 1.0);
+  v_eye = eye;
+  v_centre = centre;
+  v_color = a_color;
+  v_radius = a_radius;
+}
