@@ -216,7 +216,10 @@ int render_command(const Scene& scene_in, const RenderOptions& options) {
       renderer.render(*frame, settings, static_cast<double>(rendered) / scene.frames.fps);
       ++rendered;
       const double elapsed = wall() - render_start;
-      progress.update(static_cast<double>(rendered) / total_frames,
+      // Simulated time, not frames, measures progress: late log-spaced frames cost more.
+      progress.update(std::max(static_cast<double>(rendered) / total_frames,
+                               frame->time / std::max(scene.run.duration, 1e-300)) *
+                          (static_cast<double>(rendered) < total_frames ? 0.999 : 1.0),
                       "frame " + std::to_string(rendered) + "/" + std::to_string(total_frames) +
                           ", t = " + std::to_string(frame->time) + " s",
                       rendered / std::max(elapsed, 1e-9), "frames/s");

@@ -46,8 +46,8 @@ struct RenderSettings {
   int width = 1280;
   int height = 720;
   int samples = 4;                   ///< MSAA samples (1 = off)
-  double trail_width = 2.0;          ///< pixels at 1080p; scaled with height
-  double head_size = 0.012;          ///< head radius as a fraction of L
+  double trail_width = 3.0;          ///< pixels at 1080p; scaled with height
+  double head_size = 0.007;          ///< head radius as a fraction of L
   HeadShape head_shape = HeadShape::kSphere;
   ColorMode color_mode = ColorMode::kHeading;
   std::array<float, 3> palette_color{0.95f, 0.55f, 0.15f};  ///< kPalette: one colour

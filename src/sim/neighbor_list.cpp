@@ -1,5 +1,7 @@
 #include "sim/neighbor_list.h"
 
+#include "sim/parallel.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -74,9 +76,8 @@ void NeighborList::build(const Vec3Array& p, bool incident) {
   ++builds_;
   const double box = box_, half = box_ / 2, reach2 = reach_ * reach_;
   for (;;) {
-    int longest = 0;
-#pragma omp parallel for schedule(static) reduction(max : longest) if (agents_ >= 4096)
-    for (int i = 0; i < agents_; ++i) {
+    // Fills agent i's row; returns its length (which may exceed the capacity).
+    auto fill_row = [&](int i) {
       const auto idx = static_cast<std::size_t>(i);
       int* out = rows_.data() + idx * static_cast<std::size_t>(capacity_);
       const double xi = p.x[idx], yi = p.y[idx], zi = p.z[idx];
@@ -99,8 +100,9 @@ void NeighborList::build(const Vec3Array& p, bool incident) {
         }
       }
       row_count_[idx] = n;
-      longest = std::max(longest, n);
-    }
+      return static_cast<double>(n);
+    };
+    const int longest = static_cast<int>(max_over_agents(agents_, fill_row));
     if (longest <= capacity_) break;
     capacity_ = longest + longest / 4 + 4;
     rows_.assign(static_cast<std::size_t>(agents_) * static_cast<std::size_t>(capacity_), 0);
