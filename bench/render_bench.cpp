@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -40,8 +41,10 @@ int main(int argc, char** argv) {
                                         "overlay.time_axis=linear"});
   scene.render.overlay.plot_t_max = scene.run.duration;
   floc::Simulation sim(scene.sim);
-  std::FILE* devnull = std::fopen("/dev/null", "w");
-  floc::FrameSource source(sim, scene, devnull);
+  char scratch[] = "/tmp/floc_render_bench_XXXXXX";
+  if (!mkdtemp(scratch)) return 1;
+  floc::EfficiencyLog log(scratch);
+  floc::FrameSource source(sim, scene, log);
 
   auto t0 = std::chrono::steady_clock::now();
   std::vector<floc::FrameData> data(static_cast<std::size_t>(frames));
@@ -49,18 +52,21 @@ int main(int argc, char** argv) {
   const double sim_s = seconds_since(t0);
 
   floc::EglContext context;
+  scene.render.samples = scene.frames.msaa > 0 ? scene.frames.msaa : context.software() ? 1 : 4;
   floc::Renderer renderer(context, scene.render.width, scene.render.height, scene.render.samples);
-  std::vector<std::vector<std::uint8_t>> pixels;
-  pixels.reserve(static_cast<std::size_t>(frames));
+  // Every frame is kept for the encoder pass; the buffers are allocated (and touched)
+  // before the clock starts, as the app's buffer pool reuses them.
+  std::vector<std::vector<std::uint8_t>> pixels(
+      static_cast<std::size_t>(frames),
+      std::vector<std::uint8_t>(static_cast<std::size_t>(scene.render.width) *
+                                static_cast<std::size_t>(scene.render.height) * 4, 1));
+  std::size_t taken = 0;
   t0 = std::chrono::steady_clock::now();
   for (int k = 0; k < frames; ++k) {
-    if (renderer.pending() >= floc::Renderer::kReadbackRing - 1) {
-      pixels.emplace_back();
-      renderer.read_pixels(pixels.back());
-    }
+    if (renderer.pending() >= floc::Renderer::kReadbackRing - 1) renderer.read_pixels(pixels[taken++]);
     renderer.render(data[static_cast<std::size_t>(k)], scene.render, k / 30.0);
   }
-  renderer.finish(pixels);
+  while (renderer.pending() > 0) renderer.read_pixels(pixels[taken++]);
   const double render_s = seconds_since(t0);
 
   floc::set_ffmpeg_log_verbose(false);
@@ -78,11 +84,13 @@ int main(int argc, char** argv) {
     encoder.finish();
   }
   const double encode_s = seconds_since(t0);
-  std::printf("renderer: %s\n", context.renderer().c_str());
+  std::printf("renderer: %s, %d MSAA samples\n", context.renderer().c_str(), renderer.samples());
   std::printf("frames: %d at %dx%d, preset %s crf %d\n", frames, ms.width, ms.height,
               ms.preset.c_str(), ms.crf);
   std::printf("simulation + sampling: %8.1f frames/s\n", frames / sim_s);
   std::printf("render + readback:     %8.1f frames/s\n", frames / render_s);
   std::printf("libx264 alone:         %8.1f frames/s\n", frames / encode_s);
+  log.close(false);
+  std::filesystem::remove_all(scratch);
   return 0;
 }

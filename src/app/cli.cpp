@@ -32,6 +32,12 @@ void add_common(CLI::App* cmd, Common& c) {
       ->check(CLI::Range(1, 1024));
 }
 
+// Every error ends as one line on stderr and an exit code.
+int report(const std::exception& e, int code) {
+  std::cerr << "floc: " << e.what() << "\n";
+  return code;
+}
+
 }  // namespace
 
 int floc_main(int argc, char** argv) {
@@ -75,20 +81,15 @@ int floc_main(int argc, char** argv) {
       return run_command(scene, run_args.job);
     }
   } catch (const SceneError& e) {
-    std::cerr << "floc: " << e.what() << "\n";
-    return kExitBadInput;
+    return report(e, kExitBadInput);
   } catch (const PlacementError& e) {
-    std::cerr << "floc: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "floc: " << e.what() << "\n";
-    return kExitBadInput;
+    return report(e, kExitBadInput);
   } catch (const OutputError& e) {
-    std::cerr << "floc: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "floc: " << e.what() << "\n";
-    return kExitFailure;
+    return report(e, kExitBadInput);
+  } catch (const std::invalid_argument& e) {
+    return report(e, kExitBadInput);
+  } catch (const std::exception& e) {  // EGL, GL, FFmpeg, files: the environment failed
+    return report(e, kExitFailure);
   }
   return kExitOk;
 }

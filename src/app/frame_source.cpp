@@ -18,8 +18,8 @@ std::string number_text(double v, const char* unit) {
 
 }  // namespace
 
-FrameSource::FrameSource(Simulation& sim, const Scene& scene, std::FILE* tsv)
-    : sim_(sim), scene_(scene), tsv_(tsv), dt_(scene.sim.integrator.dt) {
+FrameSource::FrameSource(Simulation& sim, const Scene& scene, EfficiencyLog& log)
+    : sim_(sim), scene_(scene), log_(log), dt_(scene.sim.integrator.dt) {
   const auto total = static_cast<std::int64_t>(std::llround(scene.run.duration / dt_));
   const double end = scene.frames.end > 0 ? scene.frames.end : scene.run.duration;
   for (double t : frame_times(scene.frames.start, end, scene.frames.count,
@@ -69,9 +69,7 @@ void FrameSource::record_sample() {
 
 void FrameSource::log_efficiency() {
   const Efficiency e = sim_.efficiency();
-  std::fprintf(tsv_, "%.10g\t%.17g\t%.17g\t%.17g\t%.17g\n", sim_.time(), e.value, e.heading[0],
-               e.heading[1], e.heading[2]);
-  std::fflush(tsv_);
+  log_.write(sim_.time(), e);
   if (history_t_.empty() || sim_.time() > history_t_.back()) {
     history_t_.push_back(sim_.time());
     history_e_.push_back(e.value);

@@ -9,6 +9,7 @@
 #include <set>
 #include <vector>
 
+#include "app/job.h"
 #include "render/frame_data.h"
 #include "scene/scene.h"
 #include "sim/simulation.h"
@@ -17,8 +18,8 @@ namespace floc {
 
 class FrameSource {
  public:
-  /// `tsv` receives efficiency lines (header already written); it stays owned by the caller.
-  FrameSource(Simulation& sim, const Scene& scene, std::FILE* tsv);
+  /// `log` receives the efficiency lines; it stays owned by the caller.
+  FrameSource(Simulation& sim, const Scene& scene, EfficiencyLog& log);
 
   /// Advances to the next frame time and fills `frame`. False when every frame is out, or
   /// when the simulation failed (see status()).
@@ -41,7 +42,7 @@ class FrameSource {
 
   Simulation& sim_;
   const Scene& scene_;
-  std::FILE* tsv_;
+  EfficiencyLog& log_;
   double dt_;
   std::vector<std::int64_t> frame_steps_;
   std::vector<std::int64_t> log_steps_;

@@ -15,6 +15,7 @@
 
 #include "app/bounded_queue.h"
 #include "app/frame_source.h"
+#include "app/job.h"
 #include "app/output.h"
 #include "app/progress.h"
 #include "app/run_info.h"
@@ -129,25 +130,9 @@ int render_command(const Scene& scene_in, const RenderOptions& options) {
     encoder.emplace(dir + "/" + out.movie, ms);
   }
 
-  const double dt = scene.sim.integrator.dt;
-  const auto eq_steps = scene.sim.start.state == StartState::kOrdered
-                            ? static_cast<std::int64_t>(std::llround(scene.sim.start.equilibration / dt))
-                            : 0;
-  StepStatus status;
-  if (eq_steps > 0) {
-    Progress progress("equilibrate", job.quiet);
-    status = sim.equilibrate([&](double fraction) {
-      progress.update(fraction, "t = " + std::to_string(sim.time()) + " s",
-                      fraction * static_cast<double>(eq_steps) / wall(), "steps/s");
-      return !stop_requested();
-    });
-    progress.done();
-  }
-
-  const std::string tsv_path = dir + "/efficiency.tsv", tsv_part = tsv_path + ".part";
-  std::FILE* tsv = std::fopen(tsv_part.c_str(), "w");
-  if (!tsv) throw OutputError("cannot write " + tsv_path + ": " + std::strerror(errno));
-  std::fprintf(tsv, "t\tE\tdir_x\tdir_y\tdir_z\n");
+  std::int64_t eq_steps = 0;
+  StepStatus status = equilibrate_with_progress(sim, job.quiet, eq_steps);
+  EfficiencyLog tsv(dir);
 
   FrameSource source(sim, scene, tsv);
   const int total_frames = source.frame_count();
@@ -217,9 +202,7 @@ int render_command(const Scene& scene_in, const RenderOptions& options) {
       ++rendered;
       const double elapsed = wall() - render_start;
       // Simulated time, not frames, measures progress: late log-spaced frames cost more.
-      progress.update(std::max(static_cast<double>(rendered) / total_frames,
-                               frame->time / std::max(scene.run.duration, 1e-300)) *
-                          (static_cast<double>(rendered) < total_frames ? 0.999 : 1.0),
+      progress.update(frame->time / std::max(scene.run.duration, 1e-300),
                       "frame " + std::to_string(rendered) + "/" + std::to_string(total_frames) +
                           ", t = " + std::to_string(frame->time) + " s",
                       rendered / std::max(elapsed, 1e-9), "frames/s");
@@ -234,15 +217,12 @@ int render_command(const Scene& scene_in, const RenderOptions& options) {
   sim_thread.join();
   encode_thread.join();
   progress.done();
-  std::fclose(tsv);
   error.rethrow();  // the encoder's destructor removes the unfinished movie
 
   status = source.status();
   const bool complete = status.ok && !stop_requested() && encoded == total_frames;
   if (complete) {
     if (encoder) encoder->finish();
-    if (std::rename(tsv_part.c_str(), tsv_path.c_str()) != 0)
-      throw OutputError("cannot write " + tsv_path + ": " + std::strerror(errno));
     if (out.still && encoded > 0) write_still(dir + "/still.png", first, last, width, height);
   } else {
     encoder.reset();  // removes the .part movie: nothing half-written looks complete
@@ -253,6 +233,7 @@ int render_command(const Scene& scene_in, const RenderOptions& options) {
       status.step = sim.step();
     }
   }
+  tsv.close(complete);  // an incomplete run keeps efficiency.tsv.part
   const double seconds = wall() - render_start;
   write_file_atomic(
       dir + "/run.json",

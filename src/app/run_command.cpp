@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "app/job.h"
 #include "app/output.h"
 #include "app/progress.h"
 #include "app/run_info.h"
@@ -27,16 +28,6 @@ int apply_threads(int threads) {
   return omp_get_max_threads();
 }
 
-namespace {
-
-void write_efficiency_line(std::FILE* f, double t, const Efficiency& e) {
-  std::fprintf(f, "%.10g\t%.17g\t%.17g\t%.17g\t%.17g\n", t, e.value, e.heading[0], e.heading[1],
-               e.heading[2]);
-  std::fflush(f);  // a run can be followed with tail -f
-}
-
-}  // namespace
-
 int run_command(const Scene& scene, const JobOptions& options) {
   const int threads = apply_threads(options.threads);
   install_stop_handlers();
@@ -49,28 +40,11 @@ int run_command(const Scene& scene, const JobOptions& options) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   };
 
+  std::int64_t eq_steps = 0;
+  StepStatus status = equilibrate_with_progress(sim, options.quiet, eq_steps);
+  EfficiencyLog tsv(dir);
+
   const double dt = scene.sim.integrator.dt;
-  const auto eq_steps = scene.sim.start.state == StartState::kOrdered
-                            ? static_cast<std::int64_t>(std::llround(scene.sim.start.equilibration / dt))
-                            : 0;
-  StepStatus status;
-  if (eq_steps > 0) {
-    Progress progress("equilibrate", options.quiet);
-    status = sim.equilibrate([&](double fraction) {
-      const double done = fraction * static_cast<double>(eq_steps);
-      progress.update(fraction, "t = " + std::to_string(sim.time()) + " s", done / wall(),
-                      "steps/s");
-      return !stop_requested();
-    });
-    progress.done();
-  }
-
-  const std::string tsv_path = dir + "/efficiency.tsv";
-  const std::string tsv_part = tsv_path + ".part";
-  std::FILE* tsv = std::fopen(tsv_part.c_str(), "w");
-  if (!tsv) throw OutputError("cannot write " + tsv_path + ": " + std::strerror(errno));
-  std::fprintf(tsv, "t\tE\tdir_x\tdir_y\tdir_z\n");
-
   const auto total = static_cast<std::int64_t>(std::llround(scene.run.duration / dt));
   const auto logs = log_steps(dt, total, scene.run.log_per_decade);
   const double run_start = wall();
@@ -79,7 +53,7 @@ int run_command(const Scene& scene, const JobOptions& options) {
   if (status.ok) {
     for (std::size_t next = 0; next < logs.size();) {
       if (sim.step() == logs[next]) {
-        write_efficiency_line(tsv, sim.time(), sim.efficiency());
+        tsv.write(sim.time(), sim.efficiency());
         ++next;
         continue;
       }
@@ -101,11 +75,7 @@ int run_command(const Scene& scene, const JobOptions& options) {
   progress.done();
   const double run_seconds = wall() - run_start;
   const bool complete = status.ok;
-  const bool closed_ok = std::fclose(tsv) == 0;
-  if (!closed_ok) throw OutputError("cannot write " + tsv_path + ": " + std::strerror(errno));
-  // Only a finished run gets the real name; a stopped one keeps ".part".
-  if (complete && std::rename(tsv_part.c_str(), tsv_path.c_str()) != 0)
-    throw OutputError("cannot write " + tsv_path + ": " + std::strerror(errno));
+  tsv.close(complete);  // a stopped run keeps efficiency.tsv.part
 
   const double steps = static_cast<double>(sim.step());
   write_file_atomic(
