@@ -31,14 +31,13 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 int main(int argc, char** argv) {
   const int frames = argc > 1 ? std::atoi(argv[1]) : 300;
-  floc::Scene scene = floc::load_scene(std::string(FLOC_SOURCE_DIR) + "/scenes/fig2.toml",
-                                       {"render.width=1920", "render.height=1080",
-                                        "render.frames=" + std::to_string(frames),
-                                        // a real-time movie: one frame per 1/30 s
-                                        "render.schedule=linear", "render.start=0.4",
-                                        "render.end=" + std::to_string(0.4 + frames / 30.0),
-                                        "run.duration=" + std::to_string(0.4 + frames / 30.0),
-                                        "overlay.time_axis=linear"});
+  floc::Scene scene = floc::load_scene(
+      std::string(FLOC_SOURCE_DIR) + "/scenes/fig2.toml",
+      {"render.width=1920", "render.height=1080", "render.frames=" + std::to_string(frames),
+       // a real-time movie: one frame per 1/30 s
+       "render.schedule=linear", "render.start=0.4",
+       "render.end=" + std::to_string(0.4 + frames / 30.0),
+       "run.duration=" + std::to_string(0.4 + frames / 30.0), "overlay.time_axis=linear"});
   scene.render.overlay.plot_t_max = scene.run.duration;
   floc::Simulation sim(scene.sim);
   char scratch[] = "/tmp/floc_render_bench_XXXXXX";
@@ -59,11 +58,13 @@ int main(int argc, char** argv) {
   std::vector<std::vector<std::uint8_t>> pixels(
       static_cast<std::size_t>(frames),
       std::vector<std::uint8_t>(static_cast<std::size_t>(scene.render.width) *
-                                static_cast<std::size_t>(scene.render.height) * 4, 1));
+                                    static_cast<std::size_t>(scene.render.height) * 4,
+                                1));
   std::size_t taken = 0;
   t0 = std::chrono::steady_clock::now();
   for (int k = 0; k < frames; ++k) {
-    if (renderer.pending() >= floc::Renderer::kReadbackRing - 1) renderer.read_pixels(pixels[taken++]);
+    if (renderer.pending() >= floc::Renderer::kReadbackRing - 1)
+      renderer.read_pixels(pixels[taken++]);
     renderer.render(data[static_cast<std::size_t>(k)], scene.render, k / 30.0);
   }
   while (renderer.pending() > 0) renderer.read_pixels(pixels[taken++]);

@@ -65,7 +65,8 @@ void BM_ForceEvaluation(benchmark::State& state) {
   floc::Vec3Array out, scratch;
   out.resize(c.model.agents);
   for (auto _ : state) {
-    floc::compute_accelerations(c.model, &list, s.position, s.velocity, s.heading, {}, out, scratch);
+    floc::compute_accelerations(c.model, &list, s.position, s.velocity, s.heading, {}, out,
+                                scratch);
     benchmark::DoNotOptimize(out.x.data());
   }
   state.counters["pairs"] = list.pair_count();

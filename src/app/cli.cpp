@@ -43,8 +43,8 @@ int report(const std::exception& e, int code) {
 int floc_main(int argc, char** argv) {
   CLI::App app{"floc: the Farkas-Wang 3D flocking model, simulated and recorded headlessly"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("floc ") + floc_version() + " (" +
-                                        floc_git_revision() + ")");
+  app.set_version_flag("--version",
+                       std::string("floc ") + floc_version() + " (" + floc_git_revision() + ")");
   Common run_args;
   CLI::App* run = app.add_subcommand("run", "simulate a scene: efficiency.tsv and run.json");
   add_common(run, run_args);

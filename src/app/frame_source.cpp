@@ -135,8 +135,9 @@ bool FrameSource::next(FrameData& frame) {
   frame.heading = e.heading;
   // The plot's curve: the logged points plus the frames, thinned so it stays small.
   const double t = frame.time;
-  if (history_t_.empty() || (t > history_t_.back() && (t >= 1.002 * history_t_.back() ||
-                                                        t - history_t_.back() >= 1e-3 * scene_.run.duration))) {
+  if (history_t_.empty() ||
+      (t > history_t_.back() &&
+       (t >= 1.002 * history_t_.back() || t - history_t_.back() >= 1e-3 * scene_.run.duration))) {
     history_t_.push_back(t);
     history_e_.push_back(e.value);
   }
@@ -159,7 +160,8 @@ bool FrameSource::next(FrameData& frame) {
   // Drop samples no later frame needs.
   if (next_frame_ < frame_count()) {
     const std::int64_t keep_from =
-        sample_steps(frame_steps_[static_cast<std::size_t>(next_frame_)], scene_.frames, dt_).front();
+        sample_steps(frame_steps_[static_cast<std::size_t>(next_frame_)], scene_.frames, dt_)
+            .front();
     while (!samples_.empty() && samples_.front().step < keep_from) samples_.pop_front();
   } else {
     samples_.clear();

@@ -48,13 +48,13 @@ class FrameSource {
   std::vector<std::int64_t> log_steps_;
   std::size_t next_log_ = 0;
   int next_frame_ = 0;
-  int frames_queued_ = 0;            // frames whose sample steps are in pending_
-  std::set<std::int64_t> pending_;   // sample steps still to record
+  int frames_queued_ = 0;           // frames whose sample steps are in pending_
+  std::set<std::int64_t> pending_;  // sample steps still to record
   struct Sample {
     std::int64_t step;
-    std::vector<float> position;     // N x 3
+    std::vector<float> position;  // N x 3
   };
-  std::deque<Sample> samples_;       // recorded, oldest first
+  std::deque<Sample> samples_;  // recorded, oldest first
   std::vector<double> history_t_, history_e_;
   StepStatus status_;
 };

@@ -14,7 +14,8 @@ namespace floc {
 StepStatus equilibrate_with_progress(Simulation& sim, bool quiet, std::int64_t& steps) {
   const StartParams& start = sim.config().start;
   steps = start.state == StartState::kOrdered
-              ? static_cast<std::int64_t>(std::llround(start.equilibration / sim.config().integrator.dt))
+              ? static_cast<std::int64_t>(
+                    std::llround(start.equilibration / sim.config().integrator.dt))
               : 0;
   if (steps == 0) return {};
   const auto begin = std::chrono::steady_clock::now();
@@ -24,8 +25,8 @@ StepStatus equilibrate_with_progress(Simulation& sim, bool quiet, std::int64_t& 
         std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
     char detail[64];
     std::snprintf(detail, sizeof detail, "t = %.6g s", sim.time());
-    progress.update(fraction, detail, fraction * static_cast<double>(steps) / std::max(seconds, 1e-9),
-                    "steps/s");
+    progress.update(fraction, detail,
+                    fraction * static_cast<double>(steps) / std::max(seconds, 1e-9), "steps/s");
     return !stop_requested();
   });
   progress.done();
@@ -43,8 +44,8 @@ EfficiencyLog::~EfficiencyLog() {
 }
 
 void EfficiencyLog::write(double t, const Efficiency& e) {
-  std::fprintf(file_, "%.10g\t%.17g\t%.17g\t%.17g\t%.17g\n", t, e.value, e.heading[0],
-               e.heading[1], e.heading[2]);
+  std::fprintf(file_, "%.10g\t%.17g\t%.17g\t%.17g\t%.17g\n", t, e.value, e.heading[0], e.heading[1],
+               e.heading[2]);
   std::fflush(file_);
 }
 

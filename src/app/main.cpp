@@ -1,3 +1,5 @@
 #include "app/cli.h"
 
-int main(int argc, char** argv) { return floc::floc_main(argc, argv); }
+int main(int argc, char** argv) {
+  return floc::floc_main(argc, argv);
+}

@@ -22,8 +22,7 @@ void prepare_output_dir(const std::string& dir, bool force) {
                         " is not empty (use --force to write into it, or -o another directory)");
   } else {
     fs::create_directories(dir, ec);
-    if (ec)
-      throw OutputError("cannot create output directory " + dir + ": " + ec.message());
+    if (ec) throw OutputError("cannot create output directory " + dir + ": " + ec.message());
   }
   if (access(dir.c_str(), W_OK) != 0)
     throw OutputError("output directory " + dir + " is not writable: " + std::strerror(errno));
@@ -52,10 +51,18 @@ std::string json_escape(const std::string& s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           char buf[8];

@@ -170,7 +170,8 @@ int render_command(const Scene& scene_in, const RenderOptions& options) {
     try {
       while (auto p = pixels.pop()) {
         if (encoder) encoder->add_frame_rgba(p->data(), width * 4, false);
-        if (out.png) write_png(dir + "/frames/" + png_frame_name(encoded), width, height, p->data(), false);
+        if (out.png)
+          write_png(dir + "/frames/" + png_frame_name(encoded), width, height, p->data(), false);
         if (out.still) {
           if (encoded == 0) first = *p;
           last = *p;
@@ -237,27 +238,26 @@ int render_command(const Scene& scene_in, const RenderOptions& options) {
   const double seconds = wall() - render_start;
   write_file_atomic(
       dir + "/run.json",
-      run_json(scene,
-               {{"command", json_string("render")},
-                {"status", json_string(complete ? "complete"
-                                                : status.stopped ? "interrupted"
-                                                                 : "non-finite state")},
-                {"message", json_string(complete ? "" : status.message())},
-                {"threads", std::to_string(threads)},
-                {"gl_vendor", json_string(context.vendor())},
-                {"gl_renderer", json_string(context.renderer())},
-                {"gl_version", json_string(context.gl_version())},
-                {"egl_platform", json_string(context.platform())},
-                {"msaa_samples", std::to_string(renderer.samples())},
-                {"encoder", json_string(encoder ? encoder->encoder_name() : "")},
-                {"frames", std::to_string(encoded)},
-                {"frames_per_second", json_number(encoded / std::max(seconds, 1e-9))},
-                {"equilibration_steps", std::to_string(eq_steps)},
-                {"steps", std::to_string(sim.step())},
-                {"simulated_time", json_number(sim.time())},
-                {"final_efficiency", json_number(sim.efficiency().value)},
-                {"wall_seconds", json_number(wall())},
-                {"peak_rss_mib", json_number(peak_rss_mib())}}));
+      run_json(scene, {{"command", json_string("render")},
+                       {"status", json_string(complete         ? "complete"
+                                              : status.stopped ? "interrupted"
+                                                               : "non-finite state")},
+                       {"message", json_string(complete ? "" : status.message())},
+                       {"threads", std::to_string(threads)},
+                       {"gl_vendor", json_string(context.vendor())},
+                       {"gl_renderer", json_string(context.renderer())},
+                       {"gl_version", json_string(context.gl_version())},
+                       {"egl_platform", json_string(context.platform())},
+                       {"msaa_samples", std::to_string(renderer.samples())},
+                       {"encoder", json_string(encoder ? encoder->encoder_name() : "")},
+                       {"frames", std::to_string(encoded)},
+                       {"frames_per_second", json_number(encoded / std::max(seconds, 1e-9))},
+                       {"equilibration_steps", std::to_string(eq_steps)},
+                       {"steps", std::to_string(sim.step())},
+                       {"simulated_time", json_number(sim.time())},
+                       {"final_efficiency", json_number(sim.efficiency().value)},
+                       {"wall_seconds", json_number(wall())},
+                       {"peak_rss_mib", json_number(peak_rss_mib())}}));
   if (!complete) {
     std::cerr << "floc render: " << status.message() << "; partial results in " << dir << "\n";
     return status.stopped ? kExitInterrupted : kExitNonFinite;

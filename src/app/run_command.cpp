@@ -4,8 +4,8 @@
 
 #include <cerrno>
 #include <chrono>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 
@@ -67,9 +67,10 @@ int run_command(const Scene& scene, const JobOptions& options) {
         break;
       }
       const double elapsed = wall() - run_start;
-      progress.update(static_cast<double>(sim.step()) / static_cast<double>(std::max<std::int64_t>(total, 1)),
-                      "t = " + std::to_string(sim.time()) + " s",
-                      static_cast<double>(sim.step()) / std::max(elapsed, 1e-9), "steps/s");
+      progress.update(
+          static_cast<double>(sim.step()) / static_cast<double>(std::max<std::int64_t>(total, 1)),
+          "t = " + std::to_string(sim.time()) + " s",
+          static_cast<double>(sim.step()) / std::max(elapsed, 1e-9), "steps/s");
     }
   }
   progress.done();
@@ -81,9 +82,9 @@ int run_command(const Scene& scene, const JobOptions& options) {
   write_file_atomic(
       dir + "/run.json",
       run_json(scene, {{"command", json_string("run")},
-                       {"status", json_string(complete ? "complete"
-                                                      : status.stopped ? "interrupted"
-                                                                       : "non-finite state")},
+                       {"status", json_string(complete         ? "complete"
+                                              : status.stopped ? "interrupted"
+                                                               : "non-finite state")},
                        {"message", json_string(complete ? "" : status.message())},
                        {"threads", std::to_string(threads)},
                        {"equilibration_steps", std::to_string(eq_steps)},

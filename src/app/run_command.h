@@ -9,18 +9,18 @@ namespace floc {
 
 /// Options of a job, from the command line.
 struct JobOptions {
-  std::string out_dir;   ///< "" = out/<scene name>
+  std::string out_dir;  ///< "" = out/<scene name>
   bool force = false;
   bool quiet = false;
-  int threads = 0;       ///< 0 = all cores
+  int threads = 0;  ///< 0 = all cores
 };
 
 /// Exit codes shared by the subcommands.
 enum ExitCode : int {
   kExitOk = 0,
-  kExitFailure = 1,      ///< the environment failed (EGL, files, encoder)
-  kExitBadInput = 2,     ///< scene, command line, or placement
-  kExitNonFinite = 3,    ///< the state became non-finite
+  kExitFailure = 1,    ///< the environment failed (EGL, files, encoder)
+  kExitBadInput = 2,   ///< scene, command line, or placement
+  kExitNonFinite = 3,  ///< the state became non-finite
   kExitInterrupted = 130,
 };
 

@@ -8,8 +8,12 @@
 
 namespace floc {
 
-const char* floc_version() { return FLOC_VERSION; }
-const char* floc_git_revision() { return FLOC_GIT_REVISION; }
+const char* floc_version() {
+  return FLOC_VERSION;
+}
+const char* floc_git_revision() {
+  return FLOC_GIT_REVISION;
+}
 
 std::string json_string(const std::string& s) {
   // Appended piecewise: GCC 12 warns falsely (-Wrestrict) about "literal" + std::string.

@@ -11,7 +11,8 @@ namespace floc {
 
 /// Builds run.json: version, git revision, scene file, the resolved scene, then `fields`
 /// (name, raw JSON value) in order.
-std::string run_json(const Scene& scene, const std::vector<std::pair<std::string, std::string>>& fields);
+std::string run_json(const Scene& scene,
+                     const std::vector<std::pair<std::string, std::string>>& fields);
 
 /// A JSON string literal.
 std::string json_string(const std::string& s);

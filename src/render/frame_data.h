@@ -10,10 +10,10 @@ namespace floc {
 
 /// One frame's worth of simulation output.
 struct FrameData {
-  double time = 0;       ///< simulated time of the frame (s)
-  double box = 50;       ///< side L of the periodic cube (m)
-  int agents = 0;        ///< N
-  int samples = 0;       ///< trail samples per agent, S (>= 1; the last one is "now")
+  double time = 0;  ///< simulated time of the frame (s)
+  double box = 50;  ///< side L of the periodic cube (m)
+  int agents = 0;   ///< N
+  int samples = 0;  ///< trail samples per agent, S (>= 1; the last one is "now")
 
   /// Trail sample positions, wrapped into [0, L), oldest first (N x S x 3).
   /// Consecutive samples of one agent are closer than L/2 in minimum image, so a
@@ -24,11 +24,11 @@ struct FrameData {
   /// Current velocity of each agent (N x 3), m/s.
   std::vector<float> velocity;
 
-  double efficiency = 0;                 ///< E = |sum v| / (N v0) at `time`
-  std::array<double, 3> heading{};       ///< unit vector of sum v (0 when E = 0)
+  double efficiency = 0;            ///< E = |sum v| / (N v0) at `time`
+  std::array<double, 3> heading{};  ///< unit vector of sum v (0 when E = 0)
   /// E history up to and including `time` (the values logged so far), for the plot.
-  std::vector<double> history_t;         ///< times (s)
-  std::vector<double> history_e;         ///< E at those times
+  std::vector<double> history_t;  ///< times (s)
+  std::vector<double> history_e;  ///< E at those times
 
   /// Model parameters for the text block, as (label, formatted value) pairs,
   /// e.g. {"N", "200"}, {"v0", "5 m/s"}; drawn in this order.

@@ -17,25 +17,25 @@ enum class Corner { kTopLeft, kTopRight, kBottomLeft, kBottomRight };
 /// Camera looking at the centre of the cube.
 struct CameraSettings {
   Projection projection = Projection::kPerspective;
-  double azimuth = 35;       ///< degrees, about the z axis, 0 looks along +y
-  double elevation = 25;     ///< degrees above the xy plane
-  double distance = 2.9;     ///< eye distance from the cube centre, in units of L
-  double fov = 35;           ///< vertical field of view, degrees (perspective)
-  double orbit_rate = 0;     ///< degrees of azimuth per second of movie time
+  double azimuth = 35;    ///< degrees, about the z axis, 0 looks along +y
+  double elevation = 25;  ///< degrees above the xy plane
+  double distance = 2.9;  ///< eye distance from the cube centre, in units of L
+  double fov = 35;        ///< vertical field of view, degrees (perspective)
+  double orbit_rate = 0;  ///< degrees of azimuth per second of movie time
 };
 
 /// Overlays drawn into the same frame.
 struct OverlaySettings {
-  bool plot = true;                  ///< the E(t) plot
+  bool plot = true;  ///< the E(t) plot
   Corner plot_corner = Corner::kBottomRight;
   TimeAxis plot_time_axis = TimeAxis::kLog;
-  double plot_width = 0.32;          ///< fraction of the frame width
-  double plot_height = 0.24;         ///< fraction of the frame height
-  bool text = true;                  ///< the parameter text block
+  double plot_width = 0.32;   ///< fraction of the frame width
+  double plot_height = 0.24;  ///< fraction of the frame height
+  bool text = true;           ///< the parameter text block
   Corner text_corner = Corner::kTopLeft;
-  bool legend = true;                ///< colour legend (heading sphere or palette)
+  bool legend = true;  ///< colour legend (heading sphere or palette)
   Corner legend_corner = Corner::kTopRight;
-  double font_size = 0;              ///< pixels; 0 = height / 45
+  double font_size = 0;  ///< pixels; 0 = height / 45
   /// Time range of the plot's x axis (s); plot_t_max <= 0 means "run duration".
   double plot_t_min = 1;
   double plot_t_max = 0;
@@ -45,16 +45,16 @@ struct OverlaySettings {
 struct RenderSettings {
   int width = 1280;
   int height = 720;
-  int samples = 4;                   ///< MSAA samples (1 = off)
-  double trail_width = 3.0;          ///< pixels at 1080p; scaled with height
-  double head_size = 0.007;          ///< head radius as a fraction of L
+  int samples = 4;           ///< MSAA samples (1 = off)
+  double trail_width = 3.0;  ///< pixels at 1080p; scaled with height
+  double head_size = 0.007;  ///< head radius as a fraction of L
   HeadShape head_shape = HeadShape::kSphere;
   ColorMode color_mode = ColorMode::kHeading;
   std::array<float, 3> palette_color{0.95f, 0.55f, 0.15f};  ///< kPalette: one colour
-  std::array<float, 3> background{0.012f, 0.014f, 0.02f};  ///< linear RGB
+  std::array<float, 3> background{0.012f, 0.014f, 0.02f};   ///< linear RGB
   std::array<float, 3> cube_color{0.55f, 0.6f, 0.7f};
-  bool cube_faces = false;           ///< faint translucent faces
-  bool floor_grid = true;            ///< a faint grid on the z = 0 face
+  bool cube_faces = false;  ///< faint translucent faces
+  bool floor_grid = true;   ///< a faint grid on the z = 0 face
   CameraSettings camera;
   OverlaySettings overlay;
 };

@@ -52,8 +52,7 @@ std::string format_number(double v) {
   return s.str();
 }
 
-std::string range_text(const std::string& name, double lo, double hi, bool lo_open,
-                       bool hi_open) {
+std::string range_text(const std::string& name, double lo, double hi, bool lo_open, bool hi_open) {
   const std::string leaf = name.substr(name.find('.') + 1);
   std::string s;
   if (std::isfinite(lo)) s += format_number(lo) + (lo_open ? " < " : " <= ");
@@ -72,7 +71,8 @@ Key real(std::string name, std::function<double&(Scene&)> ref, double lo, double
   k.read = [=](const toml::node& n, Scene& s) -> std::string {
     if (!n.is_number()) return "must be a number";
     const double v = n.value<double>().value();
-    const bool ok = std::isfinite(v) && (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+    const bool ok =
+        std::isfinite(v) && (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
     if (!ok) return "is out of range";
     ref(s) = v;
     return "";
@@ -205,182 +205,215 @@ const std::vector<Key>& keys() {
     std::vector<Key> k;
     using S = Scene;
     // model
-    k.push_back(int_key("model.agents", [](S& s) -> int& { return s.sim.model.agents; }, 1,
-                        10000000, "N, number of agents"));
-    k.push_back(real("model.box", [](S& s) -> double& { return s.sim.model.box; }, 0, kInf, true,
-                     false, "L, side of the periodic cube (m)"));
-    k.push_back(real("model.cutoff", [](S& s) -> double& { return s.sim.model.cutoff; }, 0, kInf,
-                     false, false, "R, repulsion acts while r < R (m); 0 = no cutoff"));
-    k.push_back(real("model.speed", [](S& s) -> double& { return s.sim.model.speed; }, 0, kInf,
-                     true, false, "v0, preferred speed (m/s)"));
-    k.push_back(real("model.relaxation_time",
-                     [](S& s) -> double& { return s.sim.model.relaxation_time; }, 0, kInf, true,
-                     false, "tau, speed relaxation time (s)"));
-    k.push_back(real("model.repulsion", [](S& s) -> double& { return s.sim.model.repulsion; }, 0,
-                     kInf, false, false, "c in F = c/r^2 (N m^2)"));
-    k.push_back(real("model.mass", [](S& s) -> double& { return s.sim.model.mass; }, 0, kInf,
-                     true, false, "m, agent mass (kg)"));
-    k.push_back(real("model.noise", [](S& s) -> double& { return s.sim.model.noise; }, 0, kInf,
-                     false, false, "xi, noise magnitude"));
+    k.push_back(int_key(
+        "model.agents", [](S& s) -> int& { return s.sim.model.agents; }, 1, 10000000,
+        "N, number of agents"));
+    k.push_back(real(
+        "model.box", [](S& s) -> double& { return s.sim.model.box; }, 0, kInf, true, false,
+        "L, side of the periodic cube (m)"));
+    k.push_back(real(
+        "model.cutoff", [](S& s) -> double& { return s.sim.model.cutoff; }, 0, kInf, false, false,
+        "R, repulsion acts while r < R (m); 0 = no cutoff"));
+    k.push_back(real(
+        "model.speed", [](S& s) -> double& { return s.sim.model.speed; }, 0, kInf, true, false,
+        "v0, preferred speed (m/s)"));
+    k.push_back(real(
+        "model.relaxation_time", [](S& s) -> double& { return s.sim.model.relaxation_time; }, 0,
+        kInf, true, false, "tau, speed relaxation time (s)"));
+    k.push_back(real(
+        "model.repulsion", [](S& s) -> double& { return s.sim.model.repulsion; }, 0, kInf, false,
+        false, "c in F = c/r^2 (N m^2)"));
+    k.push_back(real(
+        "model.mass", [](S& s) -> double& { return s.sim.model.mass; }, 0, kInf, true, false,
+        "m, agent mass (kg)"));
+    k.push_back(real(
+        "model.noise", [](S& s) -> double& { return s.sim.model.noise; }, 0, kInf, false, false,
+        "xi, noise magnitude"));
     k.push_back(choice<NoiseConvention>(
-        "model.noise_convention", [](S& s) -> NoiseConvention& { return s.sim.model.noise_convention; },
+        "model.noise_convention",
+        [](S& s) -> NoiseConvention& { return s.sim.model.noise_convention; },
         {{"paper", NoiseConvention::kPaper}, {"wiener", NoiseConvention::kWiener}},
         "paper: force xi*sqrt(h) per evaluation of step h; wiener: velocity kick xi*sqrt(dt)"));
-    k.push_back(real("model.delay", [](S& s) -> double& { return s.sim.model.delay; }, 0, 10,
-                     false, false, "t_d, delay of every force, a whole multiple of dt (s)"));
+    k.push_back(real(
+        "model.delay", [](S& s) -> double& { return s.sim.model.delay; }, 0, 10, false, false,
+        "t_d, delay of every force, a whole multiple of dt (s)"));
     // integrator
-    k.push_back(real("integrator.dt", [](S& s) -> double& { return s.sim.integrator.dt; }, 0, 1,
-                     true, false, "time step (s)"));
-    k.push_back(choice<Method>("integrator.method",
-                               [](S& s) -> Method& { return s.sim.integrator.method; },
-                               {{"midpoint", Method::kMidpoint}, {"euler", Method::kEuler}},
-                               "explicit midpoint (the paper's) or forward Euler (Fig. 3)"));
+    k.push_back(real(
+        "integrator.dt", [](S& s) -> double& { return s.sim.integrator.dt; }, 0, 1, true, false,
+        "time step (s)"));
+    k.push_back(choice<Method>(
+        "integrator.method", [](S& s) -> Method& { return s.sim.integrator.method; },
+        {{"midpoint", Method::kMidpoint}, {"euler", Method::kEuler}},
+        "explicit midpoint (the paper's) or forward Euler (Fig. 3)"));
     // start
     k.push_back(choice<StartState>(
         "start.state", [](S& s) -> StartState& { return s.sim.start.state; },
         {{"disordered", StartState::kDisordered}, {"ordered", StartState::kOrdered}},
         "random headings, or one shared heading plus equilibration"));
-    k.push_back(real("start.equilibration",
-                     [](S& s) -> double& { return s.sim.start.equilibration; }, 0, 1e9, false,
-                     false, "ordered starts: noise-free run before t = 0 (s)"));
+    k.push_back(real(
+        "start.equilibration", [](S& s) -> double& { return s.sim.start.equilibration; }, 0, 1e9,
+        false, false, "ordered starts: noise-free run before t = 0 (s)"));
     k.push_back(integer(
         "start.seed", [](const S& s) { return static_cast<std::int64_t>(s.sim.start.seed); },
         [](S& s, std::int64_t v) { s.sim.start.seed = static_cast<std::uint64_t>(v); }, 0,
         std::numeric_limits<std::int64_t>::max(), "random seed"));
-    k.push_back(real("start.min_distance",
-                     [](S& s) -> double& { return s.sim.start.min_distance; }, 0, 2, false, false,
-                     "placement: no pair closer than this * L * N^(-1/3)"));
+    k.push_back(real(
+        "start.min_distance", [](S& s) -> double& { return s.sim.start.min_distance; }, 0, 2, false,
+        false, "placement: no pair closer than this * L * N^(-1/3)"));
     // run
-    k.push_back(real("run.duration", [](S& s) -> double& { return s.run.duration; }, 0, 1e12,
-                     false, false, "simulated time after t = 0 (s)"));
-    k.push_back(int_key("run.log_per_decade", [](S& s) -> int& { return s.run.log_per_decade; }, 1,
-                        1000, "efficiency.tsv points per decade of time"));
+    k.push_back(real(
+        "run.duration", [](S& s) -> double& { return s.run.duration; }, 0, 1e12, false, false,
+        "simulated time after t = 0 (s)"));
+    k.push_back(int_key(
+        "run.log_per_decade", [](S& s) -> int& { return s.run.log_per_decade; }, 1, 1000,
+        "efficiency.tsv points per decade of time"));
     // render: frames
-    k.push_back(int_key("render.width", [](S& s) -> int& { return s.render.width; }, 16, 8192,
-                        "frame width (pixels, even)"));
-    k.push_back(int_key("render.height", [](S& s) -> int& { return s.render.height; }, 16, 8192,
-                        "frame height (pixels, even)"));
-    k.push_back(int_key("render.fps", [](S& s) -> int& { return s.frames.fps; }, 1, 240,
-                        "movie frames per second"));
-    k.push_back(int_key("render.frames", [](S& s) -> int& { return s.frames.count; }, 1, 1000000,
-                        "number of frames"));
-    k.push_back(choice<FrameSpacing>("render.schedule",
-                                     [](S& s) -> FrameSpacing& { return s.frames.spacing; },
-                                     {{"linear", FrameSpacing::kLinear}, {"log", FrameSpacing::kLog}},
-                                     "frame times evenly or geometrically spaced"));
-    k.push_back(real("render.start", [](S& s) -> double& { return s.frames.start; }, 0, 1e12,
-                     false, false, "time of the first frame (s); > 0 for log"));
-    k.push_back(real("render.end", [](S& s) -> double& { return s.frames.end; }, 0, 1e12, false,
-                     false, "time of the last frame (s); 0 = run.duration"));
-    k.push_back(real("render.trail", [](S& s) -> double& { return s.frames.trail; }, 0, 1000,
-                     false, false, "trail length (s of path behind each agent)"));
-    k.push_back(int_key("render.trail_samples", [](S& s) -> int& { return s.frames.trail_samples; },
-                        2, 4096, "samples per trail"));
-    k.push_back(int_key("render.msaa", [](S& s) -> int& { return s.frames.msaa; }, 0, 16,
-                        "multisample anti-aliasing samples; 1 = off, 0 = auto (4 on a GPU, 1 on "
-                        "llvmpipe, whose shaders anti-alias edges themselves)"));
-    k.push_back(real("render.trail_width", [](S& s) -> double& { return s.render.trail_width; },
-                     0, 64, true, false, "trail width (pixels at 1080p, scaled with height)"));
-    k.push_back(real("render.head_size", [](S& s) -> double& { return s.render.head_size; }, 0,
-                     0.5, false, false, "head radius (fraction of L)"));
-    k.push_back(choice<HeadShape>("render.head_shape",
-                                  [](S& s) -> HeadShape& { return s.render.head_shape; },
-                                  {{"sphere", HeadShape::kSphere},
-                                   {"disc", HeadShape::kDisc},
-                                   {"arrow", HeadShape::kArrow},
-                                   {"none", HeadShape::kNone}},
-                                  "agent head marker"));
-    k.push_back(choice<ColorMode>("render.color", [](S& s) -> ColorMode& { return s.render.color_mode; },
-                                  {{"heading", ColorMode::kHeading}, {"palette", ColorMode::kPalette}},
-                                  "colour by heading, or one palette colour"));
-    k.push_back(color("render.palette_color",
-                      [](S& s) -> std::array<float, 3>& { return s.render.palette_color; },
-                      "agent colour in palette mode"));
-    k.push_back(color("render.background",
-                      [](S& s) -> std::array<float, 3>& { return s.render.background; },
-                      "background colour"));
-    k.push_back(color("render.cube_color",
-                      [](S& s) -> std::array<float, 3>& { return s.render.cube_color; },
-                      "cube wireframe colour"));
-    k.push_back(boolean("render.cube_faces", [](S& s) -> bool& { return s.render.cube_faces; },
-                        "faint translucent cube faces"));
-    k.push_back(boolean("render.floor_grid", [](S& s) -> bool& { return s.render.floor_grid; },
-                        "faint grid on the z = 0 face"));
+    k.push_back(int_key(
+        "render.width", [](S& s) -> int& { return s.render.width; }, 16, 8192,
+        "frame width (pixels, even)"));
+    k.push_back(int_key(
+        "render.height", [](S& s) -> int& { return s.render.height; }, 16, 8192,
+        "frame height (pixels, even)"));
+    k.push_back(int_key(
+        "render.fps", [](S& s) -> int& { return s.frames.fps; }, 1, 240,
+        "movie frames per second"));
+    k.push_back(int_key(
+        "render.frames", [](S& s) -> int& { return s.frames.count; }, 1, 1000000,
+        "number of frames"));
+    k.push_back(choice<FrameSpacing>(
+        "render.schedule", [](S& s) -> FrameSpacing& { return s.frames.spacing; },
+        {{"linear", FrameSpacing::kLinear}, {"log", FrameSpacing::kLog}},
+        "frame times evenly or geometrically spaced"));
+    k.push_back(real(
+        "render.start", [](S& s) -> double& { return s.frames.start; }, 0, 1e12, false, false,
+        "time of the first frame (s); > 0 for log"));
+    k.push_back(real(
+        "render.end", [](S& s) -> double& { return s.frames.end; }, 0, 1e12, false, false,
+        "time of the last frame (s); 0 = run.duration"));
+    k.push_back(real(
+        "render.trail", [](S& s) -> double& { return s.frames.trail; }, 0, 1000, false, false,
+        "trail length (s of path behind each agent)"));
+    k.push_back(int_key(
+        "render.trail_samples", [](S& s) -> int& { return s.frames.trail_samples; }, 2, 4096,
+        "samples per trail"));
+    k.push_back(int_key(
+        "render.msaa", [](S& s) -> int& { return s.frames.msaa; }, 0, 16,
+        "multisample anti-aliasing samples; 1 = off, 0 = auto (4 on a GPU, 1 on "
+        "llvmpipe, whose shaders anti-alias edges themselves)"));
+    k.push_back(real(
+        "render.trail_width", [](S& s) -> double& { return s.render.trail_width; }, 0, 64, true,
+        false, "trail width (pixels at 1080p, scaled with height)"));
+    k.push_back(real(
+        "render.head_size", [](S& s) -> double& { return s.render.head_size; }, 0, 0.5, false,
+        false, "head radius (fraction of L)"));
+    k.push_back(choice<HeadShape>(
+        "render.head_shape", [](S& s) -> HeadShape& { return s.render.head_shape; },
+        {{"sphere", HeadShape::kSphere},
+         {"disc", HeadShape::kDisc},
+         {"arrow", HeadShape::kArrow},
+         {"none", HeadShape::kNone}},
+        "agent head marker"));
+    k.push_back(choice<ColorMode>(
+        "render.color", [](S& s) -> ColorMode& { return s.render.color_mode; },
+        {{"heading", ColorMode::kHeading}, {"palette", ColorMode::kPalette}},
+        "colour by heading, or one palette colour"));
+    k.push_back(color(
+        "render.palette_color",
+        [](S& s) -> std::array<float, 3>& { return s.render.palette_color; },
+        "agent colour in palette mode"));
+    k.push_back(color(
+        "render.background", [](S& s) -> std::array<float, 3>& { return s.render.background; },
+        "background colour"));
+    k.push_back(color(
+        "render.cube_color", [](S& s) -> std::array<float, 3>& { return s.render.cube_color; },
+        "cube wireframe colour"));
+    k.push_back(boolean(
+        "render.cube_faces", [](S& s) -> bool& { return s.render.cube_faces; },
+        "faint translucent cube faces"));
+    k.push_back(boolean(
+        "render.floor_grid", [](S& s) -> bool& { return s.render.floor_grid; },
+        "faint grid on the z = 0 face"));
     // camera
-    k.push_back(choice<Projection>("camera.projection",
-                                   [](S& s) -> Projection& { return s.render.camera.projection; },
-                                   {{"perspective", Projection::kPerspective},
-                                    {"orthographic", Projection::kOrthographic}},
-                                   "projection"));
-    k.push_back(real("camera.azimuth", [](S& s) -> double& { return s.render.camera.azimuth; },
-                     -360, 360, false, false, "degrees about z; 0 looks along +y"));
-    k.push_back(real("camera.elevation",
-                     [](S& s) -> double& { return s.render.camera.elevation; }, -90, 90, false,
-                     false, "degrees above the xy plane"));
-    k.push_back(real("camera.distance", [](S& s) -> double& { return s.render.camera.distance; },
-                     0.5, 100, false, false, "eye distance from the cube centre (units of L)"));
-    k.push_back(real("camera.fov", [](S& s) -> double& { return s.render.camera.fov; }, 1, 120,
-                     false, false, "vertical field of view (degrees)"));
-    k.push_back(real("camera.orbit_rate",
-                     [](S& s) -> double& { return s.render.camera.orbit_rate; }, -3600, 3600,
-                     false, false, "azimuth change per second of movie (degrees/s)"));
+    k.push_back(choice<Projection>(
+        "camera.projection", [](S& s) -> Projection& { return s.render.camera.projection; },
+        {{"perspective", Projection::kPerspective}, {"orthographic", Projection::kOrthographic}},
+        "projection"));
+    k.push_back(real(
+        "camera.azimuth", [](S& s) -> double& { return s.render.camera.azimuth; }, -360, 360, false,
+        false, "degrees about z; 0 looks along +y"));
+    k.push_back(real(
+        "camera.elevation", [](S& s) -> double& { return s.render.camera.elevation; }, -90, 90,
+        false, false, "degrees above the xy plane"));
+    k.push_back(real(
+        "camera.distance", [](S& s) -> double& { return s.render.camera.distance; }, 0.5, 100,
+        false, false, "eye distance from the cube centre (units of L)"));
+    k.push_back(real(
+        "camera.fov", [](S& s) -> double& { return s.render.camera.fov; }, 1, 120, false, false,
+        "vertical field of view (degrees)"));
+    k.push_back(real(
+        "camera.orbit_rate", [](S& s) -> double& { return s.render.camera.orbit_rate; }, -3600,
+        3600, false, false, "azimuth change per second of movie (degrees/s)"));
     // overlay
     const std::vector<std::pair<std::string, Corner>> corners{
         {"top-left", Corner::kTopLeft},
         {"top-right", Corner::kTopRight},
         {"bottom-left", Corner::kBottomLeft},
         {"bottom-right", Corner::kBottomRight}};
-    k.push_back(boolean("overlay.plot", [](S& s) -> bool& { return s.render.overlay.plot; },
-                        "draw the E(t) plot"));
-    k.push_back(choice<Corner>("overlay.plot_corner",
-                               [](S& s) -> Corner& { return s.render.overlay.plot_corner; },
-                               corners, "where the plot goes"));
-    k.push_back(choice<TimeAxis>("overlay.time_axis",
-                                 [](S& s) -> TimeAxis& { return s.render.overlay.plot_time_axis; },
-                                 {{"log", TimeAxis::kLog}, {"linear", TimeAxis::kLinear}},
-                                 "time axis of the plot"));
-    k.push_back(real("overlay.plot_width",
-                     [](S& s) -> double& { return s.render.overlay.plot_width; }, 0.05, 1, false,
-                     false, "plot width (fraction of the frame)"));
-    k.push_back(real("overlay.plot_height",
-                     [](S& s) -> double& { return s.render.overlay.plot_height; }, 0.05, 1, false,
-                     false, "plot height (fraction of the frame)"));
-    k.push_back(real("overlay.plot_t_min",
-                     [](S& s) -> double& { return s.render.overlay.plot_t_min; }, 0, 1e12, false,
-                     false, "left end of the time axis (s); log axes need > 0"));
-    k.push_back(real("overlay.plot_t_max",
-                     [](S& s) -> double& { return s.render.overlay.plot_t_max; }, 0, 1e12, false,
-                     false, "right end of the time axis (s); 0 = run.duration"));
-    k.push_back(boolean("overlay.text", [](S& s) -> bool& { return s.render.overlay.text; },
-                        "draw the parameter text block"));
-    k.push_back(choice<Corner>("overlay.text_corner",
-                               [](S& s) -> Corner& { return s.render.overlay.text_corner; },
-                               corners, "where the text block goes"));
-    k.push_back(boolean("overlay.legend", [](S& s) -> bool& { return s.render.overlay.legend; },
-                        "draw the colour legend"));
-    k.push_back(choice<Corner>("overlay.legend_corner",
-                               [](S& s) -> Corner& { return s.render.overlay.legend_corner; },
-                               corners, "where the legend goes"));
-    k.push_back(real("overlay.font_size",
-                     [](S& s) -> double& { return s.render.overlay.font_size; }, 0, 512, false,
-                     false, "text size in pixels; 0 = height/45"));
+    k.push_back(boolean(
+        "overlay.plot", [](S& s) -> bool& { return s.render.overlay.plot; }, "draw the E(t) plot"));
+    k.push_back(choice<Corner>(
+        "overlay.plot_corner", [](S& s) -> Corner& { return s.render.overlay.plot_corner; },
+        corners, "where the plot goes"));
+    k.push_back(choice<TimeAxis>(
+        "overlay.time_axis", [](S& s) -> TimeAxis& { return s.render.overlay.plot_time_axis; },
+        {{"log", TimeAxis::kLog}, {"linear", TimeAxis::kLinear}}, "time axis of the plot"));
+    k.push_back(real(
+        "overlay.plot_width", [](S& s) -> double& { return s.render.overlay.plot_width; }, 0.05, 1,
+        false, false, "plot width (fraction of the frame)"));
+    k.push_back(real(
+        "overlay.plot_height", [](S& s) -> double& { return s.render.overlay.plot_height; }, 0.05,
+        1, false, false, "plot height (fraction of the frame)"));
+    k.push_back(real(
+        "overlay.plot_t_min", [](S& s) -> double& { return s.render.overlay.plot_t_min; }, 0, 1e12,
+        false, false, "left end of the time axis (s); log axes need > 0"));
+    k.push_back(real(
+        "overlay.plot_t_max", [](S& s) -> double& { return s.render.overlay.plot_t_max; }, 0, 1e12,
+        false, false, "right end of the time axis (s); 0 = run.duration"));
+    k.push_back(boolean(
+        "overlay.text", [](S& s) -> bool& { return s.render.overlay.text; },
+        "draw the parameter text block"));
+    k.push_back(choice<Corner>(
+        "overlay.text_corner", [](S& s) -> Corner& { return s.render.overlay.text_corner; },
+        corners, "where the text block goes"));
+    k.push_back(boolean(
+        "overlay.legend", [](S& s) -> bool& { return s.render.overlay.legend; },
+        "draw the colour legend"));
+    k.push_back(choice<Corner>(
+        "overlay.legend_corner", [](S& s) -> Corner& { return s.render.overlay.legend_corner; },
+        corners, "where the legend goes"));
+    k.push_back(real(
+        "overlay.font_size", [](S& s) -> double& { return s.render.overlay.font_size; }, 0, 512,
+        false, false, "text size in pixels; 0 = height/45"));
     // output
-    k.push_back(text("output.movie", [](S& s) -> std::string& { return s.output.movie; },
-                     "a file name ending in .mp4, or \"\" for none",
-                     [](const std::string& v) {
-                       return v.empty() || (is_file_name(v) && v.size() > 4 &&
-                                            v.substr(v.size() - 4) == ".mp4");
-                     },
-                     "movie file in the output directory"));
-    k.push_back(boolean("output.png", [](S& s) -> bool& { return s.output.png; },
-                        "also write frames/frame_NNNNNN.png"));
-    k.push_back(boolean("output.still", [](S& s) -> bool& { return s.output.still; },
-                        "write still.png: first and last frame side by side (Fig. 2 style)"));
-    k.push_back(int_key("output.crf", [](S& s) -> int& { return s.output.crf; }, 0, 51,
-                        "x264 constant rate factor (lower = better)"));
-    static const std::vector<std::string> presets{"ultrafast", "superfast", "veryfast", "faster",
-                                                  "fast",      "medium",    "slow",     "slower",
-                                                  "veryslow"};
+    k.push_back(text(
+        "output.movie", [](S& s) -> std::string& { return s.output.movie; },
+        "a file name ending in .mp4, or \"\" for none",
+        [](const std::string& v) {
+          return v.empty() || (is_file_name(v) && v.size() > 4 && v.substr(v.size() - 4) == ".mp4");
+        },
+        "movie file in the output directory"));
+    k.push_back(boolean(
+        "output.png", [](S& s) -> bool& { return s.output.png; },
+        "also write frames/frame_NNNNNN.png"));
+    k.push_back(boolean(
+        "output.still", [](S& s) -> bool& { return s.output.still; },
+        "write still.png: first and last frame side by side (Fig. 2 style)"));
+    k.push_back(int_key(
+        "output.crf", [](S& s) -> int& { return s.output.crf; }, 0, 51,
+        "x264 constant rate factor (lower = better)"));
+    static const std::vector<std::string> presets{"ultrafast", "superfast", "veryfast",
+                                                  "faster",    "fast",      "medium",
+                                                  "slow",      "slower",    "veryslow"};
     k.push_back(text(
         "output.preset", [](S& s) -> std::string& { return s.output.preset; },
         "one of ultrafast, superfast, veryfast, faster, fast, medium, slow, slower, veryslow",
@@ -388,12 +421,11 @@ const std::vector<Key>& keys() {
           return std::find(presets.begin(), presets.end(), v) != presets.end();
         },
         "x264 preset"));
-    k.push_back(text("output.codec", [](S& s) -> std::string& { return s.output.codec; },
-                     "one of \"auto\", \"libx264\", \"mpeg4\"",
-                     [](const std::string& v) {
-                       return v == "auto" || v == "libx264" || v == "mpeg4";
-                     },
-                     "encoder: auto = libx264, else FFmpeg's built-in mpeg4"));
+    k.push_back(text(
+        "output.codec", [](S& s) -> std::string& { return s.output.codec; },
+        "one of \"auto\", \"libx264\", \"mpeg4\"",
+        [](const std::string& v) { return v == "auto" || v == "libx264" || v == "mpeg4"; },
+        "encoder: auto = libx264, else FFmpeg's built-in mpeg4"));
     // camera.preset is handled apart (it sets azimuth and elevation).
     return k;
   }();
@@ -447,8 +479,7 @@ std::string value_text(const toml::node& n) {
     s << "[";
     for (std::size_t i = 0; i < a->size(); ++i) s << (i ? ", " : "") << value_text((*a)[i]);
     s << "]";
-  }
-  else
+  } else
     n.visit([&](auto&& v) { s << v; });
   return s.str();
 }
@@ -461,7 +492,8 @@ struct Origin {
 void flatten(const toml::table& t, const std::string& prefix,
              std::vector<std::pair<std::string, const toml::node*>>& out) {
   for (const auto& [k, v] : t) {
-    const std::string name = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    const std::string name =
+        prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
     if (const toml::table* sub = v.as_table(); sub && prefix.empty())
       flatten(*sub, name, out);
     else
@@ -475,7 +507,8 @@ const std::map<std::string, std::pair<double, double>>& camera_presets() {
   return p;
 }
 
-Scene build(toml::table table, const std::string& origin, const std::vector<std::string>& overrides) {
+Scene build(toml::table table, const std::string& origin,
+            const std::vector<std::string>& overrides) {
   std::map<std::string, std::string> set_origin;
   for (const std::string& o : overrides) {
     const std::size_t eq = o.find('=');
@@ -577,8 +610,7 @@ Scene parse_scene(const std::string& text, const std::string& origin,
 
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    throw SceneError(path + ": no such scene file");
+  if (!std::filesystem::is_regular_file(path, ec)) throw SceneError(path + ": no such scene file");
   toml::table table;
   try {
     table = toml::parse_file(path);

@@ -21,21 +21,21 @@ class SceneError : public std::runtime_error {
 
 /// How long to run and how often to log.
 struct RunSettings {
-  double duration = 1e4;      ///< simulated seconds after t = 0
-  int log_per_decade = 30;    ///< efficiency.tsv: points per decade of time
+  double duration = 1e4;    ///< simulated seconds after t = 0
+  int log_per_decade = 30;  ///< efficiency.tsv: points per decade of time
 };
 
 enum class FrameSpacing { kLinear, kLog };
 
 /// When frames are taken and how much trail each one shows.
 struct FrameSettings {
-  int count = 300;                         ///< render.frames
-  int fps = 30;                            ///< render.fps (movie playback rate)
+  int count = 300;  ///< render.frames
+  int fps = 30;     ///< render.fps (movie playback rate)
   FrameSpacing spacing = FrameSpacing::kLinear;
-  double start = 0;                        ///< time of the first frame (s); log: > 0
-  double end = 0;                          ///< time of the last frame (s); 0 = run.duration
-  double trail = 0.4;                      ///< seconds of path behind each agent
-  int trail_samples = 48;                  ///< samples per trail
+  double start = 0;        ///< time of the first frame (s); log: > 0
+  double end = 0;          ///< time of the last frame (s); 0 = run.duration
+  double trail = 0.4;      ///< seconds of path behind each agent
+  int trail_samples = 48;  ///< samples per trail
   /// MSAA samples; 0 = auto: 4 on a GPU, 1 on a software renderer (llvmpipe), where the
   /// shaders' own edge anti-aliasing looks the same at a quarter of the cost.
   int msaa = 0;
@@ -43,18 +43,18 @@ struct FrameSettings {
 
 /// What is written.
 struct OutputSettings {
-  std::string movie = "movie.mp4";         ///< file name in the output dir; "" for none
-  bool png = false;                        ///< also write numbered PNG frames
-  int crf = 20;                            ///< x264 constant rate factor
-  std::string preset = "veryfast";         ///< x264 preset
-  std::string codec = "auto";              ///< "auto" (libx264, else built-in), "libx264", "mpeg4"
-  bool still = false;                      ///< write still.png: early and late frames side by side
+  std::string movie = "movie.mp4";  ///< file name in the output dir; "" for none
+  bool png = false;                 ///< also write numbered PNG frames
+  int crf = 20;                     ///< x264 constant rate factor
+  std::string preset = "veryfast";  ///< x264 preset
+  std::string codec = "auto";       ///< "auto" (libx264, else built-in), "libx264", "mpeg4"
+  bool still = false;               ///< write still.png: early and late frames side by side
 };
 
 /// A whole scene.
 struct Scene {
-  std::string file;                        ///< path it was read from
-  std::string name;                        ///< file stem, for the default output dir
+  std::string file;  ///< path it was read from
+  std::string name;  ///< file stem, for the default output dir
   SimConfig sim;
   RunSettings run;
   FrameSettings frames;

@@ -23,9 +23,8 @@ namespace {
 // than scalar loads.
 __attribute__((optimize("no-tree-vectorize"))) void pair_forces(
     const NeighborList& list, int p0, int p1, const double* __restrict px,
-                 const double* __restrict py, const double* __restrict pz, double box,
-                 double cutoff2, double strength, double* __restrict fx, double* __restrict fy,
-                 double* __restrict fz) {
+    const double* __restrict py, const double* __restrict pz, double box, double cutoff2,
+    double strength, double* __restrict fx, double* __restrict fy, double* __restrict fz) {
   const double half = box / 2;
   const int* __restrict pi = list.pair_i();
   const int* __restrict pj = list.pair_j();
@@ -83,9 +82,8 @@ __attribute__((optimize("no-tree-vectorize"))) void add_repulsion_serial(
 }
 
 // No cutoff: every other agent, in index order, nearest image.
-inline void repulsion_all_pairs(int i, int n, const double* px, const double* py,
-                                const double* pz, double box, double strength, double& ax,
-                                double& ay, double& az) {
+inline void repulsion_all_pairs(int i, int n, const double* px, const double* py, const double* pz,
+                                double box, double strength, double& ax, double& ay, double& az) {
   const double half = box / 2;
   const auto idx = static_cast<std::size_t>(i);
   const double xi = px[idx], yi = py[idx], zi = pz[idx];
@@ -109,9 +107,8 @@ inline void repulsion_all_pairs(int i, int n, const double* px, const double* py
 }  // namespace
 
 void compute_accelerations(const ModelParams& model, const NeighborList* list,
-                           const Vec3Array& position, const Vec3Array& velocity,
-                           Vec3Array& heading, const NoiseDraw& noise, Vec3Array& out,
-                           Vec3Array& pair_force) {
+                           const Vec3Array& position, const Vec3Array& velocity, Vec3Array& heading,
+                           const NoiseDraw& noise, Vec3Array& out, Vec3Array& pair_force) {
   const int n = position.size();
   const double box = model.box, cutoff2 = model.cutoff * model.cutoff;
   const double strength = model.repulsion / model.mass;
@@ -150,8 +147,8 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
   });
   if (noise_scale != 0)
     for_each_agent(n, [&](int i) {
-      const auto u = unit_vector(noise.seed, noise.step, static_cast<std::uint32_t>(i),
-                                 noise.purpose);
+      const auto u =
+          unit_vector(noise.seed, noise.step, static_cast<std::uint32_t>(i), noise.purpose);
       ax[i] += noise_scale * u[0];
       ay[i] += noise_scale * u[1];
       az[i] += noise_scale * u[2];

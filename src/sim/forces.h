@@ -28,8 +28,7 @@ double noise_magnitude(const ModelParams& model, double h);
 /// `position` (null when model.cutoff == 0: all pairs). Updates `heading` where |v| > 0.
 /// `pair_force` is scratch space (pairs x 3), grown as needed.
 void compute_accelerations(const ModelParams& model, const NeighborList* list,
-                           const Vec3Array& position, const Vec3Array& velocity,
-                           Vec3Array& heading, const NoiseDraw& noise, Vec3Array& out,
-                           Vec3Array& pair_force);
+                           const Vec3Array& position, const Vec3Array& velocity, Vec3Array& heading,
+                           const NoiseDraw& noise, Vec3Array& out, Vec3Array& pair_force);
 
 }  // namespace floc

@@ -68,7 +68,8 @@ void NeighborList::bin(const Vec3Array& p) {
   for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
   std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
   for (int i = 0; i < agents_; ++i)
-    cell_agents_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of_[static_cast<std::size_t>(i)])]++)] = i;
+    cell_agents_[static_cast<std::size_t>(
+        fill[static_cast<std::size_t>(cell_of_[static_cast<std::size_t>(i)])]++)] = i;
 }
 
 void NeighborList::build(const Vec3Array& p, bool incident) {
@@ -81,8 +82,8 @@ void NeighborList::build(const Vec3Array& p, bool incident) {
       const auto idx = static_cast<std::size_t>(i);
       int* out = rows_.data() + idx * static_cast<std::size_t>(capacity_);
       const double xi = p.x[idx], yi = p.y[idx], zi = p.z[idx];
-      const int* cells = neighbor_cells_.data() +
-                         static_cast<std::size_t>(cell_of_[idx]) * static_cast<std::size_t>(stencil_);
+      const int* cells = neighbor_cells_.data() + static_cast<std::size_t>(cell_of_[idx]) *
+                                                      static_cast<std::size_t>(stencil_);
       int n = 0;
       for (int s = 0; s < stencil_; ++s) {
         const auto cell = static_cast<std::size_t>(cells[s]);
@@ -128,7 +129,8 @@ void NeighborList::build(const Vec3Array& p, bool incident) {
     ++first_incident_[static_cast<std::size_t>(pair_i_[q]) + 1];
     ++first_incident_[static_cast<std::size_t>(pair_j_[q]) + 1];
   }
-  for (std::size_t k = 1; k < first_incident_.size(); ++k) first_incident_[k] += first_incident_[k - 1];
+  for (std::size_t k = 1; k < first_incident_.size(); ++k)
+    first_incident_[k] += first_incident_[k - 1];
   incident_.resize(2 * pair_i_.size());
   std::vector<int> fill(first_incident_.begin(), first_incident_.end() - 1);
   for (std::size_t q = 0; q < pair_i_.size(); ++q) {

@@ -44,18 +44,18 @@ class NeighborList {
   int agents_ = 0;
   double box_ = 0, reach_ = 0, skin_ = 0;
   int cells_per_side_ = 1;
-  int capacity_ = 0;                     // row stride of rows_
+  int capacity_ = 0;  // row stride of rows_
   long builds_ = 0;
-  std::vector<int> rows_;                // agents x capacity_: partners j > i of each i
-  std::vector<int> row_count_;           // agents
-  std::vector<int> pair_i_, pair_j_;     // pairs
-  std::vector<int> first_pair_;          // agents + 1
-  std::vector<int> incident_;            // 2 x pairs
-  std::vector<int> first_incident_;      // agents + 1
-  std::vector<int> cell_of_;             // agents
-  std::vector<int> cell_start_;          // cells + 1, counting sort offsets
-  std::vector<int> cell_agents_;         // agents, sorted by cell then index
-  std::vector<int> neighbor_cells_;      // cells x stencil_, each cell's distinct neighbours
+  std::vector<int> rows_;             // agents x capacity_: partners j > i of each i
+  std::vector<int> row_count_;        // agents
+  std::vector<int> pair_i_, pair_j_;  // pairs
+  std::vector<int> first_pair_;       // agents + 1
+  std::vector<int> incident_;         // 2 x pairs
+  std::vector<int> first_incident_;   // agents + 1
+  std::vector<int> cell_of_;          // agents
+  std::vector<int> cell_start_;       // cells + 1, counting sort offsets
+  std::vector<int> cell_agents_;      // agents, sorted by cell then index
+  std::vector<int> neighbor_cells_;   // cells x stencil_, each cell's distinct neighbours
   int stencil_ = 27;
 };
 

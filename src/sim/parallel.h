@@ -34,7 +34,8 @@ void for_each_agent_range(int n, Body&& body) {
 #pragma omp parallel
   {
     const int threads = omp_get_num_threads(), t = omp_get_thread_num();
-    const long begin = static_cast<long>(n) * t / threads, end = static_cast<long>(n) * (t + 1) / threads;
+    const long begin = static_cast<long>(n) * t / threads,
+               end = static_cast<long>(n) * (t + 1) / threads;
     body(static_cast<int>(begin), static_cast<int>(end));
   }
 }

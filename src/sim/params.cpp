@@ -28,8 +28,7 @@ void validate(const SimConfig& c) {
   require(std::isfinite(m.cutoff) && m.cutoff >= 0, "model.cutoff", m.cutoff,
           "0 <= cutoff, 0 meaning no cutoff");
   require(std::isfinite(m.speed) && m.speed > 0, "model.speed", m.speed, "0 < speed");
-  require(m.relaxation_time > 0, "model.relaxation_time", m.relaxation_time,
-          "0 < relaxation_time");
+  require(m.relaxation_time > 0, "model.relaxation_time", m.relaxation_time, "0 < relaxation_time");
   require(std::isfinite(m.repulsion) && m.repulsion >= 0, "model.repulsion", m.repulsion,
           "0 <= repulsion");
   require(std::isfinite(m.mass) && m.mass > 0, "model.mass", m.mass, "0 < mass");
@@ -44,16 +43,18 @@ void validate(const SimConfig& c) {
     msg << "model.delay = " << m.delay << " is not a whole multiple of integrator.dt = " << dt;
     throw std::invalid_argument(msg.str());
   }
-  require(std::isfinite(c.start.equilibration) && c.start.equilibration >= 0,
-          "start.equilibration", c.start.equilibration, "0 <= equilibration");
-  require(std::isfinite(c.start.min_distance) && c.start.min_distance >= 0,
-          "start.min_distance", c.start.min_distance, "0 <= min_distance");
+  require(std::isfinite(c.start.equilibration) && c.start.equilibration >= 0, "start.equilibration",
+          c.start.equilibration, "0 <= equilibration");
+  require(std::isfinite(c.start.min_distance) && c.start.min_distance >= 0, "start.min_distance",
+          c.start.min_distance, "0 <= min_distance");
 }
 
 const char* to_string(NoiseConvention c) {
   return c == NoiseConvention::kPaper ? "paper" : "wiener";
 }
-const char* to_string(Method m) { return m == Method::kMidpoint ? "midpoint" : "euler"; }
+const char* to_string(Method m) {
+  return m == Method::kMidpoint ? "midpoint" : "euler";
+}
 const char* to_string(StartState s) {
   return s == StartState::kDisordered ? "disordered" : "ordered";
 }

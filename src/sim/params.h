@@ -18,30 +18,30 @@ enum class StartState { kDisordered, kOrdered };
 
 /// Parameters of the equation of motion (MODEL.md, "Parameters and scene keys").
 struct ModelParams {
-  int agents = 200;               ///< N
-  double box = 50;                ///< L, side of the periodic cube (m)
-  double cutoff = 10;             ///< R, repulsion acts while r < R; 0 = no cutoff (m)
-  double speed = 5;               ///< v0, preferred speed (m/s)
-  double relaxation_time = 1;     ///< tau (s)
-  double repulsion = 1;           ///< c in F = c / r^2 (N m^2)
-  double mass = 1;                ///< m (kg)
-  double noise = 0;               ///< xi, noise magnitude
+  int agents = 200;            ///< N
+  double box = 50;             ///< L, side of the periodic cube (m)
+  double cutoff = 10;          ///< R, repulsion acts while r < R; 0 = no cutoff (m)
+  double speed = 5;            ///< v0, preferred speed (m/s)
+  double relaxation_time = 1;  ///< tau (s)
+  double repulsion = 1;        ///< c in F = c / r^2 (N m^2)
+  double mass = 1;             ///< m (kg)
+  double noise = 0;            ///< xi, noise magnitude
   NoiseConvention noise_convention = NoiseConvention::kPaper;
-  double delay = 0;               ///< t_d, a whole multiple of dt (s)
+  double delay = 0;  ///< t_d, a whole multiple of dt (s)
 };
 
 /// The numerical method.
 struct IntegratorParams {
-  double dt = 1e-3;               ///< fixed step (s)
+  double dt = 1e-3;  ///< fixed step (s)
   Method method = Method::kMidpoint;
 };
 
 /// The initial state.
 struct StartParams {
   StartState state = StartState::kDisordered;
-  double equilibration = 1e5;     ///< ordered starts: noise-free run before t = 0 (s)
+  double equilibration = 1e5;  ///< ordered starts: noise-free run before t = 0 (s)
   std::uint64_t seed = 1;
-  double min_distance = 0.6;      ///< placement: no pair closer than this * L * N^(-1/3)
+  double min_distance = 0.6;  ///< placement: no pair closer than this * L * N^(-1/3)
 };
 
 /// Everything that defines a simulation.

@@ -10,10 +10,10 @@ namespace floc {
 
 /// What a random number is for; part of the counter, so streams never overlap.
 enum class RandomPurpose : std::uint32_t {
-  kPlacement = 1,   ///< initial positions
-  kHeading = 2,     ///< initial headings
-  kNoiseHalf = 3,   ///< noise of the midpoint method's first (half-step) evaluation
-  kNoiseFull = 4,   ///< noise of the full-step evaluation (midpoint second, or Euler)
+  kPlacement = 1,  ///< initial positions
+  kHeading = 2,    ///< initial headings
+  kNoiseHalf = 3,  ///< noise of the midpoint method's first (half-step) evaluation
+  kNoiseFull = 4,  ///< noise of the full-step evaluation (midpoint second, or Euler)
 };
 
 /// Philox4x32-10 block function: 128 random bits from a 128-bit counter and a 64-bit key.

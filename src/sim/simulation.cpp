@@ -33,7 +33,8 @@ Vec3Array place_agents(int agents, double box, double min_distance, std::uint64_
   std::vector<std::vector<int>> cells(static_cast<std::size_t>(side) * side * side);
   auto cell_index = [&](int cx, int cy, int cz) {
     return (static_cast<std::size_t>((cz + side) % side) * static_cast<std::size_t>(side) +
-            static_cast<std::size_t>((cy + side) % side)) * static_cast<std::size_t>(side) +
+            static_cast<std::size_t>((cy + side) % side)) *
+               static_cast<std::size_t>(side) +
            static_cast<std::size_t>((cx + side) % side);
   };
   constexpr std::int64_t kMaxAttemptsPerAgent = 200000;
@@ -44,15 +45,15 @@ Vec3Array place_agents(int agents, double box, double min_distance, std::uint64_
       if (tries == kMaxAttemptsPerAgent) {
         std::ostringstream msg;
         msg << "cannot place agent " << i + 1 << " of " << agents << " at least " << min_distance
-            << " m from the others in a box of side " << box << " m after "
-            << kMaxAttemptsPerAgent << " tries: lower start.min_distance, model.agents, or "
+            << " m from the others in a box of side " << box << " m after " << kMaxAttemptsPerAgent
+            << " tries: lower start.min_distance, model.agents, or "
             << "raise model.box";
         throw PlacementError(msg.str());
       }
-      const auto a = uniform2(seed, attempt, static_cast<std::uint32_t>(i),
-                              RandomPurpose::kPlacement, 0);
-      const auto b = uniform2(seed, attempt, static_cast<std::uint32_t>(i),
-                              RandomPurpose::kPlacement, 1);
+      const auto a =
+          uniform2(seed, attempt, static_cast<std::uint32_t>(i), RandomPurpose::kPlacement, 0);
+      const auto b =
+          uniform2(seed, attempt, static_cast<std::uint32_t>(i), RandomPurpose::kPlacement, 1);
       const double x = a[0] * box, y = a[1] * box, z = b[0] * box;
       const int cx = std::min(side - 1, static_cast<int>(x * scale));
       const int cy = std::min(side - 1, static_cast<int>(y * scale));

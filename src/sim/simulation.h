@@ -29,10 +29,10 @@ Vec3Array place_agents(int agents, double box, double min_distance, std::uint64_
 /// Result of advancing: ok, or which agents became non-finite and when.
 struct StepStatus {
   bool ok = true;
-  bool stopped = false;            ///< not ok because progress() asked to stop
-  double time = 0;                 ///< time of the state that became non-finite (s)
+  bool stopped = false;  ///< not ok because progress() asked to stop
+  double time = 0;       ///< time of the state that became non-finite (s)
   std::int64_t step = 0;
-  std::vector<int> bad_agents;     ///< indices with a non-finite position or velocity
+  std::vector<int> bad_agents;  ///< indices with a non-finite position or velocity
   /// One line: "non-finite state at t = ... s (step ...): agents 3, 17".
   std::string message() const;
 };
@@ -81,13 +81,12 @@ class Simulation {
   std::int64_t step_ = 0;          // t = step * dt; negative during equilibration
   bool bad_ = false;
   Vec3Array mid_position_, mid_velocity_;
-  Vec3Array pair_force_;           // scratch of the force loop
+  Vec3Array pair_force_;  // scratch of the force loop
 };
 
 template <class Progress>
 StepStatus Simulation::equilibrate(Progress&& progress) {
-  if (config_.start.state != StartState::kOrdered || config_.start.equilibration <= 0)
-    return {};
+  if (config_.start.state != StartState::kOrdered || config_.start.equilibration <= 0) return {};
   const auto total =
       static_cast<std::int64_t>(std::llround(config_.start.equilibration / config_.integrator.dt));
   step_ = -total;

@@ -45,7 +45,9 @@ inline double wrap_step(double x, double box) {
   return x >= box ? x - box : x;  // also catches -tiny + L rounding to exactly L
 }
 
-inline bool in_box(double x, double box) { return x >= 0 && x < box; }
+inline bool in_box(double x, double box) {
+  return x >= 0 && x < box;
+}
 
 /// Wraps any finite coordinate into [0, L).
 inline double wrap(double x, double box) {

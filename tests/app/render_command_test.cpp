@@ -38,7 +38,8 @@ TEST(RenderGLTest, WritesMovieFramesStillAndRunJson) {
   EXPECT_TRUE(fs::exists(dir / "fig2.mp4"));
   EXPECT_FALSE(fs::exists(dir / "fig2.mp4.part"));
   int pngs = 0;
-  for (const auto& e : fs::directory_iterator(dir / "frames")) pngs += e.path().extension() == ".png";
+  for (const auto& e : fs::directory_iterator(dir / "frames"))
+    pngs += e.path().extension() == ".png";
   EXPECT_EQ(pngs, 12);
   EXPECT_EQ(png_size(dir / "frames" / "frame_000000.png"), std::make_pair(320, 240));
   EXPECT_EQ(png_size(dir / "still.png"), std::make_pair(640, 240));
@@ -49,7 +50,8 @@ TEST(RenderGLTest, WritesMovieFramesStillAndRunJson) {
   EXPECT_NE(json.find("\"encoder\": \"libx264\""), std::string::npos) << json;
   // The movie's efficiency log is the same as `floc run` writes for the same scene.
   const auto plain = test::scratch("render-basic-run");
-  ASSERT_EQ(floc("run " + test::scene_path("fig2.toml") + " -o " + plain.string() + kSmall).code, 0);
+  ASSERT_EQ(floc("run " + test::scene_path("fig2.toml") + " -o " + plain.string() + kSmall).code,
+            0);
   EXPECT_EQ(test::read_text(dir / "efficiency.tsv"), test::read_text(plain / "efficiency.tsv"));
 }
 
@@ -74,7 +76,8 @@ TEST(RenderGLTest, InterruptLeavesNoMovie) {
   EXPECT_EQ(WEXITSTATUS(status), 130);
   EXPECT_FALSE(fs::exists(dir / "fig2.mp4"));
   EXPECT_FALSE(fs::exists(dir / "fig2.mp4.part"));
-  EXPECT_NE(test::read_text(dir / "run.json").find("\"status\": \"interrupted\""), std::string::npos);
+  EXPECT_NE(test::read_text(dir / "run.json").find("\"status\": \"interrupted\""),
+            std::string::npos);
 }
 
 // No EGL display: a one-line error, a non-zero exit, and nothing written. `floc run`

@@ -53,11 +53,16 @@ TEST(RunCommand, SameSeedSameNumbersOnAnyThreadCount) {
   const auto a = test::scratch("run-t1"), b = test::scratch("run-t2");
   // 3000 agents: enough for the loops to run on several threads.
   const std::string common =
-      " --set run.duration=0.2 --set model.noise=30 --set model.agents=3000 --set model.box=123.3 -q";
+      " --set run.duration=0.2 --set model.noise=30 --set model.agents=3000 --set model.box=123.3 "
+      "-q";
   ASSERT_EQ(floc("run " + test::scene_path("paper-n200.toml") + " -o " + a.string() +
-                 " --threads 1" + common).code, 0);
+                 " --threads 1" + common)
+                .code,
+            0);
   ASSERT_EQ(floc("run " + test::scene_path("paper-n200.toml") + " -o " + b.string() +
-                 " --threads 2" + common).code, 0);
+                 " --threads 2" + common)
+                .code,
+            0);
   EXPECT_EQ(test::read_text(a / "efficiency.tsv"), test::read_text(b / "efficiency.tsv"));
 }
 
@@ -82,8 +87,9 @@ TEST(RunCommand, BadInputWritesNothing) {
   auto r = floc("run " + test::scene_path("paper-n200.toml") + " -o " + dir.string() +
                 " --set model.noise=-1");
   EXPECT_EQ(r.code, 2);
-  EXPECT_EQ(r.out, "floc: --set model.noise=-1: model.noise = -1 is out of range (allowed: 0 <= "
-                   "noise)\n");
+  EXPECT_EQ(r.out,
+            "floc: --set model.noise=-1: model.noise = -1 is out of range (allowed: 0 <= "
+            "noise)\n");
   EXPECT_FALSE(fs::exists(dir));
   r = floc("run /nonexistent/scene.toml -o " + dir.string());
   EXPECT_EQ(r.code, 2);
@@ -127,7 +133,8 @@ TEST(RunCommand, InterruptLeavesPartialFilesMarked) {
   EXPECT_EQ(WEXITSTATUS(status), 130);
   EXPECT_FALSE(fs::exists(dir / "efficiency.tsv"));
   EXPECT_TRUE(fs::exists(dir / "efficiency.tsv.part"));
-  EXPECT_NE(test::read_text(dir / "run.json").find("\"status\": \"interrupted\""), std::string::npos);
+  EXPECT_NE(test::read_text(dir / "run.json").find("\"status\": \"interrupted\""),
+            std::string::npos);
 }
 
 }  // namespace

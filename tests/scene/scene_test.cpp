@@ -23,10 +23,10 @@ TEST(Scene, DefaultsAreThePapers) {
 }
 
 TEST(Scene, ReadsValuesAndOverrides) {
-  const Scene s = parse_scene(
-      "[model]\nnoise = 10\nagents = 50\n[start]\nstate = \"ordered\"\n", "a.toml",
-      {"model.noise=50", "start.state=disordered", "integrator.method=euler", "model.delay=0.002",
-       "output.movie="});
+  const Scene s =
+      parse_scene("[model]\nnoise = 10\nagents = 50\n[start]\nstate = \"ordered\"\n", "a.toml",
+                  {"model.noise=50", "start.state=disordered", "integrator.method=euler",
+                   "model.delay=0.002", "output.movie="});
   EXPECT_EQ(s.sim.model.noise, 50);  // --set wins over the file
   EXPECT_EQ(s.sim.model.agents, 50);
   EXPECT_EQ(s.sim.start.state, StartState::kDisordered);  // a bare word is a string
@@ -53,7 +53,8 @@ TEST(Scene, ResolvedJsonHasEveryKey) {
   EXPECT_NE(json.find("\"relaxation_time\""), std::string::npos);
   EXPECT_NE(json.find("\"noise_convention\" : \"paper\""), std::string::npos);
   // And the resolved TOML reads back to the same scene.
-  const Scene again = parse_scene(resolved_toml(parse_scene("[model]\nnoise = 3.5\n", "a.toml")), "b.toml");
+  const Scene again =
+      parse_scene(resolved_toml(parse_scene("[model]\nnoise = 3.5\n", "a.toml")), "b.toml");
   EXPECT_EQ(again.sim.model.noise, 3.5);
 }
 
@@ -78,51 +79,72 @@ TEST_P(BrokenScene, GivesExactError) {
 INSTANTIATE_TEST_SUITE_P(
     Table, BrokenScene,
     ::testing::Values(
-        Broken{"[model]\nagents = 0\n", {},
+        Broken{"[model]\nagents = 0\n",
+               {},
                "bad.toml:2: model.agents = 0 is out of range (allowed: 1 <= agents <= 10000000)"},
-        Broken{"[model]\n\nnoise = -3\n", {},
+        Broken{"[model]\n\nnoise = -3\n",
+               {},
                "bad.toml:3: model.noise = -3 is out of range (allowed: 0 <= noise)"},
-        Broken{"[model]\nnois = 3\n", {},
+        Broken{"[model]\nnois = 3\n",
+               {},
                "bad.toml:2: unknown key 'model.nois' (did you mean 'model.noise'?; `floc keys` "
                "lists them all)"},
-        Broken{"[modle]\nnoise = 3\n", {},
+        Broken{"[modle]\nnoise = 3\n",
+               {},
                "bad.toml:2: unknown key 'modle.noise' (did you mean 'model.noise'?; `floc keys` "
                "lists them all)"},
-        Broken{"[model]\nagents = \"many\"\n", {},
+        Broken{"[model]\nagents = \"many\"\n",
+               {},
                "bad.toml:2: model.agents = \"many\" must be an integer (allowed: 1 <= agents <= "
                "10000000)"},
-        Broken{"[model]\nagents = 2.5\n", {},
+        Broken{"[model]\nagents = 2.5\n",
+               {},
                "bad.toml:2: model.agents = 2.5 must be an integer (allowed: 1 <= agents <= "
                "10000000)"},
-        Broken{"[model]\nbox = 0\n", {},
+        Broken{"[model]\nbox = 0\n",
+               {},
                "bad.toml:2: model.box = 0 is out of range (allowed: 0 < box)"},
-        Broken{"[integrator]\nmethod = \"rk4\"\n", {},
+        Broken{"[integrator]\nmethod = \"rk4\"\n",
+               {},
                "bad.toml:2: integrator.method = \"rk4\" is not allowed (allowed: one of "
                "\"midpoint\", \"euler\")"},
-        Broken{"[model]\ndelay = 0.0015\n", {},
+        Broken{"[model]\ndelay = 0.0015\n",
+               {},
                "bad.toml:2: model.delay = 0.0015 is not a whole multiple of integrator.dt = 0.001"},
-        Broken{"", {"model.noise=-1"},
+        Broken{"",
+               {"model.noise=-1"},
                "--set model.noise=-1: model.noise = -1 is out of range (allowed: 0 <= noise)"},
-        Broken{"", {"model.noize=1"},
+        Broken{"",
+               {"model.noize=1"},
                "--set model.noize=1: unknown key 'model.noize' (did you mean 'model.noise'?; "
                "`floc keys` lists them all)"},
-        Broken{"", {"model.noise"}, "--set model.noise: expected key=value, e.g. --set model.noise=50"},
-        Broken{"", {"start.state=sideways"},
+        Broken{"",
+               {"model.noise"},
+               "--set model.noise: expected key=value, e.g. --set model.noise=50"},
+        Broken{"",
+               {"start.state=sideways"},
                "--set start.state=sideways: start.state = \"sideways\" is not allowed (allowed: "
                "one of \"disordered\", \"ordered\")"},
-        Broken{"[model\nagents = 3\n", {}, "bad.toml:1: Error while parsing table header: expected ']', saw '\\n'"},
-        Broken{"[render]\nwidth = 321\n", {},
+        Broken{"[model\nagents = 3\n",
+               {},
+               "bad.toml:1: Error while parsing table header: expected ']', saw '\\n'"},
+        Broken{"[render]\nwidth = 321\n",
+               {},
                "bad.toml:2: render.width x render.height = 321x720 must both be even (H.264 "
                "yuv420p)"},
-        Broken{"[output]\nmovie = \"../x.mp4\"\n", {},
+        Broken{"[output]\nmovie = \"../x.mp4\"\n",
+               {},
                "bad.toml:2: output.movie = \"../x.mp4\" is not allowed (allowed: a file name "
                "ending in .mp4, or \"\" for none)"},
-        Broken{"[render]\nbackground = [0.1, 2, 0]\n", {},
+        Broken{"[render]\nbackground = [0.1, 2, 0]\n",
+               {},
                "bad.toml:2: render.background = [0.1, 2, 0] is out of range (allowed: [r, g, b] "
                "with 0 <= r, g, b <= 1)"},
-        Broken{"[render]\nschedule = \"log\"\nstart = 0\n", {},
+        Broken{"[render]\nschedule = \"log\"\nstart = 0\n",
+               {},
                "bad.toml:3: render.start = 0 must be > 0 for render.schedule = \"log\""},
-        Broken{"model = 3\n", {},
+        Broken{"model = 3\n",
+               {},
                "bad.toml:1: unknown key 'model' (`floc keys` lists the allowed keys)"}));
 
 }  // namespace
@@ -133,7 +155,8 @@ namespace {
 
 TEST(Scene, EveryShippedSceneLoads) {
   int count = 0;
-  for (const auto& e : std::filesystem::directory_iterator(std::string(FLOC_SOURCE_DIR) + "/scenes")) {
+  for (const auto& e :
+       std::filesystem::directory_iterator(std::string(FLOC_SOURCE_DIR) + "/scenes")) {
     if (e.path().extension() != ".toml") continue;
     EXPECT_NO_THROW(load_scene(e.path().string())) << e.path();
     ++count;

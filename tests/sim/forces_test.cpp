@@ -27,8 +27,8 @@ Vec3Array two_agent_accel(double box, double cutoff, std::array<double, 3> a,
   }
   Vec3Array out, scratch;
   out.resize(2);
-  compute_accelerations(m, cutoff > 0 ? &list : nullptr, s.position, s.velocity, s.heading, {},
-                        out, scratch);
+  compute_accelerations(m, cutoff > 0 ? &list : nullptr, s.position, s.velocity, s.heading, {}, out,
+                        scratch);
   return out;
 }
 

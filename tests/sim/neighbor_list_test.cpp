@@ -70,7 +70,8 @@ TEST_P(NeighborSearch, ForcesEqualAllPairs) {
       scale = std::max(scale, std::abs(want.x[static_cast<std::size_t>(i)]));
     for (int i = 0; i < g.agents; ++i) {
       const auto k = static_cast<std::size_t>(i);
-      ASSERT_NEAR(got.x[k], want.x[k], 1e-11 * scale) << "agent " << i << " L/R " << g.box_over_cutoff;
+      ASSERT_NEAR(got.x[k], want.x[k], 1e-11 * scale)
+          << "agent " << i << " L/R " << g.box_over_cutoff;
       ASSERT_NEAR(got.y[k], want.y[k], 1e-11 * scale) << "agent " << i;
       ASSERT_NEAR(got.z[k], want.z[k], 1e-11 * scale) << "agent " << i;
     }

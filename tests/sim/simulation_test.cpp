@@ -135,8 +135,8 @@ Conserved conservation(double dt) {
                  dz = st.position.z[0] - st.position.z[1];
     const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
     EXPECT_LT(r, 10.0);
-    return 0.5 * (speed_of(st, 0) * speed_of(st, 0) + speed_of(st, 1) * speed_of(st, 1)) +
-           1.0 / r - 1.0 / 10.0;
+    return 0.5 * (speed_of(st, 0) * speed_of(st, 0) + speed_of(st, 1) * speed_of(st, 1)) + 1.0 / r -
+           1.0 / 10.0;
   };
   const double e0 = energy(sim.state());
   EXPECT_TRUE(sim.advance(std::llround(3.0 / dt)).ok);
