@@ -62,7 +62,8 @@ void BM_ForceEvaluation(benchmark::State& state) {
   list.configure(c.model.agents, c.model.box, c.model.cutoff, 0.1 * c.model.cutoff);
   list.build(sim.state().position, false);
   floc::AgentState s = sim.state();
-  floc::Vec3Array out, scratch;
+  floc::Vec3Array out;
+  floc::ForceScratch scratch;
   out.resize(c.model.agents);
   for (auto _ : state) {
     floc::compute_accelerations(c.model, &list, s.position, s.velocity, s.heading, {}, out,

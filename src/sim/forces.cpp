@@ -108,7 +108,7 @@ inline void repulsion_all_pairs(int i, int n, const double* px, const double* py
 
 void compute_accelerations(const ModelParams& model, const NeighborList* list,
                            const Vec3Array& position, const Vec3Array& velocity, Vec3Array& heading,
-                           const NoiseDraw& noise, Vec3Array& out, Vec3Array& pair_force) {
+                           const NoiseDraw& noise, Vec3Array& out, ForceScratch& scratch) {
   const int n = position.size();
   const double box = model.box, cutoff2 = model.cutoff * model.cutoff;
   const double strength = model.repulsion / model.mass;
@@ -161,42 +161,57 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
 
   // Each pair once, then added to both agents in increasing pair order (see neighbor_list.h).
   const int pairs = list->pair_count();
+  Vec3Array& pair_force = scratch.pair_force;
   if (pair_force.size() < pairs) pair_force.resize_keep(pairs + pairs / 4);
-  if (n < kParallelAgents) {
+  if (!list->slots()) {  // built for the serial path (N < kParallelAgents)
     add_repulsion_serial(*list, n, px, py, pz, box, cutoff2, strength, ax, ay, az);
     return;
   }
-  // On threads: all pair forces first, then each agent gathers its incident pairs.
+  // On threads, in the list's slot space (agents in cell order, so partners are close in
+  // memory): all pair forces first, then each slot gathers its incident pairs.
   double* fx = pair_force.x.data();
   double* fy = pair_force.y.data();
   double* fz = pair_force.z.data();
+  const int* order = list->order();
+  Vec3Array& sorted = scratch.sorted_position;
+  if (sorted.size() != n) sorted.resize(n);
+  double* sx = sorted.x.data();
+  double* sy = sorted.y.data();
+  double* sz = sorted.z.data();
 #pragma omp parallel
   {
+#pragma omp for schedule(static)
+    for (int k = 0; k < n; ++k) {
+      sx[k] = px[order[k]];
+      sy[k] = py[order[k]];
+      sz[k] = pz[order[k]];
+    }
     const int threads = omp_get_num_threads(), t = omp_get_thread_num();
     pair_forces(*list, static_cast<int>(static_cast<long>(pairs) * t / threads),
-                static_cast<int>(static_cast<long>(pairs) * (t + 1) / threads), px, py, pz, box,
+                static_cast<int>(static_cast<long>(pairs) * (t + 1) / threads), sx, sy, sz, box,
                 cutoff2, strength, fx, fy, fz);
 #pragma omp barrier
     const int* incident = list->incident();
     const int* first = list->first_incident();
 #pragma omp for schedule(static)
     for (int k = 0; k < n; ++k) {
-      double sx = ax[k], sy = ay[k], sz = az[k];
+      const int a = order[k];
+      double gx = ax[a], gy = ay[a], gz = az[a];
       for (int e = first[k]; e < first[k + 1]; ++e) {
         const int code = incident[e], q = code >> 1;
-        if (code & 1) {  // k is the pair's second agent: the reaction
-          sx -= fx[q];
-          sy -= fy[q];
-          sz -= fz[q];
+        if (code & 1) {  // k is the pair's second member: the reaction
+          gx -= fx[q];
+          gy -= fy[q];
+          gz -= fz[q];
         } else {
-          sx += fx[q];
-          sy += fy[q];
-          sz += fz[q];
+          gx += fx[q];
+          gy += fy[q];
+          gz += fz[q];
         }
       }
-      ax[k] = sx;
-      ay[k] = sy;
-      az[k] = sz;
+      ax[a] = gx;
+      ay[a] = gy;
+      az[a] = gz;
     }
   }
 }

@@ -24,11 +24,16 @@ struct NoiseDraw {
 /// The noise force magnitude for an evaluation covering a step of length h.
 double noise_magnitude(const ModelParams& model, double h);
 
+/// Working space of compute_accelerations, grown as needed.
+struct ForceScratch {
+  Vec3Array pair_force;       ///< pairs x 3
+  Vec3Array sorted_position;  ///< agents x 3, in the neighbour list's slot order
+};
+
 /// Accelerations a(x, v) of every agent into `out` (N x 3). `list` must be valid for
 /// `position` (null when model.cutoff == 0: all pairs). Updates `heading` where |v| > 0.
-/// `pair_force` is scratch space (pairs x 3), grown as needed.
 void compute_accelerations(const ModelParams& model, const NeighborList* list,
                            const Vec3Array& position, const Vec3Array& velocity, Vec3Array& heading,
-                           const NoiseDraw& noise, Vec3Array& out, Vec3Array& pair_force);
+                           const NoiseDraw& noise, Vec3Array& out, ForceScratch& scratch);
 
 }  // namespace floc

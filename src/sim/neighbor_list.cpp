@@ -72,28 +72,45 @@ void NeighborList::bin(const Vec3Array& p) {
         fill[static_cast<std::size_t>(cell_of_[static_cast<std::size_t>(i)])]++)] = i;
 }
 
-void NeighborList::build(const Vec3Array& p, bool incident) {
+void NeighborList::build(const Vec3Array& p, bool threaded) {
   bin(p);
   ++builds_;
+  slots_ = threaded;
+  // Threaded: work in slot space, agents numbered in cell order (slot s is agent
+  // cell_agents_[s]), so partners lie close in memory; the positions are copied that way.
+  const double *px = p.x.data(), *py = p.y.data(), *pz = p.z.data();
+  if (slots_) {
+    sorted_.resize(agents_);
+    for (int s = 0; s < agents_; ++s) {
+      const auto a = static_cast<std::size_t>(cell_agents_[static_cast<std::size_t>(s)]);
+      sorted_.x[static_cast<std::size_t>(s)] = p.x[a];
+      sorted_.y[static_cast<std::size_t>(s)] = p.y[a];
+      sorted_.z[static_cast<std::size_t>(s)] = p.z[a];
+    }
+    px = sorted_.x.data();
+    py = sorted_.y.data();
+    pz = sorted_.z.data();
+  }
   const double box = box_, half = box_ / 2, reach2 = reach_ * reach_;
   for (;;) {
-    // Fills agent i's row; returns its length (which may exceed the capacity).
+    // Fills the row of i (an agent, or a slot); returns its length (may exceed the capacity).
     auto fill_row = [&](int i) {
       const auto idx = static_cast<std::size_t>(i);
       int* out = rows_.data() + idx * static_cast<std::size_t>(capacity_);
-      const double xi = p.x[idx], yi = p.y[idx], zi = p.z[idx];
-      const int* cells = neighbor_cells_.data() + static_cast<std::size_t>(cell_of_[idx]) *
-                                                      static_cast<std::size_t>(stencil_);
+      const double xi = px[idx], yi = py[idx], zi = pz[idx];
+      const int own_cell = cell_of_[slots_ ? static_cast<std::size_t>(cell_agents_[idx]) : idx];
+      const int* cells = neighbor_cells_.data() +
+                         static_cast<std::size_t>(own_cell) * static_cast<std::size_t>(stencil_);
       int n = 0;
       for (int s = 0; s < stencil_; ++s) {
         const auto cell = static_cast<std::size_t>(cells[s]);
         for (int k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
-          const int j = cell_agents_[static_cast<std::size_t>(k)];
-          if (j <= i) continue;  // each pair once, from its first agent
+          const int j = slots_ ? k : cell_agents_[static_cast<std::size_t>(k)];
+          if (j <= i) continue;  // each pair once, from its first member
           const auto jdx = static_cast<std::size_t>(j);
-          const double dx = minimum_image(xi - p.x[jdx], box, half);
-          const double dy = minimum_image(yi - p.y[jdx], box, half);
-          const double dz = minimum_image(zi - p.z[jdx], box, half);
+          const double dx = minimum_image(xi - px[jdx], box, half);
+          const double dy = minimum_image(yi - py[jdx], box, half);
+          const double dz = minimum_image(zi - pz[jdx], box, half);
           if (dx * dx + dy * dy + dz * dz < reach2) {
             if (n < capacity_) out[n] = j;
             ++n;
@@ -121,7 +138,7 @@ void NeighborList::build(const Vec3Array& p, bool incident) {
     }
   }
   first_pair_.back() = static_cast<int>(pair_i_.size());
-  if (!incident) return;
+  if (!slots_) return;
   // Counting sort of the pair ends by agent, visiting pairs in order: each agent's list is
   // in increasing pair order, the order in which the serial scatter adds them.
   first_incident_.assign(static_cast<std::size_t>(agents_) + 1, 0);

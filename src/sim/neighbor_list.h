@@ -20,11 +20,18 @@ class NeighborList {
   /// Sets the geometry. `cutoff` > 0; the list holds pairs closer than cutoff + skin.
   void configure(int agents, double box, double cutoff, double skin);
 
-  /// Rebuilds from wrapped positions (N x 3). `incident` also builds incident().
-  void build(const Vec3Array& position, bool incident);
+  /// Rebuilds from wrapped positions (N x 3). `threaded` lists the pairs in slot space
+  /// (agents renumbered in cell order, see order()) and builds incident(), for the
+  /// multi-threaded force loop; otherwise pairs are in agent space.
+  void build(const Vec3Array& position, bool threaded);
+
+  /// True if pairs and incident() number slots, not agents.
+  bool slots() const { return slots_; }
+  /// Slot s is agent order()[s] (agents sorted by cell at the last build).
+  const int* order() const { return cell_agents_.data(); }
 
   int pair_count() const { return static_cast<int>(pair_i_.size()); }
-  /// The pairs: first and second agent of each (pairs), first < second.
+  /// The pairs: first and second member (agents, or slots if slots()), first < second.
   const int* pair_i() const { return pair_i_.data(); }
   const int* pair_j() const { return pair_j_.data(); }
   /// Pairs are grouped by first agent: agent i's are [first_pair()[i], first_pair()[i+1]).
@@ -50,12 +57,14 @@ class NeighborList {
   std::vector<int> row_count_;        // agents
   std::vector<int> pair_i_, pair_j_;  // pairs
   std::vector<int> first_pair_;       // agents + 1
-  std::vector<int> incident_;         // 2 x pairs
-  std::vector<int> first_incident_;   // agents + 1
-  std::vector<int> cell_of_;          // agents
-  std::vector<int> cell_start_;       // cells + 1, counting sort offsets
-  std::vector<int> cell_agents_;      // agents, sorted by cell then index
-  std::vector<int> neighbor_cells_;   // cells x stencil_, each cell's distinct neighbours
+  bool slots_ = false;
+  Vec3Array sorted_;                 // build positions in slot order
+  std::vector<int> incident_;        // 2 x pairs
+  std::vector<int> first_incident_;  // agents + 1
+  std::vector<int> cell_of_;         // agents
+  std::vector<int> cell_start_;      // cells + 1, counting sort offsets
+  std::vector<int> cell_agents_;     // agents, sorted by cell then index
+  std::vector<int> neighbor_cells_;  // cells x stencil_, each cell's distinct neighbours
   int stencil_ = 27;
 };
 

@@ -198,7 +198,7 @@ void Simulation::step_once(bool noise_on) {
   NoiseDraw noise{noise_on ? noise_magnitude(model, first_h) : 0.0, config_.start.seed, step_,
                   midpoint ? RandomPurpose::kNoiseHalf : RandomPurpose::kNoiseFull};
   compute_accelerations(model, list, pos, vel, state_.heading, noise,
-                        history_start_.write_slot(evaluations_), pair_force_);
+                        history_start_.write_slot(evaluations_), scratch_);
   if (evaluations_ == 0) history_start_.fill_from_first();
   const Vec3Array& a0 = history_start_.delayed(evaluations_);
 
@@ -222,7 +222,7 @@ void Simulation::step_once(bool noise_on) {
     NoiseDraw full{noise_on ? noise_magnitude(model, dt) : 0.0, config_.start.seed, step_,
                    RandomPurpose::kNoiseFull};
     compute_accelerations(model, list, mid_position_, mid_velocity_, state_.heading, full,
-                          history_mid_.write_slot(evaluations_), pair_force_);
+                          history_mid_.write_slot(evaluations_), scratch_);
     if (evaluations_ == 0) history_mid_.fill_from_first();
     kick = &history_mid_.delayed(evaluations_);
     drive = &mid_velocity_;

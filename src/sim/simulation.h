@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "sim/delay_history.h"
+#include "sim/forces.h"
 #include "sim/neighbor_list.h"
 #include "sim/observables.h"
 #include "sim/params.h"
@@ -81,7 +82,7 @@ class Simulation {
   std::int64_t step_ = 0;          // t = step * dt; negative during equilibration
   bool bad_ = false;
   Vec3Array mid_position_, mid_velocity_;
-  Vec3Array pair_force_;  // scratch of the force loop
+  ForceScratch scratch_;  // of the force loop
 };
 
 template <class Progress>

@@ -25,7 +25,8 @@ Vec3Array two_agent_accel(double box, double cutoff, std::array<double, 3> a,
     list.configure(2, box, cutoff, 1.0);
     list.build(s.position, false);
   }
-  Vec3Array out, scratch;
+  Vec3Array out;
+  ForceScratch scratch;
   out.resize(2);
   compute_accelerations(m, cutoff > 0 ? &list : nullptr, s.position, s.velocity, s.heading, {}, out,
                         scratch);
@@ -91,8 +92,9 @@ TEST(SelfPropulsion, RelaxesSpeedAlongHeading) {
   AgentState s = test::empty_state(1);
   test::set_agent(s, 0, 1, 1, 1, 0, 1.2, 1.6);  // |v| = 2
   Vec3Array out;
+  ForceScratch scratch;
   out.resize(1);
-  compute_accelerations(m, nullptr, s.position, s.velocity, s.heading, {}, out, out);
+  compute_accelerations(m, nullptr, s.position, s.velocity, s.heading, {}, out, scratch);
   // (v0 - |v|) / tau = 1.5 along (0, 0.6, 0.8)
   EXPECT_NEAR(out.x[0], 0.0, 1e-15);
   EXPECT_NEAR(out.y[0], 0.9, 1e-14);
@@ -106,8 +108,9 @@ TEST(SelfPropulsion, ZeroSpeedKeepsPreviousHeading) {
   s.heading.x[0] = 0;
   s.heading.z[0] = 1;
   Vec3Array out;
+  ForceScratch scratch;
   out.resize(1);
-  compute_accelerations(m, nullptr, s.position, s.velocity, s.heading, {}, out, out);
+  compute_accelerations(m, nullptr, s.position, s.velocity, s.heading, {}, out, scratch);
   EXPECT_EQ(out.x[0], 0.0);
   EXPECT_EQ(out.z[0], m.speed / m.relaxation_time);
   EXPECT_TRUE(std::isfinite(out.y[0]));

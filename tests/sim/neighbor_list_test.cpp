@@ -60,7 +60,8 @@ TEST_P(NeighborSearch, ForcesEqualAllPairs) {
       list.configure(g.agents, box, cutoff, 1.0);
       list.build(s.position, true);
     }
-    Vec3Array got, scratch;
+    Vec3Array got;
+    ForceScratch scratch;
     got.resize(g.agents);
     compute_accelerations(m, cutoff > 0 ? &list : nullptr, s.position, s.velocity, s.heading, {},
                           got, scratch);
@@ -101,15 +102,17 @@ TEST(NeighborList, GatherPathEqualsSerialScatterBitwise) {
   NeighborList list;
   list.configure(n, box, m.cutoff, 1.0);
   list.build(s.position, true);
-  Vec3Array got, scratch;
+  Vec3Array got;
+  ForceScratch scratch;
   got.resize(n);
   compute_accelerations(m, &list, s.position, s.velocity, s.heading, {}, got, scratch);
   Vec3Array want;
   want.resize(n);
   const double half = box / 2;
+  ASSERT_TRUE(list.slots());  // the threaded list numbers slots: map them to agents
   for (int q = 0; q < list.pair_count(); ++q) {
-    const auto i = static_cast<std::size_t>(list.pair_i()[q]);
-    const auto j = static_cast<std::size_t>(list.pair_j()[q]);
+    const auto i = static_cast<std::size_t>(list.order()[list.pair_i()[q]]);
+    const auto j = static_cast<std::size_t>(list.order()[list.pair_j()[q]]);
     const double dx = minimum_image(s.position.x[i] - s.position.x[j], box, half);
     const double dy = minimum_image(s.position.y[i] - s.position.y[j], box, half);
     const double dz = minimum_image(s.position.z[i] - s.position.z[j], box, half);
@@ -134,10 +137,12 @@ TEST(NeighborList, FewCellsPerSideCountEachPairOnce) {
     AgentState s = test::empty_state(2);
     test::set_agent(s, 0, 1, 1, 1, 0, 0, 0);
     test::set_agent(s, 1, 3, 1, 1, 0, 0, 0);
-    list.build(s.position, true);
+    list.build(s.position, false);
     int found = 0;
     for (int k = 0; k < list.pair_count(); ++k)
       found += list.pair_i()[k] == 0 && list.pair_j()[k] == 1;
+    EXPECT_EQ(list.pair_count(), 1);
+    list.build(s.position, true);
     EXPECT_EQ(list.pair_count(), 1);
     EXPECT_EQ(list.first_incident()[2] - list.first_incident()[0], 2);
     EXPECT_EQ(found, 1) << "box " << box << " cells " << list.cells_per_side();
