@@ -259,36 +259,25 @@ void Simulation::step_once(bool noise_on) {
   });
   ++evaluations_;
   ++step_;
-  double vmax2_checked = vmax2;
-  if (!std::isfinite(vmax2)) {
-    // Rare: an agent moved a box length or more in one step (wrap it the slow way), or the
-    // state is no longer finite.
-    vmax2_checked = 0;
-    bool all_finite = true;
-    for (std::size_t i = 0; i < vel.x.size(); ++i) {
-      const double v2 = vel.x[i] * vel.x[i] + vel.y[i] * vel.y[i] + vel.z[i] * vel.z[i];
-      if (!std::isfinite(v2) || !std::isfinite(pos.x[i] + pos.y[i] + pos.z[i])) {
-        all_finite = false;
-        continue;
-      }
-      pos.x[i] = wrap(pos.x[i], box);
-      pos.y[i] = wrap(pos.y[i], box);
-      pos.z[i] = wrap(pos.z[i], box);
-      vmax2_checked = std::max(vmax2_checked, v2);
-    }
-    if (all_finite) {
-      max_speed_ = std::sqrt(vmax2_checked);
-      return;
-    }
+  if (std::isfinite(vmax2)) {
+    max_speed_ = std::sqrt(vmax2);
+    return;
   }
-  max_speed_ = std::sqrt(vmax2_checked);
-  if (!std::isfinite(vmax2)) {
-    bad_ = true;
-    // wrap() maps NaN into the box: mark the agents' positions so check_finite sees them.
-    for (std::size_t i = 0; i < vel.x.size(); ++i)
-      if (!std::isfinite(vel.x[i] + vel.y[i] + vel.z[i]))
-        pos.x[i] = std::numeric_limits<double>::quiet_NaN();
+  // Rare: an agent moved a box length or more in one step (wrap it the slow way), or the
+  // state is no longer finite (check_finite() then names the agents).
+  double vmax2_finite = 0;
+  for (std::size_t i = 0; i < vel.x.size(); ++i) {
+    const double v2 = vel.x[i] * vel.x[i] + vel.y[i] * vel.y[i] + vel.z[i] * vel.z[i];
+    if (!std::isfinite(v2) || !std::isfinite(pos.x[i] + pos.y[i] + pos.z[i])) {
+      bad_ = true;
+      continue;
+    }
+    pos.x[i] = wrap(pos.x[i], box);
+    pos.y[i] = wrap(pos.y[i], box);
+    pos.z[i] = wrap(pos.z[i], box);
+    vmax2_finite = std::max(vmax2_finite, v2);
   }
+  max_speed_ = std::sqrt(vmax2_finite);
 }
 
 }  // namespace floc

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_scratch.h"
+
 #include <array>
 #include <cstdint>
 #include <cstdlib>
@@ -37,12 +39,7 @@ constexpr Rgb kRight{30, 60, 200};
 constexpr int kColourTolerance = 8;
 
 fs::path scratch_dir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path dir = fs::path(FLOC_BINARY_DIR) / "test_scratch" / "record" /
-                       (std::string(info->test_suite_name()) + "." + info->name());
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
+  return test::scratch_dir("record");
 }
 
 bool have_libx264() {

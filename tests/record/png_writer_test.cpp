@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_scratch.h"
+
 #include <cstdint>
 #include <filesystem>
 #include <stdexcept>
@@ -18,14 +20,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A fresh directory per test, so tests can run in parallel (ctest -j).
 fs::path scratch_dir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path dir = fs::path(FLOC_BINARY_DIR) / "test_scratch" / "record" /
-                       (std::string(info->test_suite_name()) + "." + info->name());
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
+  return test::scratch_dir("record");
 }
 
 // A 3x2 image whose every byte differs, so any swapped row, column or channel shows.
