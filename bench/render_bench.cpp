@@ -6,11 +6,12 @@
 // Frames are 1/30 s of simulated time apart (a real-time movie). Compare with the same job
 // end to end, `scripts/bench-render` (run.json: frames_per_second), where the pipeline
 // overlaps the three stages.
-//   build/release/render_bench [frames]
+//   build/release/bench/render_bench [frames] [key=value ...]   (scene overrides, as --set)
 
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -27,17 +28,25 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// CPU time of the whole process (all threads: llvmpipe's and x264's workers included).
+double cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const int frames = argc > 1 ? std::atoi(argv[1]) : 300;
-  floc::Scene scene = floc::load_scene(
-      std::string(FLOC_SOURCE_DIR) + "/scenes/fig2.toml",
-      {"render.width=1920", "render.height=1080", "render.frames=" + std::to_string(frames),
-       // a real-time movie: one frame per 1/30 s
-       "render.schedule=linear", "render.start=0.4",
-       "render.end=" + std::to_string(0.4 + frames / 30.0),
-       "run.duration=" + std::to_string(0.4 + frames / 30.0), "overlay.time_axis=linear"});
+  std::vector<std::string> sets = {
+      "render.width=1920", "render.height=1080", "render.frames=" + std::to_string(frames),
+      // a real-time movie: one frame per 1/30 s
+      "render.schedule=linear", "render.start=0.4",
+      "render.end=" + std::to_string(0.4 + frames / 30.0),
+      "run.duration=" + std::to_string(0.4 + frames / 30.0), "overlay.time_axis=linear"};
+  for (int i = 2; i < argc; ++i) sets.emplace_back(argv[i]);  // further key=value overrides
+  floc::Scene scene = floc::load_scene(std::string(FLOC_SOURCE_DIR) + "/scenes/fig2.toml", sets);
   scene.render.overlay.plot_t_max = scene.run.duration;
   floc::Simulation sim(scene.sim);
   char scratch[] = "/tmp/floc_render_bench_XXXXXX";
@@ -61,6 +70,7 @@ int main(int argc, char** argv) {
                                     static_cast<std::size_t>(scene.render.height) * 4,
                                 1));
   std::size_t taken = 0;
+  double c0 = cpu_seconds();
   t0 = std::chrono::steady_clock::now();
   for (int k = 0; k < frames; ++k) {
     if (renderer.pending() >= floc::Renderer::kReadbackRing - 1)
@@ -69,6 +79,7 @@ int main(int argc, char** argv) {
   }
   while (renderer.pending() > 0) renderer.read_pixels(pixels[taken++]);
   const double render_s = seconds_since(t0);
+  const double render_cpu = cpu_seconds() - c0;
 
   floc::set_ffmpeg_log_verbose(false);
   floc::Mp4Settings ms;
@@ -78,6 +89,7 @@ int main(int argc, char** argv) {
   ms.crf = scene.output.crf;
   ms.preset = scene.output.preset;
   ms.codec = scene.output.codec;
+  c0 = cpu_seconds();
   t0 = std::chrono::steady_clock::now();
   {
     floc::Mp4Encoder encoder("/tmp/floc_render_bench.mp4", ms);
@@ -85,12 +97,15 @@ int main(int argc, char** argv) {
     encoder.finish();
   }
   const double encode_s = seconds_since(t0);
+  const double encode_cpu = cpu_seconds() - c0;
   std::printf("renderer: %s, %d MSAA samples\n", context.renderer().c_str(), renderer.samples());
   std::printf("frames: %d at %dx%d, preset %s crf %d\n", frames, ms.width, ms.height,
               ms.preset.c_str(), ms.crf);
   std::printf("simulation + sampling: %8.1f frames/s\n", frames / sim_s);
-  std::printf("render + readback:     %8.1f frames/s\n", frames / render_s);
-  std::printf("libx264 alone:         %8.1f frames/s\n", frames / encode_s);
+  std::printf("render + readback:     %8.1f frames/s  (%.1f ms CPU per frame)\n", frames / render_s,
+              1e3 * render_cpu / frames);
+  std::printf("libx264 alone:         %8.1f frames/s  (%.1f ms CPU per frame)\n", frames / encode_s,
+              1e3 * encode_cpu / frames);
   log.close(false);
   std::filesystem::remove_all(scratch);
   return 0;

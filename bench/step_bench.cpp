@@ -1,6 +1,6 @@
 // Cost of one midpoint step of the paper's system and of larger systems at the same density.
-//   build/release/step_bench                       # all sizes, 1 and 2 threads
-//   build/release/step_bench --benchmark_filter=200/  # just the paper's N = 200
+//   build/release/bench/step_bench                       # all sizes, 1 and 2 threads
+//   build/release/bench/step_bench --benchmark_filter=200/  # just the paper's N = 200
 // Reported: time per step, and ns per agent per step (flat if the cost is O(N)).
 
 #include <benchmark/benchmark.h>

@@ -11,8 +11,9 @@ extern "C" {
 #include <libavformat/avformat.h>
 #include <libavutil/imgutils.h>
 #include <libavutil/opt.h>
-#include <libswscale/swscale.h>
 }
+
+#include "record/yuv.h"
 
 namespace floc {
 namespace {
@@ -48,7 +49,6 @@ struct Mp4Encoder::Impl {
   AVStream* stream = nullptr;
   AVFrame* frame = nullptr;  // reused for every input frame: no per-frame allocation
   AVPacket* packet = nullptr;
-  SwsContext* rgba_to_yuv = nullptr;
   int frames = 0;
   bool file_opened = false;
   bool finished = false;
@@ -58,7 +58,6 @@ struct Mp4Encoder::Impl {
       : path(movie_path), part_path(movie_path + ".part"), settings(movie_settings) {}
 
   ~Impl() {
-    sws_freeContext(rgba_to_yuv);
     av_packet_free(&packet);
     av_frame_free(&frame);
     avcodec_free_context(&codec);
@@ -202,19 +201,6 @@ struct Mp4Encoder::Impl {
     frame->color_primaries = codec->color_primaries;
     frame->color_trc = codec->color_trc;
     check(av_frame_get_buffer(frame, 0), "cannot allocate frame buffer");
-
-    // Same size, so the filter only shapes the 2x2 chroma subsampling. FULL_CHR_H_INP reads
-    // chroma at full width, which takes swscale's SIMD input path: about twice as fast at
-    // 1080p (about 3.5 ms instead of 6-8 ms per frame on one core here) and filtered better.
-    rgba_to_yuv = sws_getContext(settings.width, settings.height, AV_PIX_FMT_RGBA, settings.width,
-                                 settings.height, AV_PIX_FMT_YUV420P,
-                                 SWS_BILINEAR | SWS_FULL_CHR_H_INP, nullptr, nullptr, nullptr);
-    if (rgba_to_yuv == nullptr) throw error("cannot create RGBA -> yuv420p converter");
-    // Source: full-range RGB. Destination: BT.709 limited range, matching the tags above.
-    const int* bt709 = sws_getCoefficients(SWS_CS_ITU709);
-    if (sws_setColorspaceDetails(rgba_to_yuv, bt709, 1, bt709, 0, 0, 1 << 16, 1 << 16) < 0) {
-      throw error("cannot set BT.709 colour conversion");
-    }
   }
 
   void check_accepting() const {
@@ -268,16 +254,11 @@ void Mp4Encoder::add_frame_rgba(const std::uint8_t* rgba, int stride_bytes, bool
   // Normally a no-op: the encoder has released the buffer by the time it returns.
   m.check(av_frame_make_writable(m.frame), "cannot make the frame writable");
   // Bottom-up rows are read from the last row upwards with a negative stride: no copy.
-  const std::uint8_t* source[1] = {
-      flip_rows ? rgba + static_cast<std::ptrdiff_t>(height - 1) * stride_bytes : rgba};
-  const int source_stride[1] = {flip_rows ? -stride_bytes : stride_bytes};
-  const int rows =
-      sws_scale(m.rgba_to_yuv, source, source_stride, 0, height, m.frame->data, m.frame->linesize);
-  if (rows < 0) throw m.av_error("RGBA -> yuv420p conversion failed", rows);
-  if (rows != height) {
-    throw m.error("RGBA -> yuv420p conversion wrote " + std::to_string(rows) + " rows, expected " +
-                  std::to_string(height));
-  }
+  const std::uint8_t* first_row =
+      flip_rows ? rgba + static_cast<std::ptrdiff_t>(height - 1) * stride_bytes : rgba;
+  rgba_to_yuv420(first_row, flip_rows ? -stride_bytes : stride_bytes, width, height,
+                 {m.frame->data[0], m.frame->data[1], m.frame->data[2], m.frame->linesize[0],
+                  m.frame->linesize[1], m.frame->linesize[2]});
   m.encode_current_frame();
   m.failed = false;
 }

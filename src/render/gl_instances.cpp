@@ -72,19 +72,8 @@ void build_trail_instances(const std::vector<TrailSegment>& segments,
   out.clear();
   const std::size_t count = segments.size();
   out.resize(count);
-  // Pieces i-1 and i are one polyline when they belong to one agent and meet (to rounding:
-  // cuts at faces produce the shared point from the same arithmetic, but be tolerant).
   auto joined = [&](std::size_t i) {
-    if (i == 0 || i >= count) return false;
-    const TrailSegment& p = segments[i - 1];
-    const TrailSegment& q = segments[i];
-    if (p.agent != q.agent) return false;
-    const float tolerance = 1e-5f * (1.0f + std::abs(p.b[0]) + std::abs(p.b[1]) + std::abs(p.b[2]));
-    for (int k = 0; k < 3; ++k) {
-      if (std::abs(p.b[static_cast<std::size_t>(k)] - q.a[static_cast<std::size_t>(k)]) > tolerance)
-        return false;
-    }
-    return true;
+    return i > 0 && i < count && pieces_meet(segments[i - 1], segments[i]);
   };
   const Rgb grey{0.6f, 0.6f, 0.6f};
   float start_age = 0;

@@ -78,7 +78,27 @@ struct ReadbackSlot {
   int width = 0, height = 0;
   std::size_t target = 0;  // the Target holding the frame until it is copied
   bool copied = false;
+  std::vector<std::uint8_t> client;  // the pixels, when read back without a PBO
 };
+
+/// Maps the slot's PBO (which waits for its glReadPixels) and copies the frame into `rgba`.
+void copy_from_pbo(const GlFunctions& gl, ReadbackSlot& slot, std::size_t bytes,
+                   std::vector<std::uint8_t>& rgba) {
+  gl.BindBuffer(GL_PIXEL_PACK_BUFFER, slot.pbo);
+  const void* mapped =
+      gl.MapBufferRange(GL_PIXEL_PACK_BUFFER, 0, static_cast<GLsizeiptr>(bytes), GL_MAP_READ_BIT);
+  if (mapped == nullptr) {
+    gl.BindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+    check_gl(gl, "glMapBufferRange of a readback buffer");
+    throw std::runtime_error("GL: glMapBufferRange of a readback buffer returned null");
+  }
+  rgba.resize(bytes);
+  std::memcpy(rgba.data(), mapped, bytes);
+  gl.UnmapBuffer(GL_PIXEL_PACK_BUFFER);
+  gl.BindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+  gl.DeleteSync(slot.fence);
+  slot.fence = nullptr;
+}
 
 }  // namespace
 
@@ -87,6 +107,10 @@ struct Renderer::Impl {
   const GlFunctions& gl;
   int width = 0, height = 0, samples = 1;
   GLint max_samples = 1;
+  // Software GL (llvmpipe): a PBO buys no asynchrony (its glReadPixels is a memcpy on the
+  // calling thread either way) and costs a second 8 MB copy at 1080p, so frames are read
+  // straight into memory of their slot, which read_pixels() swaps out. A GPU keeps the PBOs.
+  bool direct_readback = false;
 
   // Targets: multisampled colour + depth (samples > 1) resolved into a single-sample colour
   // target that the readback reads; with samples == 1 the scene is drawn straight into the
@@ -128,7 +152,8 @@ struct Renderer::Impl {
   int clamp_samples(int msaa) const { return std::clamp(msaa, 1, std::max(max_samples, 1)); }
 };
 
-Renderer::Impl::Impl(EglContext& ctx, int w, int h, int msaa) : context(ctx), gl(gl_functions()) {
+Renderer::Impl::Impl(EglContext& ctx, int w, int h, int msaa)
+    : context(ctx), gl(gl_functions()), direct_readback(ctx.software()) {
   gl.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
   create_pipelines();
   allocate_targets(w, h, msaa);
@@ -418,6 +443,12 @@ void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings
                             ? 0.0f
                             : *std::max_element(frame.trail_age.begin(), frame.trail_age.end());
   if (max_age > 0) build_trail_segments(frame, max_age, segments);
+  if (settings.trail_tolerance > 0) {
+    // Trails a few pixels long need a few quads, not one per sample: on llvmpipe every
+    // primitive costs its set-up whatever its size.
+    merge_subpixel_pieces(segments, view_projection, width, height,
+                          static_cast<float>(settings.trail_tolerance), 0.02f * max_age);
+  }
   if (!segments.empty()) {
     build_trail_instances(segments, colors, max_age,
                           static_cast<float>(settings.trail_width) * pixel_scale, trails);
@@ -493,6 +524,14 @@ void Renderer::Impl::copy_out_newest() {
 
 void Renderer::Impl::copy_out(ReadbackSlot& slot) {
   const auto bytes = static_cast<GLsizeiptr>(slot.width) * slot.height * 4;
+  if (direct_readback) {
+    // glReadPixels into memory this slot owns; read_pixels() swaps it out, no second copy.
+    slot.client.resize(static_cast<std::size_t>(bytes));
+    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, targets[slot.target].fbo);
+    gl.ReadPixels(0, 0, slot.width, slot.height, GL_RGBA, GL_UNSIGNED_BYTE, slot.client.data());
+    slot.copied = true;
+    return;
+  }
   gl.BindBuffer(GL_PIXEL_PACK_BUFFER, slot.pbo);
   if (slot.capacity != bytes) {
     gl.BufferData(GL_PIXEL_PACK_BUFFER, bytes, nullptr, GL_STREAM_READ);
@@ -534,6 +573,7 @@ bool Renderer::pixels_ready() {
   if (r.ring_count == 0) return false;
   const ReadbackSlot& slot = r.ring[static_cast<std::size_t>(r.ring_head)];
   if (!slot.copied) return false;
+  if (r.direct_readback) return true;  // glReadPixels has already returned the pixels
   const GLenum result = r.gl.ClientWaitSync(slot.fence, 0, 0);
   return result == GL_ALREADY_SIGNALED || result == GL_CONDITION_SATISFIED;
 }
@@ -549,20 +589,11 @@ bool Renderer::read_pixels(std::vector<std::uint8_t>& rgba, int* width, int* hei
   const auto bytes =
       static_cast<std::size_t>(slot.width) * static_cast<std::size_t>(slot.height) * 4;
   const GlFunctions& gl = r.gl;
-  gl.BindBuffer(GL_PIXEL_PACK_BUFFER, slot.pbo);
-  const void* mapped =
-      gl.MapBufferRange(GL_PIXEL_PACK_BUFFER, 0, static_cast<GLsizeiptr>(bytes), GL_MAP_READ_BIT);
-  if (mapped == nullptr) {
-    gl.BindBuffer(GL_PIXEL_PACK_BUFFER, 0);
-    check_gl(gl, "glMapBufferRange of a readback buffer");
-    throw std::runtime_error("GL: glMapBufferRange of a readback buffer returned null");
+  if (r.direct_readback) {
+    rgba.swap(slot.client);  // the caller's old buffer is reused for a later frame
+  } else {
+    copy_from_pbo(gl, slot, bytes, rgba);
   }
-  rgba.resize(bytes);
-  std::memcpy(rgba.data(), mapped, bytes);
-  gl.UnmapBuffer(GL_PIXEL_PACK_BUFFER);
-  gl.BindBuffer(GL_PIXEL_PACK_BUFFER, 0);
-  gl.DeleteSync(slot.fence);
-  slot.fence = nullptr;
   if (width != nullptr) *width = slot.width;
   if (height != nullptr) *height = slot.height;
   r.ring_head = (r.ring_head + 1) % kReadbackRing;

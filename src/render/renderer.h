@@ -14,7 +14,8 @@
 namespace floc {
 
 /// Draws frames into a multisampled framebuffer object of the EglContext and reads them back
-/// through a ring of pixel buffer objects: render(k) queues frame k's readback, and
+/// through a ring of pixel buffer objects (on software GL, straight into memory of the ring
+/// slot, which is no slower there and saves a copy): render(k) queues frame k's readback, and
 /// read_pixels() then hands out the oldest queued frame, so frame k-1's pixels are copied
 /// while frame k is drawn.
 ///
@@ -47,7 +48,9 @@ class Renderer {
 
   /// Takes the oldest queued frame's pixels into `rgba` (resized to width x height x 4),
   /// waiting for the GL if it is not done yet; false if none is queued. The frame's size
-  /// goes to `width` and `height` if given.
+  /// goes to `width` and `height` if given. On software GL the pixels are swapped in and
+  /// `rgba`'s previous storage is kept for a later frame: hand in a spare buffer of the
+  /// frame size (a pool's) to avoid allocating.
   bool read_pixels(std::vector<std::uint8_t>& rgba, int* width = nullptr, int* height = nullptr);
   /// True if read_pixels() would not wait: the oldest queued frame's copy is known complete
   /// (a hint for a live view; conservative, false if none is queued).

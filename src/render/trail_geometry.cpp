@@ -202,4 +202,71 @@ void build_trail_segments(const FrameData& frame, float max_age, std::vector<Tra
   }
 }
 
+bool pieces_meet(const TrailSegment& p, const TrailSegment& q) {
+  if (p.agent != q.agent) return false;
+  const float tolerance = 1e-5f * (1.0f + std::abs(p.b[0]) + std::abs(p.b[1]) + std::abs(p.b[2]));
+  for (std::size_t k = 0; k < 3; ++k) {
+    if (std::abs(p.b[k] - q.a[k]) > tolerance) return false;
+  }
+  return true;
+}
+
+void merge_subpixel_pieces(std::vector<TrailSegment>& segments, const glm::mat4& view_projection,
+                           int width, int height, float tolerance_px, float age_tolerance,
+                           int max_merge) {
+  const std::size_t count = segments.size();
+  if (count < 2 || max_merge < 2) return;
+  const float half_w = 0.5f * static_cast<float>(width), half_h = 0.5f * static_cast<float>(height);
+  // Pixel position of a point; false when it is behind (or at) the eye plane.
+  auto to_screen = [&](const std::array<float, 3>& p, glm::vec2& out) {
+    const glm::vec4 c = view_projection * glm::vec4(p[0], p[1], p[2], 1.0f);
+    if (!(c.w > 1e-6f)) return false;
+    out = {half_w * (c.x / c.w), half_h * (c.y / c.w)};
+    return true;
+  };
+  const float tolerance2 = tolerance_px * tolerance_px;
+  const auto limit = static_cast<std::size_t>(max_merge);
+  // Screen points of the current candidate: joint k is the end of piece anchor + k.
+  std::vector<glm::vec2> joints;
+  joints.reserve(limit);
+  std::size_t write = 0, anchor = 0;
+  while (anchor < count) {
+    const TrailSegment first = segments[anchor];
+    glm::vec2 a;
+    std::size_t last = anchor;  // the last piece merged into this one
+    if (to_screen(first.a, a)) {
+      joints.clear();
+      glm::vec2 b;
+      while (last + 1 < count && last + 1 - anchor < limit &&
+             pieces_meet(segments[last], segments[last + 1]) && to_screen(segments[last].b, b)) {
+        joints.push_back(b);  // the joint between `last` and `last + 1`, to be dropped
+        const TrailSegment& next = segments[last + 1];
+        glm::vec2 end;
+        if (!to_screen(next.b, end)) break;
+        // Every dropped joint must stay within tolerance of the piece anchor.a -> next.b,
+        // in position and in age.
+        const glm::vec2 d = end - a;
+        const float length2 = glm::dot(d, d);
+        bool fits = true;
+        for (std::size_t k = 0; k < joints.size() && fits; ++k) {
+          const glm::vec2 q = joints[k] - a;
+          const float t = length2 > 0 ? std::clamp(glm::dot(q, d) / length2, 0.0f, 1.0f) : 0.0f;
+          const glm::vec2 off = q - t * d;
+          const float age = first.age_a + t * (next.age_b - first.age_a);
+          fits = glm::dot(off, off) <= tolerance2 &&
+                 std::abs(age - segments[anchor + k].age_b) <= age_tolerance;
+        }
+        if (!fits) break;
+        ++last;
+      }
+    }
+    TrailSegment merged = first;
+    merged.b = segments[last].b;
+    merged.age_b = segments[last].age_b;
+    segments[write++] = merged;
+    anchor = last + 1;
+  }
+  segments.resize(write);
+}
+
 }  // namespace floc

@@ -4,6 +4,8 @@
 #include <array>
 #include <vector>
 
+#include <glm/glm.hpp>
+
 #include "render/frame_data.h"
 
 namespace floc {
@@ -25,5 +27,22 @@ struct TrailSegment {
 /// samples adds nothing for them. Ages are interpolated linearly along cut segments. Throws
 /// std::invalid_argument if the array sizes do not match `agents` and `samples`, or box <= 0.
 void build_trail_segments(const FrameData& frame, float max_age, std::vector<TrailSegment>& out);
+
+/// True when `q` continues the polyline of `p`: the same agent, and q starts where p ends (to
+/// rounding: cuts at faces compute the shared point from the same arithmetic).
+bool pieces_meet(const TrailSegment& p, const TrailSegment& q);
+
+/// Level of detail for a frame: merges consecutive pieces of one polyline into one straight
+/// piece where no one could see the difference, so a trail of 48 samples a few pixels long
+/// is drawn as a handful of quads. A run of pieces is merged while every dropped joint lies
+/// within `tolerance_px` pixels of the merged piece on screen and its age is within
+/// `age_tolerance` (seconds) of the age interpolated there (ages set the fade and the taper);
+/// at most `max_merge` pieces become one. Pieces with a point behind the eye are kept as they
+/// are. `view_projection` maps world points to clip space; the frame is `width` x `height`.
+/// Rewrites `segments` in place; pieces keep their order, and merged ones keep the first
+/// piece's start and the last piece's end bit for bit.
+void merge_subpixel_pieces(std::vector<TrailSegment>& segments, const glm::mat4& view_projection,
+                           int width, int height, float tolerance_px, float age_tolerance,
+                           int max_merge = 16);
 
 }  // namespace floc

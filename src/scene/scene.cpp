@@ -304,6 +304,11 @@ const std::vector<Key>& keys() {
         "render.trail_width", [](S& s) -> double& { return s.render.trail_width; }, 0, 64, true,
         false, "trail width (pixels at 1080p, scaled with height)"));
     k.push_back(real(
+        "render.trail_tolerance", [](S& s) -> double& { return s.render.trail_tolerance; }, 0, 4,
+        false, false,
+        "trail level of detail: pieces merge while the dropped sample points stay within this "
+        "many pixels (and the fade within 2%); 0 = draw every sample"));
+    k.push_back(real(
         "render.head_size", [](S& s) -> double& { return s.render.head_size; }, 0, 0.5, false,
         false, "head radius (fraction of L)"));
     k.push_back(choice<HeadShape>(

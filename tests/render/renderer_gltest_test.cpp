@@ -28,6 +28,7 @@
 #include "render/frame_data.h"
 #include "render/render_settings.h"
 #include "render/renderer.h"
+#include "render/trail_geometry.h"
 
 #include "stb_image_include.h"
 
@@ -93,14 +94,15 @@ std::array<double, 3> path(int i, double t) {
 }
 
 /// The test frame: 12 agents at L = 50 with 40 trail samples 0.1 s apart (the trail spans
-/// t = 0 .. 3.9 s of each path, "now" is t = 3.9) and a 20-point E history.
-FrameData test_frame() {
+/// t = 0 .. 3.9 s of each path, "now" is t = 3.9) and a 20-point E history. `samples` and
+/// `dt` give other samplings of the same paths.
+FrameData test_frame(int samples = 40, double dt = 0.1) {
   FrameData f;
   f.box = 50;
   f.agents = 12;
-  f.samples = 40;
+  f.samples = samples;
   f.time = 20;
-  const double dt = 0.1, now = (f.samples - 1) * dt;
+  const double now = (f.samples - 1) * dt;
   for (int k = 0; k < f.samples; ++k) f.trail_age.push_back(static_cast<float>(now - k * dt));
   for (int i = 0; i < f.agents; ++i) {
     for (int k = 0; k < f.samples; ++k) {
@@ -536,6 +538,45 @@ TEST(RendererGLTest, ShaderAntialiasingLeavesLittleForMsaa) {
   const double mean = total / static_cast<double>(msaa.size());
   std::printf("4x MSAA vs none: mean difference %.3f, max %d (of 255)\n", mean, worst);
   EXPECT_LT(mean, 0.5);
+}
+
+TEST(RendererGLTest, TrailLevelOfDetailLooksTheSameWithFarFewerPieces) {
+  // 400 samples of the same 3.9 s: most pieces are a fraction of a pixel long here. Merging
+  // them (render.trail_tolerance) must not change the picture visibly.
+  EglContext context;
+  RenderSettings s = small_settings();
+  s.samples = 1;
+  const FrameData dense = test_frame(400, 0.39 / 40);
+  s.trail_tolerance = 0;
+  const std::vector<std::uint8_t> exact = render_one(context, dense, s);
+  s.trail_tolerance = 0.25;
+  const std::vector<std::uint8_t> merged = render_one(context, dense, s);
+  ASSERT_EQ(exact.size(), merged.size());
+  double total = 0;
+  int worst = 0, visible = 0;
+  for (std::size_t i = 0; i < exact.size(); ++i) {
+    const int d = std::abs(int(exact[i]) - int(merged[i]));
+    total += d;
+    if (d > 16) ++visible;
+    worst = std::max(worst, d);
+  }
+  const double mean = total / static_cast<double>(exact.size());
+  std::printf(
+      "trail level of detail vs every piece: mean difference %.4f, max %d (of 255), "
+      "%d channels differ by more than 16\n",
+      mean, worst, visible);
+  // Measured: mean 0.005, one pixel (where a tight turn's joints moved) differs by up to 81.
+  EXPECT_LT(mean, 0.05);
+  EXPECT_LE(visible, 12);
+  // And it does merge: the same segments, counted as the renderer builds them.
+  std::vector<TrailSegment> segments;
+  build_trail_segments(dense, 0.39f, segments);
+  const std::size_t before = segments.size();
+  const Camera camera = make_camera(s.camera, dense.box, s.width, s.height, 0);
+  merge_subpixel_pieces(segments, camera.projection * camera.view, s.width, s.height, 0.25f,
+                        0.02f * 0.39f);
+  std::printf("pieces: %zu -> %zu\n", before, segments.size());
+  EXPECT_LT(segments.size() * 4, before);
 }
 
 // Golden images. They are the product's face: view them after an update.

@@ -277,5 +277,104 @@ TEST(TrailGeometry, MismatchedArraysAreRejected) {
   EXPECT_THROW(build_trail_segments(f, 10, out), std::invalid_argument);
 }
 
+// --- merge_subpixel_pieces: level of detail on screen ---
+
+// A view whose screen is 100 pixels per metre in x and y (clip = world; the frame is 200 x
+// 200 pixels), with w = 1 everywhere except where `behind` puts the point behind the eye.
+glm::mat4 flat_view() {
+  return glm::mat4(1.0f);
+}
+
+// One agent's polyline through `points`, ages from 1 s (oldest) down to 0 evenly.
+std::vector<TrailSegment> polyline(const std::vector<P>& points, int agent = 0) {
+  std::vector<TrailSegment> out;
+  const auto n = static_cast<float>(points.size() - 1);
+  for (std::size_t i = 0; i + 1 < points.size(); ++i) {
+    out.push_back({points[i], points[i + 1], 1.0f - static_cast<float>(i) / n,
+                   1.0f - static_cast<float>(i + 1) / n, agent});
+  }
+  return out;
+}
+
+TEST(TrailLevelOfDetail, StraightPiecesBecomeOneWithTheExactEnds) {
+  std::vector<P> points;
+  for (int i = 0; i <= 10; ++i) points.push_back({0.01f * static_cast<float>(i), 0.02f, 0.3f});
+  std::vector<TrailSegment> s = polyline(points);
+  const TrailSegment first = s.front(), last = s.back();
+  merge_subpixel_pieces(s, flat_view(), 200, 200, 0.25f, 0.02f);
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_EQ(s[0].a, first.a);
+  EXPECT_EQ(s[0].b, last.b);
+  EXPECT_EQ(s[0].age_a, first.age_a);
+  EXPECT_EQ(s[0].age_b, last.age_b);
+  EXPECT_EQ(s[0].agent, 0);
+}
+
+TEST(TrailLevelOfDetail, VisibleCornerIsKeptAndInvisibleOneDropped) {
+  // A right-angle turn of 0.05 m = 5 px is kept; a 0.1 px kink is not.
+  std::vector<TrailSegment> corner = polyline({{0, 0, 0}, {0.05f, 0, 0}, {0.05f, 0.05f, 0}});
+  merge_subpixel_pieces(corner, flat_view(), 200, 200, 0.25f, 1.0f);
+  EXPECT_EQ(corner.size(), 2u);
+  std::vector<TrailSegment> kink = polyline({{0, 0, 0}, {0.05f, 0.001f, 0}, {0.1f, 0, 0}});
+  merge_subpixel_pieces(kink, flat_view(), 200, 200, 0.25f, 1.0f);
+  EXPECT_EQ(kink.size(), 1u);
+  // The same kink is kept at a tighter tolerance.
+  std::vector<TrailSegment> tight = polyline({{0, 0, 0}, {0.05f, 0.001f, 0}, {0.1f, 0, 0}});
+  merge_subpixel_pieces(tight, flat_view(), 200, 200, 0.05f, 1.0f);
+  EXPECT_EQ(tight.size(), 2u);
+}
+
+TEST(TrailLevelOfDetail, AgentsAndFaceCutsAreNeverJoined) {
+  std::vector<TrailSegment> s = polyline({{0, 0, 0}, {0.01f, 0, 0}, {0.02f, 0, 0}}, 0);
+  const std::vector<TrailSegment> other = polyline({{0.02f, 0, 0}, {0.03f, 0, 0}}, 1);
+  s.insert(s.end(), other.begin(), other.end());
+  // A piece that starts elsewhere (the opposite face after a cut) but is collinear on screen.
+  s.push_back({{0.04f, 0, 0}, {0.05f, 0, 0}, 0.2f, 0.1f, 1});
+  merge_subpixel_pieces(s, flat_view(), 200, 200, 0.25f, 1.0f);
+  ASSERT_EQ(s.size(), 3u);
+  EXPECT_EQ(s[0].agent, 0);
+  EXPECT_EQ(s[1].agent, 1);
+  EXPECT_EQ(s[2].a, (P{0.04f, 0, 0}));
+}
+
+TEST(TrailLevelOfDetail, FadeIsKeptWhereTheAgentPaused) {
+  // Collinear, but the agent spent most of the time on the first hundredth of the path: the
+  // age at the dropped joint would be interpolated 0.49 s wrong, so it stays.
+  std::vector<TrailSegment> s = {{{0, 0, 0}, {0.001f, 0, 0}, 1.0f, 0.5f, 0},
+                                 {{0.001f, 0, 0}, {0.1f, 0, 0}, 0.5f, 0.0f, 0}};
+  merge_subpixel_pieces(s, flat_view(), 200, 200, 0.25f, 0.02f);
+  EXPECT_EQ(s.size(), 2u);
+}
+
+TEST(TrailLevelOfDetail, AtMostMaxMergePiecesBecomeOne) {
+  std::vector<P> points;
+  for (int i = 0; i <= 40; ++i) points.push_back({0.001f * static_cast<float>(i), 0, 0});
+  std::vector<TrailSegment> s = polyline(points);
+  merge_subpixel_pieces(s, flat_view(), 200, 200, 0.25f, 0.02f, 16);
+  ASSERT_EQ(s.size(), 3u);  // 16 + 16 + 8
+  EXPECT_EQ(s[0].b, s[1].a);
+  EXPECT_EQ(s[1].b, s[2].a);
+  EXPECT_EQ(s[2].b, points.back());
+}
+
+TEST(TrailLevelOfDetail, PiecesBehindTheEyeAreKept) {
+  // w = 1 - z: points with z >= 1 are behind the eye.
+  glm::mat4 view(1.0f);
+  view[2][3] = -1.0f;  // column 2 (z), row 3 (w)
+  std::vector<TrailSegment> s =
+      polyline({{0, 0, 0.5f}, {0.01f, 0, 1.5f}, {0.02f, 0, 2.5f}, {0.03f, 0, 3.5f}});
+  merge_subpixel_pieces(s, view, 200, 200, 0.25f, 1.0f);
+  EXPECT_EQ(s.size(), 3u);
+}
+
+TEST(TrailLevelOfDetail, ZeroMergeLimitOrSinglePieceChangesNothing) {
+  std::vector<TrailSegment> s = polyline({{0, 0, 0}, {0.01f, 0, 0}, {0.02f, 0, 0}});
+  merge_subpixel_pieces(s, flat_view(), 200, 200, 0.25f, 1.0f, 1);
+  EXPECT_EQ(s.size(), 2u);
+  std::vector<TrailSegment> one = polyline({{0, 0, 0}, {0.01f, 0, 0}});
+  merge_subpixel_pieces(one, flat_view(), 200, 200, 0.25f, 1.0f);
+  EXPECT_EQ(one.size(), 1u);
+}
+
 }  // namespace
 }  // namespace floc
