@@ -64,23 +64,31 @@ int main(int argc, char** argv) {
   floc::Renderer renderer(context, scene.render.width, scene.render.height, scene.render.samples);
   // Every frame is kept for the encoder pass; the buffers are allocated (and touched)
   // before the clock starts, as the app's buffer pool reuses them.
+  // FLOC_BENCH_RENDER_ONLY=1: render into four reused buffers and skip the encoder (for
+  // profiling the renderer alone).
+  const bool render_only = std::getenv("FLOC_BENCH_RENDER_ONLY") != nullptr;
+  const std::size_t kept = render_only ? 4 : static_cast<std::size_t>(frames);
   std::vector<std::vector<std::uint8_t>> pixels(
-      static_cast<std::size_t>(frames),
-      std::vector<std::uint8_t>(static_cast<std::size_t>(scene.render.width) *
-                                    static_cast<std::size_t>(scene.render.height) * 4,
-                                1));
+      kept, std::vector<std::uint8_t>(static_cast<std::size_t>(scene.render.width) *
+                                          static_cast<std::size_t>(scene.render.height) * 4,
+                                      1));
   std::size_t taken = 0;
   double c0 = cpu_seconds();
   t0 = std::chrono::steady_clock::now();
   for (int k = 0; k < frames; ++k) {
     if (renderer.pending() >= floc::Renderer::kReadbackRing - 1)
-      renderer.read_pixels(pixels[taken++]);
+      renderer.read_pixels(pixels[taken++ % kept]);
     renderer.render(data[static_cast<std::size_t>(k)], scene.render, k / 30.0);
   }
-  while (renderer.pending() > 0) renderer.read_pixels(pixels[taken++]);
+  while (renderer.pending() > 0) renderer.read_pixels(pixels[taken++ % kept]);
   const double render_s = seconds_since(t0);
   const double render_cpu = cpu_seconds() - c0;
 
+  if (render_only) {
+    std::printf("render + readback:     %8.1f frames/s  (%.1f ms CPU per frame)\n",
+                frames / render_s, 1e3 * render_cpu / frames);
+    return 0;
+  }
   floc::set_ffmpeg_log_verbose(false);
   floc::Mp4Settings ms;
   ms.width = scene.render.width;

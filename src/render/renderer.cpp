@@ -120,7 +120,7 @@ struct Renderer::Impl {
   std::array<Target, 2> targets{};
 
   GlProgram line_program, trail_program, sphere_program, disc_program, arrow_program, face_program,
-      overlay_program;
+      overlay_program, overlay_solid_program;
   std::array<StreamSet, kReadbackRing> streams{};
   std::size_t frame_index = 0;  // frames drawn so far; picks the StreamSet and the Target
   GLuint face_vao = 0, arrow_mesh = 0, face_mesh = 0;
@@ -173,6 +173,9 @@ void Renderer::Impl::create_pipelines() {
   arrow_program = GlProgram(gl, "arrow.vert", "arrow.frag");
   face_program = GlProgram(gl, "face.vert", "face.frag");
   overlay_program = GlProgram(gl, "overlay.vert", "overlay.frag");
+  // Panels, axes, the curve and the legend need no atlas lookup, which on llvmpipe costs
+  // more than the rest of their fragment's work: most overlay pixels are drawn without it.
+  overlay_solid_program = GlProgram(gl, "overlay.vert", "overlay.frag", "#define OVERLAY_SOLID\n");
 
   gl.GenBuffers(1, &arrow_mesh);
   gl.GenBuffers(1, &face_mesh);
@@ -371,16 +374,26 @@ void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings
   StreamSet& set = streams[index % kReadbackRing];
   const Target& target = targets[index % targets.size()];
 
+  // Depth: only arrow heads need a depth buffer (a cone's far side must not show through its
+  // near side). Spheres and discs are drawn last, far to near, over everything but the
+  // overlay: a head then hides the lines and trails behind it, and also the few pixels of a
+  // trail passing in front of it. That saves clearing and testing a depth buffer, about a
+  // fifth of a 1080p frame on llvmpipe.
+  const bool use_depth = settings.head_shape == HeadShape::kArrow;
   gl.BindFramebuffer(GL_FRAMEBUFFER, samples > 1 ? msaa_fbo : target.fbo);
   gl.Viewport(0, 0, width, height);
   gl.DepthMask(GL_TRUE);
   gl.ClearColor(srgb_encode(settings.background[0]), srgb_encode(settings.background[1]),
                 srgb_encode(settings.background[2]), 1.0f);
   gl.ClearDepth(1.0);
-  gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  gl.Clear(use_depth ? GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT : GL_COLOR_BUFFER_BIT);
   gl.Enable(GL_BLEND);
-  gl.Enable(GL_DEPTH_TEST);
-  gl.DepthFunc(GL_LEQUAL);
+  if (use_depth) {
+    gl.Enable(GL_DEPTH_TEST);
+    gl.DepthFunc(GL_LEQUAL);
+  } else {
+    gl.Disable(GL_DEPTH_TEST);
+  }
 
   // 1. Faint walls first, behind everything else; they write no depth.
   if (settings.cube_faces) {
@@ -395,39 +408,51 @@ void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings
     gl.DrawArrays(GL_TRIANGLES, 0, face_vertices);
   }
 
-  // 2. Heads: the only geometry that writes depth, so the translucent lines and trails
-  //    drawn after them are hidden behind heads but never hide one another.
+  // Heads: with depth (arrows) drawn before the translucent lines and trails, which are then
+  // hidden behind heads but never hide one another; without, drawn after them, far to near.
   const std::vector<Rgb> colors = agent_colors(frame, settings);
-  build_head_instances(frame, settings, colors, heads);
-  if (!heads.empty()) {
-    gl.DepthMask(GL_TRUE);
-    set.heads.upload(gl, heads.data(), heads.size() * sizeof(HeadInstance));
-    const auto count = static_cast<GLsizei>(heads.size());
-    const int orthographic = camera.orthographic ? 1 : 0;
-    if (settings.head_shape == HeadShape::kArrow) {
-      gl.UseProgram(arrow_program.id());
-      gl.UniformMatrix4fv(arrow_program.uniform("u_view"), 1, GL_FALSE,
-                          glm::value_ptr(camera.view));
-      gl.UniformMatrix4fv(arrow_program.uniform("u_projection"), 1, GL_FALSE,
-                          glm::value_ptr(projection));
-      gl.Uniform1i(arrow_program.uniform("u_orthographic"), orthographic);
-      gl.BindVertexArray(set.arrow_vao);
-      gl.DrawArraysInstanced(GL_TRIANGLES, 0, arrow_vertices, count);
-    } else {
-      const GlProgram& program =
-          settings.head_shape == HeadShape::kDisc ? disc_program : sphere_program;
-      gl.UseProgram(program.id());
-      gl.UniformMatrix4fv(program.uniform("u_view"), 1, GL_FALSE, glm::value_ptr(camera.view));
-      gl.UniformMatrix4fv(program.uniform("u_projection"), 1, GL_FALSE, glm::value_ptr(projection));
-      gl.Uniform1i(program.uniform("u_orthographic"), orthographic);
-      gl.Uniform1f(program.uniform("u_pixels_per_metre_at_unit_depth"),
-                   0.5f * viewport_h * std::abs(camera.projection[1][1]));
-      gl.BindVertexArray(set.head_vao);
-      gl.DrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, count);
+  auto draw_heads = [&] {
+    build_head_instances(frame, settings, colors, heads);
+    if (!use_depth) {
+      std::sort(heads.begin(), heads.end(), [&](const HeadInstance& a, const HeadInstance& b) {
+        const glm::vec3 pa(a.centre[0], a.centre[1], a.centre[2]),
+            pb(b.centre[0], b.centre[1], b.centre[2]);
+        return glm::dot(pa - camera.eye, camera.forward) >
+               glm::dot(pb - camera.eye, camera.forward);
+      });
     }
-  }
+    if (!heads.empty()) {
+      gl.DepthMask(use_depth ? GL_TRUE : GL_FALSE);
+      set.heads.upload(gl, heads.data(), heads.size() * sizeof(HeadInstance));
+      const auto count = static_cast<GLsizei>(heads.size());
+      const int orthographic = camera.orthographic ? 1 : 0;
+      if (settings.head_shape == HeadShape::kArrow) {
+        gl.UseProgram(arrow_program.id());
+        gl.UniformMatrix4fv(arrow_program.uniform("u_view"), 1, GL_FALSE,
+                            glm::value_ptr(camera.view));
+        gl.UniformMatrix4fv(arrow_program.uniform("u_projection"), 1, GL_FALSE,
+                            glm::value_ptr(projection));
+        gl.Uniform1i(arrow_program.uniform("u_orthographic"), orthographic);
+        gl.BindVertexArray(set.arrow_vao);
+        gl.DrawArraysInstanced(GL_TRIANGLES, 0, arrow_vertices, count);
+      } else {
+        const GlProgram& program =
+            settings.head_shape == HeadShape::kDisc ? disc_program : sphere_program;
+        gl.UseProgram(program.id());
+        gl.UniformMatrix4fv(program.uniform("u_view"), 1, GL_FALSE, glm::value_ptr(camera.view));
+        gl.UniformMatrix4fv(program.uniform("u_projection"), 1, GL_FALSE,
+                            glm::value_ptr(projection));
+        gl.Uniform1i(program.uniform("u_orthographic"), orthographic);
+        gl.Uniform1f(program.uniform("u_pixels_per_metre_at_unit_depth"),
+                     0.5f * viewport_h * std::abs(camera.projection[1][1]));
+        gl.BindVertexArray(set.head_vao);
+        gl.DrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, count);
+      }
+    }
+  };
+  if (use_depth) draw_heads();
 
-  // 3. Floor grid and cube edges, 4. trails: translucent, depth-tested, no depth writes.
+  // 2. Floor grid and cube edges, 3. trails: translucent, no depth writes.
   gl.DepthMask(GL_FALSE);
   build_cube_lines(frame.box, settings, pixel_scale, lines);
   set.lines.upload(gl, lines.data(), lines.size() * sizeof(LineInstance));
@@ -461,7 +486,9 @@ void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings
     gl.DrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(trails.size()));
   }
 
-  // 5. The overlay on top, in pixel space.
+  if (!use_depth) draw_heads();
+
+  // 4. The overlay on top, in pixel space.
   gl.Disable(GL_DEPTH_TEST);
   draw_overlay(frame, settings, set);
   gl.DepthMask(GL_TRUE);
@@ -483,15 +510,38 @@ void Renderer::Impl::draw_overlay(const FrameData& frame, const RenderSettings& 
   const std::vector<OverlayVertex> vertices = build_overlay(frame, settings, *font);
   if (vertices.empty()) return;
   set.overlay.upload(gl, vertices.data(), vertices.size() * sizeof(OverlayVertex));
-  gl.UseProgram(overlay_program.id());
-  gl.Uniform2f(overlay_program.uniform("u_viewport"), static_cast<float>(width),
-               static_cast<float>(height));
-  gl.Uniform1f(overlay_program.uniform("u_flip_y"), 1.0f);  // see draw(): rows are top-down
+  for (const GlProgram* program : {&overlay_solid_program, &overlay_program}) {
+    gl.UseProgram(program->id());
+    gl.Uniform2f(program->uniform("u_viewport"), static_cast<float>(width),
+                 static_cast<float>(height));
+    gl.Uniform1f(program->uniform("u_flip_y"), 1.0f);  // see draw(): rows are top-down
+  }
   gl.Uniform1i(overlay_program.uniform("u_atlas"), 0);
   gl.ActiveTexture(GL_TEXTURE0);
   gl.BindTexture(GL_TEXTURE_2D, atlas);
   gl.BindVertexArray(set.overlay_vao);
-  gl.DrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(vertices.size()));
+  // Painter's order, in runs of solid triangles (every corner on the white texel) and
+  // glyph triangles, each run with its program.
+  const auto white = font->white_uv();
+  auto solid = [&](std::size_t triangle) {
+    for (std::size_t k = 3 * triangle; k < 3 * triangle + 3; ++k) {
+      if (vertices[k].u != white[0] || vertices[k].v != white[1]) return false;
+    }
+    return true;
+  };
+  const std::size_t triangles = vertices.size() / 3;
+  const GlProgram* current = nullptr;
+  for (std::size_t first = 0; first < triangles;) {
+    const bool run_solid = solid(first);
+    std::size_t end = first + 1;
+    while (end < triangles && solid(end) == run_solid) ++end;
+    const GlProgram* program = run_solid ? &overlay_solid_program : &overlay_program;
+    if (program != current) gl.UseProgram(program->id());
+    current = program;
+    gl.DrawArrays(GL_TRIANGLES, static_cast<GLint>(3 * first),
+                  static_cast<GLsizei>(3 * (end - first)));
+    first = end;
+  }
 }
 
 void Renderer::Impl::resolve_and_queue(std::size_t target) {
