@@ -174,7 +174,7 @@ int render_command(const Scene& scene_in, const RenderOptions& options) {
           write_png(dir + "/frames/" + png_frame_name(encoded), width, height, p->data(), false);
         if (out.still) {
           if (encoded == 0) first = *p;
-          last = *p;
+          last.swap(*p);  // keeps the newest frame without copying it; the older one is reused
         }
         ++encoded;
         pool.give(std::move(*p));

@@ -17,22 +17,20 @@ double noise_magnitude(const ModelParams& model, double h) {
 
 namespace {
 
-// The force of each listed pair on its first agent, into f (pairs x 3): independent IEEE
-// operations, the same bits whatever -march says.
-// Not vectorised: on the CPUs measured (AMD Zen 5) AVX-512 gathers made this loop 2x slower
-// than scalar loads.
-__attribute__((optimize("no-tree-vectorize"))) void pair_forces(
-    const NeighborList& list, int p0, int p1, const double* __restrict px,
-    const double* __restrict py, const double* __restrict pz, double box, double cutoff2,
-    double strength, double* __restrict fx, double* __restrict fy, double* __restrict fz) {
+// Pair forces in two passes, so that the arithmetic runs 8 pairs at a time (AVX-512) without
+// gathers: first the raw coordinate differences of each listed pair are copied out in pair
+// order with scalar loads (forces_from_differences cannot vectorise through the indices:
+// AVX-512 gathers made that 2x slower than scalar code on the Zen 5 measured), then this
+// contiguous, branch-free pass turns them into forces in place. Every operation is an
+// independent IEEE operation on the same inputs as a scalar loop's, so the bits are the same
+// whatever the vector width.
+void forces_from_differences(int begin, int end, double* __restrict fx, double* __restrict fy,
+                             double* __restrict fz, double box, double cutoff2, double strength) {
   const double half = box / 2;
-  const int* __restrict pi = list.pair_i();
-  const int* __restrict pj = list.pair_j();
-  for (int q = p0; q < p1; ++q) {
-    const int i = pi[q], j = pj[q];
-    const double dx = minimum_image(px[i] - px[j], box, half);
-    const double dy = minimum_image(py[i] - py[j], box, half);
-    const double dz = minimum_image(pz[i] - pz[j], box, half);
+  for (int q = begin; q < end; ++q) {
+    const double dx = minimum_image(fx[q], box, half);
+    const double dy = minimum_image(fy[q], box, half);
+    const double dz = minimum_image(fz[q], box, half);
     const double r2 = dx * dx + dy * dy + dz * dz;
     // Beyond R (but inside the skin) the force is exactly zero; r2 -> 1 avoids 0/0 there.
     const bool inside = r2 < cutoff2;
@@ -44,36 +42,59 @@ __attribute__((optimize("no-tree-vectorize"))) void pair_forces(
   }
 }
 
-// Serially: each pair's force computed once and added in pair order, agent i's sum in
-// registers (its pairs are contiguous, its partners later agents), the reaction scattered.
-// The same arithmetic, in the same order, as pair_forces + the gather of the threaded path.
-// Not vectorised, for the same reason as pair_forces.
+// The raw position differences x_i - x_j of the listed pairs in [p0, p1), into f (pairs x 3).
+__attribute__((optimize("no-tree-vectorize"))) void pair_differences(
+    const NeighborList& list, int p0, int p1, const double* __restrict px,
+    const double* __restrict py, const double* __restrict pz, double* __restrict fx,
+    double* __restrict fy, double* __restrict fz) {
+  const int* __restrict pi = list.pair_i();
+  const int* __restrict pj = list.pair_j();
+  for (int q = p0; q < p1; ++q) {
+    const int i = pi[q], j = pj[q];
+    fx[q] = px[i] - px[j];
+    fy[q] = py[i] - py[j];
+    fz[q] = pz[i] - pz[j];
+  }
+}
+
+void pair_forces(const NeighborList& list, int p0, int p1, const double* px, const double* py,
+                 const double* pz, double box, double cutoff2, double strength, double* fx,
+                 double* fy, double* fz) {
+  pair_differences(list, p0, p1, px, py, pz, fx, fy, fz);
+  forces_from_differences(p0, p1, fx, fy, fz, box, cutoff2, strength);
+}
+
+// Serially: the pair forces as above, then added in pair order, agent i's sum in registers
+// (its pairs are contiguous, its partners later agents), the reaction scattered. Each agent
+// thus receives first the reactions of the pairs of earlier agents, then its own pairs'
+// forces, in pair order: the same sums, in the same order, as the gather of the threaded
+// path.
 __attribute__((optimize("no-tree-vectorize"))) void add_repulsion_serial(
-    const NeighborList& list, int n, const double* __restrict px, const double* __restrict py,
-    const double* __restrict pz, double box, double cutoff2, double strength, double* ax,
-    double* ay, double* az) {
-  const double half = box / 2;
-  const int* pj = list.pair_j();
-  const int* first = list.first_pair();
+    const NeighborList& list, int n, const double* px, const double* py, const double* pz,
+    double box, double cutoff2, double strength, double* __restrict fx, double* __restrict fy,
+    double* __restrict fz, double* __restrict ax, double* __restrict ay, double* __restrict az) {
+  const int* __restrict pj = list.pair_j();
+  const int* __restrict first = list.first_pair();
   for (int i = 0; i < n; ++i) {
-    double sx = ax[i], sy = ay[i], sz = az[i];
     const double xi = px[i], yi = py[i], zi = pz[i];
     for (int q = first[i]; q < first[i + 1]; ++q) {
       const int j = pj[q];
-      const double dx = minimum_image(xi - px[j], box, half);
-      const double dy = minimum_image(yi - py[j], box, half);
-      const double dz = minimum_image(zi - pz[j], box, half);
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      const bool inside = r2 < cutoff2;
-      const double safe = inside ? r2 : 1.0;
-      const double f = inside ? strength / (safe * std::sqrt(safe)) : 0.0;
-      const double fx = f * dx, fy = f * dy, fz = f * dz;
-      sx += fx;
-      sy += fy;
-      sz += fz;
-      ax[j] -= fx;
-      ay[j] -= fy;
-      az[j] -= fz;
+      fx[q] = xi - px[j];
+      fy[q] = yi - py[j];
+      fz[q] = zi - pz[j];
+    }
+  }
+  forces_from_differences(0, list.pair_count(), fx, fy, fz, box, cutoff2, strength);
+  for (int i = 0; i < n; ++i) {
+    double sx = ax[i], sy = ay[i], sz = az[i];
+    for (int q = first[i]; q < first[i + 1]; ++q) {
+      const int j = pj[q];
+      sx += fx[q];
+      sy += fy[q];
+      sz += fz[q];
+      ax[j] -= fx[q];
+      ay[j] -= fy[q];
+      az[j] -= fz[q];
     }
     ax[i] = sx;
     ay[i] = sy;
@@ -163,15 +184,15 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
   const int pairs = list->pair_count();
   Vec3Array& pair_force = scratch.pair_force;
   if (pair_force.size() < pairs) pair_force.resize_keep(pairs + pairs / 4);
+  double* fx = pair_force.x.data();
+  double* fy = pair_force.y.data();
+  double* fz = pair_force.z.data();
   if (!list->slots()) {  // built for the serial path (N < kParallelAgents)
-    add_repulsion_serial(*list, n, px, py, pz, box, cutoff2, strength, ax, ay, az);
+    add_repulsion_serial(*list, n, px, py, pz, box, cutoff2, strength, fx, fy, fz, ax, ay, az);
     return;
   }
   // On threads, in the list's slot space (agents in cell order, so partners are close in
   // memory): all pair forces first, then each slot gathers its incident pairs.
-  double* fx = pair_force.x.data();
-  double* fy = pair_force.y.data();
-  double* fz = pair_force.z.data();
   const int* order = list->order();
   Vec3Array& sorted = scratch.sorted_position;
   if (sorted.size() != n) sorted.resize(n);
