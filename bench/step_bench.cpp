@@ -1,14 +1,20 @@
 // Cost of one midpoint step of the paper's system and of larger systems at the same density.
 //   build/release/bench/step_bench                       # all sizes, 1 and 2 threads
 //   build/release/bench/step_bench --benchmark_filter=200/  # just the paper's N = 200
+//   build/release/bench/step_bench --speedup               # 2 threads vs 1, interleaved
 // Reported: time per step, and ns per agent per step (flat if the cost is O(N)).
 
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <map>
 #include <memory>
+#include <vector>
 
 #include "sim/forces.h"
 #include "sim/simulation.h"
@@ -83,6 +89,54 @@ void BM_NeighborListBuild(benchmark::State& state) {
 }
 BENCHMARK(BM_NeighborListBuild)->Arg(200)->Unit(benchmark::kMicrosecond);
 
+// Two threads against one, measured in alternation: this VM's speed drifts by 15-20% over
+// minutes, which swamps a ratio of two separate benchmark runs. Each round times `steps`
+// steps on one thread, then on two (separate simulations of the same scene, advanced in
+// step); the median of the per-round ratios is reported.
+void thread_speedup(int agents, int rounds, int steps) {
+  floc::Simulation one(paper_density(agents)), two(paper_density(agents));
+  omp_set_num_threads(2);
+  two.advance(200);
+  omp_set_num_threads(1);
+  one.advance(200);
+  std::vector<double> ratios, t1s, t2s;
+  for (int r = 0; r < rounds; ++r) {
+    omp_set_num_threads(1);
+    auto t0 = std::chrono::steady_clock::now();
+    one.advance(steps);
+    const double t1 = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    omp_set_num_threads(2);
+    t0 = std::chrono::steady_clock::now();
+    two.advance(steps);
+    const double t2 = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ratios.push_back(t1 / t2);
+    t1s.push_back(t1);
+    t2s.push_back(t2);
+  }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  std::printf(
+      "N = %d: 1 thread %.1f ns/agent/step, 2 threads %.1f; speedup median %.2f "
+      "(min %.2f, max %.2f over %d rounds of %d steps)\n",
+      agents, 1e9 * median(t1s) / steps / agents, 1e9 * median(t2s) / steps / agents,
+      median(ratios), *std::min_element(ratios.begin(), ratios.end()),
+      *std::max_element(ratios.begin(), ratios.end()), rounds, steps);
+}
+
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  // step_bench --speedup: the two-thread speedup at N = 10^4 and 10^5 (see thread_speedup).
+  if (argc > 1 && std::strcmp(argv[1], "--speedup") == 0) {
+    thread_speedup(10000, 15, 100);
+    thread_speedup(100000, 9, 10);
+    return 0;
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

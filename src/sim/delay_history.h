@@ -29,6 +29,10 @@ class DelayHistory {
     filled_ = true;
   }
   int steps() const { return static_cast<int>(slots_.size()) - 1; }
+  /// Reorders the agents of every slot (see Vec3Array::gather).
+  void gather(const int* order, Vec3Array& scratch) {
+    for (auto& s : slots_) s.gather(order, scratch);
+  }
 
  private:
   std::size_t index(long count) const {

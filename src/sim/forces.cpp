@@ -125,6 +125,85 @@ inline void repulsion_all_pairs(int i, int n, const double* px, const double* py
   az += sz;
 }
 
+// The ranges and cross lists of the threaded scatter (see ForceScratch) for `threads`
+// threads: ranges split the agents so that each holds about the same number of pairs.
+void plan_threaded_scatter(const NeighborList& list, int n, int threads, ForceScratch& plan) {
+  const int pairs = list.pair_count();
+  const int* first = list.first_pair();
+  plan.range.assign(static_cast<std::size_t>(threads) + 1, n);
+  plan.range[0] = 0;
+  int agent = 0;
+  for (int t = 1; t < threads; ++t) {
+    const long target = static_cast<long>(pairs) * t / threads;
+    while (agent < n && first[agent] < target) ++agent;
+    plan.range[static_cast<std::size_t>(t)] = agent;
+  }
+  // Owner of each agent, then the pairs whose second member lies in a later range.
+  std::vector<int> owner(static_cast<std::size_t>(n));
+  for (int t = 0; t < threads; ++t)
+    for (int a = plan.range[static_cast<std::size_t>(t)];
+         a < plan.range[static_cast<std::size_t>(t) + 1]; ++a)
+      owner[static_cast<std::size_t>(a)] = t;
+  const int* pi = list.pair_i();
+  const int* pj = list.pair_j();
+  plan.cross_first.assign(static_cast<std::size_t>(threads) + 1, 0);
+  for (int q = 0; q < pairs; ++q) {
+    const int tj = owner[static_cast<std::size_t>(pj[q])];
+    if (owner[static_cast<std::size_t>(pi[q])] != tj)
+      ++plan.cross_first[static_cast<std::size_t>(tj) + 1];
+  }
+  for (int t = 0; t < threads; ++t)
+    plan.cross_first[static_cast<std::size_t>(t) + 1] +=
+        plan.cross_first[static_cast<std::size_t>(t)];
+  plan.cross.resize(static_cast<std::size_t>(plan.cross_first.back()));
+  std::vector<int> fill(plan.cross_first.begin(), plan.cross_first.end() - 1);
+  for (int q = 0; q < pairs; ++q) {
+    const int tj = owner[static_cast<std::size_t>(pj[q])];
+    if (owner[static_cast<std::size_t>(pi[q])] != tj)
+      plan.cross[static_cast<std::size_t>(fill[static_cast<std::size_t>(tj)]++)] = q;
+  }
+  plan.built_for = list.builds();
+  plan.threads = threads;
+}
+
+// Thread t's part of the threaded scatter: the same additions, in the same order per agent,
+// as add_repulsion_serial. An agent of range t receives first the reactions of pairs whose
+// first member is in an earlier range (those pairs come first in pair order), then, in the
+// walk over its range, those of earlier agents of the range, then its own pairs' forces.
+// Reactions on agents of later ranges are left to their owners' cross lists.
+__attribute__((optimize("no-tree-vectorize"))) void scatter_range(
+    const NeighborList& list, const ForceScratch& plan, int t, const double* __restrict fx,
+    const double* __restrict fy, const double* __restrict fz, double* __restrict ax,
+    double* __restrict ay, double* __restrict az) {
+  const int* pj = list.pair_j();
+  const int* first = list.first_pair();
+  const auto tt = static_cast<std::size_t>(t);
+  for (int e = plan.cross_first[tt]; e < plan.cross_first[tt + 1]; ++e) {
+    const int q = plan.cross[static_cast<std::size_t>(e)], j = pj[q];
+    ax[j] -= fx[q];
+    ay[j] -= fy[q];
+    az[j] -= fz[q];
+  }
+  const int a0 = plan.range[tt], a1 = plan.range[tt + 1];
+  for (int i = a0; i < a1; ++i) {
+    double sx = ax[i], sy = ay[i], sz = az[i];
+    for (int q = first[i]; q < first[i + 1]; ++q) {
+      sx += fx[q];
+      sy += fy[q];
+      sz += fz[q];
+      const int j = pj[q];
+      if (j < a1) {
+        ax[j] -= fx[q];
+        ay[j] -= fy[q];
+        az[j] -= fz[q];
+      }
+    }
+    ax[i] = sx;
+    ay[i] = sy;
+    az[i] = sz;
+  }
+}
+
 }  // namespace
 
 void compute_accelerations(const ModelParams& model, const NeighborList* list,
@@ -168,8 +247,9 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
   });
   if (noise_scale != 0)
     for_each_agent(n, [&](int i) {
+      const int id = noise.ids != nullptr ? noise.ids[i] : i;
       const auto u =
-          unit_vector(noise.seed, noise.step, static_cast<std::uint32_t>(i), noise.purpose);
+          unit_vector(noise.seed, noise.step, static_cast<std::uint32_t>(id), noise.purpose);
       ax[i] += noise_scale * u[0];
       ay[i] += noise_scale * u[1];
       az[i] += noise_scale * u[2];
@@ -187,25 +267,48 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
   double* fx = pair_force.x.data();
   double* fy = pair_force.y.data();
   double* fz = pair_force.z.data();
-  if (!list->slots()) {  // built for the serial path (N < kParallelAgents)
+  // Serially: a list built for the serial path (N < kParallelAgents), or a slot-space list
+  // whose slots are the stored agents, on one thread (the scatter adds in the same order as
+  // the gather below, without walking the incident lists).
+  if (!list->slots() || (list->identity_order() && omp_get_max_threads() == 1)) {
     add_repulsion_serial(*list, n, px, py, pz, box, cutoff2, strength, fx, fy, fz, ax, ay, az);
+    return;
+  }
+  // On threads, agents stored in slot order: all pair forces first, split by pairs, then
+  // each thread scatters over its own range of agents (see scatter_range).
+  if (list->identity_order()) {
+    const int threads = omp_get_max_threads();
+    if (scratch.built_for != list->builds() || scratch.threads != threads)
+      plan_threaded_scatter(*list, n, threads, scratch);
+#pragma omp parallel num_threads(threads)
+    {
+      const int t = omp_get_thread_num();
+      pair_forces(*list, static_cast<int>(static_cast<long>(pairs) * t / threads),
+                  static_cast<int>(static_cast<long>(pairs) * (t + 1) / threads), px, py, pz, box,
+                  cutoff2, strength, fx, fy, fz);
+#pragma omp barrier
+      scatter_range(*list, scratch, t, fx, fy, fz, ax, ay, az);
+    }
     return;
   }
   // On threads, in the list's slot space (agents in cell order, so partners are close in
   // memory): all pair forces first, then each slot gathers its incident pairs.
   const int* order = list->order();
+  const bool identity = list->identity_order();  // agents already stored in slot order
   Vec3Array& sorted = scratch.sorted_position;
-  if (sorted.size() != n) sorted.resize(n);
-  double* sx = sorted.x.data();
-  double* sy = sorted.y.data();
-  double* sz = sorted.z.data();
+  if (!identity && sorted.size() != n) sorted.resize(n);
+  const double* sx = identity ? px : sorted.x.data();
+  const double* sy = identity ? py : sorted.y.data();
+  const double* sz = identity ? pz : sorted.z.data();
 #pragma omp parallel
   {
+    if (!identity) {
 #pragma omp for schedule(static)
-    for (int k = 0; k < n; ++k) {
-      sx[k] = px[order[k]];
-      sy[k] = py[order[k]];
-      sz[k] = pz[order[k]];
+      for (int k = 0; k < n; ++k) {
+        sorted.x[static_cast<std::size_t>(k)] = px[order[k]];
+        sorted.y[static_cast<std::size_t>(k)] = py[order[k]];
+        sorted.z[static_cast<std::size_t>(k)] = pz[order[k]];
+      }
     }
     const int threads = omp_get_num_threads(), t = omp_get_thread_num();
     pair_forces(*list, static_cast<int>(static_cast<long>(pairs) * t / threads),

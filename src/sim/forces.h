@@ -6,6 +6,8 @@
 
 #include <cstdint>
 
+#include <vector>
+
 #include "sim/neighbor_list.h"
 #include "sim/params.h"
 #include "sim/random.h"
@@ -19,6 +21,9 @@ struct NoiseDraw {
   std::uint64_t seed = 0;
   std::int64_t step = 0;
   RandomPurpose purpose = RandomPurpose::kNoiseFull;
+  /// Agent ids of the stored agents (the simulation keeps large systems in cell order);
+  /// null: stored agent i is agent i. The draw is keyed by the id, not the storage index.
+  const int* ids = nullptr;
 };
 
 /// The noise force magnitude for an evaluation covering a step of length h.
@@ -28,6 +33,13 @@ double noise_magnitude(const ModelParams& model, double h);
 struct ForceScratch {
   Vec3Array pair_force;       ///< pairs x 3
   Vec3Array sorted_position;  ///< agents x 3, in the neighbour list's slot order
+  /// The threaded scatter (agents stored in slot order): thread t owns agents
+  /// [range[t], range[t + 1]) and first adds the reactions of the pairs of earlier ranges
+  /// that reach into its own, cross[cross_first[t] ..], in pair order. Valid for the list
+  /// build `built_for` on `threads` threads.
+  std::vector<int> range, cross, cross_first;
+  long built_for = -1;
+  int threads = 0;
 };
 
 /// Accelerations a(x, v) of every agent into `out` (N x 3). `list` must be valid for

@@ -72,10 +72,16 @@ void NeighborList::bin(const Vec3Array& p) {
         fill[static_cast<std::size_t>(cell_of_[static_cast<std::size_t>(i)])]++)] = i;
 }
 
+void NeighborList::relabel_agents_as_slots() {
+  for (int s = 0; s < agents_; ++s) cell_agents_[static_cast<std::size_t>(s)] = s;
+  identity_order_ = true;
+}
+
 void NeighborList::build(const Vec3Array& p, bool threaded) {
   bin(p);
   ++builds_;
   slots_ = threaded;
+  identity_order_ = false;
   // Threaded: work in slot space, agents numbered in cell order (slot s is agent
   // cell_agents_[s]), so partners lie close in memory; the positions are copied that way.
   const double *px = p.x.data(), *py = p.y.data(), *pz = p.z.data();

@@ -29,6 +29,11 @@ class NeighborList {
   bool slots() const { return slots_; }
   /// Slot s is agent order()[s] (agents sorted by cell at the last build).
   const int* order() const { return cell_agents_.data(); }
+  /// After the caller has reordered its agents into slot order (agent s := old agent
+  /// order()[s]), slots and agents coincide: order() becomes the identity.
+  void relabel_agents_as_slots();
+  /// True after relabel_agents_as_slots() (until the next build).
+  bool identity_order() const { return identity_order_; }
 
   int pair_count() const { return static_cast<int>(pair_i_.size()); }
   /// The pairs: first and second member (agents, or slots if slots()), first < second.
@@ -58,6 +63,7 @@ class NeighborList {
   std::vector<int> pair_i_, pair_j_;  // pairs
   std::vector<int> first_pair_;       // agents + 1
   bool slots_ = false;
+  bool identity_order_ = false;
   Vec3Array sorted_;                 // build positions in slot order
   std::vector<int> incident_;        // 2 x pairs
   std::vector<int> first_incident_;  // agents + 1

@@ -139,8 +139,33 @@ Simulation::Simulation(const SimConfig& config) : config_(config) {
   mid_velocity_.resize(n);
 }
 
+const AgentState& Simulation::state() const {
+  if (id_.empty()) return state_;
+  if (!agent_order_valid_) {
+    const int n = state_.position.size();
+    agent_order_.position.resize_keep(n);
+    agent_order_.velocity.resize_keep(n);
+    agent_order_.heading.resize_keep(n);
+    auto scatter = [&](const Vec3Array& from, Vec3Array& to) {
+      for (std::size_t s = 0; s < from.x.size(); ++s) {
+        const auto a = static_cast<std::size_t>(id_[s]);
+        to.x[a] = from.x[s];
+        to.y[a] = from.y[s];
+        to.z[a] = from.z[s];
+      }
+    };
+    scatter(state_.position, agent_order_.position);
+    scatter(state_.velocity, agent_order_.velocity);
+    scatter(state_.heading, agent_order_.heading);
+    agent_order_valid_ = true;
+  }
+  return agent_order_;
+}
+
 void Simulation::set_state(const AgentState& state) {
   state_ = state;
+  id_.clear();  // given in agent order; sorted again at the next list build
+  agent_order_valid_ = false;
   const double box = config_.model.box;
   double vmax2 = 0;
   for (std::size_t i = 0; i < state_.position.x.size(); ++i) {
@@ -156,8 +181,32 @@ void Simulation::set_state(const AgentState& state) {
 
 void Simulation::ensure_list(double reach_needed) {
   if (displacement_bound_ + reach_needed <= list_.skin() / 2) return;
-  list_.build(state_.position, config_.model.agents >= kParallelAgents);
+  const bool large = config_.model.agents >= kParallelAgents;
+  list_.build(state_.position, large);
   displacement_bound_ = 0;
+  if (large) sort_agents_by_cell();
+}
+
+void Simulation::sort_agents_by_cell() {
+  // The list numbered its slots in cell order; store the agents that way too, so neighbours
+  // in space are neighbours in memory for every pass, and the force loop needs no gather.
+  const int n = config_.model.agents;
+  const int* order = list_.order();
+  if (id_.empty()) {
+    id_.resize(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) id_[static_cast<std::size_t>(i)] = i;
+  }
+  std::vector<int> ids(static_cast<std::size_t>(n));
+  for (int s = 0; s < n; ++s)
+    ids[static_cast<std::size_t>(s)] = id_[static_cast<std::size_t>(order[s])];
+  id_.swap(ids);
+  state_.position.gather(order, sort_scratch_);
+  state_.velocity.gather(order, sort_scratch_);
+  state_.heading.gather(order, sort_scratch_);
+  history_start_.gather(order, sort_scratch_);
+  if (config_.integrator.method == Method::kMidpoint) history_mid_.gather(order, sort_scratch_);
+  list_.relabel_agents_as_slots();
+  agent_order_valid_ = false;
 }
 
 StepStatus Simulation::advance(std::int64_t steps) {
@@ -177,8 +226,9 @@ StepStatus Simulation::check_finite() const {
     const bool finite = std::isfinite(st.velocity.x[i]) && std::isfinite(st.velocity.y[i]) &&
                         std::isfinite(st.velocity.z[i]) && std::isfinite(st.position.x[i]) &&
                         std::isfinite(st.position.y[i]) && std::isfinite(st.position.z[i]);
-    if (!finite) s.bad_agents.push_back(static_cast<int>(i));
+    if (!finite) s.bad_agents.push_back(id_.empty() ? static_cast<int>(i) : id_[i]);
   }
+  std::sort(s.bad_agents.begin(), s.bad_agents.end());
   s.ok = s.bad_agents.empty() && !bad_;
   return s;
 }
@@ -195,8 +245,9 @@ void Simulation::step_once(bool noise_on) {
 
   Vec3Array& pos = state_.position;
   Vec3Array& vel = state_.velocity;
+  const int* ids = id_.empty() ? nullptr : id_.data();
   NoiseDraw noise{noise_on ? noise_magnitude(model, first_h) : 0.0, config_.start.seed, step_,
-                  midpoint ? RandomPurpose::kNoiseHalf : RandomPurpose::kNoiseFull};
+                  midpoint ? RandomPurpose::kNoiseHalf : RandomPurpose::kNoiseFull, ids};
   compute_accelerations(model, list, pos, vel, state_.heading, noise,
                         history_start_.write_slot(evaluations_), scratch_);
   if (evaluations_ == 0) history_start_.fill_from_first();
@@ -220,7 +271,7 @@ void Simulation::step_once(bool noise_on) {
       return vx * vx + vy * vy + vz * vz;
     });
     NoiseDraw full{noise_on ? noise_magnitude(model, dt) : 0.0, config_.start.seed, step_,
-                   RandomPurpose::kNoiseFull};
+                   RandomPurpose::kNoiseFull, ids};
     compute_accelerations(model, list, mid_position_, mid_velocity_, state_.heading, full,
                           history_mid_.write_slot(evaluations_), scratch_);
     if (evaluations_ == 0) history_mid_.fill_from_first();
@@ -259,6 +310,7 @@ void Simulation::step_once(bool noise_on) {
   });
   ++evaluations_;
   ++step_;
+  agent_order_valid_ = false;
   if (std::isfinite(vmax2)) {
     max_speed_ = std::sqrt(vmax2);
     return;

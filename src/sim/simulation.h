@@ -58,9 +58,13 @@ class Simulation {
   double time() const { return static_cast<double>(step_) * config_.integrator.dt; }
   std::int64_t step() const { return step_; }
   const SimConfig& config() const { return config_; }
-  const AgentState& state() const { return state_; }
+  /// The state, agent i at index i. (From kParallelAgents agents on, the simulation stores
+  /// the agents sorted by cell, re-sorted at each neighbour-list build, so that the force
+  /// loop and every per-agent pass walk memory in order; this returns them unsorted.)
+  const AgentState& state() const;
   /// Replaces the state (tests, restarts). Positions are wrapped into the cube.
   void set_state(const AgentState& state);
+  /// E and the mean heading, summed in storage order.
   Efficiency efficiency() const { return floc::efficiency(state_.velocity, config_.model.speed); }
   /// How many times the neighbour list was rebuilt.
   long neighbor_builds() const { return list_.builds(); }
@@ -68,6 +72,7 @@ class Simulation {
  private:
   void step_once(bool noise_on);
   void ensure_list(double reach_needed);
+  void sort_agents_by_cell();
   StepStatus check_finite() const;
 
   SimConfig config_;
@@ -83,6 +88,11 @@ class Simulation {
   bool bad_ = false;
   Vec3Array mid_position_, mid_velocity_;
   ForceScratch scratch_;  // of the force loop
+  // Storage order: stored agent s is agent id_[s] (empty: the identity).
+  std::vector<int> id_;
+  Vec3Array sort_scratch_;
+  mutable AgentState agent_order_;         // state() when the agents are sorted
+  mutable bool agent_order_valid_ = false;
 };
 
 template <class Progress>

@@ -2,6 +2,7 @@
 // Per-agent arrays, stored as structure of arrays so the force loops vectorise.
 
 #include <cmath>
+#include <utility>
 #include <vector>
 
 namespace floc {
@@ -21,6 +22,20 @@ struct Vec3Array {
     x.resize(static_cast<std::size_t>(n));
     y.resize(static_cast<std::size_t>(n));
     z.resize(static_cast<std::size_t>(n));
+  }
+  /// Reorders: entry s becomes the old entry order[s] (`order` a permutation of size()).
+  /// `scratch` is swapped in as the new storage.
+  void gather(const int* order, Vec3Array& scratch) {
+    scratch.resize_keep(size());
+    for (std::size_t s = 0; s < x.size(); ++s) {
+      const auto o = static_cast<std::size_t>(order[s]);
+      scratch.x[s] = x[o];
+      scratch.y[s] = y[o];
+      scratch.z[s] = z[o];
+    }
+    std::swap(x, scratch.x);
+    std::swap(y, scratch.y);
+    std::swap(z, scratch.z);
   }
 };
 

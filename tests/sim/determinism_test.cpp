@@ -41,7 +41,7 @@ std::uint64_t state_hash(int threads) {
 }
 
 // Recorded with this code; a change of the numerics must update it knowingly.
-constexpr std::uint64_t kExpectedHash = 0xc972b603ff8c1520ull;
+constexpr std::uint64_t kExpectedHash = 0x1c7a76a9f81ff2dbull;
 
 TEST(Determinism, SameBitsOnOneAndTwoThreads) {
   const std::uint64_t one = state_hash(1);
