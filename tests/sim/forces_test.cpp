@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <vector>
+
 #include "sim_test_util.h"
 
 namespace floc {
@@ -114,6 +116,41 @@ TEST(SelfPropulsion, ZeroSpeedKeepsPreviousHeading) {
   EXPECT_EQ(out.x[0], 0.0);
   EXPECT_EQ(out.z[0], m.speed / m.relaxation_time);
   EXPECT_TRUE(std::isfinite(out.y[0]));
+}
+
+TEST(Noise, DrawIsKeyedByAgentIdNotStorageIndex) {
+  // Large systems are stored in cell order with NoiseDraw::ids naming each stored agent: a
+  // stored permutation of the agents must receive exactly the permuted kicks.
+  const int n = 64;
+  ModelParams m;
+  m.agents = n;
+  m.repulsion = 0;  // noise and self-propulsion only
+  m.noise = 3;
+  AgentState s = test::empty_state(n);
+  for (int i = 0; i < n; ++i) test::set_agent(s, i, i * 0.5, 1, 2, m.speed, 0.1 * i, 0);
+  NoiseDraw draw{2.5, 99, 17, RandomPurpose::kNoiseFull};
+  Vec3Array plain, scratch_rows;
+  ForceScratch scratch;
+  plain.resize(n);
+  compute_accelerations(m, nullptr, s.position, s.velocity, s.heading, draw, plain, scratch);
+  std::vector<int> order(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k)
+    order[static_cast<std::size_t>(k)] = (k * 37 + 5) % n;  // 37 coprime to 64
+  AgentState p = s;
+  p.position.gather(order.data(), scratch_rows);
+  p.velocity.gather(order.data(), scratch_rows);
+  p.heading.gather(order.data(), scratch_rows);
+  draw.ids = order.data();
+  Vec3Array permuted;
+  permuted.resize(n);
+  compute_accelerations(m, nullptr, p.position, p.velocity, p.heading, draw, permuted, scratch);
+  for (int k = 0; k < n; ++k) {
+    const auto a = static_cast<std::size_t>(order[static_cast<std::size_t>(k)]);
+    const auto kk = static_cast<std::size_t>(k);
+    EXPECT_EQ(permuted.x[kk], plain.x[a]) << k;
+    EXPECT_EQ(permuted.y[kk], plain.y[a]) << k;
+    EXPECT_EQ(permuted.z[kk], plain.z[a]) << k;
+  }
 }
 
 }  // namespace

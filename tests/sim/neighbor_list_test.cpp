@@ -3,6 +3,7 @@
 #include "sim/neighbor_list.h"
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include "sim/forces.h"
 #include "sim/random.h"
@@ -128,6 +129,62 @@ TEST(NeighborList, GatherPathEqualsSerialScatterBitwise) {
   EXPECT_EQ(got.x, want.x);
   EXPECT_EQ(got.y, want.y);
   EXPECT_EQ(got.z, want.z);
+}
+
+// The simulation stores large systems in slot order (relabel_agents_as_slots); the force loop
+// then scatters on each thread over its own range of agents. On 1, 2 and 3 threads that must
+// give the bits of a plain serial scatter in pair order.
+TEST(NeighborList, RangeScatterOnSortedAgentsEqualsSerialScatterBitwise) {
+  const int n = 3000;
+  const double box = 50 * std::cbrt(n / 200.0);
+  ModelParams m;
+  m.agents = n;
+  m.box = box;
+  AgentState s = test::empty_state(n);
+  for (int i = 0; i < n; ++i) {
+    const auto u = uniform2(7, 3, static_cast<std::uint32_t>(i), RandomPurpose::kPlacement, 0);
+    const auto w = uniform2(7, 3, static_cast<std::uint32_t>(i), RandomPurpose::kPlacement, 1);
+    test::set_agent(s, i, u[0] * box, u[1] * box, w[0] * box, m.speed, 0, 0);  // no propulsion
+  }
+  NeighborList list;
+  list.configure(n, box, m.cutoff, 1.0);
+  list.build(s.position, true);
+  Vec3Array scratch_rows;
+  s.position.gather(list.order(), scratch_rows);
+  s.velocity.gather(list.order(), scratch_rows);
+  s.heading.gather(list.order(), scratch_rows);
+  list.relabel_agents_as_slots();
+  ASSERT_TRUE(list.identity_order());
+
+  Vec3Array want;
+  want.resize(n);
+  const double half = box / 2;
+  for (int q = 0; q < list.pair_count(); ++q) {
+    const auto i = static_cast<std::size_t>(list.pair_i()[q]);
+    const auto j = static_cast<std::size_t>(list.pair_j()[q]);
+    const double dx = minimum_image(s.position.x[i] - s.position.x[j], box, half);
+    const double dy = minimum_image(s.position.y[i] - s.position.y[j], box, half);
+    const double dz = minimum_image(s.position.z[i] - s.position.z[j], box, half);
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    const double f = r2 < 100 ? 1.0 / (r2 * std::sqrt(r2)) : 0.0;
+    want.x[i] += f * dx;
+    want.y[i] += f * dy;
+    want.z[i] += f * dz;
+    want.x[j] -= f * dx;
+    want.y[j] -= f * dy;
+    want.z[j] -= f * dz;
+  }
+  ForceScratch scratch;
+  for (int threads : {1, 2, 3}) {
+    omp_set_num_threads(threads);
+    Vec3Array got;
+    got.resize(n);
+    compute_accelerations(m, &list, s.position, s.velocity, s.heading, {}, got, scratch);
+    EXPECT_EQ(got.x, want.x) << threads << " threads";
+    EXPECT_EQ(got.y, want.y) << threads << " threads";
+    EXPECT_EQ(got.z, want.z) << threads << " threads";
+  }
+  omp_set_num_threads(omp_get_num_procs());
 }
 
 TEST(NeighborList, FewCellsPerSideCountEachPairOnce) {

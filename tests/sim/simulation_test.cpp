@@ -258,6 +258,37 @@ TEST(Noise, KickMagnitudeOfEachConventionAndMeanZero) {
   }
 }
 
+TEST(SortedStorage, StateKeepsEachAgentsIdentityAcrossListBuilds) {
+  // From kParallelAgents on, the agents are stored sorted by cell and re-sorted at every
+  // list build; state() must still give agent i at index i. Between two looks every agent
+  // moved at most dt * steps * |v|max: a mixed-up index would jump across the box.
+  SimConfig c;
+  c.model.agents = 3000;
+  c.model.box = 50 * std::cbrt(3000 / 200.0);
+  c.model.noise = 5;
+  Simulation sim(c);
+  AgentState before = sim.state();
+  const long builds_before = sim.neighbor_builds();
+  const double box = c.model.box;
+  for (int look = 0; look < 30; ++look) {
+    ASSERT_TRUE(sim.advance(10).ok);
+    const AgentState& now = sim.state();
+    double vmax = 0;
+    for (int i = 0; i < 3000; ++i) vmax = std::max(vmax, speed_of(now, i));
+    const double reach = 10 * c.integrator.dt * 2 * std::max(vmax, c.model.speed);
+    for (int i = 0; i < 3000; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      const double dx = minimum_image(now.position.x[k] - before.position.x[k], box, box / 2);
+      const double dy = minimum_image(now.position.y[k] - before.position.y[k], box, box / 2);
+      const double dz = minimum_image(now.position.z[k] - before.position.z[k], box, box / 2);
+      ASSERT_LE(std::sqrt(dx * dx + dy * dy + dz * dz), reach)
+          << "agent " << i << ", look " << look;
+    }
+    before = now;
+  }
+  EXPECT_GE(sim.neighbor_builds() - builds_before, 2);  // the agents were re-sorted
+}
+
 TEST(Placement, HonoursMinimumDistance) {
   const int n = 500;
   const double box = 50, d = 0.6 * box / std::cbrt(n);
