@@ -34,6 +34,7 @@ void BM_MidpointStep(benchmark::State& state) {
   omp_set_num_threads(threads);
   floc::Simulation sim(paper_density(agents));
   sim.advance(200);  // past the first neighbour-list build
+  const long builds0 = sim.neighbor_builds();
   for (auto _ : state) {
     const auto status = sim.advance(1);
     benchmark::DoNotOptimize(status.ok);
@@ -44,6 +45,8 @@ void BM_MidpointStep(benchmark::State& state) {
   state.counters["ns_per_agent"] = benchmark::Counter(
       steps * agents * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["threads"] = threads;
+  state.counters["steps_per_build"] =
+      steps / std::max(1.0, static_cast<double>(sim.neighbor_builds() - builds0));
 }
 
 BENCHMARK(BM_MidpointStep)
