@@ -64,6 +64,32 @@ void pair_forces(const NeighborList& list, int p0, int p1, const double* px, con
   forces_from_differences(p0, p1, fx, fy, fz, box, cutoff2, strength);
 }
 
+// Adds the pair forces of agents [a0, a1) to them, in pair order, each agent's sum in
+// registers (its pairs are contiguous, its partners later agents), and scatters the
+// reactions onto the partners below a1 (those from a1 on belong to another thread).
+__attribute__((optimize("no-tree-vectorize"))) void scatter_agents(
+    const int* __restrict first, const int* __restrict pj, int a0, int a1,
+    const double* __restrict fx, const double* __restrict fy, const double* __restrict fz,
+    double* __restrict ax, double* __restrict ay, double* __restrict az) {
+  for (int i = a0; i < a1; ++i) {
+    double sx = ax[i], sy = ay[i], sz = az[i];
+    for (int q = first[i]; q < first[i + 1]; ++q) {
+      sx += fx[q];
+      sy += fy[q];
+      sz += fz[q];
+      const int j = pj[q];
+      if (j < a1) {
+        ax[j] -= fx[q];
+        ay[j] -= fy[q];
+        az[j] -= fz[q];
+      }
+    }
+    ax[i] = sx;
+    ay[i] = sy;
+    az[i] = sz;
+  }
+}
+
 // Serially: the pair forces as above, then added in pair order, agent i's sum in registers
 // (its pairs are contiguous, its partners later agents), the reaction scattered. Each agent
 // thus receives first the reactions of the pairs of earlier agents, then its own pairs'
@@ -85,21 +111,7 @@ __attribute__((optimize("no-tree-vectorize"))) void add_repulsion_serial(
     }
   }
   forces_from_differences(0, list.pair_count(), fx, fy, fz, box, cutoff2, strength);
-  for (int i = 0; i < n; ++i) {
-    double sx = ax[i], sy = ay[i], sz = az[i];
-    for (int q = first[i]; q < first[i + 1]; ++q) {
-      const int j = pj[q];
-      sx += fx[q];
-      sy += fy[q];
-      sz += fz[q];
-      ax[j] -= fx[q];
-      ay[j] -= fy[q];
-      az[j] -= fz[q];
-    }
-    ax[i] = sx;
-    ay[i] = sy;
-    az[i] = sz;
-  }
+  scatter_agents(first, pj, 0, n, fx, fy, fz, ax, ay, az);
 }
 
 // No cutoff: every other agent, in index order, nearest image.
@@ -184,24 +196,7 @@ __attribute__((optimize("no-tree-vectorize"))) void scatter_range(
     ay[j] -= fy[q];
     az[j] -= fz[q];
   }
-  const int a0 = plan.range[tt], a1 = plan.range[tt + 1];
-  for (int i = a0; i < a1; ++i) {
-    double sx = ax[i], sy = ay[i], sz = az[i];
-    for (int q = first[i]; q < first[i + 1]; ++q) {
-      sx += fx[q];
-      sy += fy[q];
-      sz += fz[q];
-      const int j = pj[q];
-      if (j < a1) {
-        ax[j] -= fx[q];
-        ay[j] -= fy[q];
-        az[j] -= fz[q];
-      }
-    }
-    ax[i] = sx;
-    ay[i] = sy;
-    az[i] = sz;
-  }
+  scatter_agents(first, pj, plan.range[tt], plan.range[tt + 1], fx, fy, fz, ax, ay, az);
 }
 
 }  // namespace

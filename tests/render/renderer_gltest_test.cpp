@@ -473,6 +473,7 @@ TEST(RendererGLTest, TrailJointsShowNoBeads) {
   s.palette_color = {1, 1, 1};
   s.background = {0, 0, 0};
   s.floor_grid = false;
+  s.trail_tolerance = 0;  // keep all 60 pieces: the joints are what is tested
   s.cube_color = {0, 0, 0};
   s.trail_width = 12;
   s.overlay.plot = s.overlay.text = s.overlay.legend = false;
@@ -517,6 +518,27 @@ TEST(RendererGLTest, CameraInsideTheCubeStillRenders) {
   EXPECT_LT(lit, rgba.size() / 4 / 4) << "a quarter of the frame is bright: smeared geometry?";
 }
 
+/// Channel-wise difference of two images of the same size (0..255 scale).
+struct ImageDifference {
+  double mean = 0;
+  int worst = 0;
+  int visible = 0;  // channels that differ by more than 16
+};
+
+ImageDifference compare_images(const std::vector<std::uint8_t>& a,
+                               const std::vector<std::uint8_t>& b) {
+  ImageDifference d;
+  double total = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const int e = std::abs(int(a[i]) - int(b[i]));
+    total += e;
+    d.worst = std::max(d.worst, e);
+    if (e > 16) ++d.visible;
+  }
+  d.mean = total / static_cast<double>(a.size());
+  return d;
+}
+
 TEST(RendererGLTest, ShaderAntialiasingLeavesLittleForMsaa) {
   // Trails, lines and heads are anti-aliased in their shaders, so on a software rasteriser,
   // where 4x MSAA costs several times the frame time, samples = 1 loses little. This pins
@@ -528,16 +550,9 @@ TEST(RendererGLTest, ShaderAntialiasingLeavesLittleForMsaa) {
   s.samples = 1;
   const std::vector<std::uint8_t> plain = render_one(context, test_frame(), s);
   ASSERT_EQ(msaa.size(), plain.size());
-  double total = 0;
-  int worst = 0;
-  for (std::size_t i = 0; i < msaa.size(); ++i) {
-    const int d = std::abs(int(msaa[i]) - int(plain[i]));
-    total += d;
-    worst = std::max(worst, d);
-  }
-  const double mean = total / static_cast<double>(msaa.size());
-  std::printf("4x MSAA vs none: mean difference %.3f, max %d (of 255)\n", mean, worst);
-  EXPECT_LT(mean, 0.5);
+  const ImageDifference d = compare_images(msaa, plain);
+  std::printf("4x MSAA vs none: mean difference %.3f, max %d (of 255)\n", d.mean, d.worst);
+  EXPECT_LT(d.mean, 0.5);
 }
 
 TEST(RendererGLTest, TrailLevelOfDetailLooksTheSameWithFarFewerPieces) {
@@ -552,22 +567,14 @@ TEST(RendererGLTest, TrailLevelOfDetailLooksTheSameWithFarFewerPieces) {
   s.trail_tolerance = 0.25;
   const std::vector<std::uint8_t> merged = render_one(context, dense, s);
   ASSERT_EQ(exact.size(), merged.size());
-  double total = 0;
-  int worst = 0, visible = 0;
-  for (std::size_t i = 0; i < exact.size(); ++i) {
-    const int d = std::abs(int(exact[i]) - int(merged[i]));
-    total += d;
-    if (d > 16) ++visible;
-    worst = std::max(worst, d);
-  }
-  const double mean = total / static_cast<double>(exact.size());
+  const ImageDifference d = compare_images(exact, merged);
   std::printf(
       "trail level of detail vs every piece: mean difference %.4f, max %d (of 255), "
       "%d channels differ by more than 16\n",
-      mean, worst, visible);
+      d.mean, d.worst, d.visible);
   // Measured: mean 0.005, one pixel (where a tight turn's joints moved) differs by up to 81.
-  EXPECT_LT(mean, 0.05);
-  EXPECT_LE(visible, 12);
+  EXPECT_LT(d.mean, 0.05);
+  EXPECT_LE(d.visible, 12);
   // And it does merge: the same segments, counted as the renderer builds them.
   std::vector<TrailSegment> segments;
   build_trail_segments(dense, 0.39f, segments);

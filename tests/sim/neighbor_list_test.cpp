@@ -86,34 +86,28 @@ INSTANTIATE_TEST_SUITE_P(BoxOverCutoff, NeighborSearch,
                          ::testing::Values(Geometry{5, 300}, Geometry{3.2, 200}, Geometry{2.5, 150},
                                            Geometry{1.5, 80}, Geometry{0, 120}, Geometry{5, 3000}));
 
-// The serial path scatters pair forces; the threaded path (N >= 2048) gathers each agent's
-// incident pairs. Both must give the same bits: scatter here by hand and compare.
-TEST(NeighborList, GatherPathEqualsSerialScatterBitwise) {
-  const int n = 3000;
-  const double box = 50 * std::cbrt(n / 200.0);
-  ModelParams m;
-  m.agents = n;
-  m.box = box;
-  AgentState s = test::empty_state(n);
-  for (int i = 0; i < n; ++i) {
-    const auto u = uniform2(5, 3, static_cast<std::uint32_t>(i), RandomPurpose::kPlacement, 0);
-    const auto w = uniform2(5, 3, static_cast<std::uint32_t>(i), RandomPurpose::kPlacement, 1);
-    test::set_agent(s, i, u[0] * box, u[1] * box, w[0] * box, m.speed, 0, 0);  // no propulsion
+// Agents at uniform random positions, all moving at v0 along x (so no self-propulsion).
+AgentState random_gas(const ModelParams& m, std::uint64_t seed) {
+  AgentState s = test::empty_state(m.agents);
+  for (int i = 0; i < m.agents; ++i) {
+    const auto u = uniform2(seed, 3, static_cast<std::uint32_t>(i), RandomPurpose::kPlacement, 0);
+    const auto w = uniform2(seed, 3, static_cast<std::uint32_t>(i), RandomPurpose::kPlacement, 1);
+    test::set_agent(s, i, u[0] * m.box, u[1] * m.box, w[0] * m.box, m.speed, 0, 0);
   }
-  NeighborList list;
-  list.configure(n, box, m.cutoff, 1.0);
-  list.build(s.position, true);
-  Vec3Array got;
-  ForceScratch scratch;
-  got.resize(n);
-  compute_accelerations(m, &list, s.position, s.velocity, s.heading, {}, got, scratch);
+  return s;
+}
+
+// The repulsion of every listed pair added by hand in pair order (c = 1, R = 10), the pair
+// members mapped to indices of `s` by `index` (null: they are indices already).
+Vec3Array hand_scatter(const NeighborList& list, const AgentState& s, double box,
+                       const int* index) {
   Vec3Array want;
-  want.resize(n);
+  want.resize(s.position.size());
   const double half = box / 2;
-  ASSERT_TRUE(list.slots());  // the threaded list numbers slots: map them to agents
   for (int q = 0; q < list.pair_count(); ++q) {
-    const auto i = static_cast<std::size_t>(list.order()[list.pair_i()[q]]);
-    const auto j = static_cast<std::size_t>(list.order()[list.pair_j()[q]]);
+    const int pi = list.pair_i()[q], pj = list.pair_j()[q];
+    const auto i = static_cast<std::size_t>(index ? index[pi] : pi);
+    const auto j = static_cast<std::size_t>(index ? index[pj] : pj);
     const double dx = minimum_image(s.position.x[i] - s.position.x[j], box, half);
     const double dy = minimum_image(s.position.y[i] - s.position.y[j], box, half);
     const double dz = minimum_image(s.position.z[i] - s.position.z[j], box, half);
@@ -126,6 +120,25 @@ TEST(NeighborList, GatherPathEqualsSerialScatterBitwise) {
     want.y[j] -= f * dy;
     want.z[j] -= f * dz;
   }
+  return want;
+}
+
+// The serial path scatters pair forces; the threaded path (N >= 2048) gathers each agent's
+// incident pairs. Both must give the same bits: scatter here by hand and compare.
+TEST(NeighborList, GatherPathEqualsSerialScatterBitwise) {
+  ModelParams m;
+  m.agents = 3000;
+  m.box = 50 * std::cbrt(m.agents / 200.0);
+  AgentState s = random_gas(m, 5);
+  NeighborList list;
+  list.configure(m.agents, m.box, m.cutoff, 1.0);
+  list.build(s.position, true);
+  Vec3Array got;
+  ForceScratch scratch;
+  got.resize(m.agents);
+  compute_accelerations(m, &list, s.position, s.velocity, s.heading, {}, got, scratch);
+  ASSERT_TRUE(list.slots());  // the threaded list numbers slots: map them to agents
+  const Vec3Array want = hand_scatter(list, s, m.box, list.order());
   EXPECT_EQ(got.x, want.x);
   EXPECT_EQ(got.y, want.y);
   EXPECT_EQ(got.z, want.z);
@@ -135,19 +148,12 @@ TEST(NeighborList, GatherPathEqualsSerialScatterBitwise) {
 // then scatters on each thread over its own range of agents. On 1, 2 and 3 threads that must
 // give the bits of a plain serial scatter in pair order.
 TEST(NeighborList, RangeScatterOnSortedAgentsEqualsSerialScatterBitwise) {
-  const int n = 3000;
-  const double box = 50 * std::cbrt(n / 200.0);
   ModelParams m;
-  m.agents = n;
-  m.box = box;
-  AgentState s = test::empty_state(n);
-  for (int i = 0; i < n; ++i) {
-    const auto u = uniform2(7, 3, static_cast<std::uint32_t>(i), RandomPurpose::kPlacement, 0);
-    const auto w = uniform2(7, 3, static_cast<std::uint32_t>(i), RandomPurpose::kPlacement, 1);
-    test::set_agent(s, i, u[0] * box, u[1] * box, w[0] * box, m.speed, 0, 0);  // no propulsion
-  }
+  m.agents = 3000;
+  m.box = 50 * std::cbrt(m.agents / 200.0);
+  AgentState s = random_gas(m, 7);
   NeighborList list;
-  list.configure(n, box, m.cutoff, 1.0);
+  list.configure(m.agents, m.box, m.cutoff, 1.0);
   list.build(s.position, true);
   Vec3Array scratch_rows;
   s.position.gather(list.order(), scratch_rows);
@@ -155,30 +161,12 @@ TEST(NeighborList, RangeScatterOnSortedAgentsEqualsSerialScatterBitwise) {
   s.heading.gather(list.order(), scratch_rows);
   list.relabel_agents_as_slots();
   ASSERT_TRUE(list.identity_order());
-
-  Vec3Array want;
-  want.resize(n);
-  const double half = box / 2;
-  for (int q = 0; q < list.pair_count(); ++q) {
-    const auto i = static_cast<std::size_t>(list.pair_i()[q]);
-    const auto j = static_cast<std::size_t>(list.pair_j()[q]);
-    const double dx = minimum_image(s.position.x[i] - s.position.x[j], box, half);
-    const double dy = minimum_image(s.position.y[i] - s.position.y[j], box, half);
-    const double dz = minimum_image(s.position.z[i] - s.position.z[j], box, half);
-    const double r2 = dx * dx + dy * dy + dz * dz;
-    const double f = r2 < 100 ? 1.0 / (r2 * std::sqrt(r2)) : 0.0;
-    want.x[i] += f * dx;
-    want.y[i] += f * dy;
-    want.z[i] += f * dz;
-    want.x[j] -= f * dx;
-    want.y[j] -= f * dy;
-    want.z[j] -= f * dz;
-  }
+  const Vec3Array want = hand_scatter(list, s, m.box, nullptr);
   ForceScratch scratch;
   for (int threads : {1, 2, 3}) {
     omp_set_num_threads(threads);
     Vec3Array got;
-    got.resize(n);
+    got.resize(m.agents);
     compute_accelerations(m, &list, s.position, s.velocity, s.heading, {}, got, scratch);
     EXPECT_EQ(got.x, want.x) << threads << " threads";
     EXPECT_EQ(got.y, want.y) << threads << " threads";
