@@ -222,7 +222,8 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
   double* __restrict ax = out.x.data();
   double* __restrict ay = out.y.data();
   double* __restrict az = out.z.data();
-  for_each_agent_range(n, [&](int a0, int a1) {
+  // Self-propulsion and the noise kick of agents [a0, a1): the first terms of their sums.
+  auto propel = [&](int a0, int a1) {
     for (int i = a0; i < a1; ++i) {
       const double vx = vxs[i], vy = vys[i], vz = vzs[i];
       const double speed = std::sqrt(vx * vx + vy * vy + vz * vz);
@@ -239,16 +240,21 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
       ay[i] = uy * relax;
       az[i] = uz * relax;
     }
-  });
-  if (noise_scale != 0)
-    for_each_agent(n, [&](int i) {
+    if (noise_scale == 0) return;
+    for (int i = a0; i < a1; ++i) {
       const int id = noise.ids != nullptr ? noise.ids[i] : i;
       const auto u =
           unit_vector(noise.seed, noise.step, static_cast<std::uint32_t>(id), noise.purpose);
       ax[i] += noise_scale * u[0];
       ay[i] += noise_scale * u[1];
       az[i] += noise_scale * u[2];
-    });
+    }
+  };
+  // On threads with the agents stored in slot order, each thread does this for its own range
+  // inside the force loop's parallel region (one fork and join less per evaluation).
+  const bool range_scatter =
+      list != nullptr && strength != 0 && list->identity_order() && omp_get_max_threads() > 1;
+  if (!range_scatter) for_each_agent_range(n, propel);
   if (strength != 0 && list == nullptr)
     for_each_agent(n, [&](int i) {
       repulsion_all_pairs(i, n, px, py, pz, box, strength, ax[i], ay[i], az[i]);
@@ -265,13 +271,13 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
   // Serially: a list built for the serial path (N < kParallelAgents), or a slot-space list
   // whose slots are the stored agents, on one thread (the scatter adds in the same order as
   // the gather below, without walking the incident lists).
-  if (!list->slots() || (list->identity_order() && omp_get_max_threads() == 1)) {
+  if (!list->slots() || (list->identity_order() && !range_scatter)) {
     add_repulsion_serial(*list, n, px, py, pz, box, cutoff2, strength, fx, fy, fz, ax, ay, az);
     return;
   }
   // On threads, agents stored in slot order: all pair forces first, split by pairs, then
   // each thread scatters over its own range of agents (see scatter_range).
-  if (list->identity_order()) {
+  if (range_scatter) {
     const int threads = omp_get_max_threads();
     if (scratch.built_for != list->builds() || scratch.threads != threads)
       plan_threaded_scatter(*list, n, threads, scratch);
@@ -281,6 +287,9 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
       pair_forces(*list, static_cast<int>(static_cast<long>(pairs) * t / threads),
                   static_cast<int>(static_cast<long>(pairs) * (t + 1) / threads), px, py, pz, box,
                   cutoff2, strength, fx, fy, fz);
+      // Only this thread touches its range's sums: it starts them before the barrier.
+      propel(scratch.range[static_cast<std::size_t>(t)],
+             scratch.range[static_cast<std::size_t>(t) + 1]);
 #pragma omp barrier
       scatter_range(*list, scratch, t, fx, fy, fz, ax, ay, az);
     }
