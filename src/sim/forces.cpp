@@ -1,5 +1,6 @@
 #include "sim/forces.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -66,22 +67,24 @@ void pair_forces(const NeighborList& list, int p0, int p1, const double* px, con
 
 // Adds the pair forces of agents [a0, a1) to them, in pair order, each agent's sum in
 // registers (its pairs are contiguous, its partners later agents), and scatters the
-// reactions onto the partners below a1 (those from a1 on belong to another thread).
+// reactions onto the partners below `limit` (those from there on belong to another thread).
+// Pair q's force is f[q - offset].
 __attribute__((optimize("no-tree-vectorize"))) void scatter_agents(
-    const int* __restrict first, const int* __restrict pj, int a0, int a1,
+    const int* __restrict first, const int* __restrict pj, int a0, int a1, int limit, int offset,
     const double* __restrict fx, const double* __restrict fy, const double* __restrict fz,
     double* __restrict ax, double* __restrict ay, double* __restrict az) {
   for (int i = a0; i < a1; ++i) {
     double sx = ax[i], sy = ay[i], sz = az[i];
     for (int q = first[i]; q < first[i + 1]; ++q) {
-      sx += fx[q];
-      sy += fy[q];
-      sz += fz[q];
+      const int k = q - offset;
+      sx += fx[k];
+      sy += fy[k];
+      sz += fz[k];
       const int j = pj[q];
-      if (j < a1) {
-        ax[j] -= fx[q];
-        ay[j] -= fy[q];
-        az[j] -= fz[q];
+      if (j < limit) {
+        ax[j] -= fx[k];
+        ay[j] -= fy[k];
+        az[j] -= fz[k];
       }
     }
     ax[i] = sx;
@@ -90,28 +93,67 @@ __attribute__((optimize("no-tree-vectorize"))) void scatter_agents(
   }
 }
 
-// Serially: the pair forces as above, then added in pair order, agent i's sum in registers
-// (its pairs are contiguous, its partners later agents), the reaction scattered. Each agent
-// thus receives first the reactions of the pairs of earlier agents, then its own pairs'
-// forces, in pair order: the same sums, in the same order, as the gather of the threaded
-// path.
-__attribute__((optimize("no-tree-vectorize"))) void add_repulsion_serial(
-    const NeighborList& list, int n, const double* px, const double* py, const double* pz,
-    double box, double cutoff2, double strength, double* __restrict fx, double* __restrict fy,
-    double* __restrict fz, double* __restrict ax, double* __restrict ay, double* __restrict az) {
+// Agents per block of the pair passes: a block's pair forces (about 4 listed pairs per agent
+// at the paper's density, 24 bytes each) stay in L1 between being computed and added.
+constexpr int kPairBlock = 256;
+
+// The pair forces of agents [a0, a1), in blocks: differences (scalar loads), forces (vector
+// pass), then the scatter, with the reactions onto partners below `limit`. Block by block in
+// agent order is pair order, so the sums are those of one pass over all pairs.
+__attribute__((optimize("no-tree-vectorize"))) void add_pair_forces(
+    const NeighborList& list, int a0, int a1, int limit, const double* __restrict px,
+    const double* __restrict py, const double* __restrict pz, double box, double cutoff2,
+    double strength, Vec3Array& buffer, double* ax, double* ay, double* az) {
   const int* __restrict pj = list.pair_j();
   const int* __restrict first = list.first_pair();
-  for (int i = 0; i < n; ++i) {
-    const double xi = px[i], yi = py[i], zi = pz[i];
-    for (int q = first[i]; q < first[i + 1]; ++q) {
-      const int j = pj[q];
-      fx[q] = xi - px[j];
-      fy[q] = yi - py[j];
-      fz[q] = zi - pz[j];
+  for (int b0 = a0; b0 < a1; b0 += kPairBlock) {
+    const int b1 = std::min(a1, b0 + kPairBlock);
+    const int q0 = first[b0], count = first[b1] - q0;
+    if (buffer.size() < count) buffer.resize_keep(count + count / 4 + 16);
+    double* __restrict fx = buffer.x.data();
+    double* __restrict fy = buffer.y.data();
+    double* __restrict fz = buffer.z.data();
+    for (int i = b0; i < b1; ++i) {
+      const double xi = px[i], yi = py[i], zi = pz[i];
+      for (int q = first[i]; q < first[i + 1]; ++q) {
+        const int j = pj[q];
+        fx[q - q0] = xi - px[j];
+        fy[q - q0] = yi - py[j];
+        fz[q - q0] = zi - pz[j];
+      }
     }
+    forces_from_differences(0, count, fx, fy, fz, box, cutoff2, strength);
+    scatter_agents(first, pj, b0, b1, limit, q0, fx, fy, fz, ax, ay, az);
   }
-  forces_from_differences(0, list.pair_count(), fx, fy, fz, box, cutoff2, strength);
-  scatter_agents(first, pj, 0, n, fx, fy, fz, ax, ay, az);
+}
+
+// The reactions of the pairs listed in cross[c0, c1) (pair indices, increasing), subtracted
+// from their second members; the forces are computed here, with the same operations as in
+// add_pair_forces, so they have the same bits as where their first member's thread adds them.
+__attribute__((optimize("no-tree-vectorize"))) void subtract_cross_reactions(
+    const NeighborList& list, const int* cross, int count, const double* __restrict px,
+    const double* __restrict py, const double* __restrict pz, double box, double cutoff2,
+    double strength, Vec3Array& buffer, double* __restrict ax, double* __restrict ay,
+    double* __restrict az) {
+  const int* __restrict pi = list.pair_i();
+  const int* __restrict pj = list.pair_j();
+  if (buffer.size() < count) buffer.resize_keep(count + count / 4 + 16);
+  double* __restrict fx = buffer.x.data();
+  double* __restrict fy = buffer.y.data();
+  double* __restrict fz = buffer.z.data();
+  for (int e = 0; e < count; ++e) {
+    const int q = cross[e], i = pi[q], j = pj[q];
+    fx[e] = px[i] - px[j];
+    fy[e] = py[i] - py[j];
+    fz[e] = pz[i] - pz[j];
+  }
+  forces_from_differences(0, count, fx, fy, fz, box, cutoff2, strength);
+  for (int e = 0; e < count; ++e) {
+    const int j = pj[cross[e]];
+    ax[j] -= fx[e];
+    ay[j] -= fy[e];
+    az[j] -= fz[e];
+  }
 }
 
 // No cutoff: every other agent, in index order, nearest image.
@@ -178,27 +220,6 @@ void plan_threaded_scatter(const NeighborList& list, int n, int threads, ForceSc
   plan.threads = threads;
 }
 
-// Thread t's part of the threaded scatter: the same additions, in the same order per agent,
-// as add_repulsion_serial. An agent of range t receives first the reactions of pairs whose
-// first member is in an earlier range (those pairs come first in pair order), then, in the
-// walk over its range, those of earlier agents of the range, then its own pairs' forces.
-// Reactions on agents of later ranges are left to their owners' cross lists.
-__attribute__((optimize("no-tree-vectorize"))) void scatter_range(
-    const NeighborList& list, const ForceScratch& plan, int t, const double* __restrict fx,
-    const double* __restrict fy, const double* __restrict fz, double* __restrict ax,
-    double* __restrict ay, double* __restrict az) {
-  const int* pj = list.pair_j();
-  const int* first = list.first_pair();
-  const auto tt = static_cast<std::size_t>(t);
-  for (int e = plan.cross_first[tt]; e < plan.cross_first[tt + 1]; ++e) {
-    const int q = plan.cross[static_cast<std::size_t>(e)], j = pj[q];
-    ax[j] -= fx[q];
-    ay[j] -= fy[q];
-    az[j] -= fz[q];
-  }
-  scatter_agents(first, pj, plan.range[tt], plan.range[tt + 1], fx, fy, fz, ax, ay, az);
-}
-
 }  // namespace
 
 void compute_accelerations(const ModelParams& model, const NeighborList* list,
@@ -262,39 +283,45 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
   if (strength == 0 || list == nullptr) return;
 
   // Each pair once, then added to both agents in increasing pair order (see neighbor_list.h).
+  // Serially: a list built for the serial path (N < kParallelAgents), or a slot-space list
+  // whose slots are the stored agents, on one thread (the scatter adds in the same order as
+  // the gather below, without walking the incident lists).
+  if (!list->slots() || (list->identity_order() && !range_scatter)) {
+    add_pair_forces(*list, 0, n, n, px, py, pz, box, cutoff2, strength, scratch.pair_force, ax, ay,
+                    az);
+    return;
+  }
+  // On threads, agents stored in slot order: thread t owns a range of agents holding about
+  // 1/threads of the pairs. It starts their sums, subtracts the reactions of the pairs of
+  // earlier ranges that reach into its own (computing those few forces itself), then adds
+  // its own pairs as the serial loop does, the reactions on later ranges left to their
+  // owners. No thread writes another's agents and no barrier is needed; every agent gets
+  // the serial loop's sum, in its order.
+  if (range_scatter) {
+    const int threads = omp_get_max_threads();
+    if (scratch.built_for != list->builds() || scratch.threads != threads)
+      plan_threaded_scatter(*list, n, threads, scratch);
+    if (scratch.buffers.size() < static_cast<std::size_t>(threads))
+      scratch.buffers.resize(static_cast<std::size_t>(threads));
+#pragma omp parallel num_threads(threads)
+    {
+      const auto t = static_cast<std::size_t>(omp_get_thread_num());
+      const int a0 = scratch.range[t], a1 = scratch.range[t + 1];
+      propel(a0, a1);
+      subtract_cross_reactions(*list, scratch.cross.data() + scratch.cross_first[t],
+                               scratch.cross_first[t + 1] - scratch.cross_first[t], px, py, pz, box,
+                               cutoff2, strength, scratch.buffers[t], ax, ay, az);
+      add_pair_forces(*list, a0, a1, a1, px, py, pz, box, cutoff2, strength, scratch.buffers[t], ax,
+                      ay, az);
+    }
+    return;
+  }
   const int pairs = list->pair_count();
   Vec3Array& pair_force = scratch.pair_force;
   if (pair_force.size() < pairs) pair_force.resize_keep(pairs + pairs / 4);
   double* fx = pair_force.x.data();
   double* fy = pair_force.y.data();
   double* fz = pair_force.z.data();
-  // Serially: a list built for the serial path (N < kParallelAgents), or a slot-space list
-  // whose slots are the stored agents, on one thread (the scatter adds in the same order as
-  // the gather below, without walking the incident lists).
-  if (!list->slots() || (list->identity_order() && !range_scatter)) {
-    add_repulsion_serial(*list, n, px, py, pz, box, cutoff2, strength, fx, fy, fz, ax, ay, az);
-    return;
-  }
-  // On threads, agents stored in slot order: all pair forces first, split by pairs, then
-  // each thread scatters over its own range of agents (see scatter_range).
-  if (range_scatter) {
-    const int threads = omp_get_max_threads();
-    if (scratch.built_for != list->builds() || scratch.threads != threads)
-      plan_threaded_scatter(*list, n, threads, scratch);
-#pragma omp parallel num_threads(threads)
-    {
-      const int t = omp_get_thread_num();
-      pair_forces(*list, static_cast<int>(static_cast<long>(pairs) * t / threads),
-                  static_cast<int>(static_cast<long>(pairs) * (t + 1) / threads), px, py, pz, box,
-                  cutoff2, strength, fx, fy, fz);
-      // Only this thread touches its range's sums: it starts them before the barrier.
-      propel(scratch.range[static_cast<std::size_t>(t)],
-             scratch.range[static_cast<std::size_t>(t) + 1]);
-#pragma omp barrier
-      scatter_range(*list, scratch, t, fx, fy, fz, ax, ay, az);
-    }
-    return;
-  }
   // On threads, in the list's slot space (agents in cell order, so partners are close in
   // memory): all pair forces first, then each slot gathers its incident pairs.
   const int* order = list->order();

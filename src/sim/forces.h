@@ -34,12 +34,13 @@ struct ForceScratch {
   Vec3Array pair_force;       ///< pairs x 3
   Vec3Array sorted_position;  ///< agents x 3, in the neighbour list's slot order
   /// The threaded scatter (agents stored in slot order): thread t owns agents
-  /// [range[t], range[t + 1]) and first adds the reactions of the pairs of earlier ranges
-  /// that reach into its own, cross[cross_first[t] ..], in pair order. Valid for the list
+  /// [range[t], range[t + 1]) and first subtracts the reactions of the pairs of earlier
+  /// ranges that reach into its own, cross[cross_first[t] ..], in pair order. Valid for the list
   /// build `built_for` on `threads` threads.
   std::vector<int> range, cross, cross_first;
   long built_for = -1;
   int threads = 0;
+  std::vector<Vec3Array> buffers;  ///< per thread: a block's pair forces
 };
 
 /// Accelerations a(x, v) of every agent into `out` (N x 3). `list` must be valid for
