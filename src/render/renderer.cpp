@@ -152,8 +152,21 @@ struct Renderer::Impl {
   int clamp_samples(int msaa) const { return std::clamp(msaa, 1, std::max(max_samples, 1)); }
 };
 
+namespace {
+
+/// How frames are read back: FLOC_READBACK=pbo or direct overrides the choice by renderer
+/// (direct on software GL, PBOs on a GPU); the tests use it to run both paths on llvmpipe.
+bool use_direct_readback(const EglContext& context) {
+  const char* choice = std::getenv("FLOC_READBACK");
+  if (choice != nullptr && std::strcmp(choice, "pbo") == 0) return false;
+  if (choice != nullptr && std::strcmp(choice, "direct") == 0) return true;
+  return context.software();
+}
+
+}  // namespace
+
 Renderer::Impl::Impl(EglContext& ctx, int w, int h, int msaa)
-    : context(ctx), gl(gl_functions()), direct_readback(ctx.software()) {
+    : context(ctx), gl(gl_functions()), direct_readback(use_direct_readback(ctx)) {
   gl.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
   create_pipelines();
   allocate_targets(w, h, msaa);

@@ -365,7 +365,12 @@ TEST(RendererGLTest, BackgroundFillsCornersAndCubeEdgesAppear) {
   EXPECT_EQ(corners_seen, 8);
 }
 
-TEST(RendererGLTest, ReadbackReturnsFramesInRenderOrder) {
+// Both readback paths: pixel buffer objects (what a GPU uses) and straight into memory (what
+// llvmpipe uses); FLOC_READBACK forces one.
+class ReadbackGLTest : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ReadbackGLTest, ReturnsFramesInRenderOrder) {
+  ScopedEnv readback("FLOC_READBACK", GetParam());
   EglContext context;
   RenderSettings s = small_settings();
   s.overlay.plot = s.overlay.text = s.overlay.legend = false;
@@ -421,6 +426,11 @@ TEST(RendererGLTest, ReadbackReturnsFramesInRenderOrder) {
   expect_colour(colours[3], "frame 4 from finish()");
   EXPECT_EQ(renderer.pending(), 0);
 }
+
+INSTANTIATE_TEST_SUITE_P(Paths, ReadbackGLTest, ::testing::Values("pbo", "direct"),
+                         [](const ::testing::TestParamInfo<const char*>& info) {
+                           return std::string(info.param);
+                         });
 
 TEST(RendererGLTest, RejectsInconsistentFrameDataBeforeDrawing) {
   EglContext context;
