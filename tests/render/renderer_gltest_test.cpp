@@ -428,8 +428,8 @@ TEST_P(ReadbackGLTest, ReturnsFramesInRenderOrder) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Paths, ReadbackGLTest, ::testing::Values("pbo", "direct"),
-                         [](const ::testing::TestParamInfo<const char*>& info) {
-                           return std::string(info.param);
+                         [](const ::testing::TestParamInfo<const char*>& param_info) {
+                           return std::string(param_info.param);
                          });
 
 TEST(RendererGLTest, RejectsInconsistentFrameDataBeforeDrawing) {
