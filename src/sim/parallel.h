@@ -53,4 +53,20 @@ double max_over_agents(int n, Body&& body) {
   return m;
 }
 
+/// Splits [0, n) as for_each_agent_range and returns the largest value body(begin, end)
+/// returned (0 if none). For bodies that vectorise their own range (omp simd reductions).
+template <class Body>
+double max_over_agent_ranges(int n, Body&& body) {
+  if (n < kParallelAgents) return n > 0 ? std::max(0.0, body(0, n)) : 0.0;
+  double m = 0;
+#pragma omp parallel reduction(max : m)
+  {
+    const int threads = omp_get_num_threads(), t = omp_get_thread_num();
+    const long begin = static_cast<long>(n) * t / threads,
+               end = static_cast<long>(n) * (t + 1) / threads;
+    m = std::max(m, body(static_cast<int>(begin), static_cast<int>(end)));
+  }
+  return m;
+}
+
 }  // namespace floc

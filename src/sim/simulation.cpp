@@ -233,6 +233,76 @@ StepStatus Simulation::check_finite() const {
   return s;
 }
 
+namespace {
+
+// The update loops of a step over agents [i0, i1), written for the vectoriser: `omp simd`
+// vouches that the agents are independent (the arrays do not overlap) and makes the max
+// reduction legal; every operation is elementwise and max is exact, so the bits are those
+// of a scalar loop.
+
+// The midpoint state x_m = x + h v (wrapped), v_m = v + h a; returns the largest |v_m|^2.
+double midpoint_state(int i0, int i1, double h, double box, const Vec3Array& pos,
+                      const Vec3Array& vel, const Vec3Array& acc, Vec3Array& mid_pos,
+                      Vec3Array& mid_vel) {
+  const double *px = pos.x.data(), *py = pos.y.data(), *pz = pos.z.data();
+  const double *vx = vel.x.data(), *vy = vel.y.data(), *vz = vel.z.data();
+  const double *ax = acc.x.data(), *ay = acc.y.data(), *az = acc.z.data();
+  double *mx = mid_pos.x.data(), *my = mid_pos.y.data(), *mz = mid_pos.z.data();
+  double *ux = mid_vel.x.data(), *uy = mid_vel.y.data(), *uz = mid_vel.z.data();
+  double m = 0;
+#pragma omp simd reduction(max : m)
+  for (int i = i0; i < i1; ++i) {
+    mx[i] = wrap_step(px[i] + h * vx[i], box);
+    my[i] = wrap_step(py[i] + h * vy[i], box);
+    mz[i] = wrap_step(pz[i] + h * vz[i], box);
+    const double wx = vx[i] + h * ax[i];
+    const double wy = vy[i] + h * ay[i];
+    const double wz = vz[i] + h * az[i];
+    ux[i] = wx;
+    uy[i] = wy;
+    uz[i] = wz;
+    m = std::max(m, wx * wx + wy * wy + wz * wz);
+  }
+  return m;
+}
+
+// The step: x' = x + dt u, v' = v + dt a, both from the state at the beginning of the step
+// (u = v for Euler, v_m for the midpoint). Returns the largest |v'|^2, or infinity when an
+// agent became non-finite or moved a box length or more.
+double full_step(int i0, int i1, double dt, double box, const Vec3Array& drive,
+                 const Vec3Array& kick, Vec3Array& pos, Vec3Array& vel) {
+  const double *ux = drive.x.data(), *uy = drive.y.data(), *uz = drive.z.data();
+  const double *ax = kick.x.data(), *ay = kick.y.data(), *az = kick.z.data();
+  double *px = pos.x.data(), *py = pos.y.data(), *pz = pos.z.data();
+  double *vx = vel.x.data(), *vy = vel.y.data(), *vz = vel.z.data();
+  double m = 0;
+#pragma omp simd reduction(max : m)
+  for (int i = i0; i < i1; ++i) {
+    const double x = px[i] + dt * ux[i];
+    const double y = py[i] + dt * uy[i];
+    const double z = pz[i] + dt * uz[i];
+    const double nvx = vx[i] + dt * ax[i];
+    const double nvy = vy[i] + dt * ay[i];
+    const double nvz = vz[i] + dt * az[i];
+    // x - x is 0 for finite x and NaN for inf or NaN.
+    const double probe = (x + y + z) + (nvx + nvy + nvz);
+    const bool finite = probe - probe == 0.0;
+    const double wx = wrap_step(x, box), wy = wrap_step(y, box), wz = wrap_step(z, box);
+    px[i] = wx;
+    py[i] = wy;
+    pz[i] = wz;
+    vx[i] = nvx;
+    vy[i] = nvy;
+    vz[i] = nvz;
+    const bool ok = finite && in_box(wx, box) && in_box(wy, box) && in_box(wz, box);
+    m = std::max(m,
+                 ok ? nvx * nvx + nvy * nvy + nvz * nvz : std::numeric_limits<double>::infinity());
+  }
+  return m;
+}
+
+}  // namespace
+
 void Simulation::step_once(bool noise_on) {
   const ModelParams& model = config_.model;
   const int n = model.agents;
@@ -257,18 +327,8 @@ void Simulation::step_once(bool noise_on) {
   const Vec3Array* drive = &vel;
   const Vec3Array* kick = &a0;
   if (midpoint) {
-    const double vmax2 = max_over_agents(n, [&](int i) {
-      const auto idx = static_cast<std::size_t>(i);
-      mid_position_.x[idx] = wrap_step(pos.x[idx] + first_h * vel.x[idx], box);
-      mid_position_.y[idx] = wrap_step(pos.y[idx] + first_h * vel.y[idx], box);
-      mid_position_.z[idx] = wrap_step(pos.z[idx] + first_h * vel.z[idx], box);
-      const double vx = vel.x[idx] + first_h * a0.x[idx];
-      const double vy = vel.y[idx] + first_h * a0.y[idx];
-      const double vz = vel.z[idx] + first_h * a0.z[idx];
-      mid_velocity_.x[idx] = vx;
-      mid_velocity_.y[idx] = vy;
-      mid_velocity_.z[idx] = vz;
-      return vx * vx + vy * vy + vz * vz;
+    const double vmax2 = max_over_agent_ranges(n, [&](int i0, int i1) {
+      return midpoint_state(i0, i1, first_h, box, pos, vel, a0, mid_position_, mid_velocity_);
     });
     NoiseDraw full{noise_on ? noise_magnitude(model, dt) : 0.0, config_.start.seed, step_,
                    RandomPurpose::kNoiseFull, ids};
@@ -282,32 +342,9 @@ void Simulation::step_once(bool noise_on) {
     displacement_bound_ += dt * max_speed_;
   }
 
-  const Vec3Array& a = *kick;
-  const Vec3Array& u = *drive;
   // The largest |v'|^2, or infinity when some agent became non-finite.
-  const double vmax2 = max_over_agents(n, [&](int i) {
-    const auto idx = static_cast<std::size_t>(i);
-    // Both updates start from the state at the beginning of the step (x, v), not from
-    // the midpoint state.
-    const double x = pos.x[idx] + dt * u.x[idx];
-    const double y = pos.y[idx] + dt * u.y[idx];
-    const double z = pos.z[idx] + dt * u.z[idx];
-    const double vx = vel.x[idx] + dt * a.x[idx];
-    const double vy = vel.y[idx] + dt * a.y[idx];
-    const double vz = vel.z[idx] + dt * a.z[idx];
-    // x - x is 0 for finite x and NaN for inf or NaN.
-    const double probe = (x + y + z) + (vx + vy + vz);
-    const bool finite = probe - probe == 0.0;
-    const double wx = wrap_step(x, box), wy = wrap_step(y, box), wz = wrap_step(z, box);
-    pos.x[idx] = wx;
-    pos.y[idx] = wy;
-    pos.z[idx] = wz;
-    vel.x[idx] = vx;
-    vel.y[idx] = vy;
-    vel.z[idx] = vz;
-    const bool ok = finite && in_box(wx, box) && in_box(wy, box) && in_box(wz, box);
-    return ok ? vx * vx + vy * vy + vz * vz : std::numeric_limits<double>::infinity();
-  });
+  const double vmax2 = max_over_agent_ranges(
+      n, [&](int i0, int i1) { return full_step(i0, i1, dt, box, *drive, *kick, pos, vel); });
   ++evaluations_;
   ++step_;
   agent_order_valid_ = false;
