@@ -86,9 +86,17 @@ BENCHMARK(BM_ForceEvaluation)->Arg(200)->Unit(benchmark::kMicrosecond);
 void BM_NeighborListBuild(benchmark::State& state) {
   const floc::SimConfig c = paper_density(static_cast<int>(state.range(0)));
   floc::Simulation sim(c);
+  // Snapshots 100 steps apart, built from in turn: a build from the same positions over and
+  // over lets the branch predictor learn them, which no real build can.
+  std::vector<floc::Vec3Array> snapshots;
+  for (int k = 0; k < 16; ++k) {
+    sim.advance(100);
+    snapshots.push_back(sim.state().position);
+  }
   floc::NeighborList list;
   list.configure(c.model.agents, c.model.box, c.model.cutoff, 0.1 * c.model.cutoff);
-  for (auto _ : state) list.build(sim.state().position, false);
+  std::size_t k = 0;
+  for (auto _ : state) list.build(snapshots[k++ % snapshots.size()], false);
 }
 BENCHMARK(BM_NeighborListBuild)->Arg(200)->Unit(benchmark::kMicrosecond);
 

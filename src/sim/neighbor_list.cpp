@@ -7,6 +7,16 @@
 #include <stdexcept>
 
 namespace floc {
+namespace {
+
+// minimum_image() without branches: the same value (d - L, d + L or d, each exact), as a
+// select, for loops where the wrap is frequent and unpredictable.
+inline double minimum_image_select(double d, double box, double half_box) {
+  const double up = d < -half_box ? box : 0.0, down = d > half_box ? box : 0.0;
+  return (d - down) + up;
+}
+
+}  // namespace
 
 void NeighborList::configure(int agents, double box, double cutoff, double skin) {
   agents_ = agents;
@@ -49,7 +59,7 @@ void NeighborList::configure(int agents, double box, double cutoff, double skin)
   const double pi = 3.14159265358979323846;
   const double mean = agents * 4.0 / 3.0 * pi * reach_ * reach_ * reach_ / (box * box * box);
   capacity_ = std::min(agents, static_cast<int>(mean) + 16);
-  rows_.assign(static_cast<std::size_t>(agents) * static_cast<std::size_t>(capacity_), 0);
+  rows_.assign(static_cast<std::size_t>(agents) * static_cast<std::size_t>(capacity_ + 1), 0);
 }
 
 void NeighborList::bin(const Vec3Array& p) {
@@ -102,25 +112,36 @@ void NeighborList::build(const Vec3Array& p, bool threaded) {
     // Fills the row of i (an agent, or a slot); returns its length (may exceed the capacity).
     auto fill_row = [&](int i) {
       const auto idx = static_cast<std::size_t>(i);
-      int* out = rows_.data() + idx * static_cast<std::size_t>(capacity_);
+      int* out = rows_.data() + idx * static_cast<std::size_t>(capacity_ + 1);
       const double xi = px[idx], yi = py[idx], zi = pz[idx];
       const int own_cell = cell_of_[slots_ ? static_cast<std::size_t>(cell_agents_[idx]) : idx];
       const int* cells = neighbor_cells_.data() +
                          static_cast<std::size_t>(own_cell) * static_cast<std::size_t>(stencil_);
+      // Only later agents (j > i) are partners: each cell lists its agents in increasing
+      // order, so they are a suffix of the cell's list. Within it, branch-free: whether a
+      // candidate is within reach is as good as random, and mispredicted branches cost more
+      // than the test. Every candidate is written at out[n] and n advances only when it is
+      // kept (slot capacity_ of the row takes the writes past a full row, which is then
+      // redone larger); the kept ones are exactly those, in exactly the order, of a loop
+      // that skips the others.
       int n = 0;
+      const int* members = cell_agents_.data();
       for (int s = 0; s < stencil_; ++s) {
         const auto cell = static_cast<std::size_t>(cells[s]);
-        for (int k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
-          const int j = slots_ ? k : cell_agents_[static_cast<std::size_t>(k)];
-          if (j <= i) continue;  // each pair once, from its first member
+        const int end = cell_start_[cell + 1];
+        const int begin =
+            slots_ ? std::max(cell_start_[cell], i + 1)
+                   : static_cast<int>(
+                         std::upper_bound(members + cell_start_[cell], members + end, i) - members);
+        for (int k = begin; k < end; ++k) {
+          const int j = slots_ ? k : members[k];
           const auto jdx = static_cast<std::size_t>(j);
-          const double dx = minimum_image(xi - px[jdx], box, half);
-          const double dy = minimum_image(yi - py[jdx], box, half);
-          const double dz = minimum_image(zi - pz[jdx], box, half);
-          if (dx * dx + dy * dy + dz * dz < reach2) {
-            if (n < capacity_) out[n] = j;
-            ++n;
-          }
+          const double dx = minimum_image_select(xi - px[jdx], box, half);
+          const double dy = minimum_image_select(yi - py[jdx], box, half);
+          const double dz = minimum_image_select(zi - pz[jdx], box, half);
+          const bool keep = dx * dx + dy * dy + dz * dz < reach2;
+          out[std::min(n, capacity_)] = j;
+          n += keep ? 1 : 0;
         }
       }
       row_count_[idx] = n;
@@ -129,7 +150,7 @@ void NeighborList::build(const Vec3Array& p, bool threaded) {
     const int longest = static_cast<int>(max_over_agents(agents_, fill_row));
     if (longest <= capacity_) break;
     capacity_ = longest + longest / 4 + 4;
-    rows_.assign(static_cast<std::size_t>(agents_) * static_cast<std::size_t>(capacity_), 0);
+    rows_.assign(static_cast<std::size_t>(agents_) * static_cast<std::size_t>(capacity_ + 1), 0);
   }
   pair_i_.clear();
   pair_j_.clear();
@@ -137,7 +158,7 @@ void NeighborList::build(const Vec3Array& p, bool threaded) {
   for (int i = 0; i < agents_; ++i) {
     const auto idx = static_cast<std::size_t>(i);
     first_pair_[idx] = static_cast<int>(pair_i_.size());
-    const int* row = rows_.data() + idx * static_cast<std::size_t>(capacity_);
+    const int* row = rows_.data() + idx * static_cast<std::size_t>(capacity_ + 1);
     for (int k = 0; k < row_count_[idx]; ++k) {
       pair_i_.push_back(i);
       pair_j_.push_back(row[k]);
