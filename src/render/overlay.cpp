@@ -451,6 +451,39 @@ void draw_panel(Painter& p, const Box& b, const RenderSettings& settings) {
   p.rounded_rect(b, 0.35f * p.em(), {0.5f * bg[0], 0.5f * bg[1], 0.5f * bg[2], 0.78f});
 }
 
+/// Level of detail for a polyline in pixels: drops the points the line would pass within
+/// `tolerance` of anyway (each dropped point is within it of the straight piece that replaces
+/// it; at most 64 points go into one piece). A log-spaced E(t) history has thousands of
+/// points, each drawn as six triangles, where a few hundred pieces show the same curve.
+void simplify_polyline(std::vector<Point>& pts, float tolerance) {
+  const std::size_t n = pts.size();
+  if (n < 3) return;
+  const float tolerance2 = tolerance * tolerance;
+  auto off_line = [&](Point q, Point a, Point b) {  // squared distance of q from segment a-b
+    const float dx = b.x - a.x, dy = b.y - a.y, len2 = dx * dx + dy * dy;
+    float t = len2 > 0 ? ((q.x - a.x) * dx + (q.y - a.y) * dy) / len2 : 0.0f;
+    t = std::clamp(t, 0.0f, 1.0f);
+    const float ex = q.x - (a.x + t * dx), ey = q.y - (a.y + t * dy);
+    return ex * ex + ey * ey;
+  };
+  std::vector<Point> kept;
+  kept.reserve(n);
+  kept.push_back(pts[0]);
+  std::size_t anchor = 0;
+  for (std::size_t k = 1; k + 1 < n; ++k) {
+    // Can pts[k] go? Every point since the last kept one must lie near anchor -> k + 1.
+    bool fits = k - anchor < 64;
+    for (std::size_t m = anchor + 1; m <= k && fits; ++m)
+      fits = off_line(pts[m], pts[anchor], pts[k + 1]) <= tolerance2;
+    if (!fits) {
+      kept.push_back(pts[k]);
+      anchor = k;
+    }
+  }
+  kept.push_back(pts[n - 1]);
+  pts.swap(kept);
+}
+
 void draw_plot(Painter& p, CornerLayout& layout, const FrameData& frame,
                const RenderSettings& settings, float unit) {
   const OverlaySettings& s = settings.overlay;
@@ -565,6 +598,7 @@ void draw_plot(Painter& p, CornerLayout& layout, const FrameData& frame,
   pts.erase(std::unique(pts.begin(), pts.end(),
                         [](Point a, Point b) { return a.x == b.x && a.y == b.y; }),
             pts.end());
+  simplify_polyline(pts, 0.25f);
   p.polyline(pts, 2.0f * unit, kCurve);
 
   // The current value: a dot on the curve and its number beside it.

@@ -161,6 +161,33 @@ TEST(Overlay, TurningPartsOffRemovesTheirTriangles) {
   EXPECT_TRUE(overlay(f, none).empty());
 }
 
+TEST(Overlay, CurveDrawsOnlyThePointsThatShow) {
+  // The E(t) curve drops the points it passes within a quarter pixel of: 400 samples of a
+  // constant E draw about as many triangles as its two ends, a zig-zag keeps its corners.
+  auto with_history = [](int samples, bool zigzag) {
+    FrameData f = make_frame();
+    f.history_t.clear();
+    f.history_e.clear();
+    for (int i = 0; i < samples; ++i) {
+      f.history_t.push_back(0.1 * std::pow(10.0, 4.1 * i / (samples - 1)));
+      f.history_e.push_back(zigzag ? (i % 2 ? 0.8 : 0.2) : 0.5);
+    }
+    f.time = f.history_t.back();
+    f.efficiency = f.history_e.back();
+    return f;
+  };
+  auto s = make_settings(1920, 1080);
+  s.overlay.text = s.overlay.legend = false;
+  const std::size_t flat400 = overlay(with_history(400, false), s).size();
+  const std::size_t flat2 = overlay(with_history(2, false), s).size();
+  const std::size_t zigzag = overlay(with_history(200, true), s).size();
+  // 6 triangles (18 vertices) a piece. The ~300 samples on the axis (t >= 1 s) of the flat
+  // history become a few pieces (at most 64 samples each); the zig-zag's 150 on the axis
+  // all stay.
+  EXPECT_LE(flat400, flat2 + 18 * 6);
+  EXPECT_GE(zigzag, flat2 + 18 * 148);
+}
+
 TEST(Overlay, PlotLiesInItsCorner) {
   const FrameData f = make_frame();
   for (const Corner c :
