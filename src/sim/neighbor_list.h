@@ -5,9 +5,11 @@
 // grid of side >= R + skin. It stays valid until some agent may have moved by skin/2 since
 // the build; the simulation keeps a cheap upper bound on that displacement and asks for a
 // rebuild. Each pair's force is computed once (Newton's third law) and then added to both
-// agents in increasing pair order: serially by scattering over the pairs, or on several
-// threads by gathering each agent's incident pairs, which are listed in that same order, so
-// both give the same bits.
+// agents in increasing pair order: serially by scattering over the pairs; on several threads,
+// when the caller stores its agents in slot order (relabel_agents_as_slots, as Simulation
+// does from kParallelAgents on), by each thread scattering over its own range of agents
+// (forces.cpp); otherwise by gathering each agent's incident pairs, listed in that same
+// order. All give the same bits.
 
 #include <vector>
 
