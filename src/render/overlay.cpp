@@ -652,7 +652,7 @@ void draw_text_block(Painter& p, CornerLayout& layout, const FrameData& frame,
 /// horizontal (azimuth around it, +x to the right, +y up) and the rim straight down: an
 /// azimuthal equidistant view of the whole sphere, so every colour a trail can have appears.
 void draw_heading_disc(Painter& p, Point centre, float radius) {
-  constexpr int kRings = 12, kSectors = 64;
+  constexpr int kRings = 8, kSectors = 40;
   auto point = [&](int ring, int sector) {
     const float rho = static_cast<float>(ring) / kRings;
     const float phi = 2 * kPi * static_cast<float>(sector) / kSectors;
