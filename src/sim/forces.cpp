@@ -244,9 +244,9 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
   double* __restrict ay = out.y.data();
   double* __restrict az = out.z.data();
   // Self-propulsion and the noise kick of agents [a0, a1): the first terms of their sums.
+  // The first loop is `omp simd`: the arrays do not overlap (captured by reference, the
+  // pointers lose their __restrict); elementwise IEEE operations, the same bits at any width.
   auto propel = [&](int a0, int a1) {
-    // omp simd: the arrays do not overlap (captured by reference, the pointers lose their
-    // __restrict); elementwise IEEE operations, the same bits at any width.
 #pragma omp simd
     for (int i = a0; i < a1; ++i) {
       const double vx = vxs[i], vy = vys[i], vz = vzs[i];

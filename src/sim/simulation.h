@@ -91,7 +91,7 @@ class Simulation {
   // Storage order: stored agent s is agent id_[s] (empty: the identity).
   std::vector<int> id_;
   Vec3Array sort_scratch_;
-  mutable AgentState agent_order_;         // state() when the agents are sorted
+  mutable AgentState agent_order_;  // state() when the agents are sorted
   mutable bool agent_order_valid_ = false;
 };
 
