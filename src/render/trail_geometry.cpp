@@ -236,10 +236,13 @@ void merge_subpixel_pieces(std::vector<TrailSegment>& segments, const glm::mat4&
     std::size_t last = anchor;  // the last piece merged into this one
     if (to_screen(first.a, a)) {
       joints.clear();
+      // The joint between `last` and `last + 1`, on screen; each merged piece's end becomes
+      // the next joint, so every point is projected once.
       glm::vec2 b;
-      while (last + 1 < count && last + 1 - anchor < limit &&
-             pieces_meet(segments[last], segments[last + 1]) && to_screen(segments[last].b, b)) {
-        joints.push_back(b);  // the joint between `last` and `last + 1`, to be dropped
+      const bool joint_visible = to_screen(segments[last].b, b);
+      while (joint_visible && last + 1 < count && last + 1 - anchor < limit &&
+             pieces_meet(segments[last], segments[last + 1])) {
+        joints.push_back(b);  // to be dropped
         const TrailSegment& next = segments[last + 1];
         glm::vec2 end;
         if (!to_screen(next.b, end)) break;
@@ -258,6 +261,7 @@ void merge_subpixel_pieces(std::vector<TrailSegment>& segments, const glm::mat4&
         }
         if (!fits) break;
         ++last;
+        b = end;
       }
     }
     TrailSegment merged = first;
