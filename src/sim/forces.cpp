@@ -188,7 +188,7 @@ void plan_threaded_scatter(const NeighborList& list, int n, int threads, ForceSc
   plan.range[0] = 0;
   int agent = 0;
   for (int t = 1; t < threads; ++t) {
-    const long target = static_cast<long>(pairs) * t / threads;
+    const int target = range_begin(pairs, t, threads);
     while (agent < n && first[agent] < target) ++agent;
     plan.range[static_cast<std::size_t>(t)] = agent;
   }
@@ -345,9 +345,8 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
       }
     }
     const int threads = omp_get_num_threads(), t = omp_get_thread_num();
-    pair_forces(*list, static_cast<int>(static_cast<long>(pairs) * t / threads),
-                static_cast<int>(static_cast<long>(pairs) * (t + 1) / threads), sx, sy, sz, box,
-                cutoff2, strength, fx, fy, fz);
+    pair_forces(*list, range_begin(pairs, t, threads), range_begin(pairs, t + 1, threads), sx, sy,
+                sz, box, cutoff2, strength, fx, fy, fz);
 #pragma omp barrier
     const int* incident = list->incident();
     const int* first = list->first_incident();

@@ -13,6 +13,11 @@ namespace floc {
 /// Agents from which loops run on several threads.
 inline constexpr int kParallelAgents = 2048;
 
+/// Start of thread t's share of [0, n) split into `threads` contiguous ranges.
+inline int range_begin(int n, int t, int threads) {
+  return static_cast<int>(static_cast<long>(n) * t / threads);
+}
+
 /// Calls body(i) for i in [0, n).
 template <class Body>
 void for_each_agent(int n, Body&& body) {
@@ -33,10 +38,8 @@ void for_each_agent_range(int n, Body&& body) {
   }
 #pragma omp parallel
   {
-    const int threads = omp_get_num_threads(), t = omp_get_thread_num();
-    const long begin = static_cast<long>(n) * t / threads,
-               end = static_cast<long>(n) * (t + 1) / threads;
-    body(static_cast<int>(begin), static_cast<int>(end));
+    const int t = omp_get_thread_num(), threads = omp_get_num_threads();
+    body(range_begin(n, t, threads), range_begin(n, t + 1, threads));
   }
 }
 
@@ -61,10 +64,8 @@ double max_over_agent_ranges(int n, Body&& body) {
   double m = 0;
 #pragma omp parallel reduction(max : m)
   {
-    const int threads = omp_get_num_threads(), t = omp_get_thread_num();
-    const long begin = static_cast<long>(n) * t / threads,
-               end = static_cast<long>(n) * (t + 1) / threads;
-    m = std::max(m, body(static_cast<int>(begin), static_cast<int>(end)));
+    const int t = omp_get_thread_num(), threads = omp_get_num_threads();
+    m = std::max(m, body(range_begin(n, t, threads), range_begin(n, t + 1, threads)));
   }
   return m;
 }
