@@ -123,16 +123,28 @@ Vec3Array hand_scatter(const NeighborList& list, const AgentState& s, double box
   return want;
 }
 
-// The serial path scatters pair forces; the threaded path (N >= 2048) gathers each agent's
-// incident pairs. Both must give the same bits: scatter here by hand and compare.
-TEST(NeighborList, GatherPathEqualsSerialScatterBitwise) {
+// 3000 agents at the paper's density: above kParallelAgents, where lists number slots.
+ModelParams threaded_gas_model() {
   ModelParams m;
   m.agents = 3000;
   m.box = 50 * std::cbrt(m.agents / 200.0);
-  AgentState s = random_gas(m, 5);
+  return m;
+}
+
+// The slot-space list of `s` that the threaded force loop uses (skin 1).
+NeighborList threaded_list(const ModelParams& m, const AgentState& s) {
   NeighborList list;
   list.configure(m.agents, m.box, m.cutoff, 1.0);
   list.build(s.position, true);
+  return list;
+}
+
+// The serial path scatters pair forces; the threaded path (N >= 2048) gathers each agent's
+// incident pairs. Both must give the same bits: scatter here by hand and compare.
+TEST(NeighborList, GatherPathEqualsSerialScatterBitwise) {
+  const ModelParams m = threaded_gas_model();
+  AgentState s = random_gas(m, 5);
+  NeighborList list = threaded_list(m, s);
   Vec3Array got;
   ForceScratch scratch;
   got.resize(m.agents);
@@ -148,13 +160,9 @@ TEST(NeighborList, GatherPathEqualsSerialScatterBitwise) {
 // then scatters on each thread over its own range of agents. On 1, 2 and 3 threads that must
 // give the bits of a plain serial scatter in pair order.
 TEST(NeighborList, RangeScatterOnSortedAgentsEqualsSerialScatterBitwise) {
-  ModelParams m;
-  m.agents = 3000;
-  m.box = 50 * std::cbrt(m.agents / 200.0);
+  const ModelParams m = threaded_gas_model();
   AgentState s = random_gas(m, 7);
-  NeighborList list;
-  list.configure(m.agents, m.box, m.cutoff, 1.0);
-  list.build(s.position, true);
+  NeighborList list = threaded_list(m, s);
   Vec3Array scratch_rows;
   s.position.gather(list.order(), scratch_rows);
   s.velocity.gather(list.order(), scratch_rows);
