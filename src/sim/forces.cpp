@@ -6,6 +6,7 @@
 
 #include <omp.h>
 
+#include "sim/pair_kernel.h"
 #include "sim/parallel.h"
 
 namespace floc {
@@ -63,68 +64,6 @@ void pair_forces(const NeighborList& list, int p0, int p1, const double* px, con
                  double* fy, double* fz) {
   pair_differences(list, p0, p1, px, py, pz, fx, fy, fz);
   forces_from_differences(p0, p1, fx, fy, fz, box, cutoff2, strength);
-}
-
-// Adds the pair forces of agents [a0, a1) to them, in pair order, each agent's sum in
-// registers (its pairs are contiguous, its partners later agents), and scatters the
-// reactions onto the partners below `limit` (those from there on belong to another thread).
-// Pair q's force is f[q - offset].
-__attribute__((optimize("no-tree-vectorize"))) void scatter_agents(
-    const int* __restrict first, const int* __restrict pj, int a0, int a1, int limit, int offset,
-    const double* __restrict fx, const double* __restrict fy, const double* __restrict fz,
-    double* __restrict ax, double* __restrict ay, double* __restrict az) {
-  for (int i = a0; i < a1; ++i) {
-    double sx = ax[i], sy = ay[i], sz = az[i];
-    for (int q = first[i]; q < first[i + 1]; ++q) {
-      const int k = q - offset;
-      sx += fx[k];
-      sy += fy[k];
-      sz += fz[k];
-      const int j = pj[q];
-      if (j < limit) {
-        ax[j] -= fx[k];
-        ay[j] -= fy[k];
-        az[j] -= fz[k];
-      }
-    }
-    ax[i] = sx;
-    ay[i] = sy;
-    az[i] = sz;
-  }
-}
-
-// Agents per block of the pair passes: a block's pair forces (about 4 listed pairs per agent
-// at the paper's density, 24 bytes each) stay in L1 between being computed and added.
-constexpr int kPairBlock = 256;
-
-// The pair forces of agents [a0, a1), in blocks: differences (scalar loads), forces (vector
-// pass), then the scatter, with the reactions onto partners below `limit`. Block by block in
-// agent order is pair order, so the sums are those of one pass over all pairs.
-__attribute__((optimize("no-tree-vectorize"))) void add_pair_forces(
-    const NeighborList& list, int a0, int a1, int limit, const double* __restrict px,
-    const double* __restrict py, const double* __restrict pz, double box, double cutoff2,
-    double strength, Vec3Array& buffer, double* ax, double* ay, double* az) {
-  const int* __restrict pj = list.pair_j();
-  const int* __restrict first = list.first_pair();
-  for (int b0 = a0; b0 < a1; b0 += kPairBlock) {
-    const int b1 = std::min(a1, b0 + kPairBlock);
-    const int q0 = first[b0], count = first[b1] - q0;
-    if (buffer.size() < count) buffer.resize_keep(count + count / 4 + 16);
-    double* __restrict fx = buffer.x.data();
-    double* __restrict fy = buffer.y.data();
-    double* __restrict fz = buffer.z.data();
-    for (int i = b0; i < b1; ++i) {
-      const double xi = px[i], yi = py[i], zi = pz[i];
-      for (int q = first[i]; q < first[i + 1]; ++q) {
-        const int j = pj[q];
-        fx[q - q0] = xi - px[j];
-        fy[q - q0] = yi - py[j];
-        fz[q - q0] = zi - pz[j];
-      }
-    }
-    forces_from_differences(0, count, fx, fy, fz, box, cutoff2, strength);
-    scatter_agents(first, pj, b0, b1, limit, q0, fx, fy, fz, ax, ay, az);
-  }
 }
 
 // The reactions of the pairs listed in cross[c0, c1) (pair indices, increasing), subtracted
@@ -289,9 +228,13 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
   // Serially: a list built for the serial path (N < kParallelAgents), or a slot-space list
   // whose slots are the stored agents, on one thread (the scatter adds in the same order as
   // the gather below, without walking the incident lists).
+  ListedPairs listed{list->first_pair(), list->pair_i(), list->pair_j(), {box, cutoff2, strength}};
   if (!list->slots() || (list->identity_order() && !range_scatter)) {
-    add_pair_forces(*list, 0, n, n, px, py, pz, box, cutoff2, strength, scratch.pair_force, ax, ay,
-                    az);
+    if (scratch.pair_force.empty()) scratch.pair_force.resize(1);
+    scratch.packed_position.reserve_slots(n + 1);
+    scratch.packed_sum.reserve_slots(n + 1);
+    add_listed_pair_forces(listed, 0, n, n, n, position, out, scratch.packed_position,
+                           scratch.packed_sum, scratch.pair_force[0]);
     return;
   }
   // On threads, agents stored in slot order: thread t owns a range of agents holding about
@@ -306,21 +249,30 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
       plan_threaded_scatter(*list, n, threads, scratch);
     if (scratch.buffers.size() < static_cast<std::size_t>(threads))
       scratch.buffers.resize(static_cast<std::size_t>(threads));
+    // One packed position and sum array, shared (each thread writes its own agents' slots and
+    // its own sink); each thread its own block of pair forces.
+    if (scratch.pair_force.size() < static_cast<std::size_t>(threads))
+      scratch.pair_force.resize(static_cast<std::size_t>(threads));
+    scratch.packed_position.reserve_slots(n + threads);
+    scratch.packed_sum.reserve_slots(n + threads);
+    listed.positions_packed = true;
 #pragma omp parallel num_threads(threads)
     {
       const auto t = static_cast<std::size_t>(omp_get_thread_num());
       const int a0 = scratch.range[t], a1 = scratch.range[t + 1];
       propel(a0, a1);
+      pack(position, a0, a1, scratch.packed_position);
       subtract_cross_reactions(*list, scratch.cross.data() + scratch.cross_first[t],
                                scratch.cross_first[t + 1] - scratch.cross_first[t], px, py, pz, box,
                                cutoff2, strength, scratch.buffers[t], ax, ay, az);
-      add_pair_forces(*list, a0, a1, a1, px, py, pz, box, cutoff2, strength, scratch.buffers[t], ax,
-                      ay, az);
+#pragma omp barrier  // every agent's packed position is written
+      add_listed_pair_forces(listed, a0, a1, a1, n + static_cast<int>(t), position, out,
+                             scratch.packed_position, scratch.packed_sum, scratch.pair_force[t]);
     }
     return;
   }
   const int pairs = list->pair_count();
-  Vec3Array& pair_force = scratch.pair_force;
+  Vec3Array& pair_force = scratch.pair_force_soa;
   if (pair_force.size() < pairs) pair_force.resize_keep(pairs + pairs / 4);
   double* fx = pair_force.x.data();
   double* fy = pair_force.y.data();

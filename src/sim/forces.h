@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "sim/neighbor_list.h"
+#include "sim/pair_kernel.h"
 #include "sim/params.h"
 #include "sim/random.h"
 #include "sim/state.h"
@@ -31,7 +32,7 @@ double noise_magnitude(const ModelParams& model, double h);
 
 /// Working space of compute_accelerations, grown as needed.
 struct ForceScratch {
-  Vec3Array pair_force;       ///< pairs x 3
+  Vec3Array pair_force_soa;   ///< pairs x 3 (the gather path)
   Vec3Array sorted_position;  ///< agents x 3, in the neighbour list's slot order
   /// The threaded scatter (agents stored in slot order): thread t owns agents
   /// [range[t], range[t + 1]) and first subtracts the reactions of the pairs of earlier
@@ -40,7 +41,10 @@ struct ForceScratch {
   std::vector<int> range, cross, cross_first;
   long built_for = -1;
   int threads = 0;
-  std::vector<Vec3Array> buffers;  ///< per thread: a block's pair forces
+  std::vector<Vec3Array> buffers;  ///< per thread: the cross pairs' forces
+  /// Packed positions and sums of the pair loop (agents, then one sink slot per thread).
+  Packed3 packed_position, packed_sum;
+  std::vector<Packed3> pair_force;  ///< per thread: a block's pair forces
 };
 
 /// Accelerations a(x, v) of every agent into `out` (N x 3). `list` must be valid for

@@ -1,0 +1,184 @@
+#include "sim/pair_kernel.h"
+
+#include <algorithm>
+#include <cmath>
+
+#if defined(__AVX512F__)
+// GCC 12 warns that the undefined upper lanes its own intrinsics start from
+// (_mm512_undefined_pd) may be used uninitialised; they never are.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <immintrin.h>
+#endif
+
+namespace floc {
+
+void pack(const Vec3Array& from, int a0, int a1, Packed3& to) {
+  const double *x = from.x.data(), *y = from.y.data(), *z = from.z.data();
+  double* out = to.data();
+  for (int i = a0; i < a1; ++i) {
+    double* o = out + 4 * static_cast<std::ptrdiff_t>(i);
+    o[0] = x[i];
+    o[1] = y[i];
+    o[2] = z[i];
+    o[3] = 0;
+  }
+}
+
+void unpack(const Packed3& from, int a0, int a1, Vec3Array& to) {
+  double *x = to.x.data(), *y = to.y.data(), *z = to.z.data();
+  const double* in = from.data();
+  for (int i = a0; i < a1; ++i) {
+    const double* p = in + 4 * static_cast<std::ptrdiff_t>(i);
+    x[i] = p[0];
+    y[i] = p[1];
+    z[i] = p[2];
+  }
+}
+
+namespace {
+
+// One pair, the reference for the vector code: the force on i from j, stored as pair q's
+// and subtracted from slot `j_sum` (j's own, or the sink).
+inline void pair_force(int i, int j, int j_sum, const PairLaw& law, double half, const double* p,
+                       double* g, double* s, int q) {
+  const double* a = p + 4 * static_cast<std::ptrdiff_t>(i);
+  const double* b = p + 4 * static_cast<std::ptrdiff_t>(j);
+  const double dx = minimum_image(a[0] - b[0], law.box, half);
+  const double dy = minimum_image(a[1] - b[1], law.box, half);
+  const double dz = minimum_image(a[2] - b[2], law.box, half);
+  const double r2 = dx * dx + dy * dy + dz * dz;
+  // Beyond R (but inside the list's skin) the force is exactly zero; r2 -> 1 avoids 0/0.
+  const bool inside = r2 < law.cutoff2;
+  const double safe = inside ? r2 : 1.0;
+  const double f = inside ? law.strength / (safe * std::sqrt(safe)) : 0.0;
+  const double fx = f * dx, fy = f * dy, fz = f * dz;
+  double* gq = g + 4 * static_cast<std::ptrdiff_t>(q);
+  gq[0] = fx;
+  gq[1] = fy;
+  gq[2] = fz;
+  double* sj = s + 4 * static_cast<std::ptrdiff_t>(j_sum);
+  sj[0] -= fx;
+  sj[1] -= fy;
+  sj[2] -= fz;
+}
+
+// add_listed_pair_forces() for one block of agents [a0, a1); `force` holds its pairs' forces.
+void add_block(const int* first, const int* pi, const int* pj, int a0, int a1, int limit, int sink,
+               const PairLaw& law, const double* p, double* g, double* s) {
+  const double half = law.box / 2;
+  const int q0 = first[a0], q1 = first[a1];
+  int q = q0;
+#if defined(__AVX512F__)
+  // First every pair's force, and its reaction on the partner: eight pairs at a time, their
+  // eight differences (one 256-bit load per agent) transposed into x, y and z vectors, the
+  // forces computed lane by lane exactly as pair_force() does, transposed back, stored, and
+  // subtracted from the partners one pair after another.
+  const __m512d box = _mm512_set1_pd(law.box), up = _mm512_set1_pd(half),
+                down = _mm512_set1_pd(-half), cutoff2 = _mm512_set1_pd(law.cutoff2),
+                strength = _mm512_set1_pd(law.strength), one = _mm512_set1_pd(1.0),
+                zero = _mm512_setzero_pd();
+  const __m512i lo = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
+  const __m512i hi = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+  auto at = [](const double* base, int k) { return base + 4 * static_cast<std::ptrdiff_t>(k); };
+  for (; q + 8 <= q1; q += 8) {
+    const int* i = pi + q;
+    const int* j = pj + q;
+    __m512d d[4];
+    for (int l = 0; l < 4; ++l) {
+      const __m256d e = _mm256_sub_pd(_mm256_loadu_pd(at(p, i[l])), _mm256_loadu_pd(at(p, j[l])));
+      const __m256d f =
+          _mm256_sub_pd(_mm256_loadu_pd(at(p, i[l + 4])), _mm256_loadu_pd(at(p, j[l + 4])));
+      d[l] = _mm512_insertf64x4(_mm512_castpd256_pd512(e), f, 1);  // lanes l | l + 4
+    }
+    // d[l] = (x y z 0 | x y z 0) of pairs l and l + 4: unpack and permute into x, y, z.
+    const __m512d xz01 = _mm512_unpacklo_pd(d[0], d[1]), y01 = _mm512_unpackhi_pd(d[0], d[1]);
+    const __m512d xz23 = _mm512_unpacklo_pd(d[2], d[3]), y23 = _mm512_unpackhi_pd(d[2], d[3]);
+    __m512d dx = _mm512_permutex2var_pd(xz01, lo, xz23);
+    __m512d dy = _mm512_permutex2var_pd(y01, lo, y23);
+    __m512d dz = _mm512_permutex2var_pd(xz01, hi, xz23);
+    // minimum_image(): d - L above L/2, d + L below -L/2 (exclusive, both from the same d).
+    auto image = [&](__m512d v) {
+      const __mmask8 above = _mm512_cmp_pd_mask(v, up, _CMP_GT_OQ);
+      const __mmask8 below = _mm512_cmp_pd_mask(v, down, _CMP_LT_OQ);
+      const __m512d w = _mm512_mask_sub_pd(v, above, v, box);
+      return _mm512_mask_add_pd(w, below, v, box);
+    };
+    dx = image(dx);
+    dy = image(dy);
+    dz = image(dz);
+    const __m512d r2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                     _mm512_mul_pd(dz, dz));
+    const __mmask8 inside = _mm512_cmp_pd_mask(r2, cutoff2, _CMP_LT_OQ);
+    const __m512d safe = _mm512_mask_blend_pd(inside, one, r2);
+    const __m512d f =
+        _mm512_maskz_div_pd(inside, strength, _mm512_mul_pd(safe, _mm512_sqrt_pd(safe)));
+    const __m512d fx = _mm512_mul_pd(f, dx), fy = _mm512_mul_pd(f, dy), fz = _mm512_mul_pd(f, dz);
+    // Back to one (fx fy fz 0) per pair: g04 = pairs 0 | 4, g26, g15, g37.
+    const __m512d xy_even = _mm512_unpacklo_pd(fx, fy), xy_odd = _mm512_unpackhi_pd(fx, fy);
+    const __m512d z_even = _mm512_unpacklo_pd(fz, zero), z_odd = _mm512_unpackhi_pd(fz, zero);
+    const __m512d g04 = _mm512_permutex2var_pd(xy_even, lo, z_even);
+    const __m512d g26 = _mm512_permutex2var_pd(xy_even, hi, z_even);
+    const __m512d g15 = _mm512_permutex2var_pd(xy_odd, lo, z_odd);
+    const __m512d g37 = _mm512_permutex2var_pd(xy_odd, hi, z_odd);
+    const __m256d pf[8] = {_mm512_castpd512_pd256(g04),    _mm512_castpd512_pd256(g15),
+                           _mm512_castpd512_pd256(g26),    _mm512_castpd512_pd256(g37),
+                           _mm512_extractf64x4_pd(g04, 1), _mm512_extractf64x4_pd(g15, 1),
+                           _mm512_extractf64x4_pd(g26, 1), _mm512_extractf64x4_pd(g37, 1)};
+    for (int l = 0; l < 8; ++l) {
+      _mm256_storeu_pd(g + 4 * static_cast<std::ptrdiff_t>(q - q0 + l), pf[l]);
+      double* sj = s + 4 * static_cast<std::ptrdiff_t>(j[l] < limit ? j[l] : sink);
+      _mm256_storeu_pd(sj, _mm256_sub_pd(_mm256_loadu_pd(sj), pf[l]));
+    }
+  }
+#endif
+  for (; q < q1; ++q)
+    pair_force(pi[q], pj[q], pj[q] < limit ? pj[q] : sink, law, half, p, g, s, q - q0);
+  // Then each agent's own pairs, its sum in registers. Every reaction on agent k comes from a
+  // pair of an earlier agent, so it was already subtracted: k's terms are added in pair order.
+  for (int a = a0; a < a1; ++a) {
+    double* sa = s + 4 * static_cast<std::ptrdiff_t>(a);
+    double sx = sa[0], sy = sa[1], sz = sa[2];
+    for (int k = first[a]; k < first[a + 1]; ++k) {
+      const double* f = g + 4 * static_cast<std::ptrdiff_t>(k - q0);
+      sx += f[0];
+      sy += f[1];
+      sz += f[2];
+    }
+    sa[0] = sx;
+    sa[1] = sy;
+    sa[2] = sz;
+  }
+}
+
+}  // namespace
+
+void add_listed_pair_forces(const ListedPairs& pairs, int a0, int a1, int limit, int sink,
+                            const Vec3Array& position, Vec3Array& out, Packed3& packed_position,
+                            Packed3& packed_sum, Packed3& force) {
+  const int *first = pairs.first, *pj = pairs.pj;
+  // Blocks of agents whose pairs' forces (about 4 pairs per agent at the paper's density,
+  // 32 bytes each) stay in L1/L2 between being computed and added. Block by block is pair
+  // order: a block's reactions land on later agents, before those add their own pairs.
+  // Agents are packed just before a block first reaches them and unpacked as soon as their
+  // block is done, so that only a window of agents around the block is ever packed (in
+  // cache) however large N is.
+  constexpr int kBlock = 256;
+  int packed = a0;  // agents [a0, packed) are packed (positions if !positions_packed, sums)
+  for (int b0 = a0; b0 < a1; b0 += kBlock) {
+    const int b1 = std::min(a1, b0 + kBlock);
+    int reach = b1;
+    for (int q = first[b0]; q < first[b1]; ++q) reach = std::max(reach, pj[q] + 1);
+    if (!pairs.positions_packed && reach > packed) pack(position, packed, reach, packed_position);
+    reach = std::min(reach, limit);
+    if (reach > packed) {
+      pack(out, packed, reach, packed_sum);
+      packed = reach;
+    }
+    force.reserve_slots(first[b1] - first[b0]);
+    add_block(first, pairs.pi, pj, b0, b1, limit, sink, pairs.law, packed_position.data(),
+              force.data(), packed_sum.data());
+    unpack(packed_sum, b0, b1, out);
+  }
+}
+
+}  // namespace floc

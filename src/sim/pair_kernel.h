@@ -1,0 +1,62 @@
+#pragma once
+// The innermost loop of the force evaluation: listed pairs -> forces -> both agents' sums.
+//
+// Agents are packed four doubles each (x, y, z, 0), so one load fetches an agent and one
+// add updates its sum. Pairs run in list order; pair q = (i, j) adds f_q to agent i and
+// subtracts it from agent j (Newton's third law), each agent's sum therefore taking its
+// terms in pair order. f_q = c/m r/|r|^3 for r = x_i - x_j in minimum image, 0 from R on.
+// With AVX-512 eight pairs' forces are computed at once; without, one at a time. Both do
+// the same IEEE operations in the same order, so the sums have the same bits.
+
+#include <cstddef>
+#include <vector>
+
+#include "sim/state.h"
+
+namespace floc {
+
+/// N agents' three-vectors packed as (x, y, z, 0), 32 bytes each, plus `extra` spare slots.
+struct Packed3 {
+  std::vector<double> v;
+  double* data() { return v.data(); }
+  const double* data() const { return v.data(); }
+  void reserve_slots(int slots) {
+    if (v.size() < 4 * static_cast<std::size_t>(slots))
+      v.assign(4 * static_cast<std::size_t>(slots), 0.0);
+  }
+};
+
+/// Copies agents [a0, a1) of `from` into their slots of `to` (already large enough).
+void pack(const Vec3Array& from, int a0, int a1, Packed3& to);
+/// Copies slots [a0, a1) of `from` back into `to`.
+void unpack(const Packed3& from, int a0, int a1, Vec3Array& to);
+
+/// The geometry and strength of the repulsion, c/m r/|r|^3 inside R.
+struct PairLaw {
+  double box = 0;
+  double cutoff2 = 0;   ///< R^2
+  double strength = 0;  ///< c / m
+};
+
+/// A neighbour list's pairs, grouped by first member: agent a's are [first[a], first[a + 1]),
+/// each (pi[q] = a, pj[q] > a).
+struct ListedPairs {
+  const int* first = nullptr;
+  const int* pi = nullptr;
+  const int* pj = nullptr;
+  PairLaw law;
+  /// The caller packed every position the pairs reach already (threads, which share the
+  /// packed positions); otherwise they are packed here as needed.
+  bool positions_packed = false;
+};
+
+/// For the pairs of agents [a0, a1), in pair order: adds f_q to out[a] and subtracts it from
+/// out[pj[q]], or from the scratch slot `sink` when pj[q] >= limit (an agent another thread
+/// owns). `out` holds the sums so far; agents [a0, max(a1, limit)) of it are updated.
+/// The packed arrays need room for every agent the pairs reach and for `sink`; `force` is
+/// working space.
+void add_listed_pair_forces(const ListedPairs& pairs, int a0, int a1, int limit, int sink,
+                            const Vec3Array& position, Vec3Array& out, Packed3& packed_position,
+                            Packed3& packed_sum, Packed3& force);
+
+}  // namespace floc
