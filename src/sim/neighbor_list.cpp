@@ -6,6 +6,11 @@
 #include <cmath>
 #include <stdexcept>
 
+#if defined(__AVX512F__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // see pair_kernel.cpp
+#include <immintrin.h>
+#endif
+
 namespace floc {
 namespace {
 
@@ -59,7 +64,7 @@ void NeighborList::configure(int agents, double box, double cutoff, double skin)
   const double pi = 3.14159265358979323846;
   const double mean = agents * 4.0 / 3.0 * pi * reach_ * reach_ * reach_ / (box * box * box);
   capacity_ = std::min(agents, static_cast<int>(mean) + 16);
-  rows_.assign(static_cast<std::size_t>(agents) * static_cast<std::size_t>(capacity_ + 1), 0);
+  rows_.assign(static_cast<std::size_t>(agents) * static_cast<std::size_t>(capacity_ + kSpill), 0);
 }
 
 void NeighborList::bin(const Vec3Array& p) {
@@ -93,78 +98,112 @@ void NeighborList::build(const Vec3Array& p, bool threaded) {
   slots_ = threaded;
   identity_order_ = false;
   // Threaded: work in slot space, agents numbered in cell order (slot s is agent
-  // cell_agents_[s]), so partners lie close in memory; the positions are copied that way.
-  const double *px = p.x.data(), *py = p.y.data(), *pz = p.z.data();
-  if (slots_) {
-    sorted_.resize(agents_);
-    for (int s = 0; s < agents_; ++s) {
-      const auto a = static_cast<std::size_t>(cell_agents_[static_cast<std::size_t>(s)]);
-      sorted_.x[static_cast<std::size_t>(s)] = p.x[a];
-      sorted_.y[static_cast<std::size_t>(s)] = p.y[a];
-      sorted_.z[static_cast<std::size_t>(s)] = p.z[a];
-    }
-    px = sorted_.x.data();
-    py = sorted_.y.data();
-    pz = sorted_.z.data();
+  // cell_agents_[s]), so partners lie close in memory. Either way the positions are copied
+  // in cell order, so that a cell's members are contiguous for the candidate loop.
+  sorted_.resize(agents_);
+  for (int s = 0; s < agents_; ++s) {
+    const auto a = static_cast<std::size_t>(cell_agents_[static_cast<std::size_t>(s)]);
+    sorted_.x[static_cast<std::size_t>(s)] = p.x[a];
+    sorted_.y[static_cast<std::size_t>(s)] = p.y[a];
+    sorted_.z[static_cast<std::size_t>(s)] = p.z[a];
   }
+  const double* px = slots_ ? sorted_.x.data() : p.x.data();
+  const double* py = slots_ ? sorted_.y.data() : p.y.data();
+  const double* pz = slots_ ? sorted_.z.data() : p.z.data();
+  const double *cx = sorted_.x.data(), *cy = sorted_.y.data(), *cz = sorted_.z.data();
   const double box = box_, half = box_ / 2, reach2 = reach_ * reach_;
   for (;;) {
     // Fills the row of i (an agent, or a slot); returns its length (may exceed the capacity).
+    // The partners of i are the later agents (j > i) within reach in the cells of its
+    // stencil, listed cell by cell in stencil order and, within a cell, in increasing order
+    // (the order of the force sums, so it must not depend on how the loop runs).
     auto fill_row = [&](int i) {
       const auto idx = static_cast<std::size_t>(i);
-      int* out = rows_.data() + idx * static_cast<std::size_t>(capacity_ + 1);
+      int* out = rows_.data() + idx * static_cast<std::size_t>(capacity_ + kSpill);
       const double xi = px[idx], yi = py[idx], zi = pz[idx];
       const int own_cell = cell_of_[slots_ ? static_cast<std::size_t>(cell_agents_[idx]) : idx];
       const int* cells = neighbor_cells_.data() +
                          static_cast<std::size_t>(own_cell) * static_cast<std::size_t>(stencil_);
-      // Only later agents (j > i) are partners: each cell lists its agents in increasing
-      // order, so they are a suffix of the cell's list. Within it, branch-free: whether a
-      // candidate is within reach is as good as random, and mispredicted branches cost more
-      // than the test. Every candidate is written at out[n] and n advances only when it is
-      // kept (slot capacity_ of the row takes the writes past a full row, which is then
-      // redone larger); the kept ones are exactly those, in exactly the order, of a loop
-      // that skips the others.
-      int n = 0;
       const int* members = cell_agents_.data();
+      int n = 0;
+#if defined(__AVX512F__)
+      // Eight members of a cell at a time (masked loads past its end); the kept ones are
+      // compressed, in order, into the row. Writes past a full row land in its spill slots
+      // (the row is then redone larger).
+      const __m512d vx = _mm512_set1_pd(xi), vy = _mm512_set1_pd(yi), vz = _mm512_set1_pd(zi);
+      const __m512d vbox = _mm512_set1_pd(box), up = _mm512_set1_pd(half),
+                    down = _mm512_set1_pd(-half), vreach2 = _mm512_set1_pd(reach2),
+                    zero = _mm512_setzero_pd();
+      const __m256i vi = _mm256_set1_epi32(i), lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+      // minimum_image_select(), lane by lane: (d - (d > L/2 ? L : 0)) + (d < -L/2 ? L : 0).
+      auto image = [&](__m512d d) {
+        const __m512d above =
+            _mm512_mask_blend_pd(_mm512_cmp_pd_mask(d, up, _CMP_GT_OQ), zero, vbox);
+        const __m512d below =
+            _mm512_mask_blend_pd(_mm512_cmp_pd_mask(d, down, _CMP_LT_OQ), zero, vbox);
+        return _mm512_add_pd(_mm512_sub_pd(d, above), below);
+      };
       for (int s = 0; s < stencil_; ++s) {
         const auto cell = static_cast<std::size_t>(cells[s]);
         const int end = cell_start_[cell + 1];
-        const int begin =
-            slots_ ? std::max(cell_start_[cell], i + 1)
-                   : static_cast<int>(
-                         std::upper_bound(members + cell_start_[cell], members + end, i) - members);
-        for (int k = begin; k < end; ++k) {
+        for (int k = cell_start_[cell]; k < end; k += 8) {
+          const __mmask8 live = static_cast<__mmask8>(
+              end - k >= 8 ? 0xff : (1u << static_cast<unsigned>(end - k)) - 1u);
+          const __m512d dx = image(_mm512_sub_pd(vx, _mm512_maskz_loadu_pd(live, cx + k)));
+          const __m512d dy = image(_mm512_sub_pd(vy, _mm512_maskz_loadu_pd(live, cy + k)));
+          const __m512d dz = image(_mm512_sub_pd(vz, _mm512_maskz_loadu_pd(live, cz + k)));
+          const __m512d r2 = _mm512_add_pd(
+              _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+          const __m256i id = slots_ ? _mm256_add_epi32(_mm256_set1_epi32(k), lanes)
+                                    : _mm256_maskz_loadu_epi32(live, members + k);
+          const __mmask8 keep = _mm512_mask_cmp_pd_mask(live, r2, vreach2, _CMP_LT_OQ) &
+                                _mm256_cmpgt_epi32_mask(id, vi);
+          _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + std::min(n, capacity_)),
+                              _mm256_maskz_compress_epi32(keep, id));
+          n += __builtin_popcount(keep);
+        }
+      }
+#else
+      // Branch-free: whether a candidate is within reach is as good as random, and
+      // mispredicted branches cost more than the test. Every candidate is written at out[n]
+      // and n advances only when it is kept (the spill slots take the writes past a full
+      // row, which is then redone larger).
+      for (int s = 0; s < stencil_; ++s) {
+        const auto cell = static_cast<std::size_t>(cells[s]);
+        const int end = cell_start_[cell + 1];
+        for (int k = cell_start_[cell]; k < end; ++k) {
           const int j = slots_ ? k : members[k];
-          const auto jdx = static_cast<std::size_t>(j);
-          const double dx = minimum_image_select(xi - px[jdx], box, half);
-          const double dy = minimum_image_select(yi - py[jdx], box, half);
-          const double dz = minimum_image_select(zi - pz[jdx], box, half);
-          const bool keep = dx * dx + dy * dy + dz * dz < reach2;
+          const double dx = minimum_image_select(xi - cx[k], box, half);
+          const double dy = minimum_image_select(yi - cy[k], box, half);
+          const double dz = minimum_image_select(zi - cz[k], box, half);
+          const bool keep = dx * dx + dy * dy + dz * dz < reach2 && j > i;
           out[std::min(n, capacity_)] = j;
           n += keep ? 1 : 0;
         }
       }
+#endif
       row_count_[idx] = n;
       return static_cast<double>(n);
     };
     const int longest = static_cast<int>(max_over_agents(agents_, fill_row));
     if (longest <= capacity_) break;
     capacity_ = longest + longest / 4 + 4;
-    rows_.assign(static_cast<std::size_t>(agents_) * static_cast<std::size_t>(capacity_ + 1), 0);
+    rows_.assign(static_cast<std::size_t>(agents_) * static_cast<std::size_t>(capacity_ + kSpill),
+                 0);
   }
-  pair_i_.clear();
-  pair_j_.clear();
   first_pair_.resize(static_cast<std::size_t>(agents_) + 1);
+  first_pair_[0] = 0;
+  for (std::size_t i = 0; i < static_cast<std::size_t>(agents_); ++i)
+    first_pair_[i + 1] = first_pair_[i] + row_count_[i];
+  pair_i_.resize(static_cast<std::size_t>(first_pair_.back()));
+  pair_j_.resize(static_cast<std::size_t>(first_pair_.back()));
   for (int i = 0; i < agents_; ++i) {
     const auto idx = static_cast<std::size_t>(i);
-    first_pair_[idx] = static_cast<int>(pair_i_.size());
-    const int* row = rows_.data() + idx * static_cast<std::size_t>(capacity_ + 1);
-    for (int k = 0; k < row_count_[idx]; ++k) {
-      pair_i_.push_back(i);
-      pair_j_.push_back(row[k]);
-    }
+    const int* row = rows_.data() + idx * static_cast<std::size_t>(capacity_ + kSpill);
+    const auto at = static_cast<std::size_t>(first_pair_[idx]);
+    std::copy(row, row + row_count_[idx], pair_j_.begin() + static_cast<std::ptrdiff_t>(at));
+    std::fill_n(pair_i_.begin() + static_cast<std::ptrdiff_t>(at), row_count_[idx], i);
   }
-  first_pair_.back() = static_cast<int>(pair_i_.size());
   if (!slots_) return;
   // Counting sort of the pair ends by agent, visiting pairs in order: each agent's list is
   // in increasing pair order, the order in which the serial scatter adds them.

@@ -58,7 +58,9 @@ class NeighborList {
   int agents_ = 0;
   double box_ = 0, reach_ = 0, skin_ = 0;
   int cells_per_side_ = 1;
-  int capacity_ = 0;  // row stride of rows_
+  int capacity_ = 0;  // longest row rows_ holds
+  // Spare slots after each row: the build writes up to 8 entries past a full row.
+  static constexpr int kSpill = 8;
   long builds_ = 0;
   std::vector<int> rows_;             // agents x capacity_: partners j > i of each i
   std::vector<int> row_count_;        // agents
@@ -66,7 +68,7 @@ class NeighborList {
   std::vector<int> first_pair_;       // agents + 1
   bool slots_ = false;
   bool identity_order_ = false;
-  Vec3Array sorted_;                 // build positions in slot order
+  Vec3Array sorted_;                 // build positions in cell (slot) order
   std::vector<int> incident_;        // 2 x pairs
   std::vector<int> first_incident_;  // agents + 1
   std::vector<int> cell_of_;         // agents

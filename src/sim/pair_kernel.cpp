@@ -11,11 +11,59 @@
 #endif
 
 namespace floc {
+namespace {
+
+#if defined(__AVX512F__)
+// Eight packed records (x y z w) <-> three vectors of eight x, y, z.
+//   to_lanes: r[l] = records l and l + 4 side by side (l = 0..3).
+//   from_lanes: the records 0..7 (w = 0).
+struct Transpose8 {
+  const __m512i lo = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
+  const __m512i hi = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+
+  void to_lanes(const __m512d r[4], __m512d& x, __m512d& y, __m512d& z) const {
+    const __m512d xz01 = _mm512_unpacklo_pd(r[0], r[1]), y01 = _mm512_unpackhi_pd(r[0], r[1]);
+    const __m512d xz23 = _mm512_unpacklo_pd(r[2], r[3]), y23 = _mm512_unpackhi_pd(r[2], r[3]);
+    x = _mm512_permutex2var_pd(xz01, lo, xz23);
+    y = _mm512_permutex2var_pd(y01, lo, y23);
+    z = _mm512_permutex2var_pd(xz01, hi, xz23);
+  }
+  void from_lanes(__m512d x, __m512d y, __m512d z, __m256d out[8]) const {
+    const __m512d zero = _mm512_setzero_pd();
+    const __m512d xy_even = _mm512_unpacklo_pd(x, y), xy_odd = _mm512_unpackhi_pd(x, y);
+    const __m512d z_even = _mm512_unpacklo_pd(z, zero), z_odd = _mm512_unpackhi_pd(z, zero);
+    const __m512d g04 = _mm512_permutex2var_pd(xy_even, lo, z_even);
+    const __m512d g26 = _mm512_permutex2var_pd(xy_even, hi, z_even);
+    const __m512d g15 = _mm512_permutex2var_pd(xy_odd, lo, z_odd);
+    const __m512d g37 = _mm512_permutex2var_pd(xy_odd, hi, z_odd);
+    out[0] = _mm512_castpd512_pd256(g04);
+    out[1] = _mm512_castpd512_pd256(g15);
+    out[2] = _mm512_castpd512_pd256(g26);
+    out[3] = _mm512_castpd512_pd256(g37);
+    out[4] = _mm512_extractf64x4_pd(g04, 1);
+    out[5] = _mm512_extractf64x4_pd(g15, 1);
+    out[6] = _mm512_extractf64x4_pd(g26, 1);
+    out[7] = _mm512_extractf64x4_pd(g37, 1);
+  }
+};
+#endif
+
+}  // namespace
 
 void pack(const Vec3Array& from, int a0, int a1, Packed3& to) {
   const double *x = from.x.data(), *y = from.y.data(), *z = from.z.data();
   double* out = to.data();
-  for (int i = a0; i < a1; ++i) {
+  int i = a0;
+#if defined(__AVX512F__)
+  const Transpose8 t;
+  for (; i + 8 <= a1; i += 8) {
+    __m256d r[8];
+    t.from_lanes(_mm512_loadu_pd(x + i), _mm512_loadu_pd(y + i), _mm512_loadu_pd(z + i), r);
+    for (int l = 0; l < 8; ++l)
+      _mm256_storeu_pd(out + 4 * static_cast<std::ptrdiff_t>(i + l), r[l]);
+  }
+#endif
+  for (; i < a1; ++i) {
     double* o = out + 4 * static_cast<std::ptrdiff_t>(i);
     o[0] = x[i];
     o[1] = y[i];
@@ -27,7 +75,23 @@ void pack(const Vec3Array& from, int a0, int a1, Packed3& to) {
 void unpack(const Packed3& from, int a0, int a1, Vec3Array& to) {
   double *x = to.x.data(), *y = to.y.data(), *z = to.z.data();
   const double* in = from.data();
-  for (int i = a0; i < a1; ++i) {
+  int i = a0;
+#if defined(__AVX512F__)
+  const Transpose8 t;
+  for (; i + 8 <= a1; i += 8) {
+    const double* p = in + 4 * static_cast<std::ptrdiff_t>(i);
+    __m512d r[4];
+    for (int l = 0; l < 4; ++l)
+      r[l] = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_loadu_pd(p + 4 * l)),
+                                _mm256_loadu_pd(p + 4 * (l + 4)), 1);
+    __m512d vx, vy, vz;
+    t.to_lanes(r, vx, vy, vz);
+    _mm512_storeu_pd(x + i, vx);
+    _mm512_storeu_pd(y + i, vy);
+    _mm512_storeu_pd(z + i, vz);
+  }
+#endif
+  for (; i < a1; ++i) {
     const double* p = in + 4 * static_cast<std::ptrdiff_t>(i);
     x[i] = p[0];
     y[i] = p[1];
@@ -75,10 +139,8 @@ void add_block(const int* first, const int* pi, const int* pj, int a0, int a1, i
   // subtracted from the partners one pair after another.
   const __m512d box = _mm512_set1_pd(law.box), up = _mm512_set1_pd(half),
                 down = _mm512_set1_pd(-half), cutoff2 = _mm512_set1_pd(law.cutoff2),
-                strength = _mm512_set1_pd(law.strength), one = _mm512_set1_pd(1.0),
-                zero = _mm512_setzero_pd();
-  const __m512i lo = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
-  const __m512i hi = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+                strength = _mm512_set1_pd(law.strength), one = _mm512_set1_pd(1.0);
+  const Transpose8 t;
   auto at = [](const double* base, int k) { return base + 4 * static_cast<std::ptrdiff_t>(k); };
   for (; q + 8 <= q1; q += 8) {
     const int* i = pi + q;
@@ -90,12 +152,8 @@ void add_block(const int* first, const int* pi, const int* pj, int a0, int a1, i
           _mm256_sub_pd(_mm256_loadu_pd(at(p, i[l + 4])), _mm256_loadu_pd(at(p, j[l + 4])));
       d[l] = _mm512_insertf64x4(_mm512_castpd256_pd512(e), f, 1);  // lanes l | l + 4
     }
-    // d[l] = (x y z 0 | x y z 0) of pairs l and l + 4: unpack and permute into x, y, z.
-    const __m512d xz01 = _mm512_unpacklo_pd(d[0], d[1]), y01 = _mm512_unpackhi_pd(d[0], d[1]);
-    const __m512d xz23 = _mm512_unpacklo_pd(d[2], d[3]), y23 = _mm512_unpackhi_pd(d[2], d[3]);
-    __m512d dx = _mm512_permutex2var_pd(xz01, lo, xz23);
-    __m512d dy = _mm512_permutex2var_pd(y01, lo, y23);
-    __m512d dz = _mm512_permutex2var_pd(xz01, hi, xz23);
+    __m512d dx, dy, dz;
+    t.to_lanes(d, dx, dy, dz);
     // minimum_image(): d - L above L/2, d + L below -L/2 (exclusive, both from the same d).
     auto image = [&](__m512d v) {
       const __mmask8 above = _mm512_cmp_pd_mask(v, up, _CMP_GT_OQ);
@@ -113,17 +171,8 @@ void add_block(const int* first, const int* pi, const int* pj, int a0, int a1, i
     const __m512d f =
         _mm512_maskz_div_pd(inside, strength, _mm512_mul_pd(safe, _mm512_sqrt_pd(safe)));
     const __m512d fx = _mm512_mul_pd(f, dx), fy = _mm512_mul_pd(f, dy), fz = _mm512_mul_pd(f, dz);
-    // Back to one (fx fy fz 0) per pair: g04 = pairs 0 | 4, g26, g15, g37.
-    const __m512d xy_even = _mm512_unpacklo_pd(fx, fy), xy_odd = _mm512_unpackhi_pd(fx, fy);
-    const __m512d z_even = _mm512_unpacklo_pd(fz, zero), z_odd = _mm512_unpackhi_pd(fz, zero);
-    const __m512d g04 = _mm512_permutex2var_pd(xy_even, lo, z_even);
-    const __m512d g26 = _mm512_permutex2var_pd(xy_even, hi, z_even);
-    const __m512d g15 = _mm512_permutex2var_pd(xy_odd, lo, z_odd);
-    const __m512d g37 = _mm512_permutex2var_pd(xy_odd, hi, z_odd);
-    const __m256d pf[8] = {_mm512_castpd512_pd256(g04),    _mm512_castpd512_pd256(g15),
-                           _mm512_castpd512_pd256(g26),    _mm512_castpd512_pd256(g37),
-                           _mm512_extractf64x4_pd(g04, 1), _mm512_extractf64x4_pd(g15, 1),
-                           _mm512_extractf64x4_pd(g26, 1), _mm512_extractf64x4_pd(g37, 1)};
+    __m256d pf[8];  // back to one (fx fy fz 0) per pair
+    t.from_lanes(fx, fy, fz, pf);
     for (int l = 0; l < 8; ++l) {
       _mm256_storeu_pd(g + 4 * static_cast<std::ptrdiff_t>(q - q0 + l), pf[l]);
       double* sj = s + 4 * static_cast<std::ptrdiff_t>(j[l] < limit ? j[l] : sink);
