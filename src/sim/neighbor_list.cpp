@@ -2,6 +2,8 @@
 
 #include "sim/parallel.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -107,85 +109,102 @@ void NeighborList::build(const Vec3Array& p, bool threaded) {
     sorted_.y[static_cast<std::size_t>(s)] = p.y[a];
     sorted_.z[static_cast<std::size_t>(s)] = p.z[a];
   }
-  const double* px = slots_ ? sorted_.x.data() : p.x.data();
-  const double* py = slots_ ? sorted_.y.data() : p.y.data();
-  const double* pz = slots_ ? sorted_.z.data() : p.z.data();
   const double *cx = sorted_.x.data(), *cy = sorted_.y.data(), *cz = sorted_.z.data();
   const double box = box_, half = box_ / 2, reach2 = reach_ * reach_;
+  const int cells = static_cast<int>(cell_start_.size()) - 1;
+  int most = 0;  // the most agents in one cell
+  for (int c = 0; c < cells; ++c)
+    most = std::max(most, cell_start_[static_cast<std::size_t>(c) + 1] -
+                              cell_start_[static_cast<std::size_t>(c)]);
+  const auto room = static_cast<std::size_t>(stencil_) * static_cast<std::size_t>(most) + 8;
+  candidates_.resize(static_cast<std::size_t>(omp_get_max_threads()));
+  for (Candidates& c : candidates_) c.resize(room);
   for (;;) {
-    // Fills the row of i (an agent, or a slot); returns its length (may exceed the capacity).
-    // The partners of i are the later agents (j > i) within reach in the cells of its
-    // stencil, listed cell by cell in stencil order and, within a cell, in increasing order
-    // (the order of the force sums, so it must not depend on how the loop runs).
-    auto fill_row = [&](int i) {
-      const auto idx = static_cast<std::size_t>(i);
-      int* out = rows_.data() + idx * static_cast<std::size_t>(capacity_ + kSpill);
-      const double xi = px[idx], yi = py[idx], zi = pz[idx];
-      const int own_cell = cell_of_[slots_ ? static_cast<std::size_t>(cell_agents_[idx]) : idx];
-      const int* cells = neighbor_cells_.data() +
-                         static_cast<std::size_t>(own_cell) * static_cast<std::size_t>(stencil_);
+    // The rows of the agents of one cell. The partners of agent (or slot) i are the later
+    // agents (j > i) within reach in the cells of its stencil, listed cell by cell in
+    // stencil order and, within a cell, in increasing order (the order of the force sums,
+    // so it must not depend on how the loop runs). The stencil's members are copied once
+    // per cell into one contiguous list of candidates, which each member's row then scans.
+    // Returns the longest row (which may exceed the capacity).
+    auto fill_cell = [&](int cell) {
+      const auto c = static_cast<std::size_t>(cell);
+      if (cell_start_[c] == cell_start_[c + 1]) return 0.0;
+      Candidates& cand = candidates_[static_cast<std::size_t>(omp_get_thread_num())];
       const int* members = cell_agents_.data();
-      int n = 0;
-#if defined(__AVX512F__)
-      // Eight members of a cell at a time (masked loads past its end); the kept ones are
-      // compressed, in order, into the row. Writes past a full row land in its spill slots
-      // (the row is then redone larger).
-      const __m512d vx = _mm512_set1_pd(xi), vy = _mm512_set1_pd(yi), vz = _mm512_set1_pd(zi);
-      const __m512d vbox = _mm512_set1_pd(box), up = _mm512_set1_pd(half),
-                    down = _mm512_set1_pd(-half), vreach2 = _mm512_set1_pd(reach2),
-                    zero = _mm512_setzero_pd();
-      const __m256i vi = _mm256_set1_epi32(i), lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-      // minimum_image_select(), lane by lane: (d - (d > L/2 ? L : 0)) + (d < -L/2 ? L : 0).
-      auto image = [&](__m512d d) {
-        const __m512d above =
-            _mm512_mask_blend_pd(_mm512_cmp_pd_mask(d, up, _CMP_GT_OQ), zero, vbox);
-        const __m512d below =
-            _mm512_mask_blend_pd(_mm512_cmp_pd_mask(d, down, _CMP_LT_OQ), zero, vbox);
-        return _mm512_add_pd(_mm512_sub_pd(d, above), below);
-      };
+      int m = 0;
+      const int* stencil = neighbor_cells_.data() + c * static_cast<std::size_t>(stencil_);
       for (int s = 0; s < stencil_; ++s) {
-        const auto cell = static_cast<std::size_t>(cells[s]);
-        const int end = cell_start_[cell + 1];
-        for (int k = cell_start_[cell]; k < end; k += 8) {
-          const __mmask8 live = static_cast<__mmask8>(
-              end - k >= 8 ? 0xff : (1u << static_cast<unsigned>(end - k)) - 1u);
-          const __m512d dx = image(_mm512_sub_pd(vx, _mm512_maskz_loadu_pd(live, cx + k)));
-          const __m512d dy = image(_mm512_sub_pd(vy, _mm512_maskz_loadu_pd(live, cy + k)));
-          const __m512d dz = image(_mm512_sub_pd(vz, _mm512_maskz_loadu_pd(live, cz + k)));
+        const auto other = static_cast<std::size_t>(stencil[s]);
+        for (int k = cell_start_[other]; k < cell_start_[other + 1]; ++k, ++m) {
+          const auto at = static_cast<std::size_t>(m);
+          cand.x[at] = cx[k];
+          cand.y[at] = cy[k];
+          cand.z[at] = cz[k];
+          cand.id[at] = slots_ ? k : members[k];
+        }
+      }
+      int longest = 0;
+      for (int k0 = cell_start_[c]; k0 < cell_start_[c + 1]; ++k0) {
+        const int i = slots_ ? k0 : members[k0];
+        const auto idx = static_cast<std::size_t>(i);
+        int* out = rows_.data() + idx * static_cast<std::size_t>(capacity_ + kSpill);
+        const double xi = cx[k0], yi = cy[k0], zi = cz[k0];
+        int n = 0;
+        int t = 0;
+#if defined(__AVX512F__)
+        // Eight candidates at a time (masked loads past the end); the kept ones are
+        // compressed, in order, into the row. Writes past a full row land in its spill
+        // slots (the row is then redone larger).
+        const __m512d vx = _mm512_set1_pd(xi), vy = _mm512_set1_pd(yi), vz = _mm512_set1_pd(zi);
+        const __m512d vbox = _mm512_set1_pd(box), up = _mm512_set1_pd(half),
+                      down = _mm512_set1_pd(-half), vreach2 = _mm512_set1_pd(reach2),
+                      zero = _mm512_setzero_pd();
+        const __m256i vi = _mm256_set1_epi32(i);
+        // minimum_image_select(), lane by lane: (d - (d > L/2 ? L : 0)) + (d < -L/2 ? L : 0).
+        auto image = [&](__m512d d) {
+          const __m512d above =
+              _mm512_mask_blend_pd(_mm512_cmp_pd_mask(d, up, _CMP_GT_OQ), zero, vbox);
+          const __m512d below =
+              _mm512_mask_blend_pd(_mm512_cmp_pd_mask(d, down, _CMP_LT_OQ), zero, vbox);
+          return _mm512_add_pd(_mm512_sub_pd(d, above), below);
+        };
+        for (; t < m; t += 8) {
+          const __mmask8 live =
+              static_cast<__mmask8>(m - t >= 8 ? 0xff : (1u << static_cast<unsigned>(m - t)) - 1u);
+          const auto at = static_cast<std::size_t>(t);
+          const __m512d dx = image(_mm512_sub_pd(vx, _mm512_maskz_loadu_pd(live, &cand.x[at])));
+          const __m512d dy = image(_mm512_sub_pd(vy, _mm512_maskz_loadu_pd(live, &cand.y[at])));
+          const __m512d dz = image(_mm512_sub_pd(vz, _mm512_maskz_loadu_pd(live, &cand.z[at])));
           const __m512d r2 = _mm512_add_pd(
               _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
-          const __m256i id = slots_ ? _mm256_add_epi32(_mm256_set1_epi32(k), lanes)
-                                    : _mm256_maskz_loadu_epi32(live, members + k);
+          const __m256i id = _mm256_maskz_loadu_epi32(live, &cand.id[at]);
           const __mmask8 keep = _mm512_mask_cmp_pd_mask(live, r2, vreach2, _CMP_LT_OQ) &
                                 _mm256_cmpgt_epi32_mask(id, vi);
           _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + std::min(n, capacity_)),
                               _mm256_maskz_compress_epi32(keep, id));
           n += __builtin_popcount(keep);
         }
-      }
-#else
-      // Branch-free: whether a candidate is within reach is as good as random, and
-      // mispredicted branches cost more than the test. Every candidate is written at out[n]
-      // and n advances only when it is kept (the spill slots take the writes past a full
-      // row, which is then redone larger).
-      for (int s = 0; s < stencil_; ++s) {
-        const auto cell = static_cast<std::size_t>(cells[s]);
-        const int end = cell_start_[cell + 1];
-        for (int k = cell_start_[cell]; k < end; ++k) {
-          const int j = slots_ ? k : members[k];
-          const double dx = minimum_image_select(xi - cx[k], box, half);
-          const double dy = minimum_image_select(yi - cy[k], box, half);
-          const double dz = minimum_image_select(zi - cz[k], box, half);
+#endif
+        // Branch-free: whether a candidate is within reach is as good as random, and
+        // mispredicted branches cost more than the test. Every candidate is written at
+        // out[n] and n advances only when it is kept (the spill slots take the writes past
+        // a full row, which is then redone larger).
+        for (; t < m; ++t) {
+          const auto at = static_cast<std::size_t>(t);
+          const double dx = minimum_image_select(xi - cand.x[at], box, half);
+          const double dy = minimum_image_select(yi - cand.y[at], box, half);
+          const double dz = minimum_image_select(zi - cand.z[at], box, half);
+          const int j = cand.id[at];
           const bool keep = dx * dx + dy * dy + dz * dz < reach2 && j > i;
           out[std::min(n, capacity_)] = j;
           n += keep ? 1 : 0;
         }
+        row_count_[idx] = n;
+        longest = std::max(longest, n);
       }
-#endif
-      row_count_[idx] = n;
-      return static_cast<double>(n);
+      return static_cast<double>(longest);
     };
-    const int longest = static_cast<int>(max_over_agents(agents_, fill_row));
+    const int longest = static_cast<int>(max_over_agents(cells, fill_cell));
     if (longest <= capacity_) break;
     capacity_ = longest + longest / 4 + 4;
     rows_.assign(static_cast<std::size_t>(agents_) * static_cast<std::size_t>(capacity_ + kSpill),

@@ -75,6 +75,18 @@ class NeighborList {
   std::vector<int> cell_start_;      // cells + 1, counting sort offsets
   std::vector<int> cell_agents_;     // agents, sorted by cell then index
   std::vector<int> neighbor_cells_;  // cells x stencil_, each cell's distinct neighbours
+  // One cell's stencil members, in stencil order: positions and agent (or slot) numbers.
+  struct Candidates {
+    std::vector<double> x, y, z;
+    std::vector<int> id;
+    void resize(std::size_t n) {
+      x.resize(n);
+      y.resize(n);
+      z.resize(n);
+      id.resize(n);
+    }
+  };
+  std::vector<Candidates> candidates_;  // per thread
   int stencil_ = 27;
 };
 
