@@ -5,6 +5,12 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <omp.h>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <vector>
+
 #include "sim/forces.h"
 #include "sim/random.h"
 #include "sim_test_util.h"
@@ -199,6 +205,62 @@ TEST(NeighborList, FewCellsPerSideCountEachPairOnce) {
     EXPECT_EQ(list.pair_count(), 1);
     EXPECT_EQ(list.first_incident()[2] - list.first_incident()[0], 2);
     EXPECT_EQ(found, 1) << "box " << box << " cells " << list.cells_per_side();
+  }
+}
+
+// The order of each row is part of the results (it is the order of the force sums), so it is
+// pinned down here, recomputed independently: the cells of the agent's 3 x 3 x 3 stencil in
+// (dz, dy, dx) order, each cell once, and in each cell the later agents within reach in
+// increasing index order.
+TEST(NeighborList, RowsListPartnersInStencilThenIndexOrder) {
+  const double box = 50, reach = 11;
+  for (int n : {200, 1500}) {
+    const double side_box = box * std::cbrt(n / 200.0);
+    AgentState s = test::empty_state(n);
+    for (int i = 0; i < n; ++i) {
+      const auto u = uniform2(5, 1, static_cast<std::uint32_t>(i), RandomPurpose::kPlacement, 0);
+      const auto w = uniform2(5, 1, static_cast<std::uint32_t>(i), RandomPurpose::kPlacement, 1);
+      test::set_agent(s, i, u[0] * side_box, u[1] * side_box, w[0] * side_box, 0, 0, 0);
+    }
+    NeighborList list;
+    list.configure(n, side_box, 10, 1);
+    list.build(s.position, false);
+    const int side = list.cells_per_side();
+    auto coord = [&](double x) {
+      return std::min(side - 1, static_cast<int>(x * side / side_box));
+    };
+    auto cell_of = [&](int i) {
+      const auto k = static_cast<std::size_t>(i);
+      return std::array<int, 3>{coord(s.position.x[k]), coord(s.position.y[k]),
+                                coord(s.position.z[k])};
+    };
+    std::vector<int> want;
+    for (int i = 0; i < n; ++i) {
+      const auto c = cell_of(i);
+      std::vector<std::array<int, 3>> seen;
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const std::array<int, 3> o{(c[0] + dx + side) % side, (c[1] + dy + side) % side,
+                                       (c[2] + dz + side) % side};
+            if (std::find(seen.begin(), seen.end(), o) != seen.end()) continue;
+            seen.push_back(o);
+            for (int j = i + 1; j < n; ++j) {
+              if (cell_of(j) != o) continue;
+              const auto a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
+              const double half = side_box / 2;
+              const double ex = minimum_image(s.position.x[a] - s.position.x[b], side_box, half);
+              const double ey = minimum_image(s.position.y[a] - s.position.y[b], side_box, half);
+              const double ez = minimum_image(s.position.z[a] - s.position.z[b], side_box, half);
+              if (ex * ex + ey * ey + ez * ez < reach * reach) want.push_back(j);
+            }
+          }
+      const std::vector<int> got(list.pair_j() + list.first_pair()[i],
+                                 list.pair_j() + list.first_pair()[i + 1]);
+      const std::vector<int> expected(want.begin(), want.end());
+      ASSERT_EQ(got, expected) << "row of agent " << i << " of " << n;
+      want.clear();
+    }
   }
 }
 
