@@ -66,35 +66,6 @@ void pair_forces(const NeighborList& list, int p0, int p1, const double* px, con
   forces_from_differences(p0, p1, fx, fy, fz, box, cutoff2, strength);
 }
 
-// The reactions of the pairs listed in cross[c0, c1) (pair indices, increasing), subtracted
-// from their second members; the forces are computed here, with the same operations as in
-// add_pair_forces, so they have the same bits as where their first member's thread adds them.
-__attribute__((optimize("no-tree-vectorize"))) void subtract_cross_reactions(
-    const NeighborList& list, const int* cross, int count, const double* __restrict px,
-    const double* __restrict py, const double* __restrict pz, double box, double cutoff2,
-    double strength, Vec3Array& buffer, double* __restrict ax, double* __restrict ay,
-    double* __restrict az) {
-  const int* __restrict pi = list.pair_i();
-  const int* __restrict pj = list.pair_j();
-  if (buffer.size() < count) buffer.resize_keep(count + count / 4 + 16);
-  double* __restrict fx = buffer.x.data();
-  double* __restrict fy = buffer.y.data();
-  double* __restrict fz = buffer.z.data();
-  for (int e = 0; e < count; ++e) {
-    const int q = cross[e], i = pi[q], j = pj[q];
-    fx[e] = px[i] - px[j];
-    fy[e] = py[i] - py[j];
-    fz[e] = pz[i] - pz[j];
-  }
-  forces_from_differences(0, count, fx, fy, fz, box, cutoff2, strength);
-  for (int e = 0; e < count; ++e) {
-    const int j = pj[cross[e]];
-    ax[j] -= fx[e];
-    ay[j] -= fy[e];
-    az[j] -= fz[e];
-  }
-}
-
 // No cutoff: every other agent, in index order, nearest image.
 inline void repulsion_all_pairs(int i, int n, const double* px, const double* py, const double* pz,
                                 double box, double strength, double& ax, double& ay, double& az) {
@@ -148,12 +119,16 @@ void plan_threaded_scatter(const NeighborList& list, int n, int threads, ForceSc
   for (int t = 0; t < threads; ++t)
     plan.cross_first[static_cast<std::size_t>(t) + 1] +=
         plan.cross_first[static_cast<std::size_t>(t)];
-  plan.cross.resize(static_cast<std::size_t>(plan.cross_first.back()));
+  plan.cross_i.resize(static_cast<std::size_t>(plan.cross_first.back()));
+  plan.cross_j.resize(static_cast<std::size_t>(plan.cross_first.back()));
   std::vector<int> fill(plan.cross_first.begin(), plan.cross_first.end() - 1);
   for (int q = 0; q < pairs; ++q) {
     const int tj = owner[static_cast<std::size_t>(pj[q])];
-    if (owner[static_cast<std::size_t>(pi[q])] != tj)
-      plan.cross[static_cast<std::size_t>(fill[static_cast<std::size_t>(tj)]++)] = q;
+    if (owner[static_cast<std::size_t>(pi[q])] != tj) {
+      const auto e = static_cast<std::size_t>(fill[static_cast<std::size_t>(tj)]++);
+      plan.cross_i[e] = pi[q];
+      plan.cross_j[e] = pj[q];
+    }
   }
   plan.built_for = list.builds();
   plan.threads = threads;
@@ -231,8 +206,8 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
   ListedPairs listed{list->first_pair(), list->pair_i(), list->pair_j(), {box, cutoff2, strength}};
   if (!list->slots() || (list->identity_order() && !range_scatter)) {
     if (scratch.pair_force.empty()) scratch.pair_force.resize(1);
-    scratch.packed_position.reserve_slots(n + 1);
-    scratch.packed_sum.reserve_slots(n + 1);
+    scratch.packed_position.reserve_slots(n + 8);
+    scratch.packed_sum.reserve_slots(n + 8);
     add_listed_pair_forces(listed, 0, n, n, n, position, out, scratch.packed_position,
                            scratch.packed_sum, scratch.pair_force[0]);
     return;
@@ -247,26 +222,26 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
     const int threads = omp_get_max_threads();
     if (scratch.built_for != list->builds() || scratch.threads != threads)
       plan_threaded_scatter(*list, n, threads, scratch);
-    if (scratch.buffers.size() < static_cast<std::size_t>(threads))
-      scratch.buffers.resize(static_cast<std::size_t>(threads));
     // One packed position and sum array, shared (each thread writes its own agents' slots and
     // its own sink); each thread its own block of pair forces.
     if (scratch.pair_force.size() < static_cast<std::size_t>(threads))
       scratch.pair_force.resize(static_cast<std::size_t>(threads));
-    scratch.packed_position.reserve_slots(n + threads);
-    scratch.packed_sum.reserve_slots(n + threads);
-    listed.positions_packed = true;
+    scratch.packed_position.reserve_slots(n + 8 * threads);
+    scratch.packed_sum.reserve_slots(n + 8 * threads);
+    listed.packed = true;
 #pragma omp parallel num_threads(threads)
     {
       const auto t = static_cast<std::size_t>(omp_get_thread_num());
       const int a0 = scratch.range[t], a1 = scratch.range[t + 1];
       propel(a0, a1);
       pack(position, a0, a1, scratch.packed_position);
-      subtract_cross_reactions(*list, scratch.cross.data() + scratch.cross_first[t],
-                               scratch.cross_first[t + 1] - scratch.cross_first[t], px, py, pz, box,
-                               cutoff2, strength, scratch.buffers[t], ax, ay, az);
+      pack(out, a0, a1, scratch.packed_sum);
 #pragma omp barrier  // every agent's packed position is written
-      add_listed_pair_forces(listed, a0, a1, a1, n + static_cast<int>(t), position, out,
+      const int c0 = scratch.cross_first[t];
+      subtract_reactions(scratch.cross_i.data() + c0, scratch.cross_j.data() + c0,
+                         scratch.cross_first[t + 1] - c0, listed.law, scratch.packed_position,
+                         scratch.packed_sum, scratch.pair_force[t]);
+      add_listed_pair_forces(listed, a0, a1, a1, n + 8 * static_cast<int>(t), position, out,
                              scratch.packed_position, scratch.packed_sum, scratch.pair_force[t]);
     }
     return;

@@ -36,13 +36,12 @@ struct ForceScratch {
   Vec3Array sorted_position;  ///< agents x 3, in the neighbour list's slot order
   /// The threaded scatter (agents stored in slot order): thread t owns agents
   /// [range[t], range[t + 1]) and first subtracts the reactions of the pairs of earlier
-  /// ranges that reach into its own, cross[cross_first[t] ..], in pair order. Valid for the list
-  /// build `built_for` on `threads` threads.
-  std::vector<int> range, cross, cross_first;
+  /// ranges that reach into its own, (cross_i[e], cross_j[e]) from e = cross_first[t] on, in
+  /// pair order. Valid for the list build `built_for` on `threads` threads.
+  std::vector<int> range, cross_i, cross_j, cross_first;
   long built_for = -1;
   int threads = 0;
-  std::vector<Vec3Array> buffers;  ///< per thread: the cross pairs' forces
-  /// Packed positions and sums of the pair loop (agents, then one sink slot per thread).
+  /// Packed positions and sums of the pair loop (agents, then 8 sink slots per thread).
   Packed3 packed_position, packed_sum;
   std::vector<Packed3> pair_force;  ///< per thread: a block's pair forces
 };

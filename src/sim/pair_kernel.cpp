@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #if defined(__AVX512F__)
 // GCC 12 warns that the undefined upper lanes its own intrinsics start from
@@ -126,11 +127,13 @@ inline void pair_force(int i, int j, int j_sum, const PairLaw& law, double half,
   sj[2] -= fz;
 }
 
-// add_listed_pair_forces() for one block of agents [a0, a1); `force` holds its pairs' forces.
-void add_block(const int* first, const int* pi, const int* pj, int a0, int a1, int limit, int sink,
-               const PairLaw& law, const double* p, double* g, double* s) {
+// The forces of pairs [q0, q1) of (pi, pj), stored at g (pair q at g + 4 (q - q0)) and
+// subtracted from their second members' sums, or from a sink slot when the second member is
+// `limit` or later (lane l of a group of eight uses sink + l, so that these subtractions do
+// not wait on each other).
+void forces_and_reactions(const int* pi, const int* pj, int q0, int q1, int limit, int sink,
+                          const PairLaw& law, const double* p, double* g, double* s) {
   const double half = law.box / 2;
-  const int q0 = first[a0], q1 = first[a1];
   int q = q0;
 #if defined(__AVX512F__)
   // First every pair's force, and its reaction on the partner: eight pairs at a time, their
@@ -175,13 +178,20 @@ void add_block(const int* first, const int* pi, const int* pj, int a0, int a1, i
     t.from_lanes(fx, fy, fz, pf);
     for (int l = 0; l < 8; ++l) {
       _mm256_storeu_pd(g + 4 * static_cast<std::ptrdiff_t>(q - q0 + l), pf[l]);
-      double* sj = s + 4 * static_cast<std::ptrdiff_t>(j[l] < limit ? j[l] : sink);
+      double* sj = s + 4 * static_cast<std::ptrdiff_t>(j[l] < limit ? j[l] : sink + l);
       _mm256_storeu_pd(sj, _mm256_sub_pd(_mm256_loadu_pd(sj), pf[l]));
     }
   }
 #endif
   for (; q < q1; ++q)
     pair_force(pi[q], pj[q], pj[q] < limit ? pj[q] : sink, law, half, p, g, s, q - q0);
+}
+
+// add_listed_pair_forces() for one block of agents [a0, a1); `g` holds its pairs' forces.
+void add_block(const int* first, const int* pi, const int* pj, int a0, int a1, int limit, int sink,
+               const PairLaw& law, const double* p, double* g, double* s) {
+  const int q0 = first[a0];
+  forces_and_reactions(pi, pj, q0, first[a1], limit, sink, law, p, g, s);
   // Then each agent's own pairs, its sum in registers. Every reaction on agent k comes from a
   // pair of an earlier agent, so it was already subtracted: k's terms are added in pair order.
   for (int a = a0; a < a1; ++a) {
@@ -212,22 +222,30 @@ void add_listed_pair_forces(const ListedPairs& pairs, int a0, int a1, int limit,
   // block is done, so that only a window of agents around the block is ever packed (in
   // cache) however large N is.
   constexpr int kBlock = 256;
-  int packed = a0;  // agents [a0, packed) are packed (positions if !positions_packed, sums)
+  int packed = a0;  // agents [a0, packed) are packed (when the caller has not)
   for (int b0 = a0; b0 < a1; b0 += kBlock) {
     const int b1 = std::min(a1, b0 + kBlock);
-    int reach = b1;
-    for (int q = first[b0]; q < first[b1]; ++q) reach = std::max(reach, pj[q] + 1);
-    if (!pairs.positions_packed && reach > packed) pack(position, packed, reach, packed_position);
-    reach = std::min(reach, limit);
-    if (reach > packed) {
-      pack(out, packed, reach, packed_sum);
-      packed = reach;
+    if (!pairs.packed) {
+      int reach = b1;
+      for (int q = first[b0]; q < first[b1]; ++q) reach = std::max(reach, pj[q] + 1);
+      if (reach > packed) {
+        pack(position, packed, reach, packed_position);
+        pack(out, packed, std::min(reach, limit), packed_sum);
+        packed = reach;
+      }
     }
     force.reserve_slots(first[b1] - first[b0]);
     add_block(first, pairs.pi, pj, b0, b1, limit, sink, pairs.law, packed_position.data(),
               force.data(), packed_sum.data());
     unpack(packed_sum, b0, b1, out);
   }
+}
+
+void subtract_reactions(const int* pi, const int* pj, int count, const PairLaw& law,
+                        const Packed3& packed_position, Packed3& packed_sum, Packed3& force) {
+  force.reserve_slots(count);
+  forces_and_reactions(pi, pj, 0, count, std::numeric_limits<int>::max(), 0, law,
+                       packed_position.data(), force.data(), packed_sum.data());
 }
 
 }  // namespace floc
