@@ -94,28 +94,44 @@ inline void repulsion_all_pairs(int i, int n, const double* px, const double* py
 void plan_threaded_scatter(const NeighborList& list, int n, int threads, ForceScratch& plan) {
   const int pairs = list.pair_count();
   const int* first = list.first_pair();
-  plan.range.assign(static_cast<std::size_t>(threads) + 1, n);
-  plan.range[0] = 0;
-  int agent = 0;
-  for (int t = 1; t < threads; ++t) {
-    const int target = range_begin(pairs, t, threads);
-    while (agent < n && first[agent] < target) ++agent;
-    plan.range[static_cast<std::size_t>(t)] = agent;
-  }
-  // Owner of each agent, then the pairs whose second member lies in a later range.
-  std::vector<int> owner(static_cast<std::size_t>(n));
-  for (int t = 0; t < threads; ++t)
-    for (int a = plan.range[static_cast<std::size_t>(t)];
-         a < plan.range[static_cast<std::size_t>(t) + 1]; ++a)
-      owner[static_cast<std::size_t>(a)] = t;
   const int* pi = list.pair_i();
   const int* pj = list.pair_j();
-  plan.cross_first.assign(static_cast<std::size_t>(threads) + 1, 0);
-  for (int q = 0; q < pairs; ++q) {
-    const int tj = owner[static_cast<std::size_t>(pj[q])];
-    if (owner[static_cast<std::size_t>(pi[q])] != tj)
-      ++plan.cross_first[static_cast<std::size_t>(tj) + 1];
-  }
+  std::vector<int> owner(static_cast<std::size_t>(n));
+  // Splits the agents where the running pair count reaches each thread's share; counts the
+  // pairs whose second member lies in a later range than the first (each costs its second
+  // member's thread about what an own pair costs).
+  auto split = [&](const std::vector<double>& share) {
+    plan.range.assign(static_cast<std::size_t>(threads) + 1, n);
+    plan.range[0] = 0;
+    int agent = 0;
+    double target = 0;
+    for (int t = 1; t < threads; ++t) {
+      target += share[static_cast<std::size_t>(t) - 1];
+      while (agent < n && first[agent] < target) ++agent;
+      plan.range[static_cast<std::size_t>(t)] = agent;
+    }
+    for (int t = 0; t < threads; ++t)
+      for (int a = plan.range[static_cast<std::size_t>(t)];
+           a < plan.range[static_cast<std::size_t>(t) + 1]; ++a)
+        owner[static_cast<std::size_t>(a)] = t;
+    plan.cross_first.assign(static_cast<std::size_t>(threads) + 1, 0);
+    for (int q = 0; q < pairs; ++q) {
+      const int tj = owner[static_cast<std::size_t>(pj[q])];
+      if (owner[static_cast<std::size_t>(pi[q])] != tj)
+        ++plan.cross_first[static_cast<std::size_t>(tj) + 1];
+    }
+  };
+  // Equal pair counts first; then own pairs + crossing pairs made equal (the crossing
+  // counts barely move with the boundaries, so one correction suffices).
+  std::vector<double> share(static_cast<std::size_t>(threads),
+                            static_cast<double>(pairs) / threads);
+  split(share);
+  double crossing = 0;
+  for (int t = 0; t < threads; ++t) crossing += plan.cross_first[static_cast<std::size_t>(t) + 1];
+  for (int t = 0; t < threads; ++t)
+    share[static_cast<std::size_t>(t)] = std::max(
+        0.0, (pairs + crossing) / threads - plan.cross_first[static_cast<std::size_t>(t) + 1]);
+  split(share);
   for (int t = 0; t < threads; ++t)
     plan.cross_first[static_cast<std::size_t>(t) + 1] +=
         plan.cross_first[static_cast<std::size_t>(t)];
@@ -134,20 +150,14 @@ void plan_threaded_scatter(const NeighborList& list, int n, int threads, ForceSc
   plan.threads = threads;
 }
 
-}  // namespace
-
-void compute_accelerations(const ModelParams& model, const NeighborList* list,
-                           const Vec3Array& position, const Vec3Array& velocity, Vec3Array& heading,
-                           const NoiseDraw& noise, Vec3Array& out, ForceScratch& scratch) {
-  const int n = position.size();
-  const double box = model.box, cutoff2 = model.cutoff * model.cutoff;
-  const double strength = model.repulsion / model.mass;
+// Self-propulsion and the noise kick of agents [a0, a1): the first terms of their sums.
+// Self-propulsion changes only the speed, along the current heading; written with selects
+// rather than branches, `omp simd` (the arrays do not overlap), so the loop vectorises:
+// elementwise IEEE operations, the same bits at any width.
+void propel(const ModelParams& model, const Vec3Array& velocity, Vec3Array& heading,
+            const NoiseDraw& noise, Vec3Array& out, int a0, int a1) {
   const double inv_tau = 1.0 / model.relaxation_time, v0 = model.speed;
   const double noise_scale = noise.magnitude / model.mass;
-  const double *px = position.x.data(), *py = position.y.data(), *pz = position.z.data();
-
-  // Self-propulsion changes only the speed, along the current heading. Written with
-  // selects rather than branches so the loop vectorises.
   double* __restrict hx = heading.x.data();
   double* __restrict hy = heading.y.data();
   double* __restrict hz = heading.z.data();
@@ -157,42 +167,105 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
   double* __restrict ax = out.x.data();
   double* __restrict ay = out.y.data();
   double* __restrict az = out.z.data();
-  // Self-propulsion and the noise kick of agents [a0, a1): the first terms of their sums.
-  // The first loop is `omp simd`: the arrays do not overlap (captured by reference, the
-  // pointers lose their __restrict); elementwise IEEE operations, the same bits at any width.
-  auto propel = [&](int a0, int a1) {
 #pragma omp simd
-    for (int i = a0; i < a1; ++i) {
-      const double vx = vxs[i], vy = vys[i], vz = vzs[i];
-      const double speed = std::sqrt(vx * vx + vy * vy + vz * vz);
-      const bool moving = speed > 0;  // a stopped agent keeps its previous heading
-      const double inv_speed = 1 / (moving ? speed : 1.0);
-      const double ux = moving ? vx * inv_speed : hx[i];
-      const double uy = moving ? vy * inv_speed : hy[i];
-      const double uz = moving ? vz * inv_speed : hz[i];
-      hx[i] = ux;
-      hy[i] = uy;
-      hz[i] = uz;
-      const double relax = (v0 - speed) * inv_tau;
-      ax[i] = ux * relax;
-      ay[i] = uy * relax;
-      az[i] = uz * relax;
-    }
-    if (noise_scale == 0) return;
-    for (int i = a0; i < a1; ++i) {
-      const int id = noise.ids != nullptr ? noise.ids[i] : i;
-      const auto u =
-          unit_vector(noise.seed, noise.step, static_cast<std::uint32_t>(id), noise.purpose);
-      ax[i] += noise_scale * u[0];
-      ay[i] += noise_scale * u[1];
-      az[i] += noise_scale * u[2];
-    }
-  };
-  // On threads with the agents stored in slot order, each thread does this for its own range
-  // inside the force loop's parallel region (one fork and join less per evaluation).
-  const bool range_scatter =
-      list != nullptr && strength != 0 && list->identity_order() && omp_get_max_threads() > 1;
-  if (!range_scatter) for_each_agent_range(n, propel);
+  for (int i = a0; i < a1; ++i) {
+    const double vx = vxs[i], vy = vys[i], vz = vzs[i];
+    const double speed = std::sqrt(vx * vx + vy * vy + vz * vz);
+    const bool moving = speed > 0;  // a stopped agent keeps its previous heading
+    const double inv_speed = 1 / (moving ? speed : 1.0);
+    const double ux = moving ? vx * inv_speed : hx[i];
+    const double uy = moving ? vy * inv_speed : hy[i];
+    const double uz = moving ? vz * inv_speed : hz[i];
+    hx[i] = ux;
+    hy[i] = uy;
+    hz[i] = uz;
+    const double relax = (v0 - speed) * inv_tau;
+    ax[i] = ux * relax;
+    ay[i] = uy * relax;
+    az[i] = uz * relax;
+  }
+  if (noise_scale == 0) return;
+  for (int i = a0; i < a1; ++i) {
+    const int id = noise.ids != nullptr ? noise.ids[i] : i;
+    const auto u =
+        unit_vector(noise.seed, noise.step, static_cast<std::uint32_t>(id), noise.purpose);
+    ax[i] += noise_scale * u[0];
+    ay[i] += noise_scale * u[1];
+    az[i] += noise_scale * u[2];
+  }
+}
+
+PairLaw pair_law(const ModelParams& model) {
+  return {model.box, model.cutoff * model.cutoff, model.repulsion / model.mass};
+}
+
+}  // namespace
+
+bool prepare_thread_accelerations(const ModelParams& model, const NeighborList* list, int n,
+                                  int threads, ForceScratch& scratch) {
+  if (list == nullptr || model.repulsion == 0 || !list->identity_order() || threads < 2)
+    return false;
+  if (scratch.built_for != list->builds() || scratch.threads != threads)
+    plan_threaded_scatter(*list, n, threads, scratch);
+  // One packed sum array, shared (each thread writes its own agents' slots and its own
+  // sinks); each thread its own packed positions (of every agent it reads: no thread waits
+  // for another) and block of pair forces.
+  if (scratch.pair_force.size() < static_cast<std::size_t>(threads)) {
+    scratch.pair_force.resize(static_cast<std::size_t>(threads));
+    scratch.packed_position.resize(static_cast<std::size_t>(threads));
+  }
+  for (Packed3& p : scratch.packed_position) p.reserve_slots(n);
+  scratch.packed_sum.reserve_slots(n + 8 * threads);
+  return true;
+}
+
+void thread_accelerations(const ModelParams& model, const NeighborList& list,
+                          const Vec3Array& position, const Vec3Array& velocity, Vec3Array& heading,
+                          const NoiseDraw& noise, Vec3Array& out, ForceScratch& scratch, int t) {
+  // Thread t owns a range of agents holding about its share of the pairs. It starts their
+  // sums, subtracts the reactions of the pairs of earlier ranges that reach into its own
+  // (computing those few forces itself, with the same operations), then adds its own pairs
+  // as the serial loop does, the reactions on later ranges left to their owners. No thread
+  // writes another's agents or waits for another; every agent gets the serial loop's sum,
+  // in its order.
+  const int n = position.size();
+  const auto k = static_cast<std::size_t>(t);
+  const int a0 = scratch.range[k], a1 = scratch.range[k + 1];
+  propel(model, velocity, heading, noise, out, a0, a1);
+  const ListedPairs listed{list.first_pair(), list.pair_i(), list.pair_j(), pair_law(model)};
+  Packed3& packed_position = scratch.packed_position[k];
+  pack(position, a0, a1, packed_position);
+  pack(out, a0, a1, scratch.packed_sum);
+  const int c0 = scratch.cross_first[k], crossing = scratch.cross_first[k + 1] - c0;
+  pack_agents(position, scratch.cross_i.data() + c0, crossing, packed_position);
+  subtract_reactions(scratch.cross_i.data() + c0, scratch.cross_j.data() + c0, crossing, listed.law,
+                     packed_position, scratch.packed_sum, scratch.pair_force[k]);
+  add_listed_pair_forces(listed, a0, a1, a1, n + 8 * t, a1, position, out, packed_position,
+                         scratch.packed_sum, scratch.pair_force[k]);
+}
+
+void compute_accelerations(const ModelParams& model, const NeighborList* list,
+                           const Vec3Array& position, const Vec3Array& velocity, Vec3Array& heading,
+                           const NoiseDraw& noise, Vec3Array& out, ForceScratch& scratch) {
+  const int n = position.size();
+  const double box = model.box, cutoff2 = model.cutoff * model.cutoff;
+  const double strength = model.repulsion / model.mass;
+  const double *px = position.x.data(), *py = position.y.data(), *pz = position.z.data();
+
+  // On threads with the agents stored in slot order, each thread does everything for its own
+  // range in one parallel region.
+  const int threads = omp_get_max_threads();
+  if (prepare_thread_accelerations(model, list, n, threads, scratch)) {
+#pragma omp parallel num_threads(threads)
+    thread_accelerations(model, *list, position, velocity, heading, noise, out, scratch,
+                         omp_get_thread_num());
+    return;
+  }
+  for_each_agent_range(
+      n, [&](int a0, int a1) { propel(model, velocity, heading, noise, out, a0, a1); });
+  double* ax = out.x.data();
+  double* ay = out.y.data();
+  double* az = out.z.data();
   if (strength != 0 && list == nullptr)
     for_each_agent(n, [&](int i) {
       repulsion_all_pairs(i, n, px, py, pz, box, strength, ax[i], ay[i], az[i]);
@@ -204,46 +277,13 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
   // whose slots are the stored agents, on one thread (the scatter adds in the same order as
   // the gather below, without walking the incident lists).
   ListedPairs listed{list->first_pair(), list->pair_i(), list->pair_j(), {box, cutoff2, strength}};
-  if (!list->slots() || (list->identity_order() && !range_scatter)) {
+  if (!list->slots() || list->identity_order()) {
     if (scratch.pair_force.empty()) scratch.pair_force.resize(1);
-    scratch.packed_position.reserve_slots(n + 8);
+    if (scratch.packed_position.empty()) scratch.packed_position.resize(1);
+    scratch.packed_position[0].reserve_slots(n + 8);
     scratch.packed_sum.reserve_slots(n + 8);
-    add_listed_pair_forces(listed, 0, n, n, n, position, out, scratch.packed_position,
+    add_listed_pair_forces(listed, 0, n, n, n, 0, position, out, scratch.packed_position[0],
                            scratch.packed_sum, scratch.pair_force[0]);
-    return;
-  }
-  // On threads, agents stored in slot order: thread t owns a range of agents holding about
-  // 1/threads of the pairs. It starts their sums, subtracts the reactions of the pairs of
-  // earlier ranges that reach into its own (computing those few forces itself), then adds
-  // its own pairs as the serial loop does, the reactions on later ranges left to their
-  // owners. No thread writes another's agents and no barrier is needed; every agent gets
-  // the serial loop's sum, in its order.
-  if (range_scatter) {
-    const int threads = omp_get_max_threads();
-    if (scratch.built_for != list->builds() || scratch.threads != threads)
-      plan_threaded_scatter(*list, n, threads, scratch);
-    // One packed position and sum array, shared (each thread writes its own agents' slots and
-    // its own sink); each thread its own block of pair forces.
-    if (scratch.pair_force.size() < static_cast<std::size_t>(threads))
-      scratch.pair_force.resize(static_cast<std::size_t>(threads));
-    scratch.packed_position.reserve_slots(n + 8 * threads);
-    scratch.packed_sum.reserve_slots(n + 8 * threads);
-    listed.packed = true;
-#pragma omp parallel num_threads(threads)
-    {
-      const auto t = static_cast<std::size_t>(omp_get_thread_num());
-      const int a0 = scratch.range[t], a1 = scratch.range[t + 1];
-      propel(a0, a1);
-      pack(position, a0, a1, scratch.packed_position);
-      pack(out, a0, a1, scratch.packed_sum);
-#pragma omp barrier  // every agent's packed position is written
-      const int c0 = scratch.cross_first[t];
-      subtract_reactions(scratch.cross_i.data() + c0, scratch.cross_j.data() + c0,
-                         scratch.cross_first[t + 1] - c0, listed.law, scratch.packed_position,
-                         scratch.packed_sum, scratch.pair_force[t]);
-      add_listed_pair_forces(listed, a0, a1, a1, n + 8 * static_cast<int>(t), position, out,
-                             scratch.packed_position, scratch.packed_sum, scratch.pair_force[t]);
-    }
     return;
   }
   const int pairs = list->pair_count();
@@ -271,9 +311,9 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
         sorted.z[static_cast<std::size_t>(k)] = pz[order[k]];
       }
     }
-    const int threads = omp_get_num_threads(), t = omp_get_thread_num();
-    pair_forces(*list, range_begin(pairs, t, threads), range_begin(pairs, t + 1, threads), sx, sy,
-                sz, box, cutoff2, strength, fx, fy, fz);
+    const int team = omp_get_num_threads(), t = omp_get_thread_num();
+    pair_forces(*list, range_begin(pairs, t, team), range_begin(pairs, t + 1, team), sx, sy, sz,
+                box, cutoff2, strength, fx, fy, fz);
 #pragma omp barrier
     const int* incident = list->incident();
     const int* first = list->first_incident();

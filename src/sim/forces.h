@@ -41,8 +41,10 @@ struct ForceScratch {
   std::vector<int> range, cross_i, cross_j, cross_first;
   long built_for = -1;
   int threads = 0;
-  /// Packed positions and sums of the pair loop (agents, then 8 sink slots per thread).
-  Packed3 packed_position, packed_sum;
+  /// Packed positions (per thread) and sums (agents, then 8 sink slots per thread) of the
+  /// pair loop.
+  std::vector<Packed3> packed_position;
+  Packed3 packed_sum;
   std::vector<Packed3> pair_force;  ///< per thread: a block's pair forces
 };
 
@@ -51,5 +53,19 @@ struct ForceScratch {
 void compute_accelerations(const ModelParams& model, const NeighborList* list,
                            const Vec3Array& position, const Vec3Array& velocity, Vec3Array& heading,
                            const NoiseDraw& noise, Vec3Array& out, ForceScratch& scratch);
+
+/// The threaded form of compute_accelerations(), for callers that run a whole step in one
+/// parallel region: readies `scratch` for `threads` threads, or returns false when that
+/// path does not apply (no list or no repulsion, agents not stored in the list's slot order,
+/// or one thread): then call compute_accelerations().
+bool prepare_thread_accelerations(const ModelParams& model, const NeighborList* list, int n,
+                                  int threads, ForceScratch& scratch);
+
+/// Thread t's share of compute_accelerations() (after prepare_thread_accelerations(), by
+/// every thread of a region of that many threads): `out` and `heading` of the agents of
+/// range t, [scratch.range[t], scratch.range[t + 1]). Reads every agent's position.
+void thread_accelerations(const ModelParams& model, const NeighborList& list,
+                          const Vec3Array& position, const Vec3Array& velocity, Vec3Array& heading,
+                          const NoiseDraw& noise, Vec3Array& out, ForceScratch& scratch, int t);
 
 }  // namespace floc

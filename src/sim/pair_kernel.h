@@ -45,20 +45,20 @@ struct ListedPairs {
   const int* pi = nullptr;
   const int* pj = nullptr;
   PairLaw law;
-  /// The caller packed every position the pairs reach, and the sums of agents [a0, a1),
-  /// already (threads, which share the packed arrays); otherwise they are packed here as
-  /// needed.
-  bool packed = false;
 };
 
 /// For the pairs of agents [a0, a1), in pair order: adds f_q to out[a] and subtracts it from
 /// out[pj[q]], or from the scratch slots [sink, sink + 8) when pj[q] >= limit (an agent
 /// another thread owns). `out` holds the sums so far; agents [a0, max(a1, limit)) of it are
-/// updated. The packed arrays need room for every agent the pairs reach and for the sink
-/// slots; `force` is working space.
+/// updated. Agents [a0, packed_to) are packed already (position, and sum from out); the
+/// others are packed as the pairs first reach them. The packed arrays need room for every
+/// agent the pairs reach and for the sink slots; `force` is working space.
 void add_listed_pair_forces(const ListedPairs& pairs, int a0, int a1, int limit, int sink,
-                            const Vec3Array& position, Vec3Array& out, Packed3& packed_position,
-                            Packed3& packed_sum, Packed3& force);
+                            int packed_to, const Vec3Array& position, Vec3Array& out,
+                            Packed3& packed_position, Packed3& packed_sum, Packed3& force);
+
+/// Packs the agents ids[0 .. count) of `from` into their slots of `to`.
+void pack_agents(const Vec3Array& from, const int* ids, int count, Packed3& to);
 
 /// The reactions of `count` pairs (pi[e], pj[e]), in order: their forces subtracted from
 /// packed_sum[pj[e]], exactly as add_listed_pair_forces() subtracts them (the same bits).

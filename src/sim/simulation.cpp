@@ -5,6 +5,8 @@
 #include <limits>
 #include <sstream>
 
+#include <omp.h>
+
 #include "sim/forces.h"
 #include "sim/parallel.h"
 #include "sim/random.h"
@@ -318,6 +320,37 @@ void Simulation::step_once(bool noise_on) {
   const int* ids = id_.empty() ? nullptr : id_.data();
   NoiseDraw noise{noise_on ? noise_magnitude(model, first_h) : 0.0, config_.start.seed, step_,
                   midpoint ? RandomPurpose::kNoiseHalf : RandomPurpose::kNoiseFull, ids};
+  NoiseDraw full{noise_on ? noise_magnitude(model, dt) : 0.0, config_.start.seed, step_,
+                 RandomPurpose::kNoiseFull, ids};
+  const int threads = omp_get_max_threads();
+  double vmax2 = 0;
+  if (midpoint && evaluations_ > 0 && n >= kParallelAgents &&
+      prepare_thread_accelerations(model, list, n, threads, scratch_)) {
+    // Large systems on threads: the whole midpoint step in one parallel region, each thread
+    // on its own range of agents throughout (the same operations on the same values as the
+    // passes below, so the same bits). Only the second evaluation reads other threads'
+    // agents (their midpoint positions), hence the one barrier.
+    Vec3Array& start_slot = history_start_.write_slot(evaluations_);
+    const Vec3Array& a0 = history_start_.delayed(evaluations_);
+    Vec3Array& mid_slot = history_mid_.write_slot(evaluations_);
+    const Vec3Array& a_mid = history_mid_.delayed(evaluations_);
+    double vmid2 = 0;
+#pragma omp parallel num_threads(threads) reduction(max : vmid2, vmax2)
+    {
+      const int t = omp_get_thread_num();
+      const int i0 = scratch_.range[static_cast<std::size_t>(t)];
+      const int i1 = scratch_.range[static_cast<std::size_t>(t) + 1];
+      thread_accelerations(model, list_, pos, vel, state_.heading, noise, start_slot, scratch_, t);
+      vmid2 = midpoint_state(i0, i1, first_h, box, pos, vel, a0, mid_position_, mid_velocity_);
+#pragma omp barrier
+      thread_accelerations(model, list_, mid_position_, mid_velocity_, state_.heading, full,
+                           mid_slot, scratch_, t);
+      vmax2 = full_step(i0, i1, dt, box, mid_velocity_, a_mid, pos, vel);
+    }
+    displacement_bound_ += dt * std::sqrt(vmid2);
+    finish_step(vmax2);
+    return;
+  }
   compute_accelerations(model, list, pos, vel, state_.heading, noise,
                         history_start_.write_slot(evaluations_), scratch_);
   if (evaluations_ == 0) history_start_.fill_from_first();
@@ -327,24 +360,29 @@ void Simulation::step_once(bool noise_on) {
   const Vec3Array* drive = &vel;
   const Vec3Array* kick = &a0;
   if (midpoint) {
-    const double vmax2 = max_over_agent_ranges(n, [&](int i0, int i1) {
+    const double vmid2 = max_over_agent_ranges(n, [&](int i0, int i1) {
       return midpoint_state(i0, i1, first_h, box, pos, vel, a0, mid_position_, mid_velocity_);
     });
-    NoiseDraw full{noise_on ? noise_magnitude(model, dt) : 0.0, config_.start.seed, step_,
-                   RandomPurpose::kNoiseFull, ids};
     compute_accelerations(model, list, mid_position_, mid_velocity_, state_.heading, full,
                           history_mid_.write_slot(evaluations_), scratch_);
     if (evaluations_ == 0) history_mid_.fill_from_first();
     kick = &history_mid_.delayed(evaluations_);
     drive = &mid_velocity_;
-    displacement_bound_ += dt * std::sqrt(vmax2);
+    displacement_bound_ += dt * std::sqrt(vmid2);
   } else {
     displacement_bound_ += dt * max_speed_;
   }
 
   // The largest |v'|^2, or infinity when some agent became non-finite.
-  const double vmax2 = max_over_agent_ranges(
+  vmax2 = max_over_agent_ranges(
       n, [&](int i0, int i1) { return full_step(i0, i1, dt, box, *drive, *kick, pos, vel); });
+  finish_step(vmax2);
+}
+
+void Simulation::finish_step(double vmax2) {
+  const double box = config_.model.box;
+  Vec3Array& pos = state_.position;
+  Vec3Array& vel = state_.velocity;
   ++evaluations_;
   ++step_;
   agent_order_valid_ = false;

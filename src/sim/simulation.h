@@ -71,6 +71,9 @@ class Simulation {
 
  private:
   void step_once(bool noise_on);
+  /// The end of a step: the clock, the largest speed, and the rare repairs when `vmax2`
+  /// (the largest |v'|^2 of the step) is not finite.
+  void finish_step(double vmax2);
   void ensure_list(double reach_needed);
   void sort_agents_by_cell();
   StepStatus check_finite() const;
