@@ -73,6 +73,18 @@ void pack(const Vec3Array& from, int a0, int a1, Packed3& to) {
   }
 }
 
+void pack_agents(const Vec3Array& from, const int* ids, int count, Packed3& to) {
+  double* out = to.data();
+  for (int e = 0; e < count; ++e) {
+    const auto i = static_cast<std::size_t>(ids[e]);
+    double* o = out + 4 * i;
+    o[0] = from.x[i];
+    o[1] = from.y[i];
+    o[2] = from.z[i];
+    o[3] = 0;
+  }
+}
+
 void unpack(const Packed3& from, int a0, int a1, Vec3Array& to) {
   double *x = to.x.data(), *y = to.y.data(), *z = to.z.data();
   const double* in = from.data();
@@ -212,8 +224,8 @@ void add_block(const int* first, const int* pi, const int* pj, int a0, int a1, i
 }  // namespace
 
 void add_listed_pair_forces(const ListedPairs& pairs, int a0, int a1, int limit, int sink,
-                            const Vec3Array& position, Vec3Array& out, Packed3& packed_position,
-                            Packed3& packed_sum, Packed3& force) {
+                            int packed_to, const Vec3Array& position, Vec3Array& out,
+                            Packed3& packed_position, Packed3& packed_sum, Packed3& force) {
   const int *first = pairs.first, *pj = pairs.pj;
   // Blocks of agents whose pairs' forces (about 4 pairs per agent at the paper's density,
   // 32 bytes each) stay in L1/L2 between being computed and added. Block by block is pair
@@ -222,17 +234,15 @@ void add_listed_pair_forces(const ListedPairs& pairs, int a0, int a1, int limit,
   // block is done, so that only a window of agents around the block is ever packed (in
   // cache) however large N is.
   constexpr int kBlock = 256;
-  int packed = a0;  // agents [a0, packed) are packed (when the caller has not)
+  int packed = std::max(a0, packed_to);  // agents [a0, packed) are packed
   for (int b0 = a0; b0 < a1; b0 += kBlock) {
     const int b1 = std::min(a1, b0 + kBlock);
-    if (!pairs.packed) {
-      int reach = b1;
-      for (int q = first[b0]; q < first[b1]; ++q) reach = std::max(reach, pj[q] + 1);
-      if (reach > packed) {
-        pack(position, packed, reach, packed_position);
-        pack(out, packed, std::min(reach, limit), packed_sum);
-        packed = reach;
-      }
+    int reach = b1;
+    for (int q = first[b0]; q < first[b1]; ++q) reach = std::max(reach, pj[q] + 1);
+    if (reach > packed) {
+      pack(position, packed, reach, packed_position);
+      pack(out, packed, std::min(reach, limit), packed_sum);
+      packed = reach;
     }
     force.reserve_slots(first[b1] - first[b0]);
     add_block(first, pairs.pi, pj, b0, b1, limit, sink, pairs.law, packed_position.data(),

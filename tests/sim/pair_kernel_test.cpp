@@ -108,7 +108,8 @@ TEST(PairKernel, EqualsOnePairAtATimeBitwise) {
       Packed3 packed_position, packed_sum, force;
       packed_position.reserve_slots(n + 8);  // and 8 sink slots
       packed_sum.reserve_slots(n + 8);
-      add_listed_pair_forces(listed, 0, a1, limit, n, p, got, packed_position, packed_sum, force);
+      add_listed_pair_forces(listed, 0, a1, limit, n, 0, p, got, packed_position, packed_sum,
+                             force);
       SCOPED_TRACE("n = " + std::to_string(n) + ", limit = " + std::to_string(limit) +
                    ", pairs = " + std::to_string(l.pi.size()));
       EXPECT_TRUE(same_bits(want.x, got.x));
