@@ -301,6 +301,8 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
   const double* sx = identity ? px : sorted.x.data();
   const double* sy = identity ? py : sorted.y.data();
   const double* sz = identity ? pz : sorted.z.data();
+  const int* incident = list->incident();  // made here, not by the threads below
+  const int* first = list->first_incident();
 #pragma omp parallel
   {
     if (!identity) {
@@ -315,8 +317,6 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
     pair_forces(*list, range_begin(pairs, t, team), range_begin(pairs, t + 1, team), sx, sy, sz,
                 box, cutoff2, strength, fx, fy, fz);
 #pragma omp barrier
-    const int* incident = list->incident();
-    const int* first = list->first_incident();
 #pragma omp for schedule(static)
     for (int k = 0; k < n; ++k) {
       const int a = order[k];

@@ -89,6 +89,26 @@ void NeighborList::bin(const Vec3Array& p) {
         fill[static_cast<std::size_t>(cell_of_[static_cast<std::size_t>(i)])]++)] = i;
 }
 
+void NeighborList::build_incident() const {
+  // Counting sort of the pair ends by agent, visiting pairs in order: each agent's list is
+  // in increasing pair order, the order in which the serial scatter adds them.
+  first_incident_.assign(static_cast<std::size_t>(agents_) + 1, 0);
+  for (std::size_t q = 0; q < pair_i_.size(); ++q) {
+    ++first_incident_[static_cast<std::size_t>(pair_i_[q]) + 1];
+    ++first_incident_[static_cast<std::size_t>(pair_j_[q]) + 1];
+  }
+  for (std::size_t k = 1; k < first_incident_.size(); ++k)
+    first_incident_[k] += first_incident_[k - 1];
+  incident_.resize(2 * pair_i_.size());
+  std::vector<int> fill(first_incident_.begin(), first_incident_.end() - 1);
+  for (std::size_t q = 0; q < pair_i_.size(); ++q) {
+    const int code = 2 * static_cast<int>(q);
+    incident_[static_cast<std::size_t>(fill[static_cast<std::size_t>(pair_i_[q])]++)] = code;
+    incident_[static_cast<std::size_t>(fill[static_cast<std::size_t>(pair_j_[q])]++)] = code + 1;
+  }
+  incident_valid_ = true;
+}
+
 void NeighborList::relabel_agents_as_slots() {
   for (int s = 0; s < agents_; ++s) cell_agents_[static_cast<std::size_t>(s)] = s;
   identity_order_ = true;
@@ -223,23 +243,7 @@ void NeighborList::build(const Vec3Array& p, bool threaded) {
     std::copy(row, row + row_count_[idx], pair_j_.begin() + static_cast<std::ptrdiff_t>(at));
     std::fill_n(pair_i_.begin() + static_cast<std::ptrdiff_t>(at), row_count_[idx], i);
   }
-  if (!slots_) return;
-  // Counting sort of the pair ends by agent, visiting pairs in order: each agent's list is
-  // in increasing pair order, the order in which the serial scatter adds them.
-  first_incident_.assign(static_cast<std::size_t>(agents_) + 1, 0);
-  for (std::size_t q = 0; q < pair_i_.size(); ++q) {
-    ++first_incident_[static_cast<std::size_t>(pair_i_[q]) + 1];
-    ++first_incident_[static_cast<std::size_t>(pair_j_[q]) + 1];
-  }
-  for (std::size_t k = 1; k < first_incident_.size(); ++k)
-    first_incident_[k] += first_incident_[k - 1];
-  incident_.resize(2 * pair_i_.size());
-  std::vector<int> fill(first_incident_.begin(), first_incident_.end() - 1);
-  for (std::size_t q = 0; q < pair_i_.size(); ++q) {
-    const int code = 2 * static_cast<int>(q);
-    incident_[static_cast<std::size_t>(fill[static_cast<std::size_t>(pair_i_[q])]++)] = code;
-    incident_[static_cast<std::size_t>(fill[static_cast<std::size_t>(pair_j_[q])]++)] = code + 1;
-  }
+  incident_valid_ = false;
 }
 
 }  // namespace floc

@@ -23,8 +23,8 @@ class NeighborList {
   void configure(int agents, double box, double cutoff, double skin);
 
   /// Rebuilds from wrapped positions (N x 3). `threaded` lists the pairs in slot space
-  /// (agents renumbered in cell order, see order()) and builds incident(), for the
-  /// multi-threaded force loop; otherwise pairs are in agent space.
+  /// (agents renumbered in cell order, see order()), for the multi-threaded force loop;
+  /// otherwise pairs are in agent space.
   void build(const Vec3Array& position, bool threaded);
 
   /// True if pairs and incident() number slots, not agents.
@@ -45,8 +45,15 @@ class NeighborList {
   const int* first_pair() const { return first_pair_.data(); }
   /// Agent k's incident pairs, in increasing pair order, at incident()[first_incident()[k]
   /// .. first_incident()[k+1]), each 2p (k is first of pair p) or 2p+1 (k is second).
-  const int* incident() const { return incident_.data(); }
-  const int* first_incident() const { return first_incident_.data(); }
+  /// Made on first use after a build (only the gather path needs them): not from threads.
+  const int* incident() const {
+    if (!incident_valid_) build_incident();
+    return incident_.data();
+  }
+  const int* first_incident() const {
+    if (!incident_valid_) build_incident();
+    return first_incident_.data();
+  }
 
   double skin() const { return skin_; }
   int cells_per_side() const { return cells_per_side_; }
@@ -68,9 +75,11 @@ class NeighborList {
   std::vector<int> first_pair_;       // agents + 1
   bool slots_ = false;
   bool identity_order_ = false;
-  Vec3Array sorted_;                 // build positions in cell (slot) order
-  std::vector<int> incident_;        // 2 x pairs
-  std::vector<int> first_incident_;  // agents + 1
+  Vec3Array sorted_;  // build positions in cell (slot) order
+  void build_incident() const;
+  mutable std::vector<int> incident_;        // 2 x pairs
+  mutable std::vector<int> first_incident_;  // agents + 1
+  mutable bool incident_valid_ = false;
   std::vector<int> cell_of_;         // agents
   std::vector<int> cell_start_;      // cells + 1, counting sort offsets
   std::vector<int> cell_agents_;     // agents, sorted by cell then index
