@@ -200,13 +200,42 @@ void forces_and_reactions(const int* pi, const int* pj, int q0, int q1, int limi
 }
 
 // add_listed_pair_forces() for one block of agents [a0, a1); `g` holds its pairs' forces.
+// `many_rows`: too many rows for the branch predictor to learn their lengths.
 void add_block(const int* first, const int* pi, const int* pj, int a0, int a1, int limit, int sink,
-               const PairLaw& law, const double* p, double* g, double* s) {
+               const PairLaw& law, const double* p, double* g, double* s, bool many_rows) {
   const int q0 = first[a0];
   forces_and_reactions(pi, pj, q0, first[a1], limit, sink, law, p, g, s);
   // Then each agent's own pairs, its sum in registers. Every reaction on agent k comes from a
   // pair of an earlier agent, so it was already subtracted: k's terms are added in pair order.
-  for (int a = a0; a < a1; ++a) {
+  int a = a0;
+#if defined(__AVX512F__)
+  // Many rows: eight agents at a time, their k-th pairs added together (masked for rows
+  // shorter than k), k up to the longest of the eight rows: one unpredictable branch per
+  // eight rows instead of one per row. (Fewer rows: the plain loop below is faster, its
+  // branches learnt.) The same additions in the same order either way.
+  for (; many_rows && a + 8 <= a1; a += 8) {
+    __m256d sum[8];
+    const double* row[8];
+    int len[8], longest = 0;
+    for (int l = 0; l < 8; ++l) {
+      sum[l] = _mm256_loadu_pd(s + 4 * static_cast<std::ptrdiff_t>(a + l));
+      row[l] = g + 4 * static_cast<std::ptrdiff_t>(first[a + l] - q0);
+      len[l] = first[a + l + 1] - first[a + l];
+      longest = std::max(longest, len[l]);
+    }
+    for (int k = 0; k < longest; ++k)
+      for (int l = 0; l < 8; ++l) {
+        const __mmask8 live = k < len[l] ? 0xf : 0;
+        sum[l] =
+            _mm256_mask_add_pd(sum[l], live, sum[l], _mm256_maskz_loadu_pd(live, row[l] + 4 * k));
+      }
+    for (int l = 0; l < 8; ++l)
+      _mm256_storeu_pd(s + 4 * static_cast<std::ptrdiff_t>(a + l), sum[l]);
+  }
+#else
+  (void)many_rows;
+#endif
+  for (; a < a1; ++a) {
     double* sa = s + 4 * static_cast<std::ptrdiff_t>(a);
     double sx = sa[0], sy = sa[1], sz = sa[2];
     for (int k = first[a]; k < first[a + 1]; ++k) {
@@ -223,6 +252,10 @@ void add_block(const int* first, const int* pi, const int* pj, int a0, int a1, i
 
 }  // namespace
 
+// Rows from which their lengths are as good as random to the branch predictor. Measured
+// here (Zen 5): the masked loop is ~8% slower at N = 10^4 and ~8% faster at 10^5.
+constexpr int kManyRows = 20000;
+
 void add_listed_pair_forces(const ListedPairs& pairs, int a0, int a1, int limit, int sink,
                             int packed_to, const Vec3Array& position, Vec3Array& out,
                             Packed3& packed_position, Packed3& packed_sum, Packed3& force) {
@@ -235,6 +268,7 @@ void add_listed_pair_forces(const ListedPairs& pairs, int a0, int a1, int limit,
   // cache) however large N is.
   constexpr int kBlock = 256;
   int packed = std::max(a0, packed_to);  // agents [a0, packed) are packed
+  const bool many_rows = a1 - a0 >= kManyRows;
   for (int b0 = a0; b0 < a1; b0 += kBlock) {
     const int b1 = std::min(a1, b0 + kBlock);
     int reach = b1;
@@ -246,7 +280,7 @@ void add_listed_pair_forces(const ListedPairs& pairs, int a0, int a1, int limit,
     }
     force.reserve_slots(first[b1] - first[b0]);
     add_block(first, pairs.pi, pj, b0, b1, limit, sink, pairs.law, packed_position.data(),
-              force.data(), packed_sum.data());
+              force.data(), packed_sum.data(), many_rows);
     unpack(packed_sum, b0, b1, out);
   }
 }

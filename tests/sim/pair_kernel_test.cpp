@@ -4,6 +4,8 @@
 
 #include "sim/pair_kernel.h"
 
+#include "sim/neighbor_list.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -121,6 +123,45 @@ TEST(PairKernel, EqualsOnePairAtATimeBitwise) {
       }
     }
   }
+}
+
+// A range of more than 20000 agents takes the masked path for each agent's own pairs (rows
+// too many for the branch predictor): the same bits. The list comes from NeighborList here
+// (all pairs would be too slow).
+TEST(PairKernel, ManyRowsEqualOnePairAtATimeBitwise) {
+  const int n = 24000;
+  const double box = 50 * std::cbrt(n / 200.0), cutoff = 10;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0, box), a(-3, 3);
+  Vec3Array p, start;
+  p.resize(n);
+  start.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    p.x[k] = u(rng);
+    p.y[k] = u(rng);
+    p.z[k] = u(rng);
+    start.x[k] = a(rng);
+    start.y[k] = a(rng);
+    start.z[k] = a(rng);
+  }
+  NeighborList list;
+  list.configure(n, box, cutoff, 1);
+  list.build(p, false);
+  Pairs l;
+  l.first.assign(list.first_pair(), list.first_pair() + n + 1);
+  l.pi.assign(list.pair_i(), list.pair_i() + list.pair_count());
+  l.pj.assign(list.pair_j(), list.pair_j() + list.pair_count());
+  Vec3Array want = start, got = start;
+  reference(l, 0, n, n, p, box, cutoff * cutoff, 1.0, want);
+  ListedPairs listed{l.first.data(), l.pi.data(), l.pj.data(), {box, cutoff * cutoff, 1.0}};
+  Packed3 packed_position, packed_sum, force;
+  packed_position.reserve_slots(n + 8);
+  packed_sum.reserve_slots(n + 8);
+  add_listed_pair_forces(listed, 0, n, n, n, 0, p, got, packed_position, packed_sum, force);
+  EXPECT_TRUE(same_bits(want.x, got.x));
+  EXPECT_TRUE(same_bits(want.y, got.y));
+  EXPECT_TRUE(same_bits(want.z, got.z));
 }
 
 }  // namespace
