@@ -57,7 +57,15 @@ BENCHMARK(BM_MidpointStep)
     ->Args({10000, 2})
     ->Args({100000, 1})
     ->Args({100000, 2})
-    ->MinTime(2.0)
+    // Five runs of 0.5 s each, reported as median and min: this VM's speed moves by up to
+    // 40% from one second to the next, and the min is what the code can do.
+    ->MinTime(0.5)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true)
+    ->ComputeStatistics("min",
+                        [](const std::vector<double>& v) {
+                          return *std::min_element(v.begin(), v.end());
+                        })
     ->UseRealTime()
     ->Unit(benchmark::kMicrosecond);
 
