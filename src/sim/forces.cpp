@@ -146,6 +146,23 @@ void plan_threaded_scatter(const NeighborList& list, int n, int threads, ForceSc
       plan.cross_j[e] = pj[q];
     }
   }
+  // The agents past its own range whose positions each thread's pairs need, each once
+  // (pairs come in order of their first member, so the owners of first members ascend).
+  plan.beyond.clear();
+  plan.beyond_first.assign(static_cast<std::size_t>(threads) + 1, 0);
+  std::vector<int> mark(static_cast<std::size_t>(n), -1);
+  for (int q = 0; q < pairs; ++q) {
+    const int ti = owner[static_cast<std::size_t>(pi[q])];
+    const auto j = static_cast<std::size_t>(pj[q]);
+    if (owner[j] != ti && mark[j] != ti) {
+      mark[j] = ti;
+      plan.beyond.push_back(pj[q]);
+      ++plan.beyond_first[static_cast<std::size_t>(ti) + 1];
+    }
+  }
+  for (int t = 0; t < threads; ++t)
+    plan.beyond_first[static_cast<std::size_t>(t) + 1] +=
+        plan.beyond_first[static_cast<std::size_t>(t)];
   plan.built_for = list.builds();
   plan.threads = threads;
 }
@@ -238,9 +255,12 @@ void thread_accelerations(const ModelParams& model, const NeighborList& list,
   pack(out, a0, a1, scratch.packed_sum);
   const int c0 = scratch.cross_first[k], crossing = scratch.cross_first[k + 1] - c0;
   pack_agents(position, scratch.cross_i.data() + c0, crossing, packed_position);
+  const int b0 = scratch.beyond_first[k];
+  pack_agents(position, scratch.beyond.data() + b0, scratch.beyond_first[k + 1] - b0,
+              packed_position);
   subtract_reactions(scratch.cross_i.data() + c0, scratch.cross_j.data() + c0, crossing, listed.law,
                      packed_position, scratch.packed_sum, scratch.pair_force[k]);
-  add_listed_pair_forces(listed, a0, a1, a1, n + 8 * t, a1, position, out, packed_position,
+  add_listed_pair_forces(listed, a0, a1, a1, n + 8 * t, n, position, out, packed_position,
                          scratch.packed_sum, scratch.pair_force[k]);
 }
 

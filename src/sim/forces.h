@@ -39,6 +39,8 @@ struct ForceScratch {
   /// ranges that reach into its own, (cross_i[e], cross_j[e]) from e = cross_first[t] on, in
   /// pair order. Valid for the list build `built_for` on `threads` threads.
   std::vector<int> range, cross_i, cross_j, cross_first;
+  /// The agents past thread t's range its own pairs reach: beyond[beyond_first[t] ..).
+  std::vector<int> beyond, beyond_first;
   long built_for = -1;
   int threads = 0;
   /// Packed positions (per thread) and sums (agents, then 8 sink slots per thread) of the
