@@ -73,6 +73,22 @@ void reference(const Pairs& l, int a0, int a1, int limit, const Vec3Array& p, do
   }
 }
 
+// n agents uniformly in the box, and sums to start from (so that order matters).
+void random_agents(int n, double box, std::mt19937& rng, Vec3Array& p, Vec3Array& start) {
+  std::uniform_real_distribution<double> u(0, box), a(-3, 3);
+  p.resize(n);
+  start.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    p.x[k] = u(rng);
+    p.y[k] = u(rng);
+    p.z[k] = u(rng);
+    start.x[k] = a(rng);
+    start.y[k] = a(rng);
+    start.z[k] = a(rng);
+  }
+}
+
 bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
@@ -81,19 +97,8 @@ TEST(PairKernel, EqualsOnePairAtATimeBitwise) {
   std::mt19937 rng(7);
   for (int n : {2, 9, 200, 700}) {  // 700: three blocks of agents
     const double box = 50 * std::cbrt(n / 200.0), cutoff = 10, reach = 11;
-    std::uniform_real_distribution<double> u(0, box), a(-3, 3);
     Vec3Array p, start;
-    p.resize(n);
-    start.resize(n);
-    for (int i = 0; i < n; ++i) {
-      const auto k = static_cast<std::size_t>(i);
-      p.x[k] = u(rng);
-      p.y[k] = u(rng);
-      p.z[k] = u(rng);
-      start.x[k] = a(rng);
-      start.y[k] = a(rng);
-      start.z[k] = a(rng);
-    }
+    random_agents(n, box, rng, p, start);
     if (n == 2) {  // one pair across a face, one pair: the scalar tail alone
       p.x[0] = 0.5;
       p.x[1] = box - 0.5;
@@ -132,19 +137,8 @@ TEST(PairKernel, ManyRowsEqualOnePairAtATimeBitwise) {
   const int n = 24000;
   const double box = 50 * std::cbrt(n / 200.0), cutoff = 10;
   std::mt19937 rng(11);
-  std::uniform_real_distribution<double> u(0, box), a(-3, 3);
   Vec3Array p, start;
-  p.resize(n);
-  start.resize(n);
-  for (int i = 0; i < n; ++i) {
-    const auto k = static_cast<std::size_t>(i);
-    p.x[k] = u(rng);
-    p.y[k] = u(rng);
-    p.z[k] = u(rng);
-    start.x[k] = a(rng);
-    start.y[k] = a(rng);
-    start.z[k] = a(rng);
-  }
+  random_agents(n, box, rng, p, start);
   NeighborList list;
   list.configure(n, box, cutoff, 1);
   list.build(p, false);
