@@ -5,11 +5,12 @@
 // grid of side >= R + skin. It stays valid until some agent may have moved by skin/2 since
 // the build; the simulation keeps a cheap upper bound on that displacement and asks for a
 // rebuild. Each pair's force is computed once (Newton's third law) and then added to both
-// agents in increasing pair order: serially by scattering over the pairs; on several threads,
-// when the caller stores its agents in slot order (relabel_agents_as_slots, as Simulation
-// does from kParallelAgents on), by each thread scattering over its own range of agents
-// (forces.cpp); otherwise by gathering each agent's incident pairs, listed in that same
-// order. All give the same bits.
+// agents in increasing pair order (pair_kernel.cpp: each reaction as its force is computed,
+// then each agent's own pairs); on several threads, when the caller stores its agents in
+// slot order (relabel_agents_as_slots, as Simulation does from kParallelAgents on), by each
+// thread over its own range of agents (forces.cpp); otherwise by gathering each agent's
+// incident pairs, listed in that same order. All give the same bits. The order of each row
+// (stencil cells in order, then increasing index) is part of the results.
 
 #include <vector>
 
