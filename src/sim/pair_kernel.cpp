@@ -264,8 +264,10 @@ void add_listed_pair_forces(const ListedPairs& pairs, int a0, int a1, int limit,
   // 32 bytes each) stay in L1/L2 between being computed and added. Block by block is pair
   // order: a block's reactions land on later agents, before those add their own pairs.
   // Agents are packed just before a block first reaches them and unpacked as soon as their
-  // block is done, so that only a window of agents around the block is ever packed (in
-  // cache) however large N is.
+  // block is done. (Meant to keep only a window of agents around the block packed; but with
+  // agents sorted by cell, the pairs wrapping around the box in z reach the last agents from
+  // the first blocks, so nearly everything is packed at once: at 10^5 agents this measured
+  // the same as packing everything up front.)
   constexpr int kBlock = 256;
   int packed = std::max(a0, packed_to);  // agents [a0, packed) are packed
   const bool many_rows = a1 - a0 >= kManyRows;
