@@ -270,11 +270,21 @@ void add_listed_pair_forces(const ListedPairs& pairs, int a0, int a1, int limit,
   // the same as packing everything up front.)
   constexpr int kBlock = 256;
   int packed = std::max(a0, packed_to);  // agents [a0, packed) are packed
+  // The agents that pairs wrapping around the box reach from the first blocks: packed first,
+  // so that the window does not have to stretch to them.
+  const int tail = pairs.wrap_from < pairs.agents ? std::max(packed, pairs.wrap_from)
+                                                  : std::numeric_limits<int>::max();
+  if (tail < pairs.agents) {
+    pack(position, tail, pairs.agents, packed_position);
+    pack(out, tail, std::min(pairs.agents, limit), packed_sum);
+  }
   const bool many_rows = a1 - a0 >= kManyRows;
   for (int b0 = a0; b0 < a1; b0 += kBlock) {
     const int b1 = std::min(a1, b0 + kBlock);
     int reach = b1;
-    for (int q = first[b0]; q < first[b1]; ++q) reach = std::max(reach, pj[q] + 1);
+    for (int q = first[b0]; q < first[b1]; ++q)
+      reach = std::max(reach, pj[q] < tail ? pj[q] + 1 : 0);
+    reach = std::min(reach, tail);
     if (reach > packed) {
       pack(position, packed, reach, packed_position);
       pack(out, packed, std::min(reach, limit), packed_sum);

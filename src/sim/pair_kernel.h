@@ -45,6 +45,11 @@ struct ListedPairs {
   const int* pi = nullptr;
   const int* pj = nullptr;
   PairLaw law;
+  /// Agents [wrap_from, agents) are reached by pairs that wrap around the box from far
+  /// earlier agents (agents sorted by cell: the last layer of cells pairs with the first);
+  /// the pair loop packs them first. Unused unless wrap_from < agents.
+  int wrap_from = 0;
+  int agents = 0;
 };
 
 /// For the pairs of agents [a0, a1), in pair order: adds f_q to out[a] and subtracts it from

@@ -131,8 +131,8 @@ TEST(PairKernel, EqualsOnePairAtATimeBitwise) {
 }
 
 // A range of more than 20000 agents takes the masked path for each agent's own pairs (rows
-// too many for the branch predictor): the same bits. The list comes from NeighborList here
-// (all pairs would be too slow).
+// too many for the branch predictor), and agents packed ahead of the window (wrap_from):
+// the same bits. The list comes from NeighborList here (all pairs would be too slow).
 TEST(PairKernel, ManyRowsEqualOnePairAtATimeBitwise) {
   const int n = 24000;
   const double box = 50 * std::cbrt(n / 200.0), cutoff = 10;
@@ -149,6 +149,8 @@ TEST(PairKernel, ManyRowsEqualOnePairAtATimeBitwise) {
   Vec3Array want = start, got = start;
   reference(l, 0, n, n, p, box, cutoff * cutoff, 1.0, want);
   ListedPairs listed{l.first.data(), l.pi.data(), l.pj.data(), {box, cutoff * cutoff, 1.0}};
+  listed.wrap_from = n / 2;  // the second half packed first: the sums must not change
+  listed.agents = n;
   Packed3 packed_position, packed_sum, force;
   packed_position.reserve_slots(n + 8);
   packed_sum.reserve_slots(n + 8);
