@@ -155,7 +155,26 @@ void NeighborList::build(const Vec3Array& p, bool threaded) {
       const int* stencil = neighbor_cells_.data() + c * static_cast<std::size_t>(stencil_);
       for (int s = 0; s < stencil_; ++s) {
         const auto other = static_cast<std::size_t>(stencil[s]);
-        for (int k = cell_start_[other]; k < cell_start_[other + 1]; ++k, ++m) {
+        int k = cell_start_[other];
+        const int end = cell_start_[other + 1];
+#if defined(__AVX512F__)
+        // Eight members at a time (almost every cell is one step): masked loads, full
+        // stores (the list has 8 spare entries; the next cell overwrites the excess).
+        const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+        for (; k < end; k += 8) {
+          const int count = std::min(8, end - k);
+          const auto live = static_cast<__mmask8>((1u << static_cast<unsigned>(count)) - 1u);
+          const auto at = static_cast<std::size_t>(m);
+          _mm512_storeu_pd(&cand.x[at], _mm512_maskz_loadu_pd(live, cx + k));
+          _mm512_storeu_pd(&cand.y[at], _mm512_maskz_loadu_pd(live, cy + k));
+          _mm512_storeu_pd(&cand.z[at], _mm512_maskz_loadu_pd(live, cz + k));
+          const __m256i id = slots_ ? _mm256_add_epi32(_mm256_set1_epi32(k), lanes)
+                                    : _mm256_maskz_loadu_epi32(live, members + k);
+          _mm256_storeu_si256(reinterpret_cast<__m256i*>(&cand.id[at]), id);
+          m += count;
+        }
+#endif
+        for (; k < end; ++k, ++m) {
           const auto at = static_cast<std::size_t>(m);
           cand.x[at] = cx[k];
           cand.y[at] = cy[k];
