@@ -323,26 +323,22 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
   double* fx = pair_force.x.data();
   double* fy = pair_force.y.data();
   double* fz = pair_force.z.data();
-  // On threads, in the list's slot space (agents in cell order, so partners are close in
-  // memory): all pair forces first, then each slot gathers its incident pairs.
+  // A slot-space list whose slots are not the stored agents (relabel_agents_as_slots() was
+  // not called): on threads, positions copied into slot order, all pair forces first, then
+  // each slot gathers its incident pairs.
   const int* order = list->order();
-  const bool identity = list->identity_order();  // agents already stored in slot order
   Vec3Array& sorted = scratch.sorted_position;
-  if (!identity && sorted.size() != n) sorted.resize(n);
-  const double* sx = identity ? px : sorted.x.data();
-  const double* sy = identity ? py : sorted.y.data();
-  const double* sz = identity ? pz : sorted.z.data();
+  if (sorted.size() != n) sorted.resize(n);
+  const double *sx = sorted.x.data(), *sy = sorted.y.data(), *sz = sorted.z.data();
   const int* incident = list->incident();  // made here, not by the threads below
   const int* first = list->first_incident();
 #pragma omp parallel
   {
-    if (!identity) {
 #pragma omp for schedule(static)
-      for (int k = 0; k < n; ++k) {
-        sorted.x[static_cast<std::size_t>(k)] = px[order[k]];
-        sorted.y[static_cast<std::size_t>(k)] = py[order[k]];
-        sorted.z[static_cast<std::size_t>(k)] = pz[order[k]];
-      }
+    for (int k = 0; k < n; ++k) {
+      sorted.x[static_cast<std::size_t>(k)] = px[order[k]];
+      sorted.y[static_cast<std::size_t>(k)] = py[order[k]];
+      sorted.z[static_cast<std::size_t>(k)] = pz[order[k]];
     }
     const int team = omp_get_num_threads(), t = omp_get_thread_num();
     pair_forces(*list, range_begin(pairs, t, team), range_begin(pairs, t + 1, team), sx, sy, sz,
