@@ -302,17 +302,8 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
     if (scratch.packed_position.empty()) scratch.packed_position.resize(1);
     scratch.packed_position[0].reserve_slots(n + 8);
     scratch.packed_sum.reserve_slots(n + 8);
-    if (list->identity_order()) {  // agents sorted by cell: find the wrap-around partners
-      if (scratch.wrap_built_for != list->builds()) {
-        scratch.wrap_from = n;
-        const int *pi = list->pair_i(), *pj = list->pair_j();
-        for (int q = 0; q < list->pair_count(); ++q)
-          if (pj[q] - pi[q] > n / 2) scratch.wrap_from = std::min(scratch.wrap_from, pj[q]);
-        scratch.wrap_built_for = list->builds();
-      }
-      listed.wrap_from = scratch.wrap_from;
-      listed.agents = n;
-    }
+    listed.wrap_from = list->wrap_from();  // agents sorted by cell: the wrap-around partners
+    listed.agents = n;
     add_listed_pair_forces(listed, 0, n, n, n, 0, position, out, scratch.packed_position[0],
                            scratch.packed_sum, scratch.pair_force[0]);
     return;

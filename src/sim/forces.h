@@ -48,10 +48,6 @@ struct ForceScratch {
   std::vector<Packed3> packed_position;
   Packed3 packed_sum;
   std::vector<Packed3> pair_force;  ///< per thread: a block's pair forces
-  /// One thread, agents sorted by cell: ListedPairs::wrap_from for the list build
-  /// `wrap_built_for`.
-  int wrap_from = 0;
-  long wrap_built_for = -1;
 };
 
 /// Accelerations a(x, v) of every agent into `out` (N x 3). `list` must be valid for

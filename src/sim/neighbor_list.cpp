@@ -263,6 +263,12 @@ void NeighborList::build(const Vec3Array& p, bool threaded) {
     std::fill_n(pair_i_.begin() + static_cast<std::ptrdiff_t>(at), row_count_[idx], i);
   }
   incident_valid_ = false;
+  // In slot space (agents in cell order) a pair reaching more than half the agents ahead
+  // wraps around the box; the first agent such pairs reach.
+  wrap_from_ = agents_;
+  if (slots_)
+    for (std::size_t q = 0; q < pair_i_.size(); ++q)
+      if (pair_j_[q] - pair_i_[q] > agents_ / 2) wrap_from_ = std::min(wrap_from_, pair_j_[q]);
 }
 
 }  // namespace floc

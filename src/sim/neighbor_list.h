@@ -56,6 +56,11 @@ class NeighborList {
     return first_incident_.data();
   }
 
+  /// Slot lists: the first slot that a pair wrapping around the box reaches from more than
+  /// half the agents back (the last layer of cells pairs with the first); the number of
+  /// agents if none, and always for agent-space lists.
+  int wrap_from() const { return wrap_from_; }
+
   double skin() const { return skin_; }
   int cells_per_side() const { return cells_per_side_; }
   long builds() const { return builds_; }
@@ -70,6 +75,7 @@ class NeighborList {
   // Spare slots after each row: the build writes up to 8 entries past a full row.
   static constexpr int kSpill = 8;
   long builds_ = 0;
+  int wrap_from_ = 0;
   std::vector<int> rows_;             // agents x capacity_: partners j > i of each i
   std::vector<int> row_count_;        // agents
   std::vector<int> pair_i_, pair_j_;  // pairs
