@@ -24,6 +24,7 @@ find_package(CLI11 REQUIRED)
 find_package(glm REQUIRED)
 pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
 pkg_check_modules(GL REQUIRED IMPORTED_TARGET gl)
+find_package(HDF5 REQUIRED COMPONENTS C)
 pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)
 find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
 
@@ -88,11 +89,17 @@ add_library(floc_record STATIC ${FLOC_RECORD_SOURCES})
 target_include_directories(floc_record PUBLIC src PRIVATE ${STB_INCLUDE_DIR})
 target_link_libraries(floc_record PUBLIC floc_flags PRIVATE PkgConfig::FFMPEG)
 
+# --- floc_io: trajectory files (H5MD on HDF5, extended XYZ, LAMMPS dumps).
+file(GLOB FLOC_IO_SOURCES CONFIGURE_DEPENDS src/io/*.cpp)
+add_library(floc_io STATIC ${FLOC_IO_SOURCES})
+target_include_directories(floc_io PUBLIC src PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(floc_io PUBLIC floc_sim floc_flags PRIVATE ${HDF5_C_LIBRARIES})
+
 # --- the floc command.
 file(GLOB FLOC_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cpp)
 list(FILTER FLOC_APP_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
 add_library(floc_app STATIC ${FLOC_APP_SOURCES})
-target_link_libraries(floc_app PUBLIC floc_scene floc_sim floc_render floc_record CLI11::CLI11
+target_link_libraries(floc_app PUBLIC floc_scene floc_sim floc_io floc_render floc_record CLI11::CLI11
                       Threads::Threads OpenMP::OpenMP_CXX)
 target_compile_definitions(floc_app PRIVATE FLOC_VERSION="${PROJECT_VERSION}"
                            FLOC_GIT_REVISION="${FLOC_GIT_REVISION}")

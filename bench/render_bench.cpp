@@ -1,6 +1,6 @@
 // What the recorder's stages cost at 1920x1080 for the paper's N = 200 system, 0.4 s
 // trails sampled 48 times, overlay on, 300 frames:
-//   1. simulation + trail sampling alone (FrameSource),
+//   1. simulation + trail sampling alone (LiveSource -> FrameSink),
 //   2. render + readback alone (EGL, llvmpipe here),
 //   3. libx264 alone encoding those same frames with the scene's settings.
 // Frames are 1/30 s of simulated time apart (a real-time movie). Compare with the same job
@@ -16,7 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "app/frame_source.h"
+#include "app/frame_sink.h"
+#include "app/live_source.h"
 #include "record/mp4_encoder.h"
 #include "render/egl_context.h"
 #include "render/renderer.h"
@@ -49,14 +50,19 @@ int main(int argc, char** argv) {
   floc::Scene scene = floc::load_scene(std::string(FLOC_SOURCE_DIR) + "/scenes/fig2.toml", sets);
   scene.render.overlay.plot_t_max = scene.run.duration;
   floc::Simulation sim(scene.sim);
-  char scratch[] = "/tmp/floc_render_bench_XXXXXX";
-  if (!mkdtemp(scratch)) return 1;
-  floc::EfficiencyLog log(scratch);
-  floc::FrameSource source(sim, scene, log);
+  struct Collect : floc::FrameConsumer {
+    std::vector<floc::FrameData> frames;
+    void consume(floc::FrameData&& f) override { frames.push_back(std::move(f)); }
+  } collect;
+  floc::LiveSource source(sim, scene, true);
+  floc::FrameSink frame_sink(scene, collect);
+  std::vector<floc::Sink*> sinks{&frame_sink};
 
   auto t0 = std::chrono::steady_clock::now();
-  std::vector<floc::FrameData> data(static_cast<std::size_t>(frames));
-  for (auto& f : data) source.next(f);
+  frame_sink.start(source.info());
+  source.run(
+      sinks, [] { return true; }, [](double, double) {});
+  std::vector<floc::FrameData> data = std::move(collect.frames);
   const double sim_s = seconds_since(t0);
 
   floc::EglContext context;
@@ -114,7 +120,5 @@ int main(int argc, char** argv) {
               1e3 * render_cpu / frames);
   std::printf("libx264 alone:         %8.1f frames/s  (%.1f ms CPU per frame)\n", frames / encode_s,
               1e3 * encode_cpu / frames);
-  log.close(false);
-  std::filesystem::remove_all(scratch);
   return 0;
 }

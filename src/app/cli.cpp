@@ -4,10 +4,10 @@
 
 #include <iostream>
 
+#include "app/commands.h"
 #include "app/output.h"
-#include "app/render_command.h"
-#include "app/run_command.h"
 #include "app/run_info.h"
+#include "io/trajectory.h"
 #include "scene/scene.h"
 #include "sim/simulation.h"
 
@@ -21,8 +21,9 @@ struct Common {
   JobOptions job;
 };
 
-void add_common(CLI::App* cmd, Common& c) {
-  cmd->add_option("scene", c.scene_path, "scene file (TOML)")->required();
+void add_common(CLI::App* cmd, Common& c, bool scene_required = true) {
+  auto* scene = cmd->add_option("scene", c.scene_path, "scene file (TOML)");
+  if (scene_required) scene->required();
   cmd->add_option("-o,--out", c.job.out_dir, "output directory (default: out/<scene name>)");
   cmd->add_option("--set", c.sets, "override a scene key, e.g. --set model.noise=50")
       ->type_name("KEY=VALUE");
@@ -52,7 +53,19 @@ int floc_main(int argc, char** argv) {
   std::string egl_device;
   CLI::App* render = app.add_subcommand(
       "render", "simulate and record a scene: MP4 movie, PNG frames, still, efficiency.tsv");
-  add_common(render, render_args);
+  add_common(render, render_args, false);
+  std::string from;
+  double from_dt = 0;
+  render
+      ->add_option("--from", from,
+                   "film this trajectory (H5MD .h5, extended XYZ, LAMMPS dump) instead of "
+                   "simulating; the scene then gives only camera, render, overlay and output keys")
+      ->type_name("TRAJ");
+  render
+      ->add_option("--dt", from_dt,
+                   "with --from: seconds per step, for files that store steps but no times "
+                   "(LAMMPS dumps; default 1)")
+      ->check(CLI::PositiveNumber);
   render->add_option("--egl-device", egl_device,
                      "EGL device: auto, software, surfaceless, default, or an index "
                      "(default: $FLOC_EGL_DEVICE or auto)");
@@ -73,14 +86,22 @@ int floc_main(int argc, char** argv) {
       return kExitOk;
     }
     if (render->parsed()) {
-      const Scene scene = load_scene(render_args.scene_path, render_args.sets);
-      return render_command(scene, RenderOptions{render_args.job, egl_device});
+      if (render_args.scene_path.empty() && from.empty())
+        throw SceneError("floc render needs a scene file, or --from TRAJ (see floc render --help)");
+      if (from_dt > 0 && from.empty()) throw SceneError("--dt applies only with --from TRAJ");
+      const Scene scene = render_args.scene_path.empty()
+                              ? parse_scene("", from, render_args.sets)
+                              : load_scene(render_args.scene_path, render_args.sets);
+      return render_command(scene, RenderOptions{render_args.job, egl_device, from, from_dt,
+                                                 render_args.scene_path, render_args.sets});
     }
     if (run->parsed()) {
       const Scene scene = load_scene(run_args.scene_path, run_args.sets);
       return run_command(scene, run_args.job);
     }
   } catch (const SceneError& e) {
+    return report(e, kExitBadInput);
+  } catch (const TrajectoryError& e) {
     return report(e, kExitBadInput);
   } catch (const PlacementError& e) {
     return report(e, kExitBadInput);

@@ -1,37 +1,21 @@
 #include "app/job.h"
 
+#include <omp.h>
+#include <sys/resource.h>
+
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <iostream>
 
 #include "app/output.h"
 #include "app/progress.h"
+#include "app/run_info.h"
 #include "app/signals.h"
 
 namespace floc {
-
-StepStatus equilibrate_with_progress(Simulation& sim, bool quiet, std::int64_t& steps) {
-  const StartParams& start = sim.config().start;
-  steps = start.state == StartState::kOrdered
-              ? static_cast<std::int64_t>(
-                    std::llround(start.equilibration / sim.config().integrator.dt))
-              : 0;
-  if (steps == 0) return {};
-  const auto begin = std::chrono::steady_clock::now();
-  Progress progress("equilibrate", quiet);
-  const StepStatus status = sim.equilibrate([&](double fraction) {
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-    char detail[64];
-    std::snprintf(detail, sizeof detail, "t = %.6g s", sim.time());
-    progress.update(fraction, detail,
-                    fraction * static_cast<double>(steps) / std::max(seconds, 1e-9), "steps/s");
-    return !stop_requested();
-  });
-  progress.done();
-  return status;
-}
 
 EfficiencyLog::EfficiencyLog(const std::string& dir) : path_(dir + "/efficiency.tsv") {
   file_ = std::fopen((path_ + ".part").c_str(), "w");
@@ -46,15 +30,170 @@ EfficiencyLog::~EfficiencyLog() {
 void EfficiencyLog::write(double t, const Efficiency& e) {
   std::fprintf(file_, "%.10g\t%.17g\t%.17g\t%.17g\t%.17g\n", t, e.value, e.heading[0], e.heading[1],
                e.heading[2]);
-  std::fflush(file_);
+  if (std::fflush(file_) != 0)
+    throw OutputError("cannot write " + path_ + ".part: " + std::strerror(errno));
 }
 
 void EfficiencyLog::close(bool complete) {
+  if (!file_) return;
   const bool closed = std::fclose(file_) == 0;
   file_ = nullptr;
   if (!closed) throw OutputError("cannot write " + path_ + ": " + std::strerror(errno));
   if (complete && std::rename((path_ + ".part").c_str(), path_.c_str()) != 0)
     throw OutputError("cannot write " + path_ + ": " + std::strerror(errno));
+}
+
+EfficiencySink::EfficiencySink(const Scene& scene, const std::string& dir)
+    : scene_(scene), log_(dir) {}
+
+void EfficiencySink::start(const SourceInfo& info) {
+  live_ = info.live;
+  if (!live_) return;
+  const double dt = info.dt;
+  const auto total = static_cast<std::int64_t>(std::llround(scene_.run.duration / dt));
+  steps_ = log_steps(dt, total, scene_.run.log_per_decade);
+}
+
+std::int64_t EfficiencySink::next_step(std::int64_t step) const {
+  const auto it =
+      std::lower_bound(steps_.begin() + static_cast<std::ptrdiff_t>(next_), steps_.end(), step);
+  return it == steps_.end() ? kNoStep : *it;
+}
+
+void EfficiencySink::observe(const Snapshot& s) {
+  if (!live_) {
+    log_.write(s.time, s.efficiency);
+    return;
+  }
+  while (next_ < steps_.size() && steps_[next_] < s.step) ++next_;
+  if (next_ < steps_.size() && steps_[next_] == s.step) {
+    log_.write(s.time, s.efficiency);
+    ++next_;
+  }
+}
+
+void EfficiencySink::finish(JobEnd end) {
+  complete_ = end == JobEnd::kComplete;
+  log_.close(complete_);  // an incomplete run keeps efficiency.tsv.part
+}
+
+SinkReport EfficiencySink::report() const {
+  return {{}, {complete_ ? log_.path() : log_.path() + ".part"}};
+}
+
+std::string output_dir(const Scene& scene, const JobOptions& options) {
+  return options.out_dir.empty() ? "out/" + scene.name : options.out_dir;
+}
+
+int apply_threads(int threads) {
+  if (threads > 0) omp_set_num_threads(threads);
+  return omp_get_max_threads();
+}
+
+namespace {
+
+double peak_rss_mib() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+const char* status_text(JobEnd end) {
+  switch (end) {
+    case JobEnd::kComplete:
+      return "complete";
+    case JobEnd::kInterrupted:
+      return "interrupted";
+    case JobEnd::kNonFinite:
+      return "non-finite state";
+    case JobEnd::kFailed:
+      break;
+  }
+  return "failed";
+}
+
+}  // namespace
+
+int run_job(const std::string& command, const Scene& scene, Source& source,
+            std::vector<std::unique_ptr<Sink>>& sinks, const std::string& dir,
+            const JobOptions& options, std::vector<std::pair<std::string, std::string>> fields) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  auto wall = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  };
+  std::vector<Sink*> list;
+  for (auto& s : sinks) list.push_back(s.get());
+  Progress progress(command, options.quiet);
+  auto keep_going = [&] {
+    if (stop_requested()) return false;
+    return std::none_of(list.begin(), list.end(), [](Sink* s) { return s->failed(); });
+  };
+  auto on_progress = [&](double fraction, double time) {
+    std::string detail;
+    for (Sink* s : list)
+      if (std::string d = s->progress_detail(); !d.empty()) detail += d + ", ";
+    char t[64];
+    std::snprintf(t, sizeof t, "t = %.6g s", time);
+    progress.update(fraction, detail + t, fraction * 100 / std::max(wall(), 1e-9), "%/s");
+  };
+
+  JobEnd end = JobEnd::kFailed;
+  std::exception_ptr error;
+  try {
+    for (Sink* s : list) s->start(source.info());
+    end = source.run(list, keep_going, on_progress);
+    if (end == JobEnd::kInterrupted && !stop_requested()) end = JobEnd::kFailed;  // a sink failed
+  } catch (...) {
+    error = std::current_exception();
+    end = JobEnd::kFailed;
+  }
+  progress.done();
+  // Every sink is finished, even after an error, so each closes its files as incomplete.
+  for (Sink* s : list) {
+    try {
+      s->finish(end);
+    } catch (...) {
+      if (!error) error = std::current_exception();
+      if (end == JobEnd::kComplete) end = JobEnd::kFailed;
+    }
+  }
+  std::string message;
+  if (error) {
+    try {
+      std::rethrow_exception(error);
+    } catch (const std::exception& e) {
+      message = e.what();
+    }
+  } else if (end != JobEnd::kComplete) {
+    message = source.end_message();
+  }
+
+  fields.insert(fields.begin(), {{"command", json_string(command)},
+                                 {"status", json_string(status_text(end))},
+                                 {"message", json_string(message)},
+                                 {"source", json_string(source.info().description)}});
+  for (auto& f : source.report()) fields.push_back(std::move(f));
+  std::vector<std::string> files;
+  for (Sink* s : list) {
+    SinkReport r = s->report();
+    for (auto& f : r.fields) fields.push_back(std::move(f));
+    for (auto& f : r.files) files.push_back(std::move(f));
+  }
+  fields.push_back({"wall_seconds", json_number(wall())});
+  fields.push_back({"peak_rss_mib", json_number(peak_rss_mib())});
+  write_file_atomic(dir + "/run.json", run_json(scene, fields));
+  if (error) std::rethrow_exception(error);  // the caller prints it and picks the exit code
+
+  if (end != JobEnd::kComplete) {
+    std::cerr << "floc " << command << ": " << message << "; partial results in " << dir << "\n";
+    return end == JobEnd::kInterrupted ? kExitInterrupted : kExitNonFinite;
+  }
+  if (!options.quiet)
+    std::cerr << "floc " << command << ": " << source.summary() << ", " << format_duration(wall())
+              << "\n";
+  for (const std::string& f : files) std::cout << f << "\n";
+  std::cout << dir << "/run.json\n";
+  return kExitOk;
 }
 
 }  // namespace floc

@@ -1,19 +1,16 @@
 #pragma once
-// Pieces shared by `floc run` and `floc render`: the equilibration phase and the
-// efficiency log, which is written as efficiency.tsv.part and renamed only when complete.
+// The efficiency log, the first of the sinks: efficiency.tsv, "t E dir_x dir_y dir_z" at the
+// log-spaced times (a live source) or at every stored state (a file), written as
+// efficiency.tsv.part and renamed only when the job is complete.
 
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <vector>
 
-#include "sim/observables.h"
-#include "sim/simulation.h"
+#include "app/pipeline.h"
 
 namespace floc {
-
-/// Runs an ordered start's equilibration (nothing for other starts), with progress, until
-/// done or a stop signal. `steps` receives the number of equilibration steps.
-StepStatus equilibrate_with_progress(Simulation& sim, bool quiet, std::int64_t& steps);
 
 /// efficiency.tsv: "t E dir_x dir_y dir_z", one line per logged time.
 class EfficiencyLog {
@@ -29,10 +26,30 @@ class EfficiencyLog {
   /// Closes the file; a complete log is renamed to efficiency.tsv, an incomplete one keeps
   /// its ".part". Throws OutputError.
   void close(bool complete);
+  const std::string& path() const { return path_; }
 
  private:
   std::string path_;
   std::FILE* file_ = nullptr;
+};
+
+/// The sink around EfficiencyLog: log-spaced steps (run.log_per_decade) of a live source.
+class EfficiencySink : public Sink {
+ public:
+  EfficiencySink(const Scene& scene, const std::string& dir);
+  void start(const SourceInfo& info) override;
+  std::int64_t next_step(std::int64_t step) const override;
+  void observe(const Snapshot& state) override;
+  void finish(JobEnd end) override;
+  SinkReport report() const override;
+
+ private:
+  const Scene& scene_;
+  EfficiencyLog log_;
+  bool live_ = true;
+  bool complete_ = false;
+  std::vector<std::int64_t> steps_;
+  std::size_t next_ = 0;
 };
 
 }  // namespace floc

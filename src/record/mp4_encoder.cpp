@@ -287,6 +287,10 @@ void Mp4Encoder::add_frame_yuv420p(const std::uint8_t* y, int y_stride, const st
 }
 
 void Mp4Encoder::finish() {
+  finish_as(impl_->path);
+}
+
+void Mp4Encoder::finish_as(const std::string& final_path) {
   Impl& m = *impl_;
   if (m.finished) return;
   if (m.failed) throw m.error("cannot finish: an earlier call failed");
@@ -296,9 +300,11 @@ void Mp4Encoder::finish() {
   m.check(av_write_trailer(m.format), "cannot write the mp4 index (trailer)");
   // Closing flushes the last buffered bytes: a full disk shows up here.
   m.check(avio_closep(&m.format->pb), ("cannot close " + m.part_path).c_str());
-  if (std::rename(m.part_path.c_str(), m.path.c_str()) != 0) {
-    throw m.error("cannot rename " + m.part_path + " to " + m.path + ": " + std::strerror(errno));
+  if (std::rename(m.part_path.c_str(), final_path.c_str()) != 0) {
+    throw m.error("cannot rename " + m.part_path + " to " + final_path + ": " +
+                  std::strerror(errno));
   }
+  m.path = final_path;
   m.finished = true;
   m.failed = false;
 }

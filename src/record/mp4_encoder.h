@@ -55,6 +55,8 @@ class Mp4Encoder {
   /// Flushes the encoder, writes the index and renames "<path>.part" to `path`.
   /// No frames may be added afterwards.
   void finish();
+  /// finish() under another name (an interrupted movie's frames so far, playable).
+  void finish_as(const std::string& final_path);
 
   /// Name of the encoder in use, e.g. "libx264", or "mpeg4 (fallback: no libx264)".
   std::string encoder_name() const;

@@ -88,6 +88,10 @@ void write_png(const std::string& path, int width, int height, const std::uint8_
   }
 }
 
+void set_png_compression_level(int level) {
+  stbi_write_png_compression_level = level < 0 ? 0 : level > 9 ? 9 : level;
+}
+
 std::string png_frame_name(int index) {
   char name[32];
   std::snprintf(name, sizeof name, "frame_%06d.png", index);

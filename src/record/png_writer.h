@@ -14,6 +14,10 @@ namespace floc {
 void write_png(const std::string& path, int width, int height, const std::uint8_t* rgba,
                bool flip_rows);
 
+/// zlib level of every later write_png, 0 (stored, fastest, largest) .. 9 (smallest,
+/// slowest); stb's default is 8. Process-wide: set it before any thread writes PNGs.
+void set_png_compression_level(int level);
+
 /// File name of frame `index` in a PNG sequence: png_frame_name(123) == "frame_000123.png".
 std::string png_frame_name(int index);
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <functional>
 #include <limits>
@@ -431,6 +432,48 @@ const std::vector<Key>& keys() {
         "one of \"auto\", \"libx264\", \"mpeg4\"",
         [](const std::string& v) { return v == "auto" || v == "libx264" || v == "mpeg4"; },
         "encoder: auto = libx264, else FFmpeg's built-in mpeg4"));
+    k.push_back(int_key(
+        "output.png_compression", [](S& s) -> int& { return s.output.png_compression; }, 0, 9,
+        "zlib level of the PNG frames: 1 is about 3x faster than 8 for files ~1.3x larger, "
+        "0 stores them uncompressed; the pixels are the same"));
+    k.push_back(text(
+        "output.trajectory", [](S& s) -> std::string& { return s.output.trajectory; },
+        "a file name ending in .h5 (H5MD) or .xyz (extended XYZ), or \"\" for none",
+        [](const std::string& v) {
+          auto ends = [&](const char* e) {
+            const std::size_t n = std::strlen(e);
+            return v.size() > n && v.compare(v.size() - n, n, e) == 0;
+          };
+          return v.empty() || (is_file_name(v) && (ends(".h5") || ends(".xyz")));
+        },
+        "trajectory file in the output directory: positions and velocities"));
+    {
+      Key t;
+      t.name = "output.trajectory_every";
+      t.allowed = "a period in s > 0, or \"render\"";
+      t.doc =
+          "trajectory period (simulated s), or \"render\": the states this scene's frames, "
+          "trails and plot need, so the file re-renders the movie";
+      t.read = [](const toml::node& n, Scene& s) -> std::string {
+        if (n.is_string()) {
+          if (n.value<std::string>().value() != "render") return "is not allowed";
+          s.output.trajectory_every = 0;
+          return "";
+        }
+        if (!n.is_number()) return "must be a number or \"render\"";
+        const double v = n.value<double>().value();
+        if (!(std::isfinite(v) && v > 0 && v <= 1e12)) return "is out of range";
+        s.output.trajectory_every = v;
+        return "";
+      };
+      t.write = [](const Scene& s, toml::table& tt, const std::string& key) {
+        if (s.output.trajectory_every > 0)
+          put(tt, key, s.output.trajectory_every);
+        else
+          put(tt, key, std::string("render"));
+      };
+      k.push_back(std::move(t));
+    }
     // camera.preset is handled apart (it sets azimuth and elevation).
     return k;
   }();
@@ -561,6 +604,7 @@ Scene build(toml::table table, const std::string& origin,
     if (key == "camera.preset") continue;
     const Key* k = find_key(key);
     if (!k) throw SceneError(where(key, *node) + ": " + unknown_key_message(key));
+    s.given.push_back(key);
     const std::string problem = k->read(*node, s);
     if (!problem.empty())
       throw SceneError(where(key, *node) + ": " + key + " = " + value_text(*node) + " " + problem +
@@ -611,6 +655,49 @@ Scene parse_scene(const std::string& text, const std::string& origin,
                      std::string(e.description()));
   }
   return build(std::move(table), origin, overrides);
+}
+
+Scene load_scene_onto(const std::string& base_toml, const std::string& base_origin,
+                      const std::string& path, const std::vector<std::string>& overrides) {
+  toml::table table;
+  try {
+    table = toml::parse(base_toml, base_origin);
+  } catch (const toml::parse_error& e) {
+    throw SceneError(base_origin + ":" + std::to_string(e.source().begin.line) + ": " +
+                     std::string(e.description()));
+  }
+  std::string origin = base_origin;
+  if (!path.empty()) {
+    toml::table user;
+    try {
+      user = toml::parse_file(path);
+    } catch (const toml::parse_error& e) {
+      throw SceneError(path + ":" + std::to_string(e.source().begin.line) + ": " +
+                       std::string(e.description()));
+    }
+    // The file's keys replace the base's, one by one.
+    std::vector<std::pair<std::string, const toml::node*>> leaves;
+    flatten(user, "", leaves);
+    for (const auto& [key, node] : leaves) {
+      if (key == "camera.preset") {  // explicit angles of the base must not win over it
+        if (auto* cam = table["camera"].as_table()) {
+          cam->erase("azimuth");
+          cam->erase("elevation");
+        }
+      }
+      node->visit([&](auto&& v) { put(table, key, v); });
+    }
+    origin = path;
+  }
+  for (const std::string& o : overrides)
+    if (o.rfind("camera.preset=", 0) == 0)
+      if (auto* cam = table["camera"].as_table()) {
+        cam->erase("azimuth");
+        cam->erase("elevation");
+      }
+  Scene s = build(std::move(table), origin, overrides);
+  s.name = std::filesystem::path(path.empty() ? base_origin : path).stem().string();
+  return s;
 }
 
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {

@@ -49,6 +49,9 @@ struct OutputSettings {
   std::string preset = "veryfast";  ///< x264 preset
   std::string codec = "auto";       ///< "auto" (libx264, else built-in), "libx264", "mpeg4"
   bool still = false;               ///< write still.png: early and late frames side by side
+  int png_compression = 1;          ///< zlib level of the PNG frames (0-9)
+  std::string trajectory;           ///< "" = none; .h5 (H5MD) or .xyz (extended XYZ)
+  double trajectory_every = 0;      ///< simulated seconds between states; 0 = "render"
 };
 
 /// A whole scene.
@@ -60,11 +63,19 @@ struct Scene {
   FrameSettings frames;
   RenderSettings render;
   OutputSettings output;
+  /// The keys the scene file and --set gave, in order (camera.preset not included).
+  std::vector<std::string> given;
 };
 
 /// Reads `path` and applies `overrides` ("key=value", value read as TOML, or as a string
 /// when it is not valid TOML). Throws SceneError.
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {});
+
+/// A scene on top of another: `base_toml` (a resolved scene, e.g. the one a trajectory file
+/// stores; errors name `base_origin`), then the keys of the scene file `path` (none if
+/// empty), then `overrides`. The name is the stem of `path`, else of `base_origin`.
+Scene load_scene_onto(const std::string& base_toml, const std::string& base_origin,
+                      const std::string& path, const std::vector<std::string>& overrides);
 
 /// Parses scene text (for tests); `origin` is used as the file name in errors.
 Scene parse_scene(const std::string& text, const std::string& origin,

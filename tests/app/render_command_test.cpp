@@ -55,31 +55,6 @@ TEST(RenderGLTest, WritesMovieFramesStillAndRunJson) {
   EXPECT_EQ(test::read_text(dir / "efficiency.tsv"), test::read_text(plain / "efficiency.tsv"));
 }
 
-TEST(RenderGLTest, InterruptLeavesNoMovie) {
-  const auto dir = test::scratch("render-interrupt");
-  const std::string cmd = std::string(FLOC_EXE) + " render " + test::scene_path("fig2.toml") +
-                          " -o " + dir.string() +
-                          " --set render.width=320 --set render.height=240 -q"
-                          " --set run.duration=100000 --set render.frames=100000";
-  const pid_t pid = fork();
-  if (pid == 0) {
-    execl("/bin/sh", "sh", "-c", ("exec " + cmd + " >/dev/null 2>&1").c_str(), nullptr);
-    _exit(127);
-  }
-  for (int i = 0; i < 400 && !fs::exists(dir / "fig2.mp4.part"); ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(25));
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  kill(pid, SIGINT);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 130);
-  EXPECT_FALSE(fs::exists(dir / "fig2.mp4"));
-  EXPECT_FALSE(fs::exists(dir / "fig2.mp4.part"));
-  EXPECT_NE(test::read_text(dir / "run.json").find("\"status\": \"interrupted\""),
-            std::string::npos);
-}
-
 // No EGL display: a one-line error, a non-zero exit, and nothing written. `floc run`
 // does not need EGL at all.
 TEST(RenderWithoutEgl, OneLineErrorAndNothingWritten) {

@@ -1,0 +1,97 @@
+#include "app/commands.h"
+
+#include <algorithm>
+#include <iostream>
+
+#include "app/file_source.h"
+#include "app/job.h"
+#include "app/live_source.h"
+#include "app/output.h"
+#include "app/recorder.h"
+#include "app/signals.h"
+#include "app/trajectory_sink.h"
+#include "record/mp4_encoder.h"
+
+namespace floc {
+
+namespace {
+
+// Sinks every job may have, whatever its source.
+void add_common_sinks(const Scene& scene, const std::string& dir, const SourceInfo& source,
+                      std::vector<std::unique_ptr<Sink>>& sinks) {
+  sinks.push_back(std::make_unique<EfficiencySink>(scene, dir));
+  if (!scene.output.trajectory.empty())
+    sinks.push_back(std::make_unique<TrajectorySink>(scene, dir, source));
+}
+
+// With --from the trajectory fixes the motion: keys that would change it are refused.
+void check_film_only(const Scene& scene) {
+  for (const std::string& key : scene.given) {
+    const std::string section = key.substr(0, key.find('.'));
+    if (section == "model" || section == "integrator" || section == "start" || section == "run")
+      throw SceneError("floc render --from: " + key +
+                       " does not apply (the trajectory fixes N, the box and the motion; only "
+                       "camera, render, overlay and output keys do): remove it");
+  }
+}
+
+}  // namespace
+
+int run_command(const Scene& scene, const JobOptions& options) {
+  const int threads = apply_threads(options.threads);
+  install_stop_handlers();
+  // Everything that can fail on bad input happens before the output directory exists.
+  Simulation sim(scene.sim);
+  const std::string dir = output_dir(scene, options);
+  prepare_output_dir(dir, options.force);
+  LiveSource source(sim, scene, options.quiet);
+  std::vector<std::unique_ptr<Sink>> sinks;
+  add_common_sinks(scene, dir, source.info(), sinks);
+  return run_job("run", scene, source, sinks, dir, options, {{"threads", std::to_string(threads)}});
+}
+
+int render_command(const Scene& scene_in, const RenderOptions& options) {
+  const JobOptions& job = options.job;
+  Scene scene = scene_in;
+  const int threads = apply_threads(job.threads);
+  install_stop_handlers();
+  set_ffmpeg_log_verbose(false);  // libx264's statistics are noise on a terminal
+
+  // Everything that can fail on bad input or a missing GL happens before any file exists.
+  std::unique_ptr<Simulation> sim;
+  std::unique_ptr<Source> source;
+  if (options.from.empty()) {
+    sim = std::make_unique<Simulation>(scene.sim);
+    source = std::make_unique<LiveSource>(*sim, scene, job.quiet);
+  } else {
+    check_film_only(scene);
+    auto file = std::make_unique<FileSource>(options.from, options.from_dt);
+    if (!file->scene_toml().empty()) {
+      // The run's own scene under the one given: the file alone re-renders its movie.
+      const Scene given = scene;
+      scene = load_scene_onto(file->scene_toml(), options.from + " (its floc_scene)",
+                              options.scene_path, options.sets);
+      scene.name = given.name;
+      scene.given = given.given;
+      // The run's own trajectory is not written again unless asked for.
+      if (std::find(given.given.begin(), given.given.end(), "output.trajectory") ==
+          given.given.end())
+        scene.output.trajectory.clear();
+    }
+    scene.run.duration = file->info().end_time;
+    source = std::move(file);
+  }
+  if (scene.render.overlay.plot_t_max <= 0) scene.render.overlay.plot_t_max = scene.run.duration;
+  auto recorder = std::make_unique<Recorder>(scene, options.egl_device, job.quiet);
+  if (!job.quiet) std::cerr << "floc render: " << recorder->gl_description() << "\n";
+  const std::string dir = output_dir(scene, job);
+  prepare_output_dir(dir, job.force);
+  recorder->open(dir);
+  std::vector<std::unique_ptr<Sink>> sinks;
+  add_common_sinks(scene, dir, source->info(), sinks);
+  sinks.push_back(std::make_unique<FrameSink>(scene, *recorder));
+  sinks.push_back(std::move(recorder));  // after the frame sink: finished after its last frame
+  return run_job("render", scene, *source, sinks, dir, job, {{"threads", std::to_string(threads)}});
+}
+
+}  // namespace floc

@@ -1,0 +1,33 @@
+#pragma once
+// The subcommands as configurations of the pipeline (pipeline.h): which source, which sinks.
+//   run     Simulation -> efficiency log (+ trajectory)
+//   render  Simulation -> efficiency log (+ trajectory) + frames -> recorder
+//   render --from TRAJ   trajectory file -> frames -> recorder (+ efficiency log, trajectory)
+
+#include <string>
+#include <vector>
+
+#include "app/pipeline.h"
+#include "scene/scene.h"
+
+namespace floc {
+
+/// Options of `floc render` beyond those of `floc run`.
+struct RenderOptions {
+  JobOptions job;
+  std::string egl_device;  ///< "" = $FLOC_EGL_DEVICE or auto
+  std::string from;        ///< a trajectory file to film instead of simulating
+  double from_dt = 0;      ///< seconds per step for files that store only steps; 0 = 1 s
+  /// With `from`: the scene file ("" for none) and --set values the scene came from, laid
+  /// over the scene the trajectory stores (H5MD from floc), so that file alone re-renders.
+  std::string scene_path;
+  std::vector<std::string> sets;
+};
+
+/// `floc run`: simulates the scene. Returns an ExitCode.
+int run_command(const Scene& scene, const JobOptions& options);
+
+/// `floc render`: simulates (or reads options.from) and records. Returns an ExitCode.
+int render_command(const Scene& scene, const RenderOptions& options);
+
+}  // namespace floc

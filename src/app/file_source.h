@@ -1,0 +1,42 @@
+#pragma once
+// The file source: a trajectory (H5MD, extended XYZ, LAMMPS dump) in place of a
+// simulation. The whole file is read once when it is opened, to check every frame (a broken
+// file is refused before anything is written) and to learn its end; the job then reads it
+// again, one frame at a time (memory stays flat however long the file).
+
+#include <memory>
+
+#include "app/pipeline.h"
+#include "io/trajectory.h"
+
+namespace floc {
+
+class FileSource : public Source {
+ public:
+  /// Opens and checks `path`. `dt`: seconds per step for files that store steps only.
+  /// Throws TrajectoryError.
+  FileSource(const std::string& path, double dt);
+
+  const SourceInfo& info() const override { return info_; }
+  JobEnd run(std::vector<Sink*>& sinks, const std::function<bool()>& keep_going,
+             const std::function<void(double, double)>& on_progress) override;
+  std::string end_message() const override { return message_; }
+  std::vector<std::pair<std::string, std::string>> report() const override;
+  std::string summary() const override;
+  /// The resolved scene of the floc run that wrote the file, "" if it has none.
+  const std::string& scene_toml() const { return scene_toml_; }
+
+ private:
+  Efficiency efficiency_of(const Vec3Array& velocity) const;
+
+  std::string path_;
+  double dt_;
+  SourceInfo info_;
+  std::string format_;
+  std::int64_t frames_ = 0, shown_ = 0;
+  double last_time_ = 0, last_e_ = 0;
+  std::string message_;
+  std::string scene_toml_;
+};
+
+}  // namespace floc

@@ -1,0 +1,140 @@
+#include "app/live_source.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "app/progress.h"
+#include "app/run_info.h"
+
+namespace floc {
+
+namespace {
+
+std::string number_text(double v, const char* unit) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%g%s%s", v, *unit ? " " : "", unit);
+  return buf;
+}
+
+// An ordered start's equilibration (nothing for other starts), with its own progress line.
+StepStatus equilibrate_with_progress(Simulation& sim, bool quiet, std::int64_t& steps,
+                                     const std::function<bool()>& keep_going) {
+  const StartParams& start = sim.config().start;
+  steps = start.state == StartState::kOrdered
+              ? static_cast<std::int64_t>(
+                    std::llround(start.equilibration / sim.config().integrator.dt))
+              : 0;
+  if (steps == 0) return {};
+  const auto begin = std::chrono::steady_clock::now();
+  Progress progress("equilibrate", quiet);
+  const StepStatus status = sim.equilibrate([&](double fraction) {
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+    char detail[64];
+    std::snprintf(detail, sizeof detail, "t = %.6g s", sim.time());
+    progress.update(fraction, detail,
+                    fraction * static_cast<double>(steps) / std::max(seconds, 1e-9), "steps/s");
+    return keep_going();
+  });
+  progress.done();
+  return status;
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, std::string>> parameter_text(const SimConfig& config) {
+  const ModelParams& m = config.model;
+  return {{"N", std::to_string(m.agents)},
+          {"L", number_text(m.box, "m")},
+          {"v0", number_text(m.speed, "m/s")},
+          {"tau", number_text(m.relaxation_time, "s")},
+          {"R", m.cutoff > 0 ? number_text(m.cutoff, "m") : "none"},
+          {"xi", number_text(m.noise, "")},
+          {"t_d", number_text(m.delay, "s")},
+          {"dt", number_text(config.integrator.dt, "s")}};
+}
+
+LiveSource::LiveSource(Simulation& sim, const Scene& scene, bool quiet)
+    : sim_(sim), scene_(scene), quiet_(quiet) {
+  const double dt = scene.sim.integrator.dt;
+  total_steps_ = static_cast<std::int64_t>(std::llround(scene.run.duration / dt));
+  info_.live = true;
+  info_.dt = dt;
+  info_.exact_steps = true;
+  info_.agents = scene.sim.model.agents;
+  info_.box = scene.sim.model.box;
+  info_.speed = scene.sim.model.speed;
+  info_.end_time = scene.run.duration;
+  info_.parameters = parameter_text(scene.sim);
+  info_.description = "simulation";
+}
+
+JobEnd LiveSource::run(std::vector<Sink*>& sinks, const std::function<bool()>& keep_going,
+                       const std::function<void(double, double)>& on_progress) {
+  status_ = equilibrate_with_progress(sim_, quiet_, equilibration_steps_, keep_going);
+  if (!status_.ok) return status_.stopped ? JobEnd::kInterrupted : JobEnd::kNonFinite;
+  auto stop_here = [&] {
+    status_.ok = false;
+    status_.stopped = true;
+    status_.time = sim_.time();
+    status_.step = sim_.step();
+    return JobEnd::kInterrupted;
+  };
+  // Steps between checks for progress and signals: about a millisecond at N = 200.
+  constexpr std::int64_t kChunk = 20000;
+  const auto begin = std::chrono::steady_clock::now();
+  const std::int64_t first_step = sim_.step();
+  struct Timer {  // the run's speed, however it ends
+    LiveSource& self;
+    std::chrono::steady_clock::time_point begin;
+    std::int64_t first;
+    ~Timer() {
+      self.run_seconds_ =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+      self.run_steps_ = self.sim_.step() - first;
+    }
+  } timer{*this, begin, first_step};
+  for (std::int64_t from = sim_.step(); from <= total_steps_;) {
+    std::int64_t want = total_steps_;
+    for (Sink* s : sinks) want = std::min(want, s->next_step(from));
+    while (sim_.step() < want) {
+      status_ = sim_.advance(std::min(kChunk, want - sim_.step()));
+      if (!status_.ok) return JobEnd::kNonFinite;
+      if (!keep_going()) return stop_here();
+      on_progress(static_cast<double>(sim_.step()) /
+                      static_cast<double>(std::max<std::int64_t>(total_steps_, 1)),
+                  sim_.time());
+    }
+    const AgentState& state = sim_.state();
+    Snapshot snap{sim_.step(), sim_.time(), &state.position, &state.velocity, sim_.efficiency()};
+    for (Sink* s : sinks) s->observe(snap);
+    from = want + 1;
+    if (!keep_going()) {
+      if (want == total_steps_) break;  // the last state was shown: the run is complete
+      return stop_here();
+    }
+  }
+  return JobEnd::kComplete;
+}
+
+std::vector<std::pair<std::string, std::string>> LiveSource::report() const {
+  return {{"equilibration_steps", std::to_string(equilibration_steps_)},
+          {"steps", std::to_string(sim_.step())},
+          {"simulated_time", json_number(sim_.time())},
+          {"final_efficiency", json_number(sim_.efficiency().value)},
+          {"neighbor_list_builds", std::to_string(sim_.neighbor_builds())},
+          {"steps_per_second",
+           json_number(static_cast<double>(run_steps_) / std::max(run_seconds_, 1e-9))},
+          {"microseconds_per_step",
+           json_number(run_steps_ > 0 ? 1e6 * run_seconds_ / static_cast<double>(run_steps_) : 0)}};
+}
+
+std::string LiveSource::summary() const {
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "t = %g s, E = %g", sim_.time(), sim_.efficiency().value);
+  return buf;
+}
+
+}  // namespace floc

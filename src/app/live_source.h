@@ -1,0 +1,36 @@
+#pragma once
+// The live source: a Simulation, equilibrated (ordered starts) and then advanced straight
+// to each step some sink needs, up to run.duration.
+
+#include "app/pipeline.h"
+
+namespace floc {
+
+class LiveSource : public Source {
+ public:
+  /// `sim` stays owned by the caller; `quiet` silences the equilibration progress line.
+  LiveSource(Simulation& sim, const Scene& scene, bool quiet);
+
+  const SourceInfo& info() const override { return info_; }
+  JobEnd run(std::vector<Sink*>& sinks, const std::function<bool()>& keep_going,
+             const std::function<void(double, double)>& on_progress) override;
+  std::string end_message() const override { return status_.message(); }
+  std::vector<std::pair<std::string, std::string>> report() const override;
+  std::string summary() const override;
+
+ private:
+  Simulation& sim_;
+  const Scene& scene_;
+  bool quiet_;
+  SourceInfo info_;
+  std::int64_t total_steps_ = 0;
+  std::int64_t equilibration_steps_ = 0;
+  StepStatus status_;
+  double run_seconds_ = 0;  // wall time of the steps after t = 0
+  std::int64_t run_steps_ = 0;
+};
+
+/// The text block's model parameters of a scene ("N" = "200", "v0" = "5 m/s", ...).
+std::vector<std::pair<std::string, std::string>> parameter_text(const SimConfig& config);
+
+}  // namespace floc

@@ -1,0 +1,317 @@
+#include "app/recorder.h"
+
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <future>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include "app/bounded_queue.h"
+#include "app/run_info.h"
+#include "record/mp4_encoder.h"
+#include "record/png_writer.h"
+#include "render/egl_context.h"
+#include "render/renderer.h"
+
+namespace floc {
+
+namespace {
+
+using Pixels = std::vector<std::uint8_t>;
+
+// Reuses frame buffers between the stages, so a long movie allocates only a handful.
+class BufferPool {
+ public:
+  Pixels take() {
+    std::lock_guard lock(mutex_);
+    if (free_.empty()) return {};
+    Pixels p = std::move(free_.back());
+    free_.pop_back();
+    return p;
+  }
+  void give(Pixels p) {
+    std::lock_guard lock(mutex_);
+    free_.push_back(std::move(p));
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<Pixels> free_;
+};
+
+// Remembers the first exception of any stage.
+class FirstError {
+ public:
+  void set(std::exception_ptr e) {
+    std::lock_guard lock(mutex_);
+    if (!error_) error_ = e;
+    any_ = true;
+  }
+  bool any() const { return any_; }
+  std::exception_ptr get() {
+    std::lock_guard lock(mutex_);
+    return error_;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::exception_ptr error_;
+  std::atomic<bool> any_{false};
+};
+
+// The first and last frame side by side, as in Fig. 2's bottom row.
+void write_still(const std::string& path, const Pixels& left, const Pixels& right, int width,
+                 int height) {
+  Pixels both(static_cast<std::size_t>(width) * 2 * static_cast<std::size_t>(height) * 4);
+  const std::size_t row = static_cast<std::size_t>(width) * 4;
+  for (std::size_t y = 0; y < static_cast<std::size_t>(height); ++y) {
+    std::memcpy(both.data() + y * 2 * row, left.data() + y * row, row);
+    std::memcpy(both.data() + y * 2 * row + row, right.data() + y * row, row);
+  }
+  write_png(path, width * 2, height, both.data(), false);
+}
+
+std::string partial_name(const std::string& movie) {
+  const std::string stem = movie.substr(0, movie.size() - 4);  // output.movie ends in .mp4
+  return stem + ".partial.mp4";
+}
+
+}  // namespace
+
+struct Recorder::Impl {
+  const Scene& scene;
+  RenderSettings settings;
+  bool quiet;
+  std::string dir;
+  int width, height;
+
+  // Render stage.
+  BoundedQueue<FrameData> frames{3};
+  BoundedQueue<Pixels> pixels{3};
+  BufferPool pool;
+  FirstError error;
+  std::thread render_thread;
+  std::string gl_vendor, gl_renderer, gl_version, egl_platform;
+  int samples = 1;
+  int rendered = 0;
+
+  // Encode stage.
+  std::optional<Mp4Encoder> encoder;
+  std::thread encode_thread;
+  int encoded = 0;
+  Pixels first, last;
+  // PNG stage: frames go to a pool of writers; `png_jobs` bounds the frames in flight.
+  struct PngJob {
+    int index;
+    Pixels rgba;
+  };
+  BoundedQueue<PngJob> png_jobs{4};
+  std::vector<std::thread> png_threads;
+  std::atomic<int> pngs_written{0};
+
+  std::string movie_file;  // what finish() left, for the report
+  bool finished = false;
+  bool complete = false;
+  double render_start = 0;
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  double seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+
+  Impl(const Scene& s, bool q)
+      : scene(s), settings(s.render), quiet(q), width(s.render.width), height(s.render.height) {}
+
+  void render_loop(const std::string& device, std::promise<void>& ready) {
+    std::optional<EglContext> context;
+    std::optional<Renderer> renderer;
+    try {
+      context.emplace(device);
+      samples = scene.frames.msaa > 0 ? scene.frames.msaa : context->software() ? 1 : 4;
+      settings.samples = samples;
+      renderer.emplace(*context, width, height, samples);
+      samples = renderer->samples();
+      gl_vendor = context->vendor();
+      gl_renderer = context->renderer();
+      gl_version = context->gl_version();
+      egl_platform = context->platform();
+    } catch (...) {
+      ready.set_exception(std::current_exception());
+      return;
+    }
+    ready.set_value();
+    // Frame k-1 is read back while frame k is drawn.
+    auto hand_over = [&] {
+      Pixels p = pool.take();
+      renderer->read_pixels(p);
+      pixels.push(std::move(p));
+    };
+    try {
+      while (auto frame = frames.pop()) {
+        if (renderer->pending() >= Renderer::kReadbackRing - 1) hand_over();
+        renderer->render(*frame, settings, static_cast<double>(rendered) / scene.frames.fps);
+        ++rendered;
+      }
+      while (renderer->pending() > 0) hand_over();
+    } catch (...) {
+      error.set(std::current_exception());
+      frames.close();
+    }
+    pixels.close();
+    renderer.reset();  // GL objects go on the context's thread
+    context.reset();
+  }
+
+  void encode_loop() {
+    try {
+      while (auto p = pixels.pop()) {
+        if (encoder) encoder->add_frame_rgba(p->data(), width * 4, false);
+        if (scene.output.still) {
+          if (encoded == 0) first = *p;
+          if (scene.output.png)
+            last = *p;
+          else
+            last.swap(*p);
+        }
+        if (scene.output.png) {
+          if (!png_jobs.push(PngJob{encoded, std::move(*p)})) break;
+        } else {
+          pool.give(std::move(*p));
+        }
+        ++encoded;
+      }
+    } catch (...) {
+      error.set(std::current_exception());
+      frames.close();
+      pixels.close();
+    }
+    png_jobs.close();
+  }
+
+  void png_loop() {
+    try {
+      while (auto job = png_jobs.pop()) {
+        write_png(dir + "/frames/" + png_frame_name(job->index), width, height, job->rgba.data(),
+                  false);
+        ++pngs_written;
+        pool.give(std::move(job->rgba));
+      }
+    } catch (...) {
+      error.set(std::current_exception());
+      png_jobs.close();
+      frames.close();
+      pixels.close();
+    }
+  }
+
+  void join() {
+    frames.close();
+    if (render_thread.joinable()) render_thread.join();
+    pixels.close();
+    if (encode_thread.joinable()) encode_thread.join();
+    png_jobs.close();
+    for (auto& t : png_threads)
+      if (t.joinable()) t.join();
+  }
+};
+
+Recorder::Recorder(const Scene& scene, const std::string& egl_device, bool quiet)
+    : impl_(std::make_unique<Impl>(scene, quiet)) {
+  std::promise<void> ready;
+  std::future<void> done = ready.get_future();
+  impl_->render_thread =
+      std::thread([this, egl_device, &ready] { impl_->render_loop(egl_device, ready); });
+  try {
+    done.get();
+  } catch (...) {
+    impl_->render_thread.join();
+    throw;
+  }
+}
+
+Recorder::~Recorder() {
+  impl_->join();  // the encoder's destructor removes an unfinished .part movie
+}
+
+std::string Recorder::gl_description() const {
+  return impl_->gl_renderer + " (" + impl_->egl_platform + ", GL " + impl_->gl_version + ")";
+}
+
+void Recorder::open(const std::string& dir) {
+  Impl& m = *impl_;
+  m.dir = dir;
+  const OutputSettings& out = m.scene.output;
+  if (out.png) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir + "/frames", ec);
+    if (ec) throw std::runtime_error("cannot create " + dir + "/frames: " + ec.message());
+    set_png_compression_level(out.png_compression);
+    const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+    for (unsigned i = 0; i < std::min(cores, 8u); ++i)
+      m.png_threads.emplace_back([&m] { m.png_loop(); });
+  }
+  if (!out.movie.empty()) {
+    Mp4Settings ms;
+    ms.width = m.width;
+    ms.height = m.height;
+    ms.fps = m.scene.frames.fps;
+    ms.crf = out.crf;
+    ms.preset = out.preset;
+    ms.codec = out.codec;
+    m.encoder.emplace(dir + "/" + out.movie, ms);
+  }
+  m.t0 = std::chrono::steady_clock::now();
+  m.encode_thread = std::thread([&m] { m.encode_loop(); });
+}
+
+void Recorder::consume(FrameData&& frame) {
+  impl_->frames.push(std::move(frame));  // false once a stage failed: the frame is dropped
+}
+
+bool Recorder::failed() const {
+  return impl_->error.any();
+}
+
+void Recorder::finish(JobEnd end) {
+  Impl& m = *impl_;
+  m.join();
+  m.finished = true;
+  if (std::exception_ptr e = m.error.get()) std::rethrow_exception(e);
+  const OutputSettings& out = m.scene.output;
+  m.complete = end == JobEnd::kComplete;
+  if (m.encoder && m.encoded > 0) {
+    if (m.complete) {
+      m.encoder->finish();
+    } else {
+      m.encoder->finish_as(m.dir + "/" + partial_name(out.movie));
+    }
+    m.movie_file = m.encoder->path();
+  }
+  if (m.complete && out.still && m.encoded > 0)
+    write_still(m.dir + "/still.png", m.first, m.last, m.width, m.height);
+}
+
+SinkReport Recorder::report() const {
+  const Impl& m = *impl_;
+  SinkReport r;
+  const double seconds = m.seconds();
+  r.fields = {{"gl_vendor", json_string(m.gl_vendor)},
+              {"gl_renderer", json_string(m.gl_renderer)},
+              {"gl_version", json_string(m.gl_version)},
+              {"egl_platform", json_string(m.egl_platform)},
+              {"msaa_samples", std::to_string(m.samples)},
+              {"encoder", json_string(m.encoder ? m.encoder->encoder_name() : "")},
+              {"movie", json_string(m.movie_file.empty()
+                                        ? ""
+                                        : std::filesystem::path(m.movie_file).filename().string())},
+              {"frames", std::to_string(m.encoded)},
+              {"png_frames", std::to_string(m.pngs_written.load())},
+              {"frames_per_second", json_number(m.encoded / std::max(seconds, 1e-9))}};
+  if (!m.movie_file.empty()) r.files.push_back(m.movie_file);
+  if (m.scene.output.png) r.files.push_back(m.dir + "/frames/");
+  if (m.complete && m.scene.output.still && m.encoded > 0) r.files.push_back(m.dir + "/still.png");
+  return r;
+}
+
+}  // namespace floc

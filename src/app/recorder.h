@@ -1,0 +1,46 @@
+#pragma once
+// The recorder: FrameData -> the GL renderer (on a thread of its own, which owns the EGL
+// context) -> RGBA frames -> the image outputs: the MP4 movie, numbered PNG frames (encoded
+// by a small pool of threads) and the two-panel still. Bounded queues between the stages
+// keep memory flat; a slow stage makes the ones before it wait.
+//
+// An interrupted or failed job keeps what was recorded: the movie's frames so far are
+// finished as <movie>.partial.mp4 (playable), PNG frames already written stay.
+
+#include <atomic>
+#include <memory>
+#include <string>
+
+#include "app/frame_sink.h"
+#include "app/pipeline.h"
+
+namespace floc {
+
+class Recorder : public Sink, public FrameConsumer {
+ public:
+  /// Starts the render thread and waits until its EGL context and renderer exist; throws
+  /// (the EGL or GL error) if they cannot be made. Nothing is written yet.
+  Recorder(const Scene& scene, const std::string& egl_device, bool quiet);
+  ~Recorder() override;
+
+  /// Opens the outputs in `dir` (the movie, frames/) and starts the encode stage.
+  void open(const std::string& dir);
+
+  void consume(FrameData&& frame) override;
+
+  void start(const SourceInfo&) override {}
+  std::int64_t next_step(std::int64_t) const override { return kNoStep; }
+  void observe(const Snapshot&) override {}
+  void finish(JobEnd end) override;
+  SinkReport report() const override;
+  bool failed() const override;
+
+  /// GL vendor/renderer/EGL platform, for the first progress line.
+  std::string gl_description() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace floc

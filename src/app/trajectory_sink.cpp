@@ -1,0 +1,160 @@
+#include "app/trajectory_sink.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <thread>
+
+#include "app/bounded_queue.h"
+#include "app/frame_sink.h"
+#include "app/run_info.h"
+#include "io/trajectory.h"
+
+namespace floc {
+
+struct TrajectorySink::Impl {
+  const Scene& scene;
+  std::string path;
+  std::unique_ptr<TrajectoryWriter> writer;
+  bool live = true;
+  double dt = 0;
+  std::vector<std::int64_t> steps;      // live: the steps to write
+  std::vector<std::int64_t> log_steps;  // live: the efficiency series
+  std::size_t next = 0, next_log = 0;
+  double next_time = 0;  // file sources with a period
+  struct Item {
+    bool state;  // a state, or a point of the efficiency series
+    std::int64_t step;
+    double time;
+    Vec3Array position, velocity;
+    Efficiency efficiency;
+  };
+  BoundedQueue<Item> queue{16};
+  std::thread thread;
+  std::mutex error_mutex;
+  std::exception_ptr error;
+  std::atomic<bool> failed{false};
+  long written = 0;
+  bool complete = false;
+
+  Impl(const Scene& s) : scene(s) {}
+
+  void loop() {
+    try {
+      while (auto item = queue.pop()) {
+        if (item->state) {
+          writer->write(item->step, item->time, item->position, item->velocity,
+                        item->efficiency.value);
+          ++written;
+        } else {
+          writer->write_efficiency(item->step, item->time, item->efficiency.value,
+                                   item->efficiency.heading.data());
+        }
+      }
+    } catch (...) {
+      std::lock_guard lock(error_mutex);
+      error = std::current_exception();
+      failed = true;
+      queue.close();
+    }
+  }
+};
+
+TrajectorySink::TrajectorySink(const Scene& scene, const std::string& dir, const SourceInfo& source)
+    : impl_(std::make_unique<Impl>(scene)) {
+  Impl& m = *impl_;
+  m.path = dir + "/" + scene.output.trajectory;
+  TrajectoryMeta meta;
+  meta.agents = source.agents;
+  meta.box = source.box;
+  meta.dt = source.dt;
+  meta.speed = source.speed;
+  meta.scene_toml = resolved_toml(scene);
+  meta.creator_version = std::string(floc_version()) + " (" + floc_git_revision() + ")";
+  m.writer = open_trajectory_writer(m.path, meta);
+  m.thread = std::thread([&m] { m.loop(); });
+}
+
+TrajectorySink::~TrajectorySink() {
+  impl_->queue.close();
+  if (impl_->thread.joinable()) impl_->thread.join();
+}
+
+void TrajectorySink::start(const SourceInfo& info) {
+  Impl& m = *impl_;
+  m.live = info.live;
+  m.dt = info.dt;
+  const double every = m.scene.output.trajectory_every;
+  if (!m.live) return;
+  const auto total = static_cast<std::int64_t>(std::llround(m.scene.run.duration / m.dt));
+  if (every > 0) {
+    const auto period = std::max<std::int64_t>(1, std::llround(every / m.dt));
+    for (std::int64_t s = 0; s <= total; s += period) m.steps.push_back(s);
+    if (m.steps.back() != total) m.steps.push_back(total);
+  } else {
+    m.steps = render_steps(m.scene, m.dt);
+  }
+  m.log_steps = log_steps(m.dt, total, m.scene.run.log_per_decade);
+}
+
+std::int64_t TrajectorySink::next_step(std::int64_t step) const {
+  const Impl& m = *impl_;
+  std::int64_t r = kNoStep;
+  auto first_at = [&](const std::vector<std::int64_t>& v, std::size_t from) {
+    const auto it = std::lower_bound(v.begin() + static_cast<std::ptrdiff_t>(from), v.end(), step);
+    if (it != v.end()) r = std::min(r, *it);
+  };
+  first_at(m.steps, m.next);
+  first_at(m.log_steps, m.next_log);
+  return r;
+}
+
+void TrajectorySink::observe(const Snapshot& s) {
+  Impl& m = *impl_;
+  bool write = false;
+  if (m.live) {
+    while (m.next < m.steps.size() && m.steps[m.next] < s.step) ++m.next;
+    if (m.next < m.steps.size() && m.steps[m.next] == s.step) {
+      write = true;
+      ++m.next;
+    }
+    while (m.next_log < m.log_steps.size() && m.log_steps[m.next_log] < s.step) ++m.next_log;
+    if (m.next_log < m.log_steps.size() && m.log_steps[m.next_log] == s.step) {
+      ++m.next_log;
+      m.queue.push(Impl::Item{false, s.step, s.time, {}, {}, s.efficiency});
+    }
+  } else {
+    const double every = m.scene.output.trajectory_every;
+    if (every <= 0 || s.time >= m.next_time) {
+      write = true;
+      if (every > 0) m.next_time = (std::floor(s.time / every) + 1) * every;
+    }
+  }
+  if (write) m.queue.push(Impl::Item{true, s.step, s.time, *s.position, *s.velocity, s.efficiency});
+}
+
+void TrajectorySink::finish(JobEnd end) {
+  Impl& m = *impl_;
+  m.queue.close();
+  if (m.thread.joinable()) m.thread.join();
+  {
+    std::lock_guard lock(m.error_mutex);
+    if (m.error) std::rethrow_exception(m.error);
+  }
+  m.complete = end == JobEnd::kComplete;
+  // An incomplete trajectory stays "<file>.part": readable, but not taken for a whole run.
+  m.writer->close(m.complete ? m.path : m.path + ".part");
+}
+
+SinkReport TrajectorySink::report() const {
+  const Impl& m = *impl_;
+  return {{{"trajectory_states", std::to_string(m.written)}},
+          {m.complete ? m.path : m.path + ".part"}};
+}
+
+bool TrajectorySink::failed() const {
+  return impl_->failed;
+}
+
+}  // namespace floc

@@ -1,0 +1,94 @@
+#pragma once
+// Trajectory files: one interface for the readers and one for the writers, one table of
+// formats, one place that tells a file's format (by content when reading, by extension
+// when writing). Formats: H5MD 1.1 (HDF5), extended XYZ, LAMMPS text dumps (read only).
+// No simulation here: readers yield plain states, writers take them.
+
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "sim/state.h"
+
+namespace floc {
+
+/// A file that cannot be read as a trajectory. what() is one line: "FILE: frame K: what".
+class TrajectoryError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// One stored state, agents in id order.
+struct TrajectoryFrame {
+  std::int64_t step = 0;  ///< step number; the frame index when the file has none
+  double time = 0;        ///< s
+  Vec3Array position;     ///< wrapped into [0, L) (N x 3)
+  Vec3Array velocity;     ///< N x 3
+};
+
+/// What a file says about itself (what a reader knows after open()).
+struct TrajectoryHeader {
+  std::string format;      ///< "h5md", "xyz", "lammps"
+  int agents = 0;          ///< N
+  double box = 0;          ///< L (cubic, periodic)
+  double dt = 0;           ///< seconds per step, 0 when the file does not say
+  bool has_steps = false;  ///< frames carry real step numbers
+  double speed = 0;        ///< v0 of the run that wrote it, 0 when unknown
+  std::string scene_toml;  ///< floc's resolved scene of that run, "" when absent
+  /// The run's log-spaced efficiency series (t, E), when stored (H5MD from floc).
+  std::vector<std::pair<double, double>> efficiency_log;
+};
+
+class TrajectoryReader {
+ public:
+  virtual ~TrajectoryReader() = default;
+  virtual const TrajectoryHeader& header() const = 0;
+  /// The next frame, in file order; false at the end. Throws TrajectoryError on a broken
+  /// frame (naming the file, the frame and what is wrong).
+  virtual bool next(TrajectoryFrame& frame) = 0;
+};
+
+/// Opens `path`, its format told by content. `dt` (> 0) gives the seconds per step of files
+/// that store steps only (LAMMPS without ITEM: TIME); otherwise 1. Throws TrajectoryError.
+std::unique_ptr<TrajectoryReader> open_trajectory(const std::string& path, double dt = 0);
+
+/// What a writer stores besides the frames.
+struct TrajectoryMeta {
+  int agents = 0;
+  double box = 0;
+  double dt = 0;
+  double speed = 0;
+  std::string scene_toml;  ///< the resolved scene
+  std::string creator_version;
+};
+
+class TrajectoryWriter {
+ public:
+  virtual ~TrajectoryWriter() = default;
+  /// Appends one state (agents in id order).
+  virtual void write(std::int64_t step, double time, const Vec3Array& position,
+                     const Vec3Array& velocity, double efficiency) = 0;
+  /// Appends one point of the log-spaced efficiency series (formats that keep it apart).
+  virtual void write_efficiency(std::int64_t step, double time, double efficiency,
+                                const double heading[3]) = 0;
+  /// Flushes and closes; `final_path` is where the file goes (written until then as
+  /// "<path>.part"). Throws std::runtime_error naming the file.
+  virtual void close(const std::string& final_path) = 0;
+};
+
+/// True if `name` ends in an extension a writer exists for (.h5, .xyz).
+bool trajectory_extension_known(const std::string& name);
+/// A writer for `path` (written as "<path>.part"), the format by extension.
+std::unique_ptr<TrajectoryWriter> open_trajectory_writer(const std::string& path,
+                                                         const TrajectoryMeta& meta);
+
+// The formats (trajectory_*.cpp).
+std::unique_ptr<TrajectoryReader> open_h5md(const std::string& path);
+std::unique_ptr<TrajectoryReader> open_xyz(const std::string& path, double dt);
+std::unique_ptr<TrajectoryReader> open_lammps(const std::string& path, double dt);
+std::unique_ptr<TrajectoryWriter> h5md_writer(const std::string& path, const TrajectoryMeta& meta);
+std::unique_ptr<TrajectoryWriter> xyz_writer(const std::string& path, const TrajectoryMeta& meta);
+
+}  // namespace floc

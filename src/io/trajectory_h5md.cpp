@@ -1,0 +1,556 @@
+// H5MD 1.1 (https://nongnu.org/h5md/h5md.html) on HDF5:
+//   /h5md                      version = [1, 1]; author/name; creator/name, creator/version
+//   /particles/flock/box       dimension = 3, boundary = periodic x 3; edges = [L, L, L]
+//   /particles/flock/position  step [T], time [T], value [T, N, 3]  (chunked, deflate)
+//   /particles/flock/velocity  step and time linked to position's; value [T, N, 3]
+//   /observables/efficiency    step, time, value [T']: the run's log-spaced E(t)
+//   /observables/flock_heading value [T', 3] (step and time linked to efficiency's)
+//   /parameters                floc_scene (the resolved scene, TOML), dt, speed
+// The writer buffers a chunk's worth of frames and writes them at once.
+
+#include <hdf5.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "io/text_util.h"
+#include "io/trajectory.h"
+
+namespace floc {
+
+namespace {
+
+// HDF5 prints its error stack by default; floc reports one line instead.
+void quiet_hdf5() {
+  static const bool done = [] {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    return true;
+  }();
+  (void)done;
+}
+
+// Closes an hid_t with the right function when it goes out of scope.
+class Handle {
+ public:
+  Handle() = default;
+  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  Handle(Handle&& o) noexcept : id_(o.id_), close_(o.close_) { o.id_ = -1; }
+  Handle& operator=(Handle&& o) noexcept {
+    reset();
+    id_ = o.id_;
+    close_ = o.close_;
+    o.id_ = -1;
+    return *this;
+  }
+  ~Handle() { reset(); }
+  void reset() {
+    if (id_ >= 0 && close_) close_(id_);
+    id_ = -1;
+  }
+  hid_t get() const { return id_; }
+  bool ok() const { return id_ >= 0; }
+
+ private:
+  hid_t id_ = -1;
+  herr_t (*close_)(hid_t) = nullptr;
+};
+
+Handle group(hid_t parent, const char* name) {
+  return {H5Gcreate2(parent, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
+}
+
+void string_attribute(hid_t where, const char* name, const std::string& value) {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), std::max<std::size_t>(1, value.size() + 1));
+  H5Tset_strpad(type.get(), H5T_STR_NULLTERM);
+  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attr(H5Acreate2(where, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  H5Awrite(attr.get(), type.get(), value.c_str());
+}
+
+template <class T>
+void number_attribute(hid_t where, const char* name, hid_t file_type, hid_t mem_type,
+                      const T* values, hsize_t count) {
+  Handle space(count == 1 ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &count, nullptr), H5Sclose);
+  Handle attr(H5Acreate2(where, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  H5Awrite(attr.get(), mem_type, values);
+}
+
+// A dataset that grows along its first axis: [T, inner...].
+class Series {
+ public:
+  Series() = default;
+  Series(hid_t parent, const char* name, hid_t file_type, hid_t mem_type,
+         std::vector<hsize_t> inner, hsize_t chunk_frames, bool compress)
+      : mem_type_(mem_type), inner_(std::move(inner)) {
+    std::vector<hsize_t> dims{0}, max{H5S_UNLIMITED}, chunk{chunk_frames};
+    for (hsize_t d : inner_) {
+      dims.push_back(d);
+      max.push_back(d);
+      chunk.push_back(d);
+      per_frame_ *= d;
+    }
+    Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), max.data()),
+                 H5Sclose);
+    Handle plist(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    H5Pset_chunk(plist.get(), static_cast<int>(chunk.size()), chunk.data());
+    if (compress) {
+      H5Pset_shuffle(plist.get());
+      H5Pset_deflate(plist.get(), 1);
+    }
+    set_ = Handle(
+        H5Dcreate2(parent, name, file_type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
+        H5Dclose);
+  }
+  bool ok() const { return set_.ok(); }
+  /// Appends `frames` frames of per_frame values each.
+  bool append(const void* data, hsize_t frames) {
+    if (frames == 0) return true;
+    std::vector<hsize_t> dims{rows_ + frames}, start{rows_}, count{frames};
+    for (hsize_t d : inner_) {
+      dims.push_back(d);
+      start.push_back(0);
+      count.push_back(d);
+    }
+    if (H5Dset_extent(set_.get(), dims.data()) < 0) return false;
+    Handle file_space(H5Dget_space(set_.get()), H5Sclose);
+    H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(),
+                        nullptr);
+    Handle mem_space(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr),
+                     H5Sclose);
+    if (H5Dwrite(set_.get(), mem_type_, mem_space.get(), file_space.get(), H5P_DEFAULT, data) < 0)
+      return false;
+    rows_ += frames;
+    return true;
+  }
+  hsize_t per_frame() const { return per_frame_; }
+
+ private:
+  Handle set_;
+  hid_t mem_type_ = -1;
+  std::vector<hsize_t> inner_;
+  hsize_t per_frame_ = 1;
+  hsize_t rows_ = 0;
+};
+
+class H5mdWriter : public TrajectoryWriter {
+ public:
+  H5mdWriter(const std::string& path, const TrajectoryMeta& meta) : path_(path), meta_(meta) {
+    quiet_hdf5();
+    part_ = path + ".part";
+    file_ = Handle(H5Fcreate(part_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    if (!file_.ok()) throw std::runtime_error("cannot write " + part_ + ": HDF5 cannot create it");
+    const hid_t f = file_.get();
+    {
+      Handle h5md = group(f, "h5md");
+      const int version[2] = {1, 1};
+      number_attribute(h5md.get(), "version", H5T_STD_I32LE, H5T_NATIVE_INT, version, 2);
+      Handle author = group(h5md.get(), "author");
+      const char* user = std::getenv("USER");
+      string_attribute(author.get(), "name", user && *user ? user : "unknown");
+      Handle creator = group(h5md.get(), "creator");
+      string_attribute(creator.get(), "name", "floc");
+      string_attribute(creator.get(), "version", meta.creator_version);
+    }
+    Handle particles = group(f, "particles");
+    Handle flock = group(particles.get(), "flock");
+    {
+      Handle box = group(flock.get(), "box");
+      const int dimension = 3;
+      number_attribute(box.get(), "dimension", H5T_STD_I32LE, H5T_NATIVE_INT, &dimension, 1);
+      Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+      H5Tset_size(type.get(), 9);
+      const char boundary[3][9] = {"periodic", "periodic", "periodic"};
+      const hsize_t three = 3;
+      Handle space(H5Screate_simple(1, &three, nullptr), H5Sclose);
+      Handle attr(
+          H5Acreate2(box.get(), "boundary", type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+          H5Aclose);
+      H5Awrite(attr.get(), type.get(), boundary);
+      const double edges[3] = {meta.box, meta.box, meta.box};
+      Handle edge_set(H5Dcreate2(box.get(), "edges", H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
+                                 H5P_DEFAULT, H5P_DEFAULT),
+                      H5Dclose);
+      H5Dwrite(edge_set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, edges);
+    }
+    const auto n = static_cast<hsize_t>(meta.agents);
+    // About 256 KiB of positions per chunk, at most 256 frames.
+    chunk_frames_ = std::clamp<hsize_t>((1u << 15) / std::max<hsize_t>(1, 3 * n), 1, 256);
+    position_group_ = group(flock.get(), "position");
+    velocity_group_ = group(flock.get(), "velocity");
+    step_ = Series(position_group_.get(), "step", H5T_STD_I64LE, H5T_NATIVE_INT64, {}, 1024, true);
+    time_ =
+        Series(position_group_.get(), "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {}, 1024, true);
+    position_ = Series(position_group_.get(), "value", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n, 3},
+                       chunk_frames_, true);
+    velocity_ = Series(velocity_group_.get(), "value", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n, 3},
+                       chunk_frames_, true);
+    H5Lcreate_hard(position_group_.get(), "step", velocity_group_.get(), "step", H5P_DEFAULT,
+                   H5P_DEFAULT);
+    H5Lcreate_hard(position_group_.get(), "time", velocity_group_.get(), "time", H5P_DEFAULT,
+                   H5P_DEFAULT);
+    Handle observables = group(f, "observables");
+    Handle eff = group(observables.get(), "efficiency");
+    Handle head = group(observables.get(), "flock_heading");
+    e_step_ = Series(eff.get(), "step", H5T_STD_I64LE, H5T_NATIVE_INT64, {}, 256, false);
+    e_time_ = Series(eff.get(), "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {}, 256, false);
+    e_value_ = Series(eff.get(), "value", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {}, 256, false);
+    h_value_ = Series(head.get(), "value", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {3}, 256, false);
+    H5Lcreate_hard(eff.get(), "step", head.get(), "step", H5P_DEFAULT, H5P_DEFAULT);
+    H5Lcreate_hard(eff.get(), "time", head.get(), "time", H5P_DEFAULT, H5P_DEFAULT);
+    Handle parameters = group(f, "parameters");
+    string_attribute(parameters.get(), "floc_scene", meta.scene_toml);
+    number_attribute(parameters.get(), "dt", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &meta.dt, 1);
+    number_attribute(parameters.get(), "speed", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &meta.speed, 1);
+    if (!position_.ok() || !velocity_.ok() || !e_value_.ok())
+      throw std::runtime_error("cannot write " + part_ + ": HDF5 cannot create the datasets");
+  }
+
+  void write(std::int64_t step, double time, const Vec3Array& p, const Vec3Array& v,
+             double) override {
+    steps_.push_back(step);
+    times_.push_back(time);
+    for (std::size_t i = 0; i < p.x.size(); ++i) {
+      positions_.insert(positions_.end(), {p.x[i], p.y[i], p.z[i]});
+      velocities_.insert(velocities_.end(), {v.x[i], v.y[i], v.z[i]});
+    }
+    if (steps_.size() >= chunk_frames_) flush();
+  }
+
+  void write_efficiency(std::int64_t step, double time, double e, const double* heading) override {
+    e_steps_.push_back(step);
+    e_times_.push_back(time);
+    e_values_.push_back(e);
+    headings_.insert(headings_.end(), heading, heading + 3);
+    if (e_steps_.size() >= 256) flush_efficiency();
+  }
+
+  void close(const std::string& final_path) override {
+    flush();
+    flush_efficiency();
+    position_group_.reset();
+    velocity_group_.reset();
+    step_ = Series();
+    time_ = Series();
+    position_ = Series();
+    velocity_ = Series();
+    e_step_ = Series();
+    e_time_ = Series();
+    e_value_ = Series();
+    h_value_ = Series();
+    if (H5Fflush(file_.get(), H5F_SCOPE_GLOBAL) < 0) fail("cannot flush");
+    const herr_t closed = H5Fclose(file_.get());
+    file_ = Handle();
+    if (closed < 0) fail("cannot close");
+    if (std::rename(part_.c_str(), final_path.c_str()) != 0)
+      throw std::runtime_error("cannot rename " + part_ + " to " + final_path + ": " +
+                               std::strerror(errno));
+  }
+
+ private:
+  [[noreturn]] void fail(const char* what) const {
+    throw std::runtime_error(std::string(what) + " " + part_ + " (HDF5 write failed: disk full?)");
+  }
+  void flush() {
+    const hsize_t k = steps_.size();
+    if (k == 0) return;
+    if (!step_.append(steps_.data(), k) || !time_.append(times_.data(), k) ||
+        !position_.append(positions_.data(), k) || !velocity_.append(velocities_.data(), k))
+      fail("cannot write");
+    steps_.clear();
+    times_.clear();
+    positions_.clear();
+    velocities_.clear();
+  }
+  void flush_efficiency() {
+    const hsize_t k = e_steps_.size();
+    if (k == 0) return;
+    if (!e_step_.append(e_steps_.data(), k) || !e_time_.append(e_times_.data(), k) ||
+        !e_value_.append(e_values_.data(), k) || !h_value_.append(headings_.data(), k))
+      fail("cannot write");
+    e_steps_.clear();
+    e_times_.clear();
+    e_values_.clear();
+    headings_.clear();
+  }
+
+  std::string path_, part_;
+  TrajectoryMeta meta_;
+  Handle file_, position_group_, velocity_group_;
+  hsize_t chunk_frames_ = 1;
+  Series step_, time_, position_, velocity_, e_step_, e_time_, e_value_, h_value_;
+  std::vector<std::int64_t> steps_, e_steps_;
+  std::vector<double> times_, positions_, velocities_, e_times_, e_values_, headings_;
+};
+
+// ---------------------------------------------------------------------------------------
+
+class H5mdReader : public TrajectoryReader {
+ public:
+  explicit H5mdReader(const std::string& path) : path_(path) {
+    quiet_hdf5();
+    file_ = Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+    if (!file_.ok()) fail_open("not a readable HDF5 file (truncated or damaged?)");
+    header_.format = "h5md";
+    const hid_t f = file_.get();
+    if (H5Lexists(f, "particles", H5P_DEFAULT) <= 0) fail_open("no /particles group (not H5MD)");
+    std::string name = "flock";
+    if (H5Lexists(f, "particles/flock", H5P_DEFAULT) <= 0) {
+      Handle particles(H5Gopen2(f, "particles", H5P_DEFAULT), H5Gclose);
+      H5G_info_t info{};
+      H5Gget_info(particles.get(), &info);
+      if (info.nlinks == 0) fail_open("/particles holds no particle group");
+      char buf[256] = {};
+      H5Lget_name_by_idx(particles.get(), ".", H5_INDEX_NAME, H5_ITER_INC, 0, buf, sizeof buf,
+                         H5P_DEFAULT);
+      name = buf;
+    }
+    const std::string g = "particles/" + name;
+    read_box(g + "/box");
+    open_element(g + "/position", position_, true);
+    open_element(g + "/velocity", velocity_, false);
+    if (velocity_.frames != position_.frames)
+      fail_open(g + "/velocity has " + std::to_string(velocity_.frames) + " frames, position " +
+                std::to_string(position_.frames));
+    // Steps and times of every frame: small, read whole.
+    steps_ = read_vector<std::int64_t>(position_.step, H5T_NATIVE_INT64, position_.frames, "step");
+    header_.has_steps = true;
+    if (position_.time.ok())
+      times_ = read_vector<double>(position_.time, H5T_NATIVE_DOUBLE, position_.frames, "time");
+    if (H5Lexists(f, "parameters", H5P_DEFAULT) > 0) {
+      Handle parameters(H5Gopen2(f, "parameters", H5P_DEFAULT), H5Gclose);
+      header_.scene_toml = string_attr(parameters.get(), "floc_scene");
+      header_.dt = double_attr(parameters.get(), "dt");
+      header_.speed = double_attr(parameters.get(), "speed");
+    }
+    if (times_.empty()) {
+      const double dt = header_.dt > 0 ? header_.dt : 1.0;
+      for (std::int64_t s : steps_) times_.push_back(static_cast<double>(s) * dt);
+    }
+    for (std::size_t k = 0; k < times_.size(); ++k) {
+      if (!std::isfinite(times_[k])) fail_frame(k, "time is not a finite number");
+      if (k > 0 && !(times_[k] > times_[k - 1]))
+        fail_frame(k, "time " + std::to_string(times_[k]) + " is not after the previous frame's " +
+                          std::to_string(times_[k - 1]) + " (times must increase)");
+    }
+    if (H5Lexists(f, "observables", H5P_DEFAULT) > 0 &&
+        H5Lexists(f, "observables/efficiency", H5P_DEFAULT) > 0) {
+      Handle t(H5Dopen2(f, "observables/efficiency/time", H5P_DEFAULT), H5Dclose);
+      Handle v(H5Dopen2(f, "observables/efficiency/value", H5P_DEFAULT), H5Dclose);
+      if (t.ok() && v.ok()) {
+        const hsize_t n = length(v);
+        const auto tt = read_vector<double>(t, H5T_NATIVE_DOUBLE, n, "efficiency time");
+        const auto vv = read_vector<double>(v, H5T_NATIVE_DOUBLE, n, "efficiency value");
+        for (hsize_t k = 0; k < n; ++k) header_.efficiency_log.emplace_back(tt[k], vv[k]);
+      }
+    }
+  }
+
+  const TrajectoryHeader& header() const override { return header_; }
+
+  bool next(TrajectoryFrame& f) override {
+    if (next_ >= position_.frames) return false;
+    const auto k = static_cast<std::size_t>(next_);
+    read_frame(position_, "position", buffer_);
+    f.position.resize(header_.agents);
+    const double box = header_.box;
+    for (std::size_t i = 0; i < static_cast<std::size_t>(header_.agents); ++i) {
+      const double* r = &buffer_[3 * i];
+      if (!std::isfinite(r[0]) || !std::isfinite(r[1]) || !std::isfinite(r[2]))
+        fail_frame(k, "position of agent " + std::to_string(i) + " is not finite");
+      f.position.x[i] = text::wrap_into(r[0], box);
+      f.position.y[i] = text::wrap_into(r[1], box);
+      f.position.z[i] = text::wrap_into(r[2], box);
+    }
+    read_frame(velocity_, "velocity", buffer_);
+    f.velocity.resize(header_.agents);
+    for (std::size_t i = 0; i < static_cast<std::size_t>(header_.agents); ++i) {
+      const double* r = &buffer_[3 * i];
+      if (!std::isfinite(r[0]) || !std::isfinite(r[1]) || !std::isfinite(r[2]))
+        fail_frame(k, "velocity of agent " + std::to_string(i) + " is not finite");
+      f.velocity.x[i] = r[0];
+      f.velocity.y[i] = r[1];
+      f.velocity.z[i] = r[2];
+    }
+    f.step = steps_[k];
+    f.time = times_[k];
+    ++next_;
+    return true;
+  }
+
+ private:
+  struct Element {
+    Handle value, step, time;
+    hsize_t frames = 0;
+  };
+
+  [[noreturn]] void fail_open(const std::string& what) const {
+    throw TrajectoryError(path_ + ": " + what);
+  }
+  [[noreturn]] void fail_frame(std::size_t k, const std::string& what) const {
+    throw TrajectoryError(path_ + ": frame " + std::to_string(k) + ": " + what);
+  }
+
+  static hsize_t length(const Handle& set) {
+    Handle space(H5Dget_space(set.get()), H5Sclose);
+    hsize_t dims[8] = {};
+    const int rank = H5Sget_simple_extent_ndims(space.get());
+    if (rank < 1 || rank > 8) return 0;
+    H5Sget_simple_extent_dims(space.get(), dims, nullptr);
+    return dims[0];
+  }
+
+  template <class T>
+  std::vector<T> read_vector(const Handle& set, hid_t mem_type, hsize_t n, const char* what) {
+    if (length(set) < n) fail_open(std::string(what) + " has fewer entries than there are frames");
+    std::vector<T> out(static_cast<std::size_t>(n));
+    Handle file_space(H5Dget_space(set.get()), H5Sclose);
+    const hsize_t start = 0;
+    H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, &start, nullptr, &n, nullptr);
+    Handle mem(H5Screate_simple(1, &n, nullptr), H5Sclose);
+    if (n > 0 &&
+        H5Dread(set.get(), mem_type, mem.get(), file_space.get(), H5P_DEFAULT, out.data()) < 0)
+      fail_open(std::string("cannot read ") + what + " (truncated or damaged?)");
+    return out;
+  }
+
+  void read_box(const std::string& where) {
+    const hid_t f = file_.get();
+    if (H5Lexists(f, where.c_str(), H5P_DEFAULT) <= 0) fail_open("no box (" + where + ")");
+    Handle box(H5Gopen2(f, where.c_str(), H5P_DEFAULT), H5Gclose);
+    if (H5Aexists(box.get(), "dimension") > 0) {
+      Handle a(H5Aopen(box.get(), "dimension", H5P_DEFAULT), H5Aclose);
+      int d = 0;
+      H5Aread(a.get(), H5T_NATIVE_INT, &d);
+      if (d != 3) fail_open(where + ": dimension " + std::to_string(d) + " (floc needs 3)");
+    }
+    if (H5Aexists(box.get(), "boundary") > 0) {
+      Handle a(H5Aopen(box.get(), "boundary", H5P_DEFAULT), H5Aclose);
+      Handle type(H5Aget_type(a.get()), H5Tclose);
+      bool periodic = true;
+      if (H5Tis_variable_str(type.get()) > 0) {
+        char* s[3] = {};
+        Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
+        H5Tset_size(mem.get(), H5T_VARIABLE);
+        H5Aread(a.get(), mem.get(), s);
+        for (char* p : s) {
+          periodic = periodic && p && std::strcmp(p, "periodic") == 0;
+          H5free_memory(p);
+        }
+      } else {
+        const std::size_t size = H5Tget_size(type.get());
+        std::vector<char> raw(3 * size + 1, 0);
+        H5Aread(a.get(), type.get(), raw.data());
+        for (int i = 0; i < 3; ++i)
+          periodic = periodic &&
+                     std::string(raw.data() + static_cast<std::size_t>(i) * size,
+                                 strnlen(raw.data() + static_cast<std::size_t>(i) * size, size)) ==
+                         "periodic";
+      }
+      if (!periodic) fail_open(where + ": boundary is not periodic in x, y and z");
+    }
+    const std::string edges = where + "/edges";
+    H5O_info_t info{};
+    if (H5Lexists(f, edges.c_str(), H5P_DEFAULT) <= 0) fail_open("no box edges (" + edges + ")");
+    Handle set(H5Dopen2(f, edges.c_str(), H5P_DEFAULT), H5Dclose);
+    if (!set.ok()) fail_open(edges + " is not a fixed dataset (floc needs a fixed box)");
+    (void)info;
+    double e[3] = {};
+    if (length(set) != 3 ||
+        H5Dread(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, e) < 0)
+      fail_open(edges + " is not 3 numbers");
+    if (!(e[0] > 0) || !std::isfinite(e[0]) || e[1] != e[0] || e[2] != e[0])
+      fail_open(edges + " is not a cube (floc films cubic periodic boxes)");
+    header_.box = e[0];
+  }
+
+  void open_element(const std::string& where, Element& el, bool first) {
+    const hid_t f = file_.get();
+    if (H5Lexists(f, where.c_str(), H5P_DEFAULT) <= 0) fail_open("no " + where);
+    el.value = Handle(H5Dopen2(f, (where + "/value").c_str(), H5P_DEFAULT), H5Dclose);
+    el.step = Handle(H5Dopen2(f, (where + "/step").c_str(), H5P_DEFAULT), H5Dclose);
+    if (H5Lexists(f, (where + "/time").c_str(), H5P_DEFAULT) > 0)
+      el.time = Handle(H5Dopen2(f, (where + "/time").c_str(), H5P_DEFAULT), H5Dclose);
+    if (!el.value.ok() || !el.step.ok()) fail_open(where + " needs value and step datasets");
+    Handle space(H5Dget_space(el.value.get()), H5Sclose);
+    hsize_t dims[3] = {};
+    if (H5Sget_simple_extent_ndims(space.get()) != 3)
+      fail_open(where + "/value is not [frames, N, 3]");
+    H5Sget_simple_extent_dims(space.get(), dims, nullptr);
+    if (dims[2] != 3) fail_open(where + "/value is not [frames, N, 3]");
+    if (dims[0] == 0) fail_open(where + " holds no frames");
+    if (first) {
+      if (dims[1] < 1 || dims[1] > 100000000) fail_open(where + "/value has a bad N");
+      header_.agents = static_cast<int>(dims[1]);
+    } else if (dims[1] != static_cast<hsize_t>(header_.agents)) {
+      fail_open(where + " has " + std::to_string(dims[1]) + " agents, position " +
+                std::to_string(header_.agents));
+    }
+    if (length(el.step) < dims[0])
+      fail_open(where + "/step is shorter than value (fixed-interval steps are not supported)");
+    el.frames = dims[0];
+  }
+
+  void read_frame(const Element& el, const char* what, std::vector<double>& out) {
+    const auto n = static_cast<hsize_t>(header_.agents);
+    out.resize(static_cast<std::size_t>(3 * n));
+    Handle file_space(H5Dget_space(el.value.get()), H5Sclose);
+    const hsize_t start[3] = {next_, 0, 0}, count[3] = {1, n, 3};
+    H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr);
+    Handle mem(H5Screate_simple(3, count, nullptr), H5Sclose);
+    if (H5Dread(el.value.get(), H5T_NATIVE_DOUBLE, mem.get(), file_space.get(), H5P_DEFAULT,
+                out.data()) < 0)
+      fail_frame(static_cast<std::size_t>(next_),
+                 std::string("cannot read the ") + what + " (truncated or damaged?)");
+  }
+
+  std::string string_attr(hid_t where, const char* name) {
+    if (H5Aexists(where, name) <= 0) return "";
+    Handle a(H5Aopen(where, name, H5P_DEFAULT), H5Aclose);
+    Handle type(H5Aget_type(a.get()), H5Tclose);
+    if (H5Tget_class(type.get()) != H5T_STRING) return "";
+    if (H5Tis_variable_str(type.get()) > 0) {
+      char* s = nullptr;
+      Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
+      H5Tset_size(mem.get(), H5T_VARIABLE);
+      H5Aread(a.get(), mem.get(), &s);
+      std::string out = s ? s : "";
+      H5free_memory(s);
+      return out;
+    }
+    const std::size_t size = H5Tget_size(type.get());
+    std::vector<char> raw(size + 1, 0);
+    H5Aread(a.get(), type.get(), raw.data());
+    return std::string(raw.data(), strnlen(raw.data(), size));
+  }
+  double double_attr(hid_t where, const char* name) {
+    if (H5Aexists(where, name) <= 0) return 0;
+    Handle a(H5Aopen(where, name, H5P_DEFAULT), H5Aclose);
+    double v = 0;
+    H5Aread(a.get(), H5T_NATIVE_DOUBLE, &v);
+    return std::isfinite(v) ? v : 0;
+  }
+
+  std::string path_;
+  Handle file_;
+  TrajectoryHeader header_;
+  Element position_, velocity_;
+  std::vector<std::int64_t> steps_;
+  std::vector<double> times_;
+  std::vector<double> buffer_;
+  hsize_t next_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<TrajectoryWriter> h5md_writer(const std::string& path, const TrajectoryMeta& meta) {
+  return std::make_unique<H5mdWriter>(path, meta);
+}
+
+std::unique_ptr<TrajectoryReader> open_h5md(const std::string& path) {
+  return std::make_unique<H5mdReader>(path);
+}
+
+}  // namespace floc

@@ -1,0 +1,243 @@
+// `floc render --from TRAJ` and output.trajectory end to end, through the real binary.
+// Suites named *GLTest need EGL (llvmpipe is enough).
+
+extern "C" {
+#include <libavformat/avformat.h>
+}
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
+#include "cli_util.h"
+
+namespace floc {
+namespace {
+
+namespace fs = std::filesystem;
+using test::floc;
+
+const std::string kSmall =
+    " --set render.width=320 --set render.height=240 --set render.frames=12"
+    " --set render.start=1 --set render.schedule=log --set overlay.font_size=9 -q";
+
+std::string bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+int lines(const std::string& s) {
+  return static_cast<int>(std::count(s.begin(), s.end(), '\n'));
+}
+
+// Video packets in an MP4 (one per frame for H.264), or -1 if it does not open.
+int movie_frames(const fs::path& p) {
+  AVFormatContext* f = nullptr;
+  if (avformat_open_input(&f, p.c_str(), nullptr, nullptr) < 0) return -1;
+  int frames = -1;
+  if (avformat_find_stream_info(f, nullptr) >= 0) {
+    const int video = av_find_best_stream(f, AVMEDIA_TYPE_VIDEO, -1, -1, nullptr, 0);
+    AVPacket* pkt = av_packet_alloc();
+    frames = 0;
+    while (av_read_frame(f, pkt) >= 0) {
+      frames += pkt->stream_index == video;
+      av_packet_unref(pkt);
+    }
+    av_packet_free(&pkt);
+  }
+  avformat_close_input(&f);
+  return frames;
+}
+
+// The acceptance test of the trajectory round trip: a file written with
+// output.trajectory_every = "render" films to the very same PNG frames, byte for byte.
+TEST(RenderFromGLTest, RenderScheduleTrajectoryReRendersByteIdentical) {
+  const auto direct = test::scratch("from-direct");
+  const auto again = test::scratch("from-again");
+  auto r = floc("render " + test::scene_path("fig2.toml") + " -o " + direct.string() + kSmall +
+                " --set run.duration=3 --set output.png=true --set output.trajectory=traj.h5");
+  ASSERT_EQ(r.code, 0) << r.out;
+  ASSERT_TRUE(fs::exists(direct / "traj.h5"));
+  // The file alone: it carries its scene, so no scene file is needed.
+  r = floc("render --from " + (direct / "traj.h5").string() + " -o " + again.string() + " -q");
+  ASSERT_EQ(r.code, 0) << r.out;
+  int compared = 0;
+  for (const auto& e : fs::directory_iterator(direct / "frames")) {
+    const fs::path other = again / "frames" / e.path().filename();
+    ASSERT_TRUE(fs::exists(other)) << other;
+    EXPECT_TRUE(bytes(e.path()) == bytes(other)) << e.path().filename();
+    ++compared;
+  }
+  EXPECT_EQ(compared, 12);
+  EXPECT_TRUE(bytes(direct / "still.png") == bytes(again / "still.png"));
+  EXPECT_FALSE(fs::exists(again / "traj.h5"));  // not copied unless asked for
+  const std::string json = test::read_text(again / "run.json");
+  EXPECT_NE(json.find("\"source\": \"trajectory "), std::string::npos) << json;
+  EXPECT_NE(json.find("\"coarse_trail_frames\": 0"), std::string::npos) << json;
+  // A second camera angle from the same file.
+  const auto side = test::scratch("from-side");
+  r = floc("render --from " + (direct / "traj.h5").string() + " -o " + side.string() +
+           " -q --set camera.preset=top --set output.png=true");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(bytes(direct / "frames/frame_000011.png") != bytes(side / "frames/frame_000011.png"));
+}
+
+TEST(RenderFromGLTest, LammpsDumpFilmsWithOneCoarseTrailWarning) {
+  const auto dir = test::scratch("from-lammps");
+  fs::create_directories(dir);
+  const fs::path dump = dir.parent_path() / "from-lammps.dump";
+  {
+    std::ofstream out(dump);
+    for (int k = 0; k < 20; ++k) {
+      out << "ITEM: TIMESTEP\n"
+          << 1000 * k << "\nITEM: NUMBER OF ATOMS\n30\n"
+          << "ITEM: BOX BOUNDS pp pp pp\n0 20\n0 20\n0 20\nITEM: ATOMS id x y z vx vy vz\n";
+      for (int i = 30; i >= 1; --i)
+        out << i << " " << (i * 0.61 + 0.5 * k) << " " << i * 0.37 << " " << i * 0.53 << " 5 0 "
+            << 0.1 * i << "\n";
+    }
+  }
+  const auto r = floc("render --from " + dump.string() + " --dt 0.001 -o " + dir.string() +
+                      " --set render.width=320 --set render.height=240 --set render.frames=10"
+                      " --set output.png=true -q");
+  ASSERT_EQ(r.code, 0) << r.out;
+  // 1 s between stored states, a 0.4 s trail: one warning line, frames made anyway.
+  // The warning, then the files: movie, frames/, efficiency.tsv, run.json.
+  EXPECT_EQ(lines(r.out), 1 + 4) << r.out;
+  EXPECT_NE(r.out.find("floc: warning: the trajectory has only 1 state(s) in the 0.4 s trail"),
+            std::string::npos)
+      << r.out;
+  EXPECT_TRUE(fs::exists(dir / "frames/frame_000009.png"));
+  EXPECT_EQ(movie_frames(dir / "movie.mp4"), 10);
+  const std::string json = test::read_text(dir / "run.json");
+  EXPECT_NE(json.find("\"trajectory_format\": \"lammps\""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"trajectory_frames\": 20"), std::string::npos) << json;
+}
+
+// Broken files: one line naming the file, the frame and what is wrong; exit 2; nothing
+// written (the file is checked whole before the output directory exists, so no EGL needed).
+TEST(RenderFrom, BrokenFilesOneLineExit2NothingWritten) {
+  const fs::path base = test::scratch("from-broken");
+  fs::create_directories(base);
+  auto frame = [](int n, const std::string& comment, double x) {
+    std::string s = std::to_string(n) + "\n" + comment + "\n";
+    for (int i = 0; i < n; ++i) s += "A " + std::to_string(x + i) + " 1 2 3 4 5\n";
+    return s;
+  };
+  const std::string ok = "Lattice=\"10 0 0 0 10 0 0 0 10\" Properties=species:S:1:pos:R:3:velo:R:3";
+  struct Case {
+    std::string name, text, message;
+  };
+  const std::vector<Case> cases = {
+      {"truncated", frame(3, ok + " Time=0", 1) + "3\n" + ok + " Time=1\nA 1 2 3 4 5 6\n",
+       "frame 1 (line 8): truncated: 1 of 3 atom lines"},
+      {"n-changes", frame(3, ok + " Time=0", 1) + frame(2, ok + " Time=1", 1),
+       "frame 1 (line 6): has 2 atoms, the first frame 3 (N must not change)"},
+      {"no-box", frame(2, "Properties=species:S:1:pos:R:3:velo:R:3 Time=0", 1),
+       "frame 0 (line 2): no box: the comment line has no Lattice=\"...\""},
+      {"not-a-number",
+       frame(2, ok + " Time=0", 1) + "2\n" + ok + " Time=1\nA 1 2 3 4 5 6\nA 1 x 3 4 5 6\n",
+       "frame 1 (line 8): atom 1: a position or velocity is not a finite number"},
+      {"non-finite",
+       frame(2, ok + " Time=0", 1) + "2\n" + ok + " Time=1\nA 1 2 3 4 5 6\nA 1 2 nan 4 5 6\n",
+       "frame 1 (line 8): atom 1: a position or velocity is not a finite number"},
+      {"time-backwards", frame(2, ok + " Time=2", 1) + frame(2, ok + " Time=1", 1),
+       "frame 1 (line 6): time 1.000000 s is not after the previous frame's 2.000000 s (times "
+       "must increase)"},
+  };
+  for (const Case& c : cases) {
+    const fs::path file = base / (c.name + ".xyz");
+    std::ofstream(file) << c.text;
+    const fs::path out = base / ("out-" + c.name);
+    const auto r = floc("render --from " + file.string() + " -o " + out.string());
+    EXPECT_EQ(r.code, 2) << c.name << ": " << r.out;
+    EXPECT_EQ(r.out, "floc: " + file.string() + ": " + c.message + "\n") << c.name;
+    EXPECT_FALSE(fs::exists(out)) << c.name;
+  }
+  // A truncated HDF5 file.
+  const fs::path h5 = base / "good.h5";
+  auto r = floc("run " + test::scene_path("fig2.toml") + " -o " + (base / "run").string() +
+                " -q --set run.duration=1 --set output.trajectory=t.h5");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string whole = bytes(base / "run/t.h5");
+  std::ofstream(base / "cut.h5", std::ios::binary) << whole.substr(0, whole.size() / 2);
+  r = floc("render --from " + (base / "cut.h5").string() + " -o " + (base / "out-h5").string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_EQ(lines(r.out), 1) << r.out;
+  EXPECT_EQ(r.out.rfind("floc: " + (base / "cut.h5").string() + ": ", 0), 0u) << r.out;
+  EXPECT_FALSE(fs::exists(base / "out-h5"));
+}
+
+TEST(RenderFrom, ModelKeysAreRefusedWithTheReason) {
+  const fs::path base = test::scratch("from-model-keys");
+  auto r = floc("run " + test::scene_path("fig2.toml") + " -o " + (base / "run").string() +
+                " -q --set run.duration=1 --set output.trajectory=t.xyz");
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = floc("render --from " + (base / "run/t.xyz").string() + " -o " + (base / "out").string() +
+           " --set model.noise=5");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out,
+            "floc: floc render --from: model.noise does not apply (the trajectory fixes N, the "
+            "box and the motion; only camera, render, overlay and output keys do): remove it\n");
+  EXPECT_FALSE(fs::exists(base / "out"));
+}
+
+TEST(RunCommand, TrajectoryPeriodAndFormats) {
+  const fs::path base = test::scratch("run-trajectory");
+  auto r = floc("run " + test::scene_path("paper-n200.toml") + " -o " + base.string() +
+                " -q --set run.duration=2 --set output.trajectory=t.xyz"
+                " --set output.trajectory_every=0.5");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string xyz = test::read_text(base / "t.xyz");
+  EXPECT_EQ(lines(xyz), 5 * 202);  // t = 0, 0.5, 1, 1.5, 2
+  EXPECT_NE(xyz.find(" Time=1.5 Step=1500 "), std::string::npos);
+  EXPECT_NE(test::read_text(base / "run.json").find("\"trajectory_states\": 5"), std::string::npos);
+  r = floc("run " + test::scene_path("paper-n200.toml") + " -o " + base.string() +
+           " -q --force --set output.trajectory=t.dcd");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("output.trajectory = \"t.dcd\" is not allowed (allowed: a file name "
+                       "ending in .h5 (H5MD) or .xyz (extended XYZ), or \"\" for none)"),
+            std::string::npos)
+      << r.out;
+}
+
+TEST(RenderGLTest, InterruptKeepsAPlayableMovieOfTheFramesSoFar) {
+  const auto dir = test::scratch("render-interrupt-playable");
+  const std::string cmd = std::string(FLOC_EXE) + " render " + test::scene_path("fig2.toml") +
+                          " -o " + dir.string() +
+                          " --set render.width=320 --set render.height=240 -q"
+                          " --set run.duration=100000 --set render.frames=100000"
+                          " --set render.schedule=linear --set render.start=0";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", ("exec " + cmd + " >/dev/null 2>&1").c_str(), nullptr);
+    _exit(127);
+  }
+  for (int i = 0; i < 400 && !fs::exists(dir / "fig2.mp4.part"); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_FALSE(fs::exists(dir / "fig2.mp4"));  // not the name of a complete movie
+  EXPECT_FALSE(fs::exists(dir / "fig2.mp4.part"));
+  ASSERT_TRUE(fs::exists(dir / "fig2.partial.mp4"));
+  const std::string json = test::read_text(dir / "run.json");
+  EXPECT_NE(json.find("\"status\": \"interrupted\""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"movie\": \"fig2.partial.mp4\""), std::string::npos) << json;
+  const auto at = json.find("\"frames\": ");
+  ASSERT_NE(at, std::string::npos);
+  const int frames = std::atoi(json.c_str() + at + 10);
+  EXPECT_GT(frames, 0);
+  EXPECT_EQ(movie_frames(dir / "fig2.partial.mp4"), frames);
+}
+
+}  // namespace
+}  // namespace floc
