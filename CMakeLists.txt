@@ -25,6 +25,7 @@ find_package(glm REQUIRED)
 pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
 pkg_check_modules(GL REQUIRED IMPORTED_TARGET gl)
 find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(ZLIB REQUIRED)
 pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)
 find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
 
@@ -87,7 +88,7 @@ target_compile_definitions(floc_render PUBLIC
 file(GLOB FLOC_RECORD_SOURCES CONFIGURE_DEPENDS src/record/*.cpp)
 add_library(floc_record STATIC ${FLOC_RECORD_SOURCES})
 target_include_directories(floc_record PUBLIC src PRIVATE ${STB_INCLUDE_DIR})
-target_link_libraries(floc_record PUBLIC floc_flags PRIVATE PkgConfig::FFMPEG)
+target_link_libraries(floc_record PUBLIC floc_flags PRIVATE PkgConfig::FFMPEG ZLIB::ZLIB)
 
 # --- floc_io: trajectory files (H5MD on HDF5, extended XYZ, LAMMPS dumps).
 file(GLOB FLOC_IO_SOURCES CONFIGURE_DEPENDS src/io/*.cpp)

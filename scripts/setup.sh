@@ -12,7 +12,7 @@ PACKAGES=(
   libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri   # EGL + OpenGL (Mesa llvmpipe when no GPU)
   libglm-dev libstb-dev libtomlplusplus-dev libcli11-dev
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev   # MP4 (libx264 inside); swscale: tests decode with it
-  libhdf5-dev                                   # H5MD trajectories
+  libhdf5-dev zlib1g-dev                        # H5MD trajectories; PNG frames
   libgtest-dev libbenchmark-dev
 )
 

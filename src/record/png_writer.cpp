@@ -5,20 +5,9 @@
 #include <cstring>
 #include <stdexcept>
 
-// stb_image_write is compiled into this file only, with internal linkage
-// (STB_IMAGE_WRITE_STATIC), so that another library of floc defining it too cannot clash
-// at link time. Its code does not meet our warning flags, hence the pragmas.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wconversion"
-#pragma GCC diagnostic ignored "-Wsign-conversion"
-#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
-#pragma GCC diagnostic ignored "-Wunused-function"
-#pragma GCC diagnostic ignored "-Wshadow"
-#pragma GCC diagnostic ignored "-Wpedantic"
-#define STB_IMAGE_WRITE_STATIC
-#define STB_IMAGE_WRITE_IMPLEMENTATION
-#include <stb_image_write.h>
-#pragma GCC diagnostic pop
+#include <zlib.h>
+
+#include <vector>
 
 namespace floc {
 namespace {
@@ -29,21 +18,26 @@ std::runtime_error png_error(const std::string& path, const std::string& what, i
   return std::runtime_error(message);
 }
 
-// Receives the finished PNG from stb (in one call, as stb encodes into memory first) and
-// remembers the first write error, since stb's callback cannot report one.
-struct FileSink {
-  std::FILE* file = nullptr;
-  int error = 0;
-};
+int g_compression_level = 1;
 
-void write_to_sink(void* context, void* data, int size) {
-  auto* sink = static_cast<FileSink*>(context);
-  if (sink->error != 0 || size <= 0) return;
-  errno = 0;
-  if (std::fwrite(data, 1, static_cast<std::size_t>(size), sink->file) !=
-      static_cast<std::size_t>(size)) {
-    sink->error = errno != 0 ? errno : EIO;
-  }
+void put32(std::uint8_t* p, std::uint32_t v) {
+  p[0] = static_cast<std::uint8_t>(v >> 24);
+  p[1] = static_cast<std::uint8_t>(v >> 16);
+  p[2] = static_cast<std::uint8_t>(v >> 8);
+  p[3] = static_cast<std::uint8_t>(v);
+}
+
+// Writes one PNG chunk (length, type, data, CRC); false on a write error.
+bool write_chunk(std::FILE* f, const char* type, const std::uint8_t* data, std::size_t size) {
+  std::uint8_t head[8];
+  put32(head, static_cast<std::uint32_t>(size));
+  std::memcpy(head + 4, type, 4);
+  uLong crc = crc32(0, head + 4, 4);
+  if (size > 0) crc = crc32(crc, data, static_cast<uInt>(size));
+  std::uint8_t tail[4];
+  put32(tail, static_cast<std::uint32_t>(crc));
+  return std::fwrite(head, 1, 8, f) == 8 && (size == 0 || std::fwrite(data, 1, size, f) == size) &&
+         std::fwrite(tail, 1, 4, f) == 4;
 }
 
 }  // namespace
@@ -59,37 +53,72 @@ void write_png(const std::string& path, int width, int height, const std::uint8_
   if (rgba == nullptr) throw png_error(path, "no pixel data (null pointer)", 0);
 
   const std::string part = path + ".part";
-  FileSink sink;
-  sink.file = std::fopen(part.c_str(), "wb");
-  if (sink.file == nullptr) throw png_error(path, "cannot open " + part, errno);
-
-  // Bottom-up rows are written by starting at the last row with a negative stride, which
-  // stb supports; its global stbi_flip_vertically_on_write would not be thread-safe.
-  const int row_bytes = width * 4;
-  const std::uint8_t* first_row =
-      flip_rows ? rgba + static_cast<std::ptrdiff_t>(height - 1) * row_bytes : rgba;
-  const int stride = flip_rows ? -row_bytes : row_bytes;
-  const int encoded =
-      stbi_write_png_to_func(write_to_sink, &sink, width, height, 4, first_row, stride);
-
-  errno = 0;
-  const int close_result = std::fclose(sink.file);
-  const int close_errno = errno;
+  std::FILE* file = std::fopen(part.c_str(), "wb");
+  if (file == nullptr) throw png_error(path, "cannot open " + part, errno);
   const auto fail = [&](const std::string& what, int errnum) {
+    std::fclose(file);
     std::remove(part.c_str());
     return png_error(path, what, errnum);
   };
-  if (encoded == 0) throw fail("PNG encoding failed (out of memory)", 0);
-  if (sink.error != 0) throw fail("cannot write " + part, sink.error);
-  if (close_result != 0) throw fail("cannot write " + part, close_errno != 0 ? close_errno : EIO);
+
+  // Every row with the "sub" filter (each byte minus the one four to its left), deflated by
+  // zlib as it goes: rows of one colour, most of a frame, shrink to almost nothing.
+  static const std::uint8_t kSignature[8] = {137, 80, 78, 71, 13, 10, 26, 10};
+  std::uint8_t ihdr[13] = {};
+  put32(ihdr, static_cast<std::uint32_t>(width));
+  put32(ihdr + 4, static_cast<std::uint32_t>(height));
+  ihdr[8] = 8;  // bits per channel
+  ihdr[9] = 6;  // RGBA
+  errno = 0;
+  if (std::fwrite(kSignature, 1, 8, file) != 8 || !write_chunk(file, "IHDR", ihdr, sizeof ihdr))
+    throw fail("cannot write " + part, errno != 0 ? errno : EIO);
+  z_stream z{};
+  if (deflateInit(&z, g_compression_level) != Z_OK) throw fail("zlib cannot start", 0);
+  const std::size_t row_bytes = static_cast<std::size_t>(width) * 4;
+  std::vector<std::uint8_t> row(row_bytes + 1), out(1 << 18);
+  bool ok = true;
+  auto drain = [&](int flush) {
+    do {
+      z.next_out = out.data();
+      z.avail_out = static_cast<uInt>(out.size());
+      const int r = deflate(&z, flush);
+      if (r == Z_STREAM_ERROR) return false;
+      const std::size_t have = out.size() - z.avail_out;
+      if (have > 0 && !write_chunk(file, "IDAT", out.data(), have)) return false;
+    } while (z.avail_out == 0);
+    return true;
+  };
+  for (int y = 0; y < height && ok; ++y) {
+    const int src_y = flip_rows ? height - 1 - y : y;
+    const std::uint8_t* src = rgba + static_cast<std::size_t>(src_y) * row_bytes;
+    row[0] = 1;  // sub
+    std::memcpy(row.data() + 1, src, 4);
+    for (std::size_t i = 4; i < row_bytes; ++i)
+      row[1 + i] = static_cast<std::uint8_t>(src[i] - src[i - 4]);
+    z.next_in = row.data();
+    z.avail_in = static_cast<uInt>(row.size());
+    ok = drain(Z_NO_FLUSH);
+  }
+  errno = 0;
+  ok = ok && drain(Z_FINISH) && write_chunk(file, "IEND", nullptr, 0);
+  deflateEnd(&z);
+  if (!ok) throw fail("cannot write " + part, errno != 0 ? errno : EIO);
+  errno = 0;
+  const int close_result = std::fclose(file);
+  if (close_result != 0) {
+    const int e = errno != 0 ? errno : EIO;
+    std::remove(part.c_str());
+    throw png_error(path, "cannot write " + part, e);
+  }
   if (std::rename(part.c_str(), path.c_str()) != 0) {
     const int rename_errno = errno;
-    throw fail("cannot rename " + part + " to " + path, rename_errno);
+    std::remove(part.c_str());
+    throw png_error(path, "cannot rename " + part + " to " + path, rename_errno);
   }
 }
 
 void set_png_compression_level(int level) {
-  stbi_write_png_compression_level = level < 0 ? 0 : level > 9 ? 9 : level;
+  g_compression_level = level < 0 ? 0 : level > 9 ? 9 : level;
 }
 
 std::string png_frame_name(int index) {

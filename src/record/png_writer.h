@@ -1,6 +1,7 @@
 #pragma once
-// PNG frames: one RGBA image per file, written atomically (to "<path>.part", then renamed)
-// so that a crash or a full disk never leaves a truncated file that looks complete.
+// PNG frames: one RGBA image per file, encoded with zlib (every row with the "sub" filter),
+// written atomically (to "<path>.part", then renamed) so that a crash or a full disk never leaves a
+// truncated file that looks complete.
 
 #include <cstdint>
 #include <string>
@@ -15,7 +16,7 @@ void write_png(const std::string& path, int width, int height, const std::uint8_
                bool flip_rows);
 
 /// zlib level of every later write_png, 0 (stored, fastest, largest) .. 9 (smallest,
-/// slowest); stb's default is 8. Process-wide: set it before any thread writes PNGs.
+/// slowest); 1 unless set. Process-wide: set it before any thread writes PNGs.
 void set_png_compression_level(int level);
 
 /// File name of frame `index` in a PNG sequence: png_frame_name(123) == "frame_000123.png".

@@ -434,8 +434,9 @@ const std::vector<Key>& keys() {
         "encoder: auto = libx264, else FFmpeg's built-in mpeg4"));
     k.push_back(int_key(
         "output.png_compression", [](S& s) -> int& { return s.output.png_compression; }, 0, 9,
-        "zlib level of the PNG frames: 1 is about 3x faster than 8 for files ~1.3x larger, "
-        "0 stores them uncompressed; the pixels are the same"));
+        "zlib level of the PNG frames: 1 is the fastest that compresses (at 1080p about 1.6x "
+        "the speed of 6 for files 1.2x larger), 0 stores them uncompressed; the pixels are the "
+        "same"));
     k.push_back(text(
         "output.trajectory", [](S& s) -> std::string& { return s.output.trajectory; },
         "a file name ending in .h5 (H5MD) or .xyz (extended XYZ), or \"\" for none",
