@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
   auto t0 = std::chrono::steady_clock::now();
   frame_sink.start(source.info());
   source.run(
-      sinks, [] { return true; }, [](double, double) {});
+      sinks, [] { return true; }, [](double, double) {}, [] {});
   std::vector<floc::FrameData> data = std::move(collect.frames);
   const double sim_s = seconds_since(t0);
 

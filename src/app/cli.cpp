@@ -7,6 +7,7 @@
 #include "app/commands.h"
 #include "app/output.h"
 #include "app/run_info.h"
+#include "io/checkpoint.h"
 #include "io/trajectory.h"
 #include "scene/scene.h"
 #include "sim/simulation.h"
@@ -48,7 +49,11 @@ int floc_main(int argc, char** argv) {
                        std::string("floc ") + floc_version() + " (" + floc_git_revision() + ")");
   Common run_args;
   CLI::App* run = app.add_subcommand("run", "simulate a scene: efficiency.tsv and run.json");
-  add_common(run, run_args);
+  add_common(run, run_args, false);
+  std::string run_resume;
+  run->add_option("--resume", run_resume,
+                  "go on with the stopped job in DIR from its checkpoint.floc (no scene then)")
+      ->type_name("DIR");
   Common render_args;
   std::string egl_device;
   CLI::App* render = app.add_subcommand(
@@ -96,10 +101,21 @@ int floc_main(int argc, char** argv) {
                                                  render_args.scene_path, render_args.sets});
     }
     if (run->parsed()) {
+      if (!run_resume.empty()) {
+        if (!run_args.scene_path.empty() || !run_args.sets.empty() || !run_args.job.out_dir.empty())
+          throw SceneError(
+              "--resume DIR takes no scene, --set or -o: the job goes on as it was "
+              "started, in DIR");
+        return resume_command("run", run_resume, run_args.job, "");
+      }
+      if (run_args.scene_path.empty())
+        throw SceneError("floc run needs a scene file, or --resume DIR (see floc run --help)");
       const Scene scene = load_scene(run_args.scene_path, run_args.sets);
       return run_command(scene, run_args.job);
     }
   } catch (const SceneError& e) {
+    return report(e, kExitBadInput);
+  } catch (const CheckpointError& e) {
     return report(e, kExitBadInput);
   } catch (const TrajectoryError& e) {
     return report(e, kExitBadInput);

@@ -10,7 +10,9 @@
 #include "app/recorder.h"
 #include "app/signals.h"
 #include "app/trajectory_sink.h"
+#include "io/checkpoint.h"
 #include "record/mp4_encoder.h"
+#include "sim/serialize.h"
 
 namespace floc {
 
@@ -18,10 +20,50 @@ namespace {
 
 // Sinks every job may have, whatever its source.
 void add_common_sinks(const Scene& scene, const std::string& dir, const SourceInfo& source,
-                      std::vector<std::unique_ptr<Sink>>& sinks) {
-  sinks.push_back(std::make_unique<EfficiencySink>(scene, dir));
-  if (!scene.output.trajectory.empty())
-    sinks.push_back(std::make_unique<TrajectorySink>(scene, dir, source));
+                      std::vector<std::unique_ptr<Sink>>& sinks,
+                      const CheckpointSections* resume = nullptr) {
+  sinks.push_back(std::make_unique<EfficiencySink>(scene, dir, resume != nullptr));
+  if (!scene.output.trajectory.empty()) {
+    const std::string* token = nullptr;
+    if (resume) {
+      const auto it = resume->find("sink:trajectory");
+      if (it == resume->end())
+        throw CheckpointError(dir + "/checkpoint.floc: no trajectory position in the checkpoint");
+      token = &it->second;
+    }
+    sinks.push_back(std::make_unique<TrajectorySink>(scene, dir, source, token));
+  }
+}
+
+const char* kCheckpointFile = "checkpoint.floc";
+
+// The job's own checkpoint section: what to rebuild it from.
+std::string job_section(const std::string& command, const Scene& scene) {
+  ByteWriter w;
+  w.put_string(command);
+  w.put_string(resolved_toml(scene));
+  w.put_string(scene.name);
+  w.put_string(scene.file);
+  return w.take();
+}
+
+int run_job_of(const Scene& scene, const JobOptions& options, const std::string& dir,
+               const CheckpointSections* resume) {
+  const int threads = apply_threads(options.threads);
+  install_stop_handlers();
+  Simulation sim(scene.sim);
+  LiveSource source(sim, scene, options.quiet);
+  std::vector<std::unique_ptr<Sink>> sinks;
+  add_common_sinks(scene, dir, source.info(), sinks, resume);
+  JobCheckpoints checkpoints;
+  if (scene.run.checkpoint_minutes > 0 || resume) {
+    checkpoints.path = dir + "/" + kCheckpointFile;
+    checkpoints.minutes = scene.run.checkpoint_minutes;
+  }
+  checkpoints.job = job_section("run", scene);
+  checkpoints.resume = resume;
+  return run_job("run", scene, source, sinks, dir, options, {{"threads", std::to_string(threads)}},
+                 checkpoints);
 }
 
 // With --from the trajectory fixes the motion: keys that would change it are refused.
@@ -38,16 +80,42 @@ void check_film_only(const Scene& scene) {
 }  // namespace
 
 int run_command(const Scene& scene, const JobOptions& options) {
-  const int threads = apply_threads(options.threads);
-  install_stop_handlers();
   // Everything that can fail on bad input happens before the output directory exists.
-  Simulation sim(scene.sim);
+  { Simulation check(scene.sim); }
   const std::string dir = output_dir(scene, options);
   prepare_output_dir(dir, options.force);
-  LiveSource source(sim, scene, options.quiet);
-  std::vector<std::unique_ptr<Sink>> sinks;
-  add_common_sinks(scene, dir, source.info(), sinks);
-  return run_job("run", scene, source, sinks, dir, options, {{"threads", std::to_string(threads)}});
+  return run_job_of(scene, options, dir, nullptr);
+}
+
+int resume_command(const std::string& command, const std::string& dir, const JobOptions& options,
+                   const std::string& /*egl_device*/) {
+  const std::string path = dir + "/" + kCheckpointFile;
+  const CheckpointSections sections = read_checkpoint(path);
+  std::string status, saved_command, toml, name, file;
+  try {
+    ByteReader r(sections.at("job"));
+    status = r.get_string();
+    const std::string job = r.get_string();
+    ByteReader j(job);
+    saved_command = j.get_string();
+    toml = j.get_string();
+    name = j.get_string();
+    file = j.get_string();
+  } catch (const std::exception&) {
+    throw CheckpointError(path + ": checkpoint is damaged (no job section)");
+  }
+  if (status == "complete")
+    throw CheckpointError(path +
+                          ": the job is complete, there is nothing to resume (start.from = \"" +
+                          path + "\" starts a new run from its end)");
+  if (saved_command != command)
+    throw CheckpointError(path + ": written by floc " + saved_command + ", not floc " + command +
+                          " (use floc " + saved_command + " --resume " + dir + ")");
+  Scene scene = parse_scene(toml, path);
+  scene.name = name;
+  scene.file = file;
+  if (command == "run") return run_job_of(scene, options, dir, &sections);
+  throw CheckpointError(path + ": floc " + command + " cannot resume yet");
 }
 
 int render_command(const Scene& scene_in, const RenderOptions& options) {

@@ -27,6 +27,11 @@ struct RenderOptions {
 /// `floc run`: simulates the scene. Returns an ExitCode.
 int run_command(const Scene& scene, const JobOptions& options);
 
+/// `floc run --resume DIR` (and render): goes on from DIR/checkpoint.floc. `command` is the
+/// subcommand the user typed, which must be the one that wrote the checkpoint.
+int resume_command(const std::string& command, const std::string& dir, const JobOptions& options,
+                   const std::string& egl_device);
+
 /// `floc render`: simulates (or reads options.from) and records. Returns an ExitCode.
 int render_command(const Scene& scene, const RenderOptions& options);
 

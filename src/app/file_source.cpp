@@ -57,7 +57,8 @@ Efficiency FileSource::efficiency_of(const Vec3Array& v) const {
 }
 
 JobEnd FileSource::run(std::vector<Sink*>& sinks, const std::function<bool()>& keep_going,
-                       const std::function<void(double, double)>& on_progress) {
+                       const std::function<void(double, double)>& on_progress,
+                       const std::function<void()>& /*safe_point*/) {
   auto reader = open_trajectory(path_, dt_);
   TrajectoryFrame frame;
   const double span = std::max(info_.end_time, 1e-300);

@@ -19,7 +19,8 @@ class FileSource : public Source {
 
   const SourceInfo& info() const override { return info_; }
   JobEnd run(std::vector<Sink*>& sinks, const std::function<bool()>& keep_going,
-             const std::function<void(double, double)>& on_progress) override;
+             const std::function<void(double, double)>& on_progress,
+             const std::function<void()>& safe_point) override;
   std::string end_message() const override { return message_; }
   std::vector<std::pair<std::string, std::string>> report() const override;
   std::string summary() const override;

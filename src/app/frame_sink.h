@@ -40,6 +40,7 @@ class FrameSink : public Sink {
   void finish(JobEnd end) override;
   SinkReport report() const override;
   std::string progress_detail() const override;
+  std::string name() const override { return "frames"; }
 
   int frame_count() const { return static_cast<int>(frame_time_.size()); }
   int frames_done() const { return next_frame_; }

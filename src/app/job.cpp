@@ -2,6 +2,7 @@
 
 #include <omp.h>
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -14,13 +15,28 @@
 #include "app/progress.h"
 #include "app/run_info.h"
 #include "app/signals.h"
+#include "io/checkpoint.h"
+#include "sim/serialize.h"
 
 namespace floc {
 
-EfficiencyLog::EfficiencyLog(const std::string& dir) : path_(dir + "/efficiency.tsv") {
-  file_ = std::fopen((path_ + ".part").c_str(), "w");
-  if (!file_) throw OutputError("cannot write " + path_ + ": " + std::strerror(errno));
-  std::fprintf(file_, "t\tE\tdir_x\tdir_y\tdir_z\n");
+EfficiencyLog::EfficiencyLog(const std::string& dir, bool resume) : path_(dir + "/efficiency.tsv") {
+  file_ = std::fopen((path_ + ".part").c_str(), resume ? "r+" : "w");
+  if (!file_) throw OutputError("cannot write " + path_ + ".part: " + std::strerror(errno));
+  if (!resume) std::fprintf(file_, "t\tE\tdir_x\tdir_y\tdir_z\n");
+}
+
+long EfficiencyLog::sync() {
+  if (std::fflush(file_) != 0)
+    throw OutputError("cannot write " + path_ + ".part: " + std::strerror(errno));
+  sync_file(fileno(file_), path_ + ".part");
+  return std::ftell(file_);
+}
+
+void EfficiencyLog::truncate_to(long length) {
+  std::fflush(file_);
+  if (::ftruncate(fileno(file_), length) != 0 || std::fseek(file_, 0, SEEK_END) != 0)
+    throw OutputError("cannot resume " + path_ + ".part: " + std::strerror(errno));
 }
 
 EfficiencyLog::~EfficiencyLog() {
@@ -43,8 +59,19 @@ void EfficiencyLog::close(bool complete) {
     throw OutputError("cannot write " + path_ + ": " + std::strerror(errno));
 }
 
-EfficiencySink::EfficiencySink(const Scene& scene, const std::string& dir)
-    : scene_(scene), log_(dir) {}
+EfficiencySink::EfficiencySink(const Scene& scene, const std::string& dir, bool resume)
+    : scene_(scene), log_(dir, resume) {}
+
+std::string EfficiencySink::save() {
+  ByteWriter w;
+  w.put<std::int64_t>(log_.sync());
+  return w.take();
+}
+
+void EfficiencySink::restore(const std::string& saved) {
+  ByteReader r(saved);
+  log_.truncate_to(static_cast<long>(r.get<std::int64_t>()));
+}
 
 void EfficiencySink::start(const SourceInfo& info) {
   live_ = info.live;
@@ -116,7 +143,8 @@ const char* status_text(JobEnd end) {
 
 int run_job(const std::string& command, const Scene& scene, Source& source,
             std::vector<std::unique_ptr<Sink>>& sinks, const std::string& dir,
-            const JobOptions& options, std::vector<std::pair<std::string, std::string>> fields) {
+            const JobOptions& options, std::vector<std::pair<std::string, std::string>> fields,
+            const JobCheckpoints& checkpoints) {
   const auto wall_start = std::chrono::steady_clock::now();
   auto wall = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
@@ -137,12 +165,52 @@ int run_job(const std::string& command, const Scene& scene, Source& source,
     progress.update(fraction, detail + t, fraction * 100 / std::max(wall(), 1e-9), "%/s");
   };
 
+  // Checkpoints: the job, the source and every sink, in one file written atomically.
+  const bool checkpointing = !checkpoints.path.empty() && source.can_checkpoint();
+  int checkpoints_written = 0;
+  auto write_checkpoint_now = [&](const char* status) {
+    CheckpointSections sections;
+    ByteWriter job;
+    job.put_string(status);
+    job.put_string(checkpoints.job);
+    sections["job"] = job.take();
+    sections["source"] = source.save();
+    // A complete job is not resumed (its checkpoint starts other runs): no sink positions.
+    if (std::string(status) != "complete")
+      for (Sink* s : list) sections["sink:" + s->name()] = s->save();
+    write_checkpoint(checkpoints.path, sections);
+    ++checkpoints_written;
+  };
+  auto last_checkpoint = std::chrono::steady_clock::now();
+  auto safe_point = [&] {
+    if (!checkpointing || checkpoints.minutes <= 0) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (std::chrono::duration<double>(now - last_checkpoint).count() < 60 * checkpoints.minutes)
+      return;
+    write_checkpoint_now("running");
+    last_checkpoint = std::chrono::steady_clock::now();
+  };
+
   JobEnd end = JobEnd::kFailed;
   std::exception_ptr error;
   try {
     for (Sink* s : list) s->start(source.info());
-    end = source.run(list, keep_going, on_progress);
+    if (checkpoints.resume) {
+      const auto& saved = *checkpoints.resume;
+      source.restore(saved.at("source"));
+      for (Sink* s : list) {
+        const auto it = saved.find("sink:" + s->name());
+        if (it == saved.end())
+          throw CheckpointError(checkpoints.path + ": no section for the " + s->name() +
+                                " output (the checkpoint is of another job)");
+        s->restore(it->second);
+      }
+    }
+    end = source.run(list, keep_going, on_progress, safe_point);
     if (end == JobEnd::kInterrupted && !stop_requested()) end = JobEnd::kFailed;  // a sink failed
+    // One at a stop signal (to resume from) and one at the end (to start other runs from).
+    if (checkpointing && (end == JobEnd::kInterrupted || end == JobEnd::kComplete))
+      write_checkpoint_now(end == JobEnd::kComplete ? "complete" : "interrupted");
   } catch (...) {
     error = std::current_exception();
     end = JobEnd::kFailed;
@@ -179,6 +247,11 @@ int run_job(const std::string& command, const Scene& scene, Source& source,
     for (auto& f : r.fields) fields.push_back(std::move(f));
     for (auto& f : r.files) files.push_back(std::move(f));
   }
+  if (checkpointing) {
+    fields.push_back({"checkpoints_written", std::to_string(checkpoints_written)});
+    if (checkpoints_written > 0) files.push_back(checkpoints.path);
+  }
+  if (checkpoints.resume) fields.push_back({"resumed", "true"});
   fields.push_back({"wall_seconds", json_number(wall())});
   fields.push_back({"peak_rss_mib", json_number(peak_rss_mib())});
   write_file_atomic(dir + "/run.json", run_json(scene, fields));

@@ -15,8 +15,9 @@ namespace floc {
 /// efficiency.tsv: "t E dir_x dir_y dir_z", one line per logged time.
 class EfficiencyLog {
  public:
-  /// Opens DIR/efficiency.tsv.part and writes the header. Throws OutputError.
-  explicit EfficiencyLog(const std::string& dir);
+  /// Opens DIR/efficiency.tsv.part and writes the header; `resume`: opens the existing one
+  /// to go on (see truncate_to). Throws OutputError.
+  explicit EfficiencyLog(const std::string& dir, bool resume = false);
   ~EfficiencyLog();
   EfficiencyLog(const EfficiencyLog&) = delete;
   EfficiencyLog& operator=(const EfficiencyLog&) = delete;
@@ -27,6 +28,10 @@ class EfficiencyLog {
   /// its ".part". Throws OutputError.
   void close(bool complete);
   const std::string& path() const { return path_; }
+  /// Makes the lines so far durable; returns the file's length.
+  long sync();
+  /// Cuts the file back to `length` bytes (a checkpoint's) and appends from there.
+  void truncate_to(long length);
 
  private:
   std::string path_;
@@ -36,12 +41,15 @@ class EfficiencyLog {
 /// The sink around EfficiencyLog: log-spaced steps (run.log_per_decade) of a live source.
 class EfficiencySink : public Sink {
  public:
-  EfficiencySink(const Scene& scene, const std::string& dir);
+  EfficiencySink(const Scene& scene, const std::string& dir, bool resume);
   void start(const SourceInfo& info) override;
   std::int64_t next_step(std::int64_t step) const override;
   void observe(const Snapshot& state) override;
   void finish(JobEnd end) override;
   SinkReport report() const override;
+  std::string name() const override { return "efficiency"; }
+  std::string save() override;
+  void restore(const std::string& saved) override;
 
  private:
   const Scene& scene_;

@@ -7,6 +7,7 @@
 
 #include "app/progress.h"
 #include "app/run_info.h"
+#include "sim/serialize.h"
 
 namespace floc {
 
@@ -20,7 +21,8 @@ std::string number_text(double v, const char* unit) {
 
 // An ordered start's equilibration (nothing for other starts), with its own progress line.
 StepStatus equilibrate_with_progress(Simulation& sim, bool quiet, std::int64_t& steps,
-                                     const std::function<bool()>& keep_going) {
+                                     const std::function<bool()>& keep_going,
+                                     const std::function<void()>& safe_point) {
   const StartParams& start = sim.config().start;
   steps = start.state == StartState::kOrdered
               ? static_cast<std::int64_t>(
@@ -36,7 +38,9 @@ StepStatus equilibrate_with_progress(Simulation& sim, bool quiet, std::int64_t& 
     std::snprintf(detail, sizeof detail, "t = %.6g s", sim.time());
     progress.update(fraction, detail,
                     fraction * static_cast<double>(steps) / std::max(seconds, 1e-9), "steps/s");
-    return keep_going();
+    const bool go = keep_going();
+    if (go) safe_point();
+    return go;
   });
   progress.done();
   return status;
@@ -72,8 +76,10 @@ LiveSource::LiveSource(Simulation& sim, const Scene& scene, bool quiet)
 }
 
 JobEnd LiveSource::run(std::vector<Sink*>& sinks, const std::function<bool()>& keep_going,
-                       const std::function<void(double, double)>& on_progress) {
-  status_ = equilibrate_with_progress(sim_, quiet_, equilibration_steps_, keep_going);
+                       const std::function<void(double, double)>& on_progress,
+                       const std::function<void()>& safe_point) {
+  if (!restored_) resume_from_ = std::max<std::int64_t>(0, sim_.step());
+  status_ = equilibrate_with_progress(sim_, quiet_, equilibration_steps_, keep_going, safe_point);
   if (!status_.ok) return status_.stopped ? JobEnd::kInterrupted : JobEnd::kNonFinite;
   auto stop_here = [&] {
     status_.ok = false;
@@ -96,13 +102,15 @@ JobEnd LiveSource::run(std::vector<Sink*>& sinks, const std::function<bool()>& k
       self.run_steps_ = self.sim_.step() - first;
     }
   } timer{*this, begin, first_step};
-  for (std::int64_t from = sim_.step(); from <= total_steps_;) {
+  for (std::int64_t from = resume_from_; from <= total_steps_;) {
     std::int64_t want = total_steps_;
     for (Sink* s : sinks) want = std::min(want, s->next_step(from));
     while (sim_.step() < want) {
       status_ = sim_.advance(std::min(kChunk, want - sim_.step()));
       if (!status_.ok) return JobEnd::kNonFinite;
       if (!keep_going()) return stop_here();
+      resume_from_ = from;  // sim_.step() < want: no sink needs the steps before want
+      safe_point();
       on_progress(static_cast<double>(sim_.step()) /
                       static_cast<double>(std::max<std::int64_t>(total_steps_, 1)),
                   sim_.time());
@@ -111,12 +119,28 @@ JobEnd LiveSource::run(std::vector<Sink*>& sinks, const std::function<bool()>& k
     Snapshot snap{sim_.step(), sim_.time(), &state.position, &state.velocity, sim_.efficiency()};
     for (Sink* s : sinks) s->observe(snap);
     from = want + 1;
+    resume_from_ = from;
     if (!keep_going()) {
       if (want == total_steps_) break;  // the last state was shown: the run is complete
       return stop_here();
     }
+    safe_point();
   }
   return JobEnd::kComplete;
+}
+
+std::string LiveSource::save() const {
+  ByteWriter w;
+  w.put<std::int64_t>(resume_from_);
+  w.put_string(sim_.save_state());
+  return w.take();
+}
+
+void LiveSource::restore(const std::string& saved) {
+  ByteReader r(saved);
+  resume_from_ = r.get<std::int64_t>();
+  sim_.restore_state(r.get_string());
+  restored_ = true;
 }
 
 std::vector<std::pair<std::string, std::string>> LiveSource::report() const {

@@ -13,7 +13,11 @@ class LiveSource : public Source {
 
   const SourceInfo& info() const override { return info_; }
   JobEnd run(std::vector<Sink*>& sinks, const std::function<bool()>& keep_going,
-             const std::function<void(double, double)>& on_progress) override;
+             const std::function<void(double, double)>& on_progress,
+             const std::function<void()>& safe_point) override;
+  bool can_checkpoint() const override { return true; }
+  std::string save() const override;
+  void restore(const std::string& saved) override;
   std::string end_message() const override { return status_.message(); }
   std::vector<std::pair<std::string, std::string>> report() const override;
   std::string summary() const override;
@@ -26,6 +30,8 @@ class LiveSource : public Source {
   std::int64_t total_steps_ = 0;
   std::int64_t equilibration_steps_ = 0;
   StepStatus status_;
+  std::int64_t resume_from_ = 0;  // the first step whose state the sinks have not been shown
+  bool restored_ = false;
   double run_seconds_ = 0;  // wall time of the steps after t = 0
   std::int64_t run_steps_ = 0;
 };

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <map>
 #include <memory>
 #include <string>
 #include <utility>
@@ -82,6 +83,14 @@ class Sink {
   /// True when the sink failed in a thread of its own and the job should stop (the sink's
   /// finish() then throws the error).
   virtual bool failed() const { return false; }
+
+  /// Checkpoints. name() keys the sink's section; save() makes what the sink wrote durable
+  /// and returns where it stands (called between states: every state before the source's
+  /// resume point was shown); restore(), after start(), goes on from a saved position (the
+  /// sink was constructed for resuming). Sinks without files keep the defaults.
+  virtual std::string name() const = 0;
+  virtual std::string save() { return {}; }
+  virtual void restore(const std::string& /*saved*/) {}
 };
 
 /// Options of a job, from the command line.
@@ -107,9 +116,15 @@ class Source {
   virtual ~Source() = default;
   virtual const SourceInfo& info() const = 0;
   /// Runs the source to its end, showing states to `sinks`; `keep_going()` is polled between
-  /// states (and every few thousand steps). Returns how it ended.
+  /// states (and every few thousand steps), and so is `safe_point()`, where the job may take
+  /// a checkpoint (save() of the source and the sinks). Returns how it ended.
   virtual JobEnd run(std::vector<Sink*>& sinks, const std::function<bool()>& keep_going,
-                     const std::function<void(double fraction, double time)>& on_progress) = 0;
+                     const std::function<void(double fraction, double time)>& on_progress,
+                     const std::function<void()>& safe_point) = 0;
+  /// Checkpoints: whether the source can be saved, its state, and going on from one.
+  virtual bool can_checkpoint() const { return false; }
+  virtual std::string save() const { return {}; }
+  virtual void restore(const std::string& /*saved*/) {}
   /// One line on why the run is not complete ("stopped at t = ...", "non-finite ...").
   virtual std::string end_message() const = 0;
   /// run.json fields of the source (steps, final E, ...).
@@ -118,13 +133,22 @@ class Source {
   virtual std::string summary() const = 0;
 };
 
+/// Checkpoints of a job: where, how often, and (when resuming) the one to go on from.
+struct JobCheckpoints {
+  std::string path;    ///< "" = none
+  double minutes = 0;  ///< wall-clock period; 0 = only at the end and on a stop signal
+  std::string job;     ///< the job's own section (command, scene), stored as it is
+  const std::map<std::string, std::string>* resume = nullptr;  ///< sections to go on from
+};
+
 /// The job: `source` into `sinks`, with progress on stderr (labelled `command`), stop
 /// signals, and run.json in `dir` (always written once the sinks are started, whatever the
 /// end). Prints the files written on stdout. Returns an ExitCode. Exceptions from sinks
 /// propagate after run.json records "failed".
 int run_job(const std::string& command, const Scene& scene, Source& source,
             std::vector<std::unique_ptr<Sink>>& sinks, const std::string& dir,
-            const JobOptions& options, std::vector<std::pair<std::string, std::string>> fields);
+            const JobOptions& options, std::vector<std::pair<std::string, std::string>> fields,
+            const JobCheckpoints& checkpoints = {});
 
 /// The output directory a job uses.
 std::string output_dir(const Scene& scene, const JobOptions& options);

@@ -34,6 +34,7 @@ class Recorder : public Sink, public FrameConsumer {
   void finish(JobEnd end) override;
   SinkReport report() const override;
   bool failed() const override;
+  std::string name() const override { return "recorder"; }
 
   /// GL vendor/renderer/EGL platform, for the first progress line.
   std::string gl_description() const;

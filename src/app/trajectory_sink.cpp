@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <future>
 #include <mutex>
 #include <thread>
 
@@ -10,6 +11,7 @@
 #include "app/frame_sink.h"
 #include "app/run_info.h"
 #include "io/trajectory.h"
+#include "sim/serialize.h"
 
 namespace floc {
 
@@ -24,12 +26,14 @@ struct TrajectorySink::Impl {
   std::size_t next = 0, next_log = 0;
   double next_time = 0;  // file sources with a period
   struct Item {
-    bool state;  // a state, or a point of the efficiency series
+    int kind;  // kState, kEfficiency (a point of the efficiency series) or kCheckpoint
     std::int64_t step;
     double time;
     Vec3Array position, velocity;
     Efficiency efficiency;
+    std::promise<std::string>* token = nullptr;  // kCheckpoint: the writer's position
   };
+  static constexpr int kState = 0, kEfficiency = 1, kCheckpoint = 2;
   BoundedQueue<Item> queue{16};
   std::thread thread;
   std::mutex error_mutex;
@@ -43,7 +47,17 @@ struct TrajectorySink::Impl {
   void loop() {
     try {
       while (auto item = queue.pop()) {
-        if (item->state) {
+        if (item->kind == kCheckpoint) {
+          try {
+            ByteWriter w;
+            w.put<std::int64_t>(written);
+            w.put_string(writer->checkpoint());
+            item->token->set_value(w.take());
+          } catch (...) {
+            item->token->set_exception(std::current_exception());
+            throw;
+          }
+        } else if (item->kind == kState) {
           writer->write(item->step, item->time, item->position, item->velocity,
                         item->efficiency.value);
           ++written;
@@ -61,7 +75,8 @@ struct TrajectorySink::Impl {
   }
 };
 
-TrajectorySink::TrajectorySink(const Scene& scene, const std::string& dir, const SourceInfo& source)
+TrajectorySink::TrajectorySink(const Scene& scene, const std::string& dir, const SourceInfo& source,
+                               const std::string* resume)
     : impl_(std::make_unique<Impl>(scene)) {
   Impl& m = *impl_;
   m.path = dir + "/" + scene.output.trajectory;
@@ -71,8 +86,16 @@ TrajectorySink::TrajectorySink(const Scene& scene, const std::string& dir, const
   meta.dt = source.dt;
   meta.speed = source.speed;
   meta.scene_toml = resolved_toml(scene);
+  meta.compress = scene.output.trajectory_compression;
   meta.creator_version = std::string(floc_version()) + " (" + floc_git_revision() + ")";
-  m.writer = open_trajectory_writer(m.path, meta);
+  if (resume) {
+    ByteReader r(*resume);
+    m.written = static_cast<long>(r.get<std::int64_t>());
+    const std::string token = r.get_string();
+    m.writer = open_trajectory_writer(m.path, meta, &token);
+  } else {
+    m.writer = open_trajectory_writer(m.path, meta);
+  }
   m.thread = std::thread([&m] { m.loop(); });
 }
 
@@ -122,7 +145,7 @@ void TrajectorySink::observe(const Snapshot& s) {
     while (m.next_log < m.log_steps.size() && m.log_steps[m.next_log] < s.step) ++m.next_log;
     if (m.next_log < m.log_steps.size() && m.log_steps[m.next_log] == s.step) {
       ++m.next_log;
-      m.queue.push(Impl::Item{false, s.step, s.time, {}, {}, s.efficiency});
+      m.queue.push(Impl::Item{Impl::kEfficiency, s.step, s.time, {}, {}, s.efficiency});
     }
   } else {
     const double every = m.scene.output.trajectory_every;
@@ -131,7 +154,8 @@ void TrajectorySink::observe(const Snapshot& s) {
       if (every > 0) m.next_time = (std::floor(s.time / every) + 1) * every;
     }
   }
-  if (write) m.queue.push(Impl::Item{true, s.step, s.time, *s.position, *s.velocity, s.efficiency});
+  if (write)
+    m.queue.push(Impl::Item{Impl::kState, s.step, s.time, *s.position, *s.velocity, s.efficiency});
 }
 
 void TrajectorySink::finish(JobEnd end) {
@@ -144,13 +168,29 @@ void TrajectorySink::finish(JobEnd end) {
   }
   m.complete = end == JobEnd::kComplete;
   // An incomplete trajectory stays "<file>.part": readable, but not taken for a whole run.
-  m.writer->close(m.complete ? m.path : m.path + ".part");
+  if (m.complete)
+    m.writer->close(m.path);
+  else
+    m.writer->close_incomplete();
 }
 
 SinkReport TrajectorySink::report() const {
   const Impl& m = *impl_;
   return {{{"trajectory_states", std::to_string(m.written)}},
           {m.complete ? m.path : m.path + ".part"}};
+}
+
+std::string TrajectorySink::save() {
+  // Through the queue, so the writer thread has written every state before it.
+  std::promise<std::string> token;
+  std::future<std::string> done = token.get_future();
+  Impl::Item item{Impl::kCheckpoint, 0, 0, {}, {}, {}, &token};
+  if (!impl_->queue.push(std::move(item))) {
+    std::lock_guard lock(impl_->error_mutex);
+    if (impl_->error) std::rethrow_exception(impl_->error);
+    throw std::runtime_error("trajectory writer stopped");
+  }
+  return done.get();
 }
 
 bool TrajectorySink::failed() const {

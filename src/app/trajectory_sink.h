@@ -14,8 +14,10 @@ namespace floc {
 
 class TrajectorySink : public Sink {
  public:
-  /// Opens DIR/output.trajectory (as a ".part" file until the job is complete).
-  TrajectorySink(const Scene& scene, const std::string& dir, const SourceInfo& source);
+  /// Opens DIR/output.trajectory (as a ".part" file until the job is complete). `resume`:
+  /// the position a checkpoint saved, to go on from it.
+  TrajectorySink(const Scene& scene, const std::string& dir, const SourceInfo& source,
+                 const std::string* resume = nullptr);
   ~TrajectorySink() override;
 
   void start(const SourceInfo& info) override;
@@ -24,6 +26,8 @@ class TrajectorySink : public Sink {
   void finish(JobEnd end) override;
   SinkReport report() const override;
   bool failed() const override;
+  std::string name() const override { return "trajectory"; }
+  std::string save() override;
 
  private:
   struct Impl;

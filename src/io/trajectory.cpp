@@ -39,9 +39,10 @@ bool trajectory_extension_known(const std::string& name) {
 }
 
 std::unique_ptr<TrajectoryWriter> open_trajectory_writer(const std::string& path,
-                                                         const TrajectoryMeta& meta) {
-  if (ends_with(path, ".h5")) return h5md_writer(path, meta);
-  if (ends_with(path, ".xyz")) return xyz_writer(path, meta);
+                                                         const TrajectoryMeta& meta,
+                                                         const std::string* resume) {
+  if (ends_with(path, ".h5")) return h5md_writer(path, meta, resume);
+  if (ends_with(path, ".xyz")) return xyz_writer(path, meta, resume);
   throw std::runtime_error(path + ": unknown trajectory extension (allowed: .h5, .xyz)");
 }
 

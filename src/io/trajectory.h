@@ -62,6 +62,7 @@ struct TrajectoryMeta {
   double speed = 0;
   std::string scene_toml;  ///< the resolved scene
   std::string creator_version;
+  bool compress = true;  ///< H5MD: shuffle + deflate level 1 on positions and velocities
 };
 
 class TrajectoryWriter {
@@ -73,22 +74,33 @@ class TrajectoryWriter {
   /// Appends one point of the log-spaced efficiency series (formats that keep it apart).
   virtual void write_efficiency(std::int64_t step, double time, double efficiency,
                                 const double heading[3]) = 0;
+  /// For a checkpoint: makes everything written so far durable and returns where the file
+  /// stands; a writer opened with that token goes on from there (what was written after it
+  /// is dropped).
+  virtual std::string checkpoint() = 0;
   /// Flushes and closes; `final_path` is where the file goes (written until then as
   /// "<path>.part"). Throws std::runtime_error naming the file.
   virtual void close(const std::string& final_path) = 0;
+  /// Closes an incomplete file as it is: "<path>.part" (H5MD: with the segments of earlier
+  /// checkpoints, "<path>.seg<K>", each a readable H5MD file), for a later resume.
+  virtual void close_incomplete() = 0;
 };
 
 /// True if `name` ends in an extension a writer exists for (.h5, .xyz).
 bool trajectory_extension_known(const std::string& name);
-/// A writer for `path` (written as "<path>.part"), the format by extension.
+/// A writer for `path` (written as "<path>.part"), the format by extension. `resume`: a
+/// token of checkpoint() to go on from, instead of starting a new file.
 std::unique_ptr<TrajectoryWriter> open_trajectory_writer(const std::string& path,
-                                                         const TrajectoryMeta& meta);
+                                                         const TrajectoryMeta& meta,
+                                                         const std::string* resume = nullptr);
 
 // The formats (trajectory_*.cpp).
 std::unique_ptr<TrajectoryReader> open_h5md(const std::string& path);
 std::unique_ptr<TrajectoryReader> open_xyz(const std::string& path, double dt);
 std::unique_ptr<TrajectoryReader> open_lammps(const std::string& path, double dt);
-std::unique_ptr<TrajectoryWriter> h5md_writer(const std::string& path, const TrajectoryMeta& meta);
-std::unique_ptr<TrajectoryWriter> xyz_writer(const std::string& path, const TrajectoryMeta& meta);
+std::unique_ptr<TrajectoryWriter> h5md_writer(const std::string& path, const TrajectoryMeta& meta,
+                                              const std::string* resume);
+std::unique_ptr<TrajectoryWriter> xyz_writer(const std::string& path, const TrajectoryMeta& meta,
+                                             const std::string* resume);
 
 }  // namespace floc

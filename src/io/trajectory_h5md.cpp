@@ -14,8 +14,12 @@
 #include <cmath>
 #include <cstring>
 
+#include <filesystem>
+
+#include "io/checkpoint.h"
 #include "io/text_util.h"
 #include "io/trajectory.h"
+#include "sim/serialize.h"
 
 namespace floc {
 
@@ -50,15 +54,13 @@ class Handle {
   }
   hid_t get() const { return id_; }
   bool ok() const { return id_ >= 0; }
+  /// Gives up the id without closing it (the caller closed it).
+  void release() { id_ = -1; }
 
  private:
   hid_t id_ = -1;
   herr_t (*close_)(hid_t) = nullptr;
 };
-
-Handle group(hid_t parent, const char* name) {
-  return {H5Gcreate2(parent, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
-}
 
 void string_attribute(hid_t where, const char* name, const std::string& value) {
   Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
@@ -95,6 +97,7 @@ class Series {
     Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), max.data()),
                  H5Sclose);
     Handle plist(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    H5Pset_obj_track_times(plist.get(), false);
     H5Pset_chunk(plist.get(), static_cast<int>(chunk.size()), chunk.data());
     if (compress) {
       H5Pset_shuffle(plist.get());
@@ -135,29 +138,43 @@ class Series {
   hsize_t rows_ = 0;
 };
 
-class H5mdWriter : public TrajectoryWriter {
- public:
-  H5mdWriter(const std::string& path, const TrajectoryMeta& meta) : path_(path), meta_(meta) {
-    quiet_hdf5();
-    part_ = path + ".part";
-    file_ = Handle(H5Fcreate(part_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
-    if (!file_.ok()) throw std::runtime_error("cannot write " + part_ + ": HDF5 cannot create it");
-    const hid_t f = file_.get();
+// Creation properties with no modification times, so the same calls give the same bytes.
+Handle untimed(hid_t cls) {
+  Handle p(H5Pcreate(cls), H5Pclose);
+  H5Pset_obj_track_times(p.get(), false);
+  return p;
+}
+
+Handle timeless_group(hid_t parent, const char* name) {
+  Handle gcpl = untimed(H5P_GROUP_CREATE);
+  return {H5Gcreate2(parent, name, H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), H5Gclose};
+}
+
+// One H5MD file being written: the file and its growing datasets.
+struct H5mdFile {
+  Handle file;
+  Series step, time, position, velocity, e_step, e_time, e_value, h_value;
+  hsize_t chunk_frames = 1;
+
+  H5mdFile(const std::string& path, const TrajectoryMeta& meta) {
+    file = Handle(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    if (!file.ok()) throw std::runtime_error("cannot write " + path + ": HDF5 cannot create it");
+    const hid_t f = file.get();
     {
-      Handle h5md = group(f, "h5md");
+      Handle h5md = timeless_group(f, "h5md");
       const int version[2] = {1, 1};
       number_attribute(h5md.get(), "version", H5T_STD_I32LE, H5T_NATIVE_INT, version, 2);
-      Handle author = group(h5md.get(), "author");
+      Handle author = timeless_group(h5md.get(), "author");
       const char* user = std::getenv("USER");
       string_attribute(author.get(), "name", user && *user ? user : "unknown");
-      Handle creator = group(h5md.get(), "creator");
+      Handle creator = timeless_group(h5md.get(), "creator");
       string_attribute(creator.get(), "name", "floc");
       string_attribute(creator.get(), "version", meta.creator_version);
     }
-    Handle particles = group(f, "particles");
-    Handle flock = group(particles.get(), "flock");
+    Handle particles = timeless_group(f, "particles");
+    Handle flock = timeless_group(particles.get(), "flock");
     {
-      Handle box = group(flock.get(), "box");
+      Handle box = timeless_group(flock.get(), "box");
       const int dimension = 3;
       number_attribute(box.get(), "dimension", H5T_STD_I32LE, H5T_NATIVE_INT, &dimension, 1);
       Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
@@ -170,43 +187,87 @@ class H5mdWriter : public TrajectoryWriter {
           H5Aclose);
       H5Awrite(attr.get(), type.get(), boundary);
       const double edges[3] = {meta.box, meta.box, meta.box};
+      Handle dcpl = untimed(H5P_DATASET_CREATE);
       Handle edge_set(H5Dcreate2(box.get(), "edges", H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
-                                 H5P_DEFAULT, H5P_DEFAULT),
+                                 dcpl.get(), H5P_DEFAULT),
                       H5Dclose);
       H5Dwrite(edge_set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, edges);
     }
     const auto n = static_cast<hsize_t>(meta.agents);
     // About 256 KiB of positions per chunk, at most 256 frames.
-    chunk_frames_ = std::clamp<hsize_t>((1u << 15) / std::max<hsize_t>(1, 3 * n), 1, 256);
-    position_group_ = group(flock.get(), "position");
-    velocity_group_ = group(flock.get(), "velocity");
-    step_ = Series(position_group_.get(), "step", H5T_STD_I64LE, H5T_NATIVE_INT64, {}, 1024, true);
-    time_ =
-        Series(position_group_.get(), "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {}, 1024, true);
-    position_ = Series(position_group_.get(), "value", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n, 3},
-                       chunk_frames_, true);
-    velocity_ = Series(velocity_group_.get(), "value", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n, 3},
-                       chunk_frames_, true);
-    H5Lcreate_hard(position_group_.get(), "step", velocity_group_.get(), "step", H5P_DEFAULT,
+    chunk_frames = std::clamp<hsize_t>((1u << 15) / std::max<hsize_t>(1, 3 * n), 1, 256);
+    Handle position_group = timeless_group(flock.get(), "position");
+    Handle velocity_group = timeless_group(flock.get(), "velocity");
+    const bool z = meta.compress;
+    step = Series(position_group.get(), "step", H5T_STD_I64LE, H5T_NATIVE_INT64, {}, 1024, z);
+    time = Series(position_group.get(), "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {}, 1024, z);
+    position = Series(position_group.get(), "value", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n, 3},
+                      chunk_frames, z);
+    velocity = Series(velocity_group.get(), "value", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n, 3},
+                      chunk_frames, z);
+    H5Lcreate_hard(position_group.get(), "step", velocity_group.get(), "step", H5P_DEFAULT,
                    H5P_DEFAULT);
-    H5Lcreate_hard(position_group_.get(), "time", velocity_group_.get(), "time", H5P_DEFAULT,
+    H5Lcreate_hard(position_group.get(), "time", velocity_group.get(), "time", H5P_DEFAULT,
                    H5P_DEFAULT);
-    Handle observables = group(f, "observables");
-    Handle eff = group(observables.get(), "efficiency");
-    Handle head = group(observables.get(), "flock_heading");
-    e_step_ = Series(eff.get(), "step", H5T_STD_I64LE, H5T_NATIVE_INT64, {}, 256, false);
-    e_time_ = Series(eff.get(), "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {}, 256, false);
-    e_value_ = Series(eff.get(), "value", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {}, 256, false);
-    h_value_ = Series(head.get(), "value", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {3}, 256, false);
+    Handle observables = timeless_group(f, "observables");
+    Handle eff = timeless_group(observables.get(), "efficiency");
+    Handle head = timeless_group(observables.get(), "flock_heading");
+    e_step = Series(eff.get(), "step", H5T_STD_I64LE, H5T_NATIVE_INT64, {}, 256, false);
+    e_time = Series(eff.get(), "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {}, 256, false);
+    e_value = Series(eff.get(), "value", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {}, 256, false);
+    h_value = Series(head.get(), "value", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {3}, 256, false);
     H5Lcreate_hard(eff.get(), "step", head.get(), "step", H5P_DEFAULT, H5P_DEFAULT);
     H5Lcreate_hard(eff.get(), "time", head.get(), "time", H5P_DEFAULT, H5P_DEFAULT);
-    Handle parameters = group(f, "parameters");
+    Handle parameters = timeless_group(f, "parameters");
     string_attribute(parameters.get(), "floc_scene", meta.scene_toml);
     number_attribute(parameters.get(), "dt", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &meta.dt, 1);
     number_attribute(parameters.get(), "speed", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &meta.speed, 1);
-    if (!position_.ok() || !velocity_.ok() || !e_value_.ok())
-      throw std::runtime_error("cannot write " + part_ + ": HDF5 cannot create the datasets");
+    if (!position.ok() || !velocity.ok() || !e_value.ok())
+      throw std::runtime_error("cannot write " + path + ": HDF5 cannot create the datasets");
   }
+
+  // Closes every dataset, then the file; false if HDF5 could not write it all.
+  bool close() {
+    step = Series();
+    time = Series();
+    position = Series();
+    velocity = Series();
+    e_step = Series();
+    e_time = Series();
+    e_value = Series();
+    h_value = Series();
+    if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) return false;
+    const herr_t closed = H5Fclose(file.get());
+    file.release();
+    return closed >= 0;
+  }
+};
+
+void replay_segment(const std::string& path, TrajectoryWriter& out);
+
+// Writes "<path>.part". A checkpoint closes it as segment "<path>.seg<K>" and starts the
+// next; close() renames a lone file, or replays every segment, in order, into the final
+// one: the same calls in the same order as without checkpoints, so the same bytes.
+class H5mdWriter : public TrajectoryWriter {
+ public:
+  H5mdWriter(const std::string& path, const TrajectoryMeta& meta, const std::string* resume)
+      : path_(path), meta_(meta) {
+    quiet_hdf5();
+    part_ = path + ".part";
+    if (resume) {
+      ByteReader r(*resume);
+      segments_ = r.get<std::int64_t>();
+      // What was written after the checkpoint goes: later segments and the open file.
+      for (std::int64_t k = segments_;; ++k)
+        if (std::remove(segment(k).c_str()) != 0) break;
+    }
+    file_ = std::make_unique<H5mdFile>(part_, meta_);
+  }
+  ~H5mdWriter() override {
+    if (file_) file_->close();
+  }
+  H5mdWriter(const H5mdWriter&) = delete;
+  H5mdWriter& operator=(const H5mdWriter&) = delete;
 
   void write(std::int64_t step, double time, const Vec3Array& p, const Vec3Array& v,
              double) override {
@@ -216,7 +277,7 @@ class H5mdWriter : public TrajectoryWriter {
       positions_.insert(positions_.end(), {p.x[i], p.y[i], p.z[i]});
       velocities_.insert(velocities_.end(), {v.x[i], v.y[i], v.z[i]});
     }
-    if (steps_.size() >= chunk_frames_) flush();
+    if (steps_.size() >= file_->chunk_frames) flush();
   }
 
   void write_efficiency(std::int64_t step, double time, double e, const double* heading) override {
@@ -227,37 +288,59 @@ class H5mdWriter : public TrajectoryWriter {
     if (e_steps_.size() >= 256) flush_efficiency();
   }
 
+  std::string checkpoint() override {
+    close_part();
+    if (std::rename(part_.c_str(), segment(segments_).c_str()) != 0)
+      throw std::runtime_error("cannot rename " + part_ + ": " + std::strerror(errno));
+    ++segments_;
+    sync_directory(std::filesystem::path(part_).parent_path().string());
+    file_ = std::make_unique<H5mdFile>(part_, meta_);
+    ByteWriter w;
+    w.put<std::int64_t>(segments_);
+    return w.take();
+  }
+
+  void close_incomplete() override { close_part(); }
+
   void close(const std::string& final_path) override {
-    flush();
-    flush_efficiency();
-    position_group_.reset();
-    velocity_group_.reset();
-    step_ = Series();
-    time_ = Series();
-    position_ = Series();
-    velocity_ = Series();
-    e_step_ = Series();
-    e_time_ = Series();
-    e_value_ = Series();
-    h_value_ = Series();
-    if (H5Fflush(file_.get(), H5F_SCOPE_GLOBAL) < 0) fail("cannot flush");
-    const herr_t closed = H5Fclose(file_.get());
-    file_ = Handle();
-    if (closed < 0) fail("cannot close");
-    if (std::rename(part_.c_str(), final_path.c_str()) != 0)
-      throw std::runtime_error("cannot rename " + part_ + " to " + final_path + ": " +
-                               std::strerror(errno));
+    close_part();
+    if (segments_ == 0) {
+      if (std::rename(part_.c_str(), final_path.c_str()) != 0)
+        throw std::runtime_error("cannot rename " + part_ + " to " + final_path + ": " +
+                                 std::strerror(errno));
+      return;
+    }
+    if (std::rename(part_.c_str(), segment(segments_).c_str()) != 0)
+      throw std::runtime_error("cannot rename " + part_ + ": " + std::strerror(errno));
+    const std::int64_t count = segments_ + 1;
+    {
+      H5mdWriter whole(path_, meta_, nullptr);
+      for (std::int64_t k = 0; k < count; ++k) replay_segment(segment(k), whole);
+      whole.close(final_path);
+    }
+    for (std::int64_t k = 0; k < count; ++k) std::remove(segment(k).c_str());
+    segments_ = 0;
   }
 
  private:
+  std::string segment(std::int64_t k) const { return path_ + ".seg" + std::to_string(k); }
   [[noreturn]] void fail(const char* what) const {
     throw std::runtime_error(std::string(what) + " " + part_ + " (HDF5 write failed: disk full?)");
+  }
+  void close_part() {
+    if (!file_) return;
+    flush();
+    flush_efficiency();
+    const bool ok = file_->close();
+    file_.reset();
+    if (!ok) fail("cannot write");
   }
   void flush() {
     const hsize_t k = steps_.size();
     if (k == 0) return;
-    if (!step_.append(steps_.data(), k) || !time_.append(times_.data(), k) ||
-        !position_.append(positions_.data(), k) || !velocity_.append(velocities_.data(), k))
+    H5mdFile& f = *file_;
+    if (!f.step.append(steps_.data(), k) || !f.time.append(times_.data(), k) ||
+        !f.position.append(positions_.data(), k) || !f.velocity.append(velocities_.data(), k))
       fail("cannot write");
     steps_.clear();
     times_.clear();
@@ -267,8 +350,9 @@ class H5mdWriter : public TrajectoryWriter {
   void flush_efficiency() {
     const hsize_t k = e_steps_.size();
     if (k == 0) return;
-    if (!e_step_.append(e_steps_.data(), k) || !e_time_.append(e_times_.data(), k) ||
-        !e_value_.append(e_values_.data(), k) || !h_value_.append(headings_.data(), k))
+    H5mdFile& f = *file_;
+    if (!f.e_step.append(e_steps_.data(), k) || !f.e_time.append(e_times_.data(), k) ||
+        !f.e_value.append(e_values_.data(), k) || !f.h_value.append(headings_.data(), k))
       fail("cannot write");
     e_steps_.clear();
     e_times_.clear();
@@ -278,9 +362,8 @@ class H5mdWriter : public TrajectoryWriter {
 
   std::string path_, part_;
   TrajectoryMeta meta_;
-  Handle file_, position_group_, velocity_group_;
-  hsize_t chunk_frames_ = 1;
-  Series step_, time_, position_, velocity_, e_step_, e_time_, e_value_, h_value_;
+  std::unique_ptr<H5mdFile> file_;
+  std::int64_t segments_ = 0;
   std::vector<std::int64_t> steps_, e_steps_;
   std::vector<double> times_, positions_, velocities_, e_times_, e_values_, headings_;
 };
@@ -543,10 +626,83 @@ class H5mdReader : public TrajectoryReader {
   hsize_t next_ = 0;
 };
 
+// A segment's calls again: states and efficiency points by step, each point before the
+// state of its step (the order the trajectory sink makes them in).
+void replay_segment(const std::string& path, TrajectoryWriter& out) {
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!file.ok()) throw std::runtime_error("cannot read " + path + " (a trajectory segment)");
+  auto open = [&](const char* name) {
+    Handle d(H5Dopen2(file.get(), name, H5P_DEFAULT), H5Dclose);
+    if (!d.ok()) throw std::runtime_error("cannot read " + path + ": no " + name);
+    return d;
+  };
+  auto rows = [](const Handle& d) {
+    Handle space(H5Dget_space(d.get()), H5Sclose);
+    hsize_t dims[3] = {};
+    H5Sget_simple_extent_dims(space.get(), dims, nullptr);
+    return dims[0];
+  };
+  auto read_all = [&](const Handle& d, hid_t type, void* data) {
+    if (H5Dread(d.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
+      throw std::runtime_error("cannot read " + path);
+  };
+  Handle step = open("particles/flock/position/step"), time = open("particles/flock/position/time");
+  Handle pos = open("particles/flock/position/value"), vel = open("particles/flock/velocity/value");
+  Handle e_step = open("observables/efficiency/step"), e_time = open("observables/efficiency/time");
+  Handle e_value = open("observables/efficiency/value");
+  Handle heading = open("observables/flock_heading/value");
+  const hsize_t frames = rows(step), points = rows(e_step);
+  std::vector<std::int64_t> steps(frames), e_steps(points);
+  std::vector<double> times(frames), e_times(points), e_values(points), headings(3 * points);
+  if (frames) {
+    read_all(step, H5T_NATIVE_INT64, steps.data());
+    read_all(time, H5T_NATIVE_DOUBLE, times.data());
+  }
+  if (points) {
+    read_all(e_step, H5T_NATIVE_INT64, e_steps.data());
+    read_all(e_time, H5T_NATIVE_DOUBLE, e_times.data());
+    read_all(e_value, H5T_NATIVE_DOUBLE, e_values.data());
+    read_all(heading, H5T_NATIVE_DOUBLE, headings.data());
+  }
+  Handle space(H5Dget_space(pos.get()), H5Sclose);
+  hsize_t dims[3] = {};
+  H5Sget_simple_extent_dims(space.get(), dims, nullptr);
+  const hsize_t n = dims[1];
+  std::vector<double> buffer(static_cast<std::size_t>(3 * n));
+  Vec3Array p, v;
+  p.resize(static_cast<int>(n));
+  v.resize(static_cast<int>(n));
+  auto read_frame = [&](const Handle& d, hsize_t k, Vec3Array& to) {
+    Handle fs(H5Dget_space(d.get()), H5Sclose);
+    const hsize_t start[3] = {k, 0, 0}, count[3] = {1, n, 3};
+    H5Sselect_hyperslab(fs.get(), H5S_SELECT_SET, start, nullptr, count, nullptr);
+    Handle ms(H5Screate_simple(3, count, nullptr), H5Sclose);
+    if (H5Dread(d.get(), H5T_NATIVE_DOUBLE, ms.get(), fs.get(), H5P_DEFAULT, buffer.data()) < 0)
+      throw std::runtime_error("cannot read " + path);
+    for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {
+      to.x[i] = buffer[3 * i];
+      to.y[i] = buffer[3 * i + 1];
+      to.z[i] = buffer[3 * i + 2];
+    }
+  };
+  std::size_t j = 0;
+  for (std::size_t i = 0; i <= steps.size(); ++i) {
+    while (j < e_steps.size() && (i == steps.size() || e_steps[j] <= steps[i])) {
+      out.write_efficiency(e_steps[j], e_times[j], e_values[j], &headings[3 * j]);
+      ++j;
+    }
+    if (i == steps.size()) break;
+    read_frame(pos, i, p);
+    read_frame(vel, i, v);
+    out.write(steps[i], times[i], p, v, 0);
+  }
+}
+
 }  // namespace
 
-std::unique_ptr<TrajectoryWriter> h5md_writer(const std::string& path, const TrajectoryMeta& meta) {
-  return std::make_unique<H5mdWriter>(path, meta);
+std::unique_ptr<TrajectoryWriter> h5md_writer(const std::string& path, const TrajectoryMeta& meta,
+                                              const std::string* resume) {
+  return std::make_unique<H5mdWriter>(path, meta, resume);
 }
 
 std::unique_ptr<TrajectoryReader> open_h5md(const std::string& path) {

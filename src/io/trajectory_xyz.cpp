@@ -10,8 +10,12 @@
 #include <cstring>
 #include <map>
 
+#include <unistd.h>
+
+#include "io/checkpoint.h"
 #include "io/text_util.h"
 #include "io/trajectory.h"
+#include "sim/serialize.h"
 
 namespace floc {
 
@@ -19,10 +23,17 @@ namespace {
 
 class XyzWriter : public TrajectoryWriter {
  public:
-  XyzWriter(const std::string& path, const TrajectoryMeta& meta) : path_(path), meta_(meta) {
-    file_ = std::fopen((path_ + ".part").c_str(), "wb");
+  XyzWriter(const std::string& path, const TrajectoryMeta& meta, const std::string* resume)
+      : path_(path), meta_(meta) {
+    file_ = std::fopen((path_ + ".part").c_str(), resume ? "r+b" : "wb");
     if (!file_)
       throw std::runtime_error("cannot write " + path_ + ".part: " + std::strerror(errno));
+    if (resume) {
+      ByteReader r(*resume);
+      const auto length = r.get<std::int64_t>();
+      if (::ftruncate(fileno(file_), length) != 0 || std::fseek(file_, 0, SEEK_END) != 0)
+        throw std::runtime_error("cannot resume " + path_ + ".part: " + std::strerror(errno));
+    }
     std::setvbuf(file_, nullptr, _IOFBF, 1 << 20);
     lattice_ = "Lattice=\"";
     for (int i = 0; i < 9; ++i) {
@@ -71,6 +82,17 @@ class XyzWriter : public TrajectoryWriter {
   }
 
   void write_efficiency(std::int64_t, double, double, const double*) override {}
+
+  std::string checkpoint() override {
+    if (std::fflush(file_) != 0)
+      throw std::runtime_error("cannot write " + path_ + ".part: " + std::strerror(errno));
+    sync_file(fileno(file_), path_ + ".part");
+    ByteWriter w;
+    w.put<std::int64_t>(std::ftell(file_));
+    return w.take();
+  }
+
+  void close_incomplete() override { close(path_ + ".part"); }
 
   void close(const std::string& final_path) override {
     const bool ok = std::fclose(file_) == 0;
@@ -273,8 +295,9 @@ class XyzReader : public TrajectoryReader {
 
 }  // namespace
 
-std::unique_ptr<TrajectoryWriter> xyz_writer(const std::string& path, const TrajectoryMeta& meta) {
-  return std::make_unique<XyzWriter>(path, meta);
+std::unique_ptr<TrajectoryWriter> xyz_writer(const std::string& path, const TrajectoryMeta& meta,
+                                             const std::string* resume) {
+  return std::make_unique<XyzWriter>(path, meta, resume);
 }
 
 std::unique_ptr<TrajectoryReader> open_xyz(const std::string& path, double dt) {

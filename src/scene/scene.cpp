@@ -268,6 +268,11 @@ const std::vector<Key>& keys() {
     k.push_back(int_key(
         "run.log_per_decade", [](S& s) -> int& { return s.run.log_per_decade; }, 1, 1000,
         "efficiency.tsv points per decade of time"));
+    k.push_back(real(
+        "run.checkpoint_minutes", [](S& s) -> double& { return s.run.checkpoint_minutes; }, 0, 1e6,
+        false, false,
+        "wall-clock minutes between checkpoints (DIR/checkpoint.floc; one is also written at the "
+        "end and on SIGINT/SIGTERM); 0 = none at all"));
     // render: frames
     k.push_back(int_key(
         "render.width", [](S& s) -> int& { return s.render.width; }, 16, 8192,
@@ -475,6 +480,11 @@ const std::vector<Key>& keys() {
       };
       k.push_back(std::move(t));
     }
+    k.push_back(boolean(
+        "output.trajectory_compression",
+        [](S& s) -> bool& { return s.output.trajectory_compression; },
+        "H5MD: shuffle + deflate (level 1) the positions and velocities: files about 20% smaller "
+        "for about 5% more run time with a state every 100 steps (N = 200, two cores)"));
     // camera.preset is handled apart (it sets azimuth and elevation).
     return k;
   }();

@@ -23,6 +23,7 @@ class SceneError : public std::runtime_error {
 struct RunSettings {
   double duration = 1e4;    ///< simulated seconds after t = 0
   int log_per_decade = 30;  ///< efficiency.tsv: points per decade of time
+  double checkpoint_minutes = 10;  ///< wall-clock minutes between checkpoints; 0 = off
 };
 
 enum class FrameSpacing { kLinear, kLog };
@@ -52,6 +53,7 @@ struct OutputSettings {
   int png_compression = 1;          ///< zlib level of the PNG frames (0-9)
   std::string trajectory;           ///< "" = none; .h5 (H5MD) or .xyz (extended XYZ)
   double trajectory_every = 0;      ///< simulated seconds between states; 0 = "render"
+  bool trajectory_compression = true;  ///< H5MD: deflate the positions and velocities
 };
 
 /// A whole scene.

@@ -29,6 +29,13 @@ class DelayHistory {
     filled_ = true;
   }
   int steps() const { return static_cast<int>(slots_.size()) - 1; }
+  /// Every slot and whether the first evaluation filled them (for checkpoints).
+  const std::vector<Vec3Array>& slots() const { return slots_; }
+  bool filled() const { return filled_; }
+  void restore(std::vector<Vec3Array> slots, bool filled) {
+    slots_ = std::move(slots);
+    filled_ = filled;
+  }
   /// Reorders the agents of every slot (see Vec3Array::gather).
   void gather(const int* order, Vec3Array& scratch) {
     for (auto& s : slots_) s.gather(order, scratch);

@@ -10,6 +10,7 @@
 #include "sim/forces.h"
 #include "sim/parallel.h"
 #include "sim/random.h"
+#include "sim/serialize.h"
 
 namespace floc {
 
@@ -187,6 +188,105 @@ void Simulation::ensure_list(double reach_needed) {
   list_.build(state_.position, large);
   displacement_bound_ = 0;
   if (large) sort_agents_by_cell();
+  list_position_ = state_.position;  // for checkpoints: the list is rebuilt from these
+}
+
+namespace {
+
+constexpr std::uint64_t kStateMagic = 0x31544154534d4953ull;  // "SIMSTAT1"
+
+void put_vec3(ByteWriter& w, const Vec3Array& v) {
+  w.put_vector(v.x);
+  w.put_vector(v.y);
+  w.put_vector(v.z);
+}
+
+Vec3Array get_vec3(ByteReader& r, std::size_t n) {
+  Vec3Array v;
+  v.x = r.get_vector<double>();
+  v.y = r.get_vector<double>();
+  v.z = r.get_vector<double>();
+  if (v.x.size() != n || v.y.size() != n || v.z.size() != n)
+    throw std::invalid_argument("checkpoint holds another number of agents than the scene");
+  return v;
+}
+
+}  // namespace
+
+std::string Simulation::save_state() const {
+  ByteWriter w;
+  w.put(kStateMagic);
+  w.put<std::int64_t>(config_.model.agents);
+  w.put<std::int64_t>(delay_steps(config_));
+  w.put<std::int32_t>(config_.integrator.method == Method::kMidpoint ? 1 : 0);
+  w.put<std::int64_t>(step_);
+  w.put<std::int64_t>(evaluations_);
+  w.put(max_speed_);
+  w.put(displacement_bound_);
+  put_vec3(w, state_.position);
+  put_vec3(w, state_.velocity);
+  put_vec3(w, state_.heading);
+  w.put_vector(id_);
+  put_vec3(w, list_position_);
+  for (const DelayHistory* h : {&history_start_, &history_mid_}) {
+    w.put<std::uint64_t>(h->slots().size());
+    for (const Vec3Array& slot : h->slots()) put_vec3(w, slot);
+    w.put<std::uint8_t>(h->filled() ? 1 : 0);
+  }
+  return w.take();
+}
+
+void Simulation::restore_state(const std::string& bytes) {
+  ByteReader r(bytes);
+  if (r.get<std::uint64_t>() != kStateMagic)
+    throw std::invalid_argument("not a floc simulation state");
+  const auto n = static_cast<std::size_t>(config_.model.agents);
+  if (r.get<std::int64_t>() != config_.model.agents ||
+      r.get<std::int64_t>() != delay_steps(config_) ||
+      r.get<std::int32_t>() != (config_.integrator.method == Method::kMidpoint ? 1 : 0))
+    throw std::invalid_argument(
+        "checkpoint was saved with another model.agents, model.delay or "
+        "integrator.method than the scene");
+  step_ = r.get<std::int64_t>();
+  evaluations_ = static_cast<long>(r.get<std::int64_t>());
+  max_speed_ = r.get<double>();
+  const double bound = r.get<double>();
+  state_.position = get_vec3(r, n);
+  state_.velocity = get_vec3(r, n);
+  state_.heading = get_vec3(r, n);
+  id_ = r.get_vector<int>();
+  if (!id_.empty() && id_.size() != n) throw std::invalid_argument("checkpoint is damaged");
+  Vec3Array list_position;
+  list_position.x = r.get_vector<double>();
+  list_position.y = r.get_vector<double>();
+  list_position.z = r.get_vector<double>();
+  if (!list_position.x.empty() && list_position.x.size() != n)
+    throw std::invalid_argument("checkpoint is damaged");
+  for (DelayHistory* h : {&history_start_, &history_mid_}) {
+    const auto slots = r.get<std::uint64_t>();
+    if (slots != h->slots().size()) throw std::invalid_argument("checkpoint is damaged");
+    std::vector<Vec3Array> v;
+    for (std::uint64_t k = 0; k < slots; ++k) v.push_back(get_vec3(r, n));
+    h->restore(std::move(v), r.get<std::uint8_t>() != 0);
+  }
+  if (!r.done()) throw std::invalid_argument("checkpoint is damaged");
+  agent_order_valid_ = false;
+  bad_ = false;
+  // The list as it was: built again from the same positions. In storage order they are
+  // already sorted by cell (the build sorted them), so the rebuilt order is the identity.
+  list_position_ = list_position;
+  displacement_bound_ = std::numeric_limits<double>::infinity();
+  if (use_list_ && !list_position_.x.empty()) {
+    const bool large = config_.model.agents >= kParallelAgents;
+    list_.build(list_position_, large);
+    if (large) {
+      const int* order = list_.order();
+      for (int s = 0; s < config_.model.agents; ++s)
+        if (order[s] != s) throw std::invalid_argument("checkpoint is damaged (list order)");
+      list_.relabel_agents_as_slots();
+    }
+    displacement_bound_ = bound;
+  }
 }
 
 void Simulation::sort_agents_by_cell() {

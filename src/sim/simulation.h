@@ -66,6 +66,14 @@ class Simulation {
   void set_state(const AgentState& state);
   /// E and the mean heading, summed in storage order.
   Efficiency efficiency() const { return floc::efficiency(state_.velocity, config_.model.speed); }
+  /// The complete mutable state as bytes: agents in storage order, delay histories, step,
+  /// evaluation count, and the positions the neighbour list was built from. A Simulation
+  /// of the same config that restore_state()s them continues bit for bit as this one
+  /// would (the random numbers are keyed by step, so they need no state).
+  std::string save_state() const;
+  /// Throws std::invalid_argument if `bytes` are damaged or were saved with another N,
+  /// delay or method.
+  void restore_state(const std::string& bytes);
   /// How many times the neighbour list was rebuilt.
   long neighbor_builds() const { return list_.builds(); }
 
@@ -93,6 +101,7 @@ class Simulation {
   ForceScratch scratch_;  // of the force loop
   // Storage order: stored agent s is agent id_[s] (empty: the identity).
   std::vector<int> id_;
+  Vec3Array list_position_;  // positions at the last list build, in storage order
   Vec3Array sort_scratch_;
   mutable AgentState agent_order_;  // state() when the agents are sorted
   mutable bool agent_order_valid_ = false;
@@ -103,7 +112,7 @@ StepStatus Simulation::equilibrate(Progress&& progress) {
   if (config_.start.state != StartState::kOrdered || config_.start.equilibration <= 0) return {};
   const auto total =
       static_cast<std::int64_t>(std::llround(config_.start.equilibration / config_.integrator.dt));
-  step_ = -total;
+  if (step_ >= 0 && evaluations_ == 0) step_ = -total;  // a restored state goes on from its step
   constexpr std::int64_t kChunk = 100000;
   while (step_ < 0) {
     const std::int64_t n = std::min<std::int64_t>(kChunk, -step_);

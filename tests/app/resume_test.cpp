@@ -1,0 +1,115 @@
+// Checkpoints and `floc run --resume` through the real binary: a run killed with SIGKILL
+// (or stopped with SIGINT) and resumed ends with the efficiency log, the trajectory and the
+// final checkpoint byte-identical to an uninterrupted run's.
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
+#include "cli_util.h"
+
+namespace floc {
+namespace {
+
+namespace fs = std::filesystem;
+using test::floc;
+
+std::string bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Starts `args` in the background, waits until `ready` exists, then sends `sig`.
+int run_and_signal(const std::string& args, const fs::path& ready, int sig) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string cmd = "exec " + std::string(FLOC_EXE) + " " + args + " >/dev/null 2>&1";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
+    _exit(127);
+  }
+  for (int i = 0; i < 2000 && !fs::exists(ready); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  kill(pid, sig);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+void expect_same_outputs(const fs::path& a, const fs::path& b, const std::string& trajectory) {
+  EXPECT_TRUE(bytes(a / "efficiency.tsv") == bytes(b / "efficiency.tsv"));
+  EXPECT_TRUE(bytes(a / trajectory) == bytes(b / trajectory)) << trajectory;
+  // The end checkpoint holds the final state (agents, histories, step).
+  EXPECT_TRUE(bytes(a / "checkpoint.floc") == bytes(b / "checkpoint.floc"));
+  for (const auto& e : fs::directory_iterator(b)) {
+    const std::string name = e.path().filename().string();
+    EXPECT_EQ(name.find(".part"), std::string::npos) << name;
+    EXPECT_EQ(name.find(".seg"), std::string::npos) << name;
+  }
+}
+
+const std::string kScene = test::scene_path("paper-n200.toml") +
+                           " -q --set model.noise=20 --set model.delay=0.01"
+                           " --set run.checkpoint_minutes=0.004";  // every 0.24 s
+
+TEST(Resume, AfterSigkillTheRunIsByteIdentical) {
+  const auto whole = test::scratch("resume-kill-whole");
+  const auto killed = test::scratch("resume-kill");
+  const std::string args = kScene +
+                           " --set run.duration=200 --set output.trajectory=t.h5"
+                           " --set output.trajectory_every=0.05";
+  ASSERT_EQ(floc("run " + args + " -o " + whole.string()).code, 0);
+  const int code =
+      run_and_signal("run " + args + " -o " + killed.string(), killed / "checkpoint.floc", SIGKILL);
+  ASSERT_EQ(code, 128 + SIGKILL) << "the run ended before it was killed";
+  ASSERT_FALSE(fs::exists(killed / "efficiency.tsv"));
+  const auto r = floc("run --resume " + killed.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  expect_same_outputs(whole, killed, "t.h5");
+  EXPECT_NE(test::read_text(killed / "run.json").find("\"resumed\": true"), std::string::npos);
+}
+
+TEST(Resume, AfterSigintTheRunIsByteIdenticalExtendedXyz) {
+  const auto whole = test::scratch("resume-int-whole");
+  const auto stopped = test::scratch("resume-int");
+  const std::string args = kScene +
+                           " --set run.duration=120 --set output.trajectory=t.xyz"
+                           " --set output.trajectory_every=0.5";
+  ASSERT_EQ(floc("run " + args + " -o " + whole.string()).code, 0);
+  const int code = run_and_signal("run " + args + " -o " + stopped.string(),
+                                  stopped / "efficiency.tsv.part", SIGINT);
+  ASSERT_EQ(code, 130);
+  EXPECT_NE(test::read_text(stopped / "run.json").find("\"status\": \"interrupted\""),
+            std::string::npos);
+  EXPECT_TRUE(fs::exists(stopped / "t.xyz.part"));
+  const auto r = floc("run --resume " + stopped.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  expect_same_outputs(whole, stopped, "t.xyz");
+}
+
+TEST(Resume, CompleteOrMissingCheckpointsAreRefused) {
+  const auto dir = test::scratch("resume-refused");
+  ASSERT_EQ(floc("run " + kScene + " --set run.duration=1 -o " + dir.string()).code, 0);
+  auto r = floc("run --resume " + dir.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out, "floc: " + dir.string() +
+                       "/checkpoint.floc: the job is complete, there is "
+                       "nothing to resume (start.from = \"" +
+                       dir.string() + "/checkpoint.floc\" starts a new run from its end)\n");
+  r = floc("run --resume " + dir.string() + "/nothing");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out.rfind("floc: " + dir.string() + "/nothing/checkpoint.floc: cannot read", 0), 0u)
+      << r.out;
+  r = floc("run --resume " + dir.string() + " " + kScene);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("--resume DIR takes no scene"), std::string::npos) << r.out;
+}
+
+}  // namespace
+}  // namespace floc
