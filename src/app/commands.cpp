@@ -9,6 +9,7 @@
 #include "app/output.h"
 #include "app/recorder.h"
 #include "app/signals.h"
+#include "app/start_state.h"
 #include "app/trajectory_sink.h"
 #include "io/checkpoint.h"
 #include "record/mp4_encoder.h"
@@ -37,6 +38,14 @@ void add_common_sinks(const Scene& scene, const std::string& dir, const SourceIn
 
 const char* kCheckpointFile = "checkpoint.floc";
 
+// The simulation's config: with start.from the stored agents replace placement and
+// equilibration (an ordered scene reuses a state equilibrated once).
+SimConfig start_config(const Scene& scene) {
+  SimConfig c = scene.sim;
+  if (!scene.start_from.path.empty()) c.start.equilibration = 0;
+  return c;
+}
+
 // The job's own checkpoint section: what to rebuild it from.
 std::string job_section(const std::string& command, const Scene& scene) {
   ByteWriter w;
@@ -51,7 +60,8 @@ int run_job_of(const Scene& scene, const JobOptions& options, const std::string&
                const CheckpointSections* resume) {
   const int threads = apply_threads(options.threads);
   install_stop_handlers();
-  Simulation sim(scene.sim);
+  Simulation sim(start_config(scene));
+  if (!scene.start_from.path.empty() && !resume) sim.set_state(load_start_state(scene));
   LiveSource source(sim, scene, options.quiet);
   std::vector<std::unique_ptr<Sink>> sinks;
   add_common_sinks(scene, dir, source.info(), sinks, resume);
@@ -81,7 +91,10 @@ void check_film_only(const Scene& scene) {
 
 int run_command(const Scene& scene, const JobOptions& options) {
   // Everything that can fail on bad input happens before the output directory exists.
-  { Simulation check(scene.sim); }
+  {
+    Simulation check(start_config(scene));
+    if (!scene.start_from.path.empty()) load_start_state(scene);
+  }
   const std::string dir = output_dir(scene, options);
   prepare_output_dir(dir, options.force);
   return run_job_of(scene, options, dir, nullptr);
@@ -129,7 +142,8 @@ int render_command(const Scene& scene_in, const RenderOptions& options) {
   std::unique_ptr<Simulation> sim;
   std::unique_ptr<Source> source;
   if (options.from.empty()) {
-    sim = std::make_unique<Simulation>(scene.sim);
+    sim = std::make_unique<Simulation>(start_config(scene));
+    if (!scene.start_from.path.empty()) sim->set_state(load_start_state(scene));
     source = std::make_unique<LiveSource>(*sim, scene, job.quiet);
   } else {
     check_film_only(scene);

@@ -261,6 +261,18 @@ const std::vector<Key>& keys() {
     k.push_back(real(
         "start.min_distance", [](S& s) -> double& { return s.sim.start.min_distance; }, 0, 2, false,
         false, "placement: no pair closer than this * L * N^(-1/3)"));
+    k.push_back(text(
+        "start.from", [](S& s) -> std::string& { return s.start_from.path; },
+        "a path to a checkpoint.floc or a trajectory file, or \"\"",
+        [](const std::string&) { return true; },
+        "start from the agents of a checkpoint, or of a trajectory state (start.from_time), "
+        "instead of placing them (and of equilibrating: start.state, start.equilibration and "
+        "start.min_distance are not used); t = 0 there, the scene's own model keys apply"));
+    k.push_back(real(
+        "start.from_time", [](S& s) -> double& { return s.start_from.time; }, -1, 1e12, false,
+        false,
+        "with start.from = a trajectory: the last state at or before this time (s); -1 = the "
+        "last"));
     // run
     k.push_back(real(
         "run.duration", [](S& s) -> double& { return s.run.duration; }, 0, 1e12, false, false,

@@ -56,6 +56,12 @@ struct OutputSettings {
   bool trajectory_compression = true;  ///< H5MD: deflate the positions and velocities
 };
 
+/// A start from a stored state instead of placement (and equilibration).
+struct StartFrom {
+  std::string path;   ///< a checkpoint.floc or a trajectory file; "" = a fresh start
+  double time = -1;   ///< trajectories: the last state at or before this time; < 0 = the last
+};
+
 /// A whole scene.
 struct Scene {
   std::string file;  ///< path it was read from
@@ -65,6 +71,7 @@ struct Scene {
   FrameSettings frames;
   RenderSettings render;
   OutputSettings output;
+  StartFrom start_from;
   /// The keys the scene file and --set gave, in order (camera.preset not included).
   std::vector<std::string> given;
 };

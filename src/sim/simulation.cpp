@@ -236,6 +236,40 @@ std::string Simulation::save_state() const {
   return w.take();
 }
 
+AgentState Simulation::agents_of_state(const std::string& bytes, std::int64_t* step) {
+  ByteReader r(bytes);
+  if (r.get<std::uint64_t>() != kStateMagic)
+    throw std::invalid_argument("not a floc simulation state");
+  const auto n = static_cast<std::size_t>(r.get<std::int64_t>());
+  r.get<std::int64_t>();
+  r.get<std::int32_t>();
+  const auto saved_step = r.get<std::int64_t>();
+  if (step) *step = saved_step;
+  r.get<std::int64_t>();
+  r.get<double>();
+  r.get<double>();
+  AgentState stored;
+  stored.position = get_vec3(r, n);
+  stored.velocity = get_vec3(r, n);
+  stored.heading = get_vec3(r, n);
+  const std::vector<int> id = r.get_vector<int>();
+  if (id.empty()) return stored;
+  if (id.size() != n) throw std::invalid_argument("checkpoint is damaged");
+  AgentState out = stored;
+  for (std::size_t s = 0; s < n; ++s) {
+    const auto a = static_cast<std::size_t>(id[s]);
+    if (a >= n) throw std::invalid_argument("checkpoint is damaged");
+    for (auto [from, to] :
+         {std::pair{&stored.position, &out.position}, std::pair{&stored.velocity, &out.velocity},
+          std::pair{&stored.heading, &out.heading}}) {
+      to->x[a] = from->x[s];
+      to->y[a] = from->y[s];
+      to->z[a] = from->z[s];
+    }
+  }
+  return out;
+}
+
 void Simulation::restore_state(const std::string& bytes) {
   ByteReader r(bytes);
   if (r.get<std::uint64_t>() != kStateMagic)

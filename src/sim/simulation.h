@@ -74,6 +74,9 @@ class Simulation {
   /// Throws std::invalid_argument if `bytes` are damaged or were saved with another N,
   /// delay or method.
   void restore_state(const std::string& bytes);
+  /// The agents (in agent order) of bytes from save_state(), without a Simulation: for
+  /// starting another run from them. `step` receives the step they were saved at.
+  static AgentState agents_of_state(const std::string& bytes, std::int64_t* step = nullptr);
   /// How many times the neighbour list was rebuilt.
   long neighbor_builds() const { return list_.builds(); }
 

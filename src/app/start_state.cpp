@@ -1,0 +1,107 @@
+#include "app/start_state.h"
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+
+#include "io/checkpoint.h"
+#include "io/trajectory.h"
+#include "sim/serialize.h"
+#include "sim/simulation.h"
+
+namespace floc {
+
+namespace {
+
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+AgentState from_checkpoint(const Scene& scene, const std::string& path, double& box) {
+  const CheckpointSections sections = read_checkpoint(path);
+  const auto source = sections.find("source");
+  const auto job = sections.find("job");
+  if (source == sections.end() || job == sections.end())
+    throw SceneError("start.from = \"" + path + "\": the checkpoint holds no simulation state");
+  ByteReader r(source->second);
+  r.get<std::int64_t>();
+  const AgentState agents = Simulation::agents_of_state(r.get_string());
+  ByteReader j(job->second);
+  j.get_string();
+  const std::string job_bytes = j.get_string();
+  ByteReader jj(job_bytes);
+  jj.get_string();
+  const Scene saved = parse_scene(jj.get_string(), path);
+  box = saved.sim.model.box;
+  (void)scene;
+  return agents;
+}
+
+AgentState from_trajectory(const std::string& path, double time, double& box, double& at) {
+  auto reader = open_trajectory(path);
+  box = reader->header().box;
+  TrajectoryFrame frame, chosen;
+  bool found = false;
+  while (reader->next(frame)) {
+    if (time >= 0 && frame.time > time) break;
+    chosen = std::move(frame);
+    found = true;
+  }
+  if (!found)
+    throw SceneError("start.from_time = " + number(time) + " is before the first state of " + path);
+  at = chosen.time;
+  AgentState s;
+  s.position = std::move(chosen.position);
+  s.velocity = std::move(chosen.velocity);
+  const int n = s.position.size();
+  s.heading.resize(n);
+  for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {
+    const double vx = s.velocity.x[i], vy = s.velocity.y[i], vz = s.velocity.z[i];
+    const double v = std::sqrt(vx * vx + vy * vy + vz * vz);
+    if (v > 0) {
+      s.heading.x[i] = vx / v;
+      s.heading.y[i] = vy / v;
+      s.heading.z[i] = vz / v;
+    } else {
+      s.heading.x[i] = 1;
+    }
+  }
+  return s;
+}
+
+}  // namespace
+
+AgentState load_start_state(const Scene& scene) {
+  const std::string& path = scene.start_from.path;
+  char head[32] = {};
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (!in)
+      throw SceneError("start.from = \"" + path + "\": cannot read it: " + std::strerror(errno));
+    in.read(head, sizeof head - 1);
+  }
+  double box = 0, at = 0;
+  AgentState s;
+  try {
+    s = std::strncmp(head, "FLOC checkpoint", 15) == 0
+            ? from_checkpoint(scene, path, box)
+            : from_trajectory(path, scene.start_from.time, box, at);
+  } catch (const TrajectoryError& e) {
+    throw SceneError(std::string("start.from: ") + e.what());
+  } catch (const CheckpointError& e) {
+    throw SceneError(std::string("start.from: ") + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw SceneError("start.from = \"" + path + "\": " + e.what());
+  }
+  const ModelParams& m = scene.sim.model;
+  if (s.position.size() != m.agents || box != m.box)
+    throw SceneError("start.from = \"" + path + "\" holds " + std::to_string(s.position.size()) +
+                     " agents in a box of " + number(box) +
+                     " m, the scene has model.agents = " + std::to_string(m.agents) +
+                     " and model.box = " + number(m.box) + " (they must agree)");
+  return s;
+}
+
+}  // namespace floc
