@@ -59,8 +59,13 @@ int floc_main(int argc, char** argv) {
   CLI::App* render = app.add_subcommand(
       "render", "simulate and record a scene: MP4 movie, PNG frames, still, efficiency.tsv");
   add_common(render, render_args, false);
-  std::string from;
+  std::string from, render_resume;
   double from_dt = 0;
+  render
+      ->add_option("--resume", render_resume,
+                   "go on with the stopped render in DIR from its checkpoint.floc (no scene "
+                   "then): the movie keeps the frames already encoded")
+      ->type_name("DIR");
   render
       ->add_option("--from", from,
                    "film this trajectory (H5MD .h5, extended XYZ, LAMMPS dump) instead of "
@@ -91,6 +96,14 @@ int floc_main(int argc, char** argv) {
       return kExitOk;
     }
     if (render->parsed()) {
+      if (!render_resume.empty()) {
+        if (!render_args.scene_path.empty() || !render_args.sets.empty() ||
+            !render_args.job.out_dir.empty() || !from.empty())
+          throw SceneError(
+              "--resume DIR takes no scene, --set, -o or --from: the job goes on as "
+              "it was started, in DIR");
+        return resume_command("render", render_resume, render_args.job, egl_device);
+      }
       if (render_args.scene_path.empty() && from.empty())
         throw SceneError("floc render needs a scene file, or --from TRAJ (see floc render --help)");
       if (from_dt > 0 && from.empty()) throw SceneError("--dt applies only with --from TRAJ");

@@ -56,6 +56,8 @@ std::string job_section(const std::string& command, const Scene& scene) {
   return w.take();
 }
 
+int render_job_of(Scene scene, const RenderOptions& options, const CheckpointSections* resume);
+
 int run_job_of(const Scene& scene, const JobOptions& options, const std::string& dir,
                const CheckpointSections* resume) {
   const int threads = apply_threads(options.threads);
@@ -101,7 +103,7 @@ int run_command(const Scene& scene, const JobOptions& options) {
 }
 
 int resume_command(const std::string& command, const std::string& dir, const JobOptions& options,
-                   const std::string& /*egl_device*/) {
+                   const std::string& egl_device) {
   const std::string path = dir + "/" + kCheckpointFile;
   const CheckpointSections sections = read_checkpoint(path);
   std::string status, saved_command, toml, name, file;
@@ -128,12 +130,18 @@ int resume_command(const std::string& command, const std::string& dir, const Job
   scene.name = name;
   scene.file = file;
   if (command == "run") return run_job_of(scene, options, dir, &sections);
-  throw CheckpointError(path + ": floc " + command + " cannot resume yet");
+  RenderOptions render;
+  render.job = options;
+  render.job.out_dir = dir;
+  render.egl_device = egl_device;
+  return render_job_of(scene, render, &sections);
 }
 
-int render_command(const Scene& scene_in, const RenderOptions& options) {
+namespace {
+
+// The render job of a prepared scene; `resume`: the checkpoint to go on from (dir exists).
+int render_job_of(Scene scene, const RenderOptions& options, const CheckpointSections* resume) {
   const JobOptions& job = options.job;
-  Scene scene = scene_in;
   const int threads = apply_threads(job.threads);
   install_stop_handlers();
   set_ffmpeg_log_verbose(false);  // libx264's statistics are noise on a terminal
@@ -143,7 +151,7 @@ int render_command(const Scene& scene_in, const RenderOptions& options) {
   std::unique_ptr<Source> source;
   if (options.from.empty()) {
     sim = std::make_unique<Simulation>(start_config(scene));
-    if (!scene.start_from.path.empty()) sim->set_state(load_start_state(scene));
+    if (!scene.start_from.path.empty() && !resume) sim->set_state(load_start_state(scene));
     source = std::make_unique<LiveSource>(*sim, scene, job.quiet);
   } else {
     check_film_only(scene);
@@ -166,14 +174,35 @@ int render_command(const Scene& scene_in, const RenderOptions& options) {
   if (scene.render.overlay.plot_t_max <= 0) scene.render.overlay.plot_t_max = scene.run.duration;
   auto recorder = std::make_unique<Recorder>(scene, options.egl_device, job.quiet);
   if (!job.quiet) std::cerr << "floc render: " << recorder->gl_description() << "\n";
-  const std::string dir = output_dir(scene, job);
-  prepare_output_dir(dir, job.force);
-  recorder->open(dir);
+  const std::string dir = resume ? job.out_dir : output_dir(scene, job);
+  if (!resume) prepare_output_dir(dir, job.force);
+  const std::string* recorder_token = nullptr;
+  if (resume) {
+    const auto it = resume->find("sink:recorder");
+    if (it == resume->end())
+      throw CheckpointError(dir + "/checkpoint.floc: no movie position in the checkpoint");
+    recorder_token = &it->second;
+  }
+  recorder->open(dir, recorder_token);
   std::vector<std::unique_ptr<Sink>> sinks;
-  add_common_sinks(scene, dir, source->info(), sinks);
+  add_common_sinks(scene, dir, source->info(), sinks, resume);
   sinks.push_back(std::make_unique<FrameSink>(scene, *recorder));
   sinks.push_back(std::move(recorder));  // after the frame sink: finished after its last frame
-  return run_job("render", scene, *source, sinks, dir, job, {{"threads", std::to_string(threads)}});
+  JobCheckpoints checkpoints;
+  if (options.from.empty() && (scene.run.checkpoint_minutes > 0 || resume)) {
+    checkpoints.path = dir + "/" + kCheckpointFile;
+    checkpoints.minutes = scene.run.checkpoint_minutes;
+  }
+  checkpoints.job = job_section("render", scene);
+  checkpoints.resume = resume;
+  return run_job("render", scene, *source, sinks, dir, job, {{"threads", std::to_string(threads)}},
+                 checkpoints);
+}
+
+}  // namespace
+
+int render_command(const Scene& scene, const RenderOptions& options) {
+  return render_job_of(scene, options, nullptr);
 }
 
 }  // namespace floc

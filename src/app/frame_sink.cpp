@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "sim/schedule.h"
+#include "sim/serialize.h"
 
 namespace floc {
 
@@ -280,6 +281,46 @@ void FrameSink::finish(JobEnd end) {
   // Frames after the file's last state show that state.
   Snapshot last{latest_.step, latest_.time, nullptr, nullptr, latest_efficiency_};
   while (next_frame_ < frame_count()) emit_from_file(last);
+}
+
+std::string FrameSink::save() {
+  ByteWriter w;
+  w.put<std::int32_t>(next_frame_);
+  w.put<std::int32_t>(frames_queued_);
+  w.put<std::uint64_t>(next_log_);
+  w.put_vector(std::vector<std::int64_t>(pending_.begin(), pending_.end()));
+  w.put<std::uint64_t>(samples_.size());
+  for (const Sample& s : samples_) {
+    w.put(s.step);
+    w.put(s.time);
+    w.put_vector(s.position);
+  }
+  w.put_vector(history_t_);
+  w.put_vector(history_e_);
+  return w.take();
+}
+
+void FrameSink::restore(const std::string& saved) {
+  ByteReader r(saved);
+  next_frame_ = r.get<std::int32_t>();
+  frames_queued_ = r.get<std::int32_t>();
+  next_log_ = static_cast<std::size_t>(r.get<std::uint64_t>());
+  const auto pending = r.get_vector<std::int64_t>();
+  pending_ = std::set<std::int64_t>(pending.begin(), pending.end());
+  samples_.clear();
+  const auto count = r.get<std::uint64_t>();
+  for (std::uint64_t k = 0; k < count; ++k) {
+    Sample s;
+    s.step = r.get<std::int64_t>();
+    s.time = r.get<double>();
+    s.position = r.get_vector<float>();
+    samples_.push_back(std::move(s));
+  }
+  history_t_ = r.get_vector<double>();
+  history_e_ = r.get_vector<double>();
+  if (next_frame_ < 0 || next_frame_ > frame_count() || frames_queued_ < next_frame_ ||
+      frames_queued_ > frame_count() || next_log_ > log_step_.size())
+    throw std::invalid_argument("checkpoint does not fit this scene's frames");
 }
 
 SinkReport FrameSink::report() const {

@@ -41,6 +41,8 @@ class FrameSink : public Sink {
   SinkReport report() const override;
   std::string progress_detail() const override;
   std::string name() const override { return "frames"; }
+  std::string save() override;
+  void restore(const std::string& saved) override;
 
   int frame_count() const { return static_cast<int>(frame_time_.size()); }
   int frames_done() const { return next_frame_; }

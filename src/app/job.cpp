@@ -208,9 +208,9 @@ int run_job(const std::string& command, const Scene& scene, Source& source,
     }
     end = source.run(list, keep_going, on_progress, safe_point);
     if (end == JobEnd::kInterrupted && !stop_requested()) end = JobEnd::kFailed;  // a sink failed
-    // One at a stop signal (to resume from) and one at the end (to start other runs from).
-    if (checkpointing && (end == JobEnd::kInterrupted || end == JobEnd::kComplete))
-      write_checkpoint_now(end == JobEnd::kComplete ? "complete" : "interrupted");
+    // One at a stop signal, to resume from (one at the end follows, once every file is
+    // complete: a crash before it resumes from the last periodic one).
+    if (checkpointing && end == JobEnd::kInterrupted) write_checkpoint_now("interrupted");
   } catch (...) {
     error = std::current_exception();
     end = JobEnd::kFailed;
@@ -223,6 +223,15 @@ int run_job(const std::string& command, const Scene& scene, Source& source,
     } catch (...) {
       if (!error) error = std::current_exception();
       if (end == JobEnd::kComplete) end = JobEnd::kFailed;
+    }
+  }
+  if (!error && end == JobEnd::kComplete) {
+    try {
+      if (checkpointing) write_checkpoint_now("complete");
+      for (Sink* s : list) s->commit();
+    } catch (...) {
+      error = std::current_exception();
+      end = JobEnd::kFailed;
     }
   }
   std::string message;

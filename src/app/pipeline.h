@@ -91,6 +91,9 @@ class Sink {
   virtual std::string name() const = 0;
   virtual std::string save() { return {}; }
   virtual void restore(const std::string& /*saved*/) {}
+  /// After a complete job's final checkpoint: what was kept only for a resume (segments of
+  /// the movie or trajectory) can go.
+  virtual void commit() {}
 };
 
 /// Options of a job, from the command line.

@@ -1,5 +1,6 @@
 #include "app/recorder.h"
 
+#include <condition_variable>
 #include <cstring>
 #include <exception>
 #include <filesystem>
@@ -10,10 +11,12 @@
 
 #include "app/bounded_queue.h"
 #include "app/run_info.h"
+#include "io/checkpoint.h"
 #include "record/mp4_encoder.h"
 #include "record/png_writer.h"
 #include "render/egl_context.h"
 #include "render/renderer.h"
+#include "sim/serialize.h"
 
 namespace floc {
 
@@ -87,7 +90,8 @@ struct Recorder::Impl {
   std::string dir;
   int width, height;
 
-  // Render stage.
+  // Render stage. A FrameData with agents < 0 is a checkpoint marker: the frames before it
+  // are read back and passed on, then an empty Pixels marker follows them.
   BoundedQueue<FrameData> frames{3};
   BoundedQueue<Pixels> pixels{3};
   BufferPool pool;
@@ -97,11 +101,14 @@ struct Recorder::Impl {
   int samples = 1;
   int rendered = 0;
 
-  // Encode stage.
+  // Encode stage. The movie is written in segments when checkpoints are taken: each
+  // checkpoint closes one (<movie>.seg<K>) and starts the next; the end joins them.
   std::optional<Mp4Encoder> encoder;
   std::thread encode_thread;
   int encoded = 0;
+  int segments = 0;
   Pixels first, last;
+  std::promise<std::string>* checkpoint_token = nullptr;  // set by save(), kept by the encoder
   // PNG stage: frames go to a pool of writers; `png_jobs` bounds the frames in flight.
   struct PngJob {
     int index;
@@ -110,18 +117,40 @@ struct Recorder::Impl {
   BoundedQueue<PngJob> png_jobs{4};
   std::vector<std::thread> png_threads;
   std::atomic<int> pngs_written{0};
+  std::mutex png_mutex;
+  std::condition_variable png_done;
 
   std::string movie_file;  // what finish() left, for the report
+  std::string encoder_name;
   bool finished = false;
   bool complete = false;
-  double render_start = 0;
   std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  int frames_at_start = 0;
   double seconds() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
 
   Impl(const Scene& s, bool q)
       : scene(s), settings(s.render), quiet(q), width(s.render.width), height(s.render.height) {}
+
+  std::string movie_path() const { return dir + "/" + scene.output.movie; }
+  std::string segment(int k) const { return movie_path() + ".seg" + std::to_string(k); }
+  std::vector<std::string> segment_list(int count) const {
+    std::vector<std::string> v;
+    for (int k = 0; k < count; ++k) v.push_back(segment(k));
+    return v;
+  }
+
+  Mp4Settings movie_settings() const {
+    Mp4Settings ms;
+    ms.width = width;
+    ms.height = height;
+    ms.fps = scene.frames.fps;
+    ms.crf = scene.output.crf;
+    ms.preset = scene.output.preset;
+    ms.codec = scene.output.codec;
+    return ms;
+  }
 
   void render_loop(const std::string& device, std::promise<void>& ready) {
     std::optional<EglContext> context;
@@ -149,6 +178,11 @@ struct Recorder::Impl {
     };
     try {
       while (auto frame = frames.pop()) {
+        if (frame->agents < 0) {  // checkpoint: everything before it goes on now
+          while (renderer->pending() > 0) hand_over();
+          pixels.push(Pixels{});
+          continue;
+        }
         if (renderer->pending() >= Renderer::kReadbackRing - 1) hand_over();
         renderer->render(*frame, settings, static_cast<double>(rendered) / scene.frames.fps);
         ++rendered;
@@ -163,9 +197,41 @@ struct Recorder::Impl {
     context.reset();
   }
 
+  void wait_for_pngs() {
+    std::unique_lock lock(png_mutex);
+    png_done.wait(lock, [&] { return pngs_written >= encoded || error.any(); });
+  }
+
+  // At a checkpoint marker: every frame so far is in the movie segment and the PNG files.
+  void checkpoint_here() {
+    std::promise<std::string>* token = checkpoint_token;
+    try {
+      if (scene.output.png) wait_for_pngs();
+      if (encoder && encoder->frames_written() > 0) {
+        encoder->finish_as(segment(segments));
+        ++segments;
+        sync_directory(dir);
+        encoder.emplace(movie_path(), movie_settings());
+      }
+      ByteWriter w;
+      w.put<std::int32_t>(encoded);
+      w.put<std::int32_t>(segments);
+      w.put_vector(first);
+      w.put_vector(last);
+      token->set_value(w.take());
+    } catch (...) {
+      token->set_exception(std::current_exception());
+      throw;
+    }
+  }
+
   void encode_loop() {
     try {
       while (auto p = pixels.pop()) {
+        if (p->empty()) {
+          checkpoint_here();
+          continue;
+        }
         if (encoder) encoder->add_frame_rgba(p->data(), width * 4, false);
         if (scene.output.still) {
           if (encoded == 0) first = *p;
@@ -185,6 +251,7 @@ struct Recorder::Impl {
       error.set(std::current_exception());
       frames.close();
       pixels.close();
+      png_done.notify_all();
     }
     png_jobs.close();
   }
@@ -194,14 +261,19 @@ struct Recorder::Impl {
       while (auto job = png_jobs.pop()) {
         write_png(dir + "/frames/" + png_frame_name(job->index), width, height, job->rgba.data(),
                   false);
-        ++pngs_written;
         pool.give(std::move(job->rgba));
+        {
+          std::lock_guard lock(png_mutex);
+          ++pngs_written;
+        }
+        png_done.notify_all();
       }
     } catch (...) {
       error.set(std::current_exception());
       png_jobs.close();
       frames.close();
       pixels.close();
+      png_done.notify_all();
     }
   }
 
@@ -238,10 +310,28 @@ std::string Recorder::gl_description() const {
   return impl_->gl_renderer + " (" + impl_->egl_platform + ", GL " + impl_->gl_version + ")";
 }
 
-void Recorder::open(const std::string& dir) {
+void Recorder::open(const std::string& dir, const std::string* resume) {
   Impl& m = *impl_;
   m.dir = dir;
   const OutputSettings& out = m.scene.output;
+  if (resume) {
+    ByteReader r(*resume);
+    m.encoded = r.get<std::int32_t>();
+    m.segments = r.get<std::int32_t>();
+    m.first = r.get_vector<std::uint8_t>();
+    m.last = r.get_vector<std::uint8_t>();
+    m.rendered = m.encoded;
+    m.pngs_written = m.encoded;
+    m.frames_at_start = m.encoded;
+    // Segments after the checkpoint's, and movies made of the frames so far, go.
+    if (!out.movie.empty()) {
+      for (int k = m.segments;; ++k)
+        if (std::remove(m.segment(k).c_str()) != 0) break;
+      std::remove((dir + "/" + partial_name(out.movie)).c_str());
+      std::remove(m.movie_path().c_str());
+    }
+    std::remove((dir + "/still.png").c_str());
+  }
   if (out.png) {
     std::error_code ec;
     std::filesystem::create_directories(dir + "/frames", ec);
@@ -252,14 +342,8 @@ void Recorder::open(const std::string& dir) {
       m.png_threads.emplace_back([&m] { m.png_loop(); });
   }
   if (!out.movie.empty()) {
-    Mp4Settings ms;
-    ms.width = m.width;
-    ms.height = m.height;
-    ms.fps = m.scene.frames.fps;
-    ms.crf = out.crf;
-    ms.preset = out.preset;
-    ms.codec = out.codec;
-    m.encoder.emplace(dir + "/" + out.movie, ms);
+    m.encoder.emplace(m.movie_path(), m.movie_settings());
+    m.encoder_name = m.encoder->encoder_name();
   }
   m.t0 = std::chrono::steady_clock::now();
   m.encode_thread = std::thread([&m] { m.encode_loop(); });
@@ -273,6 +357,20 @@ bool Recorder::failed() const {
   return impl_->error.any();
 }
 
+std::string Recorder::save() {
+  Impl& m = *impl_;
+  std::promise<std::string> token;
+  std::future<std::string> done = token.get_future();
+  m.checkpoint_token = &token;
+  FrameData marker;
+  marker.agents = -1;
+  if (!m.frames.push(std::move(marker))) {
+    if (std::exception_ptr e = m.error.get()) std::rethrow_exception(e);
+    throw std::runtime_error("the recorder stopped");
+  }
+  return done.get();
+}
+
 void Recorder::finish(JobEnd end) {
   Impl& m = *impl_;
   m.join();
@@ -280,16 +378,33 @@ void Recorder::finish(JobEnd end) {
   if (std::exception_ptr e = m.error.get()) std::rethrow_exception(e);
   const OutputSettings& out = m.scene.output;
   m.complete = end == JobEnd::kComplete;
-  if (m.encoder && m.encoded > 0) {
-    if (m.complete) {
-      m.encoder->finish();
+  if (m.encoder) {
+    const bool current = m.encoder->frames_written() > 0;
+    if (m.segments == 0) {
+      // No checkpoint cut the movie: it is finished in one piece.
+      if (current) {
+        m.encoder->finish_as(m.complete ? m.movie_path() : m.dir + "/" + partial_name(out.movie));
+        m.movie_file = m.encoder->path();
+      }
     } else {
-      m.encoder->finish_as(m.dir + "/" + partial_name(out.movie));
+      // Segments: the last one, then all of them joined (kept for a resume if incomplete).
+      int count = m.segments;
+      if (current) m.encoder->finish_as(m.segment(count++));
+      m.encoder.reset();
+      m.movie_file = m.complete ? m.movie_path() : m.dir + "/" + partial_name(out.movie);
+      concat_mp4(m.segment_list(count), m.movie_file);
+      m.segments = count;  // kept until commit(): a crash before the job ends resumes
     }
-    m.movie_file = m.encoder->path();
   }
+  if (m.complete && !out.movie.empty())
+    std::remove((m.dir + "/" + partial_name(out.movie)).c_str());
   if (m.complete && out.still && m.encoded > 0)
     write_still(m.dir + "/still.png", m.first, m.last, m.width, m.height);
+}
+
+void Recorder::commit() {
+  Impl& m = *impl_;
+  for (int k = 0; k < m.segments; ++k) std::remove(m.segment(k).c_str());
 }
 
 SinkReport Recorder::report() const {
@@ -301,13 +416,14 @@ SinkReport Recorder::report() const {
               {"gl_version", json_string(m.gl_version)},
               {"egl_platform", json_string(m.egl_platform)},
               {"msaa_samples", std::to_string(m.samples)},
-              {"encoder", json_string(m.encoder ? m.encoder->encoder_name() : "")},
+              {"encoder", json_string(m.encoder_name)},
               {"movie", json_string(m.movie_file.empty()
                                         ? ""
                                         : std::filesystem::path(m.movie_file).filename().string())},
               {"frames", std::to_string(m.encoded)},
               {"png_frames", std::to_string(m.pngs_written.load())},
-              {"frames_per_second", json_number(m.encoded / std::max(seconds, 1e-9))}};
+              {"frames_per_second",
+               json_number((m.encoded - m.frames_at_start) / std::max(seconds, 1e-9))}};
   if (!m.movie_file.empty()) r.files.push_back(m.movie_file);
   if (m.scene.output.png) r.files.push_back(m.dir + "/frames/");
   if (m.complete && m.scene.output.still && m.encoded > 0) r.files.push_back(m.dir + "/still.png");

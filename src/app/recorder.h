@@ -5,7 +5,10 @@
 // keep memory flat; a slow stage makes the ones before it wait.
 //
 // An interrupted or failed job keeps what was recorded: the movie's frames so far are
-// finished as <movie>.partial.mp4 (playable), PNG frames already written stay.
+// finished as <movie>.partial.mp4 (playable), PNG frames already written stay. With
+// checkpoints the movie is written in segments (<movie>.seg<K>, one per checkpoint
+// interval), joined without re-encoding at the end; a resumed render keeps the segments of
+// its checkpoint and goes on with the next frame.
 
 #include <atomic>
 #include <memory>
@@ -23,8 +26,9 @@ class Recorder : public Sink, public FrameConsumer {
   Recorder(const Scene& scene, const std::string& egl_device, bool quiet);
   ~Recorder() override;
 
-  /// Opens the outputs in `dir` (the movie, frames/) and starts the encode stage.
-  void open(const std::string& dir);
+  /// Opens the outputs in `dir` (the movie, frames/) and starts the encode stage. `resume`:
+  /// the position a checkpoint saved (frames so far, movie segments), to go on from it.
+  void open(const std::string& dir, const std::string* resume = nullptr);
 
   void consume(FrameData&& frame) override;
 
@@ -35,6 +39,10 @@ class Recorder : public Sink, public FrameConsumer {
   SinkReport report() const override;
   bool failed() const override;
   std::string name() const override { return "recorder"; }
+  /// Waits until every frame handed in so far is in the movie and the PNG files, closes the
+  /// movie segment and starts the next; returns the frame count and segments.
+  std::string save() override;
+  void commit() override;
 
   /// GL vendor/renderer/EGL platform, for the first progress line.
   std::string gl_description() const;

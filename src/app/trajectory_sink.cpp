@@ -193,6 +193,10 @@ std::string TrajectorySink::save() {
   return done.get();
 }
 
+void TrajectorySink::commit() {
+  impl_->writer->discard_segments();
+}
+
 bool TrajectorySink::failed() const {
   return impl_->failed;
 }

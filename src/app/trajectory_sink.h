@@ -28,6 +28,7 @@ class TrajectorySink : public Sink {
   bool failed() const override;
   std::string name() const override { return "trajectory"; }
   std::string save() override;
+  void commit() override;
 
  private:
   struct Impl;

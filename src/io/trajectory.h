@@ -84,6 +84,8 @@ class TrajectoryWriter {
   /// Closes an incomplete file as it is: "<path>.part" (H5MD: with the segments of earlier
   /// checkpoints, "<path>.seg<K>", each a readable H5MD file), for a later resume.
   virtual void close_incomplete() = 0;
+  /// After close(): removes what was kept for a resume (H5MD segments).
+  virtual void discard_segments() {}
 };
 
 /// True if `name` ends in an extension a writer exists for (.h5, .xyz).

@@ -260,6 +260,7 @@ class H5mdWriter : public TrajectoryWriter {
       // What was written after the checkpoint goes: later segments and the open file.
       for (std::int64_t k = segments_;; ++k)
         if (std::remove(segment(k).c_str()) != 0) break;
+      std::remove(path.c_str());  // a merged file of a crash before the job ended
     }
     file_ = std::make_unique<H5mdFile>(part_, meta_);
   }
@@ -318,7 +319,11 @@ class H5mdWriter : public TrajectoryWriter {
       for (std::int64_t k = 0; k < count; ++k) replay_segment(segment(k), whole);
       whole.close(final_path);
     }
-    for (std::int64_t k = 0; k < count; ++k) std::remove(segment(k).c_str());
+    segments_ = count;  // kept until discard_segments(): a crash before the job ends resumes
+  }
+
+  void discard_segments() override {
+    for (std::int64_t k = 0; k < segments_; ++k) std::remove(segment(k).c_str());
     segments_ = 0;
   }
 

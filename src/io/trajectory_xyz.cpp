@@ -25,6 +25,9 @@ class XyzWriter : public TrajectoryWriter {
  public:
   XyzWriter(const std::string& path, const TrajectoryMeta& meta, const std::string* resume)
       : path_(path), meta_(meta) {
+    // A crash after the file was complete but before the job was: it is written again.
+    if (resume && access((path_ + ".part").c_str(), F_OK) != 0)
+      std::rename(path_.c_str(), (path_ + ".part").c_str());
     file_ = std::fopen((path_ + ".part").c_str(), resume ? "r+b" : "wb");
     if (!file_)
       throw std::runtime_error("cannot write " + path_ + ".part: " + std::strerror(errno));

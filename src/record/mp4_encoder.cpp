@@ -326,3 +326,109 @@ void set_ffmpeg_log_verbose(bool verbose) {
 }
 
 }  // namespace floc
+
+namespace floc {
+
+void concat_mp4(const std::vector<std::string>& parts, const std::string& path) {
+  auto fail = [&](const std::string& what, int code = 0) {
+    std::string m = "mp4 " + path + ": " + what;
+    if (code < 0) {
+      char buf[AV_ERROR_MAX_STRING_SIZE] = {};
+      av_strerror(code, buf, sizeof buf);
+      m += std::string(": ") + buf;
+    }
+    return std::runtime_error(m);
+  };
+  if (parts.empty()) throw fail("no parts to join");
+  const std::string part_path = path + ".part";
+  AVFormatContext* out = nullptr;
+  AVStream* out_stream = nullptr;
+  AVPacket* packet = av_packet_alloc();
+  std::vector<std::uint8_t> extradata;
+  std::int64_t offset = 0;  // in the output stream's time base
+  bool opened = false;
+  auto cleanup = [&] {
+    if (out) {
+      if (opened) avio_closep(&out->pb);
+      avformat_free_context(out);
+      out = nullptr;
+    }
+    av_packet_free(&packet);
+  };
+  try {
+    for (const std::string& part : parts) {
+      AVFormatContext* in = nullptr;
+      int r = avformat_open_input(&in, ("file:" + part).c_str(), nullptr, nullptr);
+      if (r < 0) throw fail("cannot open " + part, r);
+      struct Close {
+        AVFormatContext*& f;
+        ~Close() { avformat_close_input(&f); }
+      } close_in{in};
+      if ((r = avformat_find_stream_info(in, nullptr)) < 0) throw fail("cannot read " + part, r);
+      const int video = av_find_best_stream(in, AVMEDIA_TYPE_VIDEO, -1, -1, nullptr, 0);
+      if (video < 0) throw fail(part + " has no video stream");
+      AVStream* in_stream = in->streams[video];
+      const AVCodecParameters* par = in_stream->codecpar;
+      const std::vector<std::uint8_t> extra(par->extradata, par->extradata + par->extradata_size);
+      if (!out) {
+        if ((r = avformat_alloc_output_context2(&out, nullptr, "mp4",
+                                                ("file:" + part_path).c_str())) < 0)
+          throw fail("cannot create mp4 muxer", r);
+        out_stream = avformat_new_stream(out, nullptr);
+        if (!out_stream) throw fail("cannot create video stream (out of memory)");
+        if ((r = avcodec_parameters_copy(out_stream->codecpar, par)) < 0)
+          throw fail("cannot copy codec parameters", r);
+        out_stream->codecpar->codec_tag = 0;
+        out_stream->time_base = in_stream->time_base;
+        out_stream->avg_frame_rate = in_stream->avg_frame_rate;
+        if ((r = avio_open(&out->pb, ("file:" + part_path).c_str(), AVIO_FLAG_WRITE)) < 0)
+          throw fail("cannot open " + part_path + " for writing", r);
+        opened = true;
+        AVDictionary* options = nullptr;
+        av_dict_set(&options, "movflags", "+faststart", 0);
+        r = avformat_write_header(out, &options);
+        av_dict_free(&options);
+        if (r < 0) throw fail("cannot write the mp4 header", r);
+        extradata = extra;
+      } else if (extra != extradata || par->width != out_stream->codecpar->width ||
+                 par->height != out_stream->codecpar->height) {
+        throw fail(part + " was encoded with other parameters than " + parts.front());
+      }
+      std::int64_t end = offset;
+      while ((r = av_read_frame(in, packet)) >= 0) {
+        if (packet->stream_index != video) {
+          av_packet_unref(packet);
+          continue;
+        }
+        av_packet_rescale_ts(packet, in_stream->time_base, out_stream->time_base);
+        if (packet->pts != AV_NOPTS_VALUE) {
+          packet->pts += offset;
+          end = std::max(end, packet->pts + packet->duration);
+        }
+        if (packet->dts != AV_NOPTS_VALUE) packet->dts += offset;
+        packet->stream_index = out_stream->index;
+        packet->pos = -1;
+        if ((r = av_interleaved_write_frame(out, packet)) < 0) throw fail("cannot write packet", r);
+      }
+      if (r != AVERROR_EOF) throw fail("cannot read " + part, r);
+      offset = end;
+    }
+    int r = av_write_trailer(out);
+    if (r < 0) throw fail("cannot write the mp4 index (trailer)", r);
+    r = avio_closep(&out->pb);
+    opened = false;
+    if (r < 0) throw fail("cannot close " + part_path, r);
+    cleanup();
+  } catch (...) {
+    cleanup();
+    std::remove(part_path.c_str());
+    throw;
+  }
+  if (std::rename(part_path.c_str(), path.c_str()) != 0) {
+    const int e = errno;
+    std::remove(part_path.c_str());
+    throw fail("cannot rename " + part_path + ": " + std::strerror(e));
+  }
+}
+
+}  // namespace floc

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace floc {
 
@@ -73,5 +74,16 @@ class Mp4Encoder {
 /// Sets FFmpeg's process-wide log level: verbose shows libx264's info lines (settings and
 /// statistics); otherwise only warnings and errors are printed. FFmpeg's default is verbose.
 void set_ffmpeg_log_verbose(bool verbose);
+
+}  // namespace floc
+
+namespace floc {
+
+/// Joins MP4 movies made by Mp4Encoder with the same settings (one per checkpoint interval)
+/// into one at `path`, without re-encoding: packets are copied with their times shifted by
+/// the frames before them; the index goes to the front (faststart). Written as
+/// "<path>.part" and renamed. Throws std::runtime_error "mp4 <path>: ..." if a part cannot
+/// be read or its codec parameters differ from the first's.
+void concat_mp4(const std::vector<std::string>& parts, const std::string& path);
 
 }  // namespace floc

@@ -239,5 +239,44 @@ TEST(RenderGLTest, InterruptKeepsAPlayableMovieOfTheFramesSoFar) {
   EXPECT_EQ(movie_frames(dir / "fig2.partial.mp4"), frames);
 }
 
+// A render killed with SIGKILL and resumed: one movie holding every frame once, and the
+// PNG frames, still, efficiency log and trajectory byte-identical to an uninterrupted render.
+TEST(RenderGLTest, ResumeAfterSigkillKeepsEveryFrameOnce) {
+  const auto whole = test::scratch("render-resume-whole");
+  const auto killed = test::scratch("render-resume-killed");
+  const std::string args = test::scene_path("fig2.toml") +
+                           " -q --set render.width=320 --set render.height=240"
+                           " --set render.frames=240 --set render.schedule=linear"
+                           " --set render.start=0 --set run.duration=60 --set output.png=true"
+                           " --set output.trajectory=t.h5 --set run.checkpoint_minutes=0.004";
+  ASSERT_EQ(floc("render " + args + " -o " + whole.string()).code, 0);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string cmd = "exec " + std::string(FLOC_EXE) + " render " + args + " -o " +
+                            killed.string() + " >/dev/null 2>&1";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
+    _exit(127);
+  }
+  for (int i = 0; i < 2000 && !fs::exists(killed / "checkpoint.floc"); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the render ended before it was killed";
+  ASSERT_FALSE(fs::exists(killed / "fig2.mp4"));
+  const auto r = floc("render --resume " + killed.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(movie_frames(killed / "fig2.mp4"), 240);
+  for (const char* f : {"efficiency.tsv", "t.h5", "still.png", "frames/frame_000000.png",
+                        "frames/frame_000120.png", "frames/frame_000239.png"})
+    EXPECT_TRUE(bytes(whole / f) == bytes(killed / f)) << f;
+  for (const auto& e : fs::directory_iterator(killed)) {
+    const std::string name = e.path().filename().string();
+    EXPECT_EQ(name.find(".seg"), std::string::npos) << name;
+    EXPECT_EQ(name.find(".part"), std::string::npos) << name;
+  }
+  EXPECT_NE(test::read_text(killed / "run.json").find("\"frames\": 240,"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace floc
