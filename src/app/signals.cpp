@@ -1,12 +1,22 @@
 #include "app/signals.h"
 
+#include <unistd.h>
+
 #include <csignal>
 
 namespace floc {
 
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
-extern "C" void on_stop_signal(int) {
+extern "C" void on_stop_signal(int signal) {
+  // The first signal asks the job to stop cleanly (finish the movie, checkpoint, run.json);
+  // a second one, while that is under way, exits at once.
+  if (g_stop) {
+    static const char kMessage[] = "floc: second signal: exiting at once\n";
+    const ssize_t ignored = ::write(STDERR_FILENO, kMessage, sizeof kMessage - 1);
+    (void)ignored;
+    ::_exit(128 + signal);
+  }
   g_stop = 1;
 }
 }  // namespace

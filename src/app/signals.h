@@ -5,7 +5,7 @@ namespace floc {
 
 /// Installs the handlers (idempotent).
 void install_stop_handlers();
-/// True once SIGINT or SIGTERM arrived.
+/// True once SIGINT or SIGTERM arrived. A second signal exits at once (128 + signal).
 bool stop_requested();
 
 }  // namespace floc

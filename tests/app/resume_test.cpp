@@ -93,6 +93,36 @@ TEST(Resume, AfterSigintTheRunIsByteIdenticalExtendedXyz) {
   expect_same_outputs(whole, stopped, "t.xyz");
 }
 
+TEST(Resume, ASecondSignalExitsAtOnce) {
+  const auto dir = test::scratch("resume-second-signal");
+  fs::create_directories(dir.parent_path());
+  const fs::path log = dir.parent_path() / "resume-second-signal.log";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string cmd = "exec " + std::string(FLOC_EXE) + " run " + kScene +
+                            " --set start.state=ordered --set start.equilibration=1e5"
+                            " -o " +
+                            dir.string() + " 2>" + log.string();
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
+    _exit(127);
+  }
+  for (int i = 0; i < 2000 && !fs::exists(dir); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  kill(pid, SIGINT);
+  // The equilibration looks for a stop every 100000 steps (~1 s here): the second signal
+  // comes while the first waits.
+  std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  const std::string err = test::read_text(log);
+  EXPECT_NE(err.find("floc: second signal: exiting at once"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir / "run.json"));  // it did not wait to write it
+}
+
 TEST(Resume, CompleteOrMissingCheckpointsAreRefused) {
   const auto dir = test::scratch("resume-refused");
   ASSERT_EQ(floc("run " + kScene + " --set run.duration=1 -o " + dir.string()).code, 0);
