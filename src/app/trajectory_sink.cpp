@@ -34,7 +34,15 @@ struct TrajectorySink::Impl {
     std::promise<std::string>* token = nullptr;  // kCheckpoint: the writer's position
   };
   static constexpr int kState = 0, kEfficiency = 1, kCheckpoint = 2;
-  BoundedQueue<Item> queue{16};
+  // Items go over in batches (one wake-up of the writer per kBatch states), and batches
+  // come back to be reused, so the simulation thread neither allocates nor wakes it often.
+  using Batch = std::vector<Item>;
+  static constexpr std::size_t kBatch = 32;
+  BoundedQueue<Batch> queue{4};
+  Batch filling;
+  std::size_t filled = 0;  // items of `filling` in use (the rest are kept for their storage)
+  std::mutex spare_mutex;
+  std::vector<Batch> spare;
   std::thread thread;
   std::mutex error_mutex;
   std::exception_ptr error;
@@ -44,33 +52,80 @@ struct TrajectorySink::Impl {
 
   Impl(const Scene& s) : scene(s) {}
 
+  Item& next_item() {
+    if (filled == filling.size()) filling.emplace_back();
+    return filling[filled++];
+  }
+  // Hands the filled items to the writer thread; false if it has stopped.
+  bool send() {
+    if (filled == 0) return true;
+    filling.resize(filled);
+    Batch full;
+    {
+      std::lock_guard lock(spare_mutex);
+      if (!spare.empty()) {
+        full = std::move(spare.back());
+        spare.pop_back();
+      }
+    }
+    std::swap(full, filling);
+    filled = 0;
+    return queue.push(std::move(full));
+  }
+  void add_state(const Snapshot& s) {
+    Item& it = next_item();
+    it.kind = kState;
+    it.step = s.step;
+    it.time = s.time;
+    it.position.x.assign(s.position->x.begin(), s.position->x.end());
+    it.position.y.assign(s.position->y.begin(), s.position->y.end());
+    it.position.z.assign(s.position->z.begin(), s.position->z.end());
+    it.velocity.x.assign(s.velocity->x.begin(), s.velocity->x.end());
+    it.velocity.y.assign(s.velocity->y.begin(), s.velocity->y.end());
+    it.velocity.z.assign(s.velocity->z.begin(), s.velocity->z.end());
+    it.efficiency = s.efficiency;
+    if (filled >= kBatch) send();
+  }
+  void add_efficiency(const Snapshot& s) {
+    Item& it = next_item();
+    it.kind = kEfficiency;
+    it.step = s.step;
+    it.time = s.time;
+    it.efficiency = s.efficiency;
+  }
+
   void loop() {
     try {
-      while (auto item = queue.pop()) {
-        if (item->kind == kCheckpoint) {
-          try {
-            ByteWriter w;
-            w.put<std::int64_t>(written);
-            w.put_string(writer->checkpoint());
-            item->token->set_value(w.take());
-          } catch (...) {
-            item->token->set_exception(std::current_exception());
-            throw;
-          }
-        } else if (item->kind == kState) {
-          writer->write(item->step, item->time, item->position, item->velocity,
-                        item->efficiency.value);
-          ++written;
-        } else {
-          writer->write_efficiency(item->step, item->time, item->efficiency.value,
-                                   item->efficiency.heading.data());
-        }
+      while (auto batch = queue.pop()) {
+        for (Item& item : *batch) write(item);
+        std::lock_guard lock(spare_mutex);
+        spare.push_back(std::move(*batch));
       }
     } catch (...) {
       std::lock_guard lock(error_mutex);
       error = std::current_exception();
       failed = true;
       queue.close();
+    }
+  }
+
+  void write(Item& item) {
+    if (item.kind == kState) {
+      writer->write(item.step, item.time, item.position, item.velocity, item.efficiency.value);
+      ++written;
+    } else if (item.kind == kEfficiency) {
+      writer->write_efficiency(item.step, item.time, item.efficiency.value,
+                               item.efficiency.heading.data());
+    } else {  // kCheckpoint: every item before it is written
+      try {
+        ByteWriter w;
+        w.put<std::int64_t>(written);
+        w.put_string(writer->checkpoint());
+        item.token->set_value(w.take());
+      } catch (...) {
+        item.token->set_exception(std::current_exception());
+        throw;
+      }
     }
   }
 };
@@ -145,7 +200,7 @@ void TrajectorySink::observe(const Snapshot& s) {
     while (m.next_log < m.log_steps.size() && m.log_steps[m.next_log] < s.step) ++m.next_log;
     if (m.next_log < m.log_steps.size() && m.log_steps[m.next_log] == s.step) {
       ++m.next_log;
-      m.queue.push(Impl::Item{Impl::kEfficiency, s.step, s.time, {}, {}, s.efficiency});
+      m.add_efficiency(s);
     }
   } else {
     const double every = m.scene.output.trajectory_every;
@@ -154,12 +209,12 @@ void TrajectorySink::observe(const Snapshot& s) {
       if (every > 0) m.next_time = (std::floor(s.time / every) + 1) * every;
     }
   }
-  if (write)
-    m.queue.push(Impl::Item{Impl::kState, s.step, s.time, *s.position, *s.velocity, s.efficiency});
+  if (write) m.add_state(s);
 }
 
 void TrajectorySink::finish(JobEnd end) {
   Impl& m = *impl_;
+  m.send();
   m.queue.close();
   if (m.thread.joinable()) m.thread.join();
   {
@@ -184,8 +239,10 @@ std::string TrajectorySink::save() {
   // Through the queue, so the writer thread has written every state before it.
   std::promise<std::string> token;
   std::future<std::string> done = token.get_future();
-  Impl::Item item{Impl::kCheckpoint, 0, 0, {}, {}, {}, &token};
-  if (!impl_->queue.push(std::move(item))) {
+  Impl::Item& item = impl_->next_item();
+  item.kind = Impl::kCheckpoint;
+  item.token = &token;
+  if (!impl_->send()) {
     std::lock_guard lock(impl_->error_mutex);
     if (impl_->error) std::rethrow_exception(impl_->error);
     throw std::runtime_error("trajectory writer stopped");
