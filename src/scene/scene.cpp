@@ -495,8 +495,8 @@ const std::vector<Key>& keys() {
     k.push_back(boolean(
         "output.trajectory_compression",
         [](S& s) -> bool& { return s.output.trajectory_compression; },
-        "H5MD: shuffle + deflate (level 1) the positions and velocities: files about 20% smaller "
-        "for about 5% more run time with a state every 100 steps (N = 200, two cores)"));
+        "H5MD: shuffle + deflate (level 1) on positions and velocities: files ~18% smaller for "
+        "~2% more run time with a state every 100 steps (N = 200; scripts/bench-trajectory)"));
     // camera.preset is handled apart (it sets azimuth and elevation).
     return k;
   }();
