@@ -2,7 +2,7 @@
 // key=value pairs, then one line per agent:
 //   200
 //   Lattice="50 0 0 0 50 0 0 0 50" Properties=species:S:1:pos:R:3:velo:R:3 Time=1.5 Step=300 ...
-//   A 12.5 3.25 40.125 4.9 -0.3 0.8
+//   X 12.5 3.25 40.125 4.9 -0.3 0.8      (X: the dummy species ASE and OVITO know)
 // Numbers are written in the shortest form that reads back exactly.
 
 #include <cerrno>
@@ -73,7 +73,7 @@ class XyzWriter : public TrajectoryWriter {
     }
     line_ += " pbc=\"T T T\"\n";
     for (std::size_t i = 0; i < n; ++i) {
-      line_ += 'A';
+      line_ += 'X';  // ASE's and OVITO's dummy species
       for (double c : {p.x[i], p.y[i], p.z[i], v.x[i], v.y[i], v.z[i]}) {
         line_ += ' ';
         text::append_number(line_, c);
