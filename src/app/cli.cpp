@@ -27,7 +27,8 @@ void add_common(CLI::App* cmd, Common& c, bool scene_required = true) {
   if (scene_required) scene->required();
   cmd->add_option("-o,--out", c.job.out_dir, "output directory (default: out/<scene name>)");
   cmd->add_option("--set", c.sets, "override a scene key, e.g. --set model.noise=50")
-      ->type_name("KEY=VALUE");
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);  // one value per --set: a scene path after it stays positional
   cmd->add_flag("--force", c.job.force, "write into an existing non-empty output directory");
   cmd->add_flag("-q,--quiet", c.job.quiet, "no progress on stderr");
   cmd->add_option("--threads", c.job.threads, "threads for the simulation (default: all cores)")
@@ -44,7 +45,7 @@ int report(const std::exception& e, int code) {
 
 int floc_main(int argc, char** argv) {
   CLI::App app{"floc: the Farkas-Wang 3D flocking model, simulated and recorded headlessly"};
-  app.require_subcommand(1);
+  app.require_subcommand(0, 1);
   app.set_version_flag("--version",
                        std::string("floc ") + floc_version() + " (" + floc_git_revision() + ")");
   Common run_args;
@@ -80,8 +81,19 @@ int floc_main(int argc, char** argv) {
                      "EGL device: auto, software, surfaceless, default, or an index "
                      "(default: $FLOC_EGL_DEVICE or auto)");
   CLI::App* keys = app.add_subcommand("keys", "list every scene key with its default and range");
+  Common scene_args;
+  CLI::App* scene_cmd = app.add_subcommand(
+      "scene", "print the resolved scene (every key with its value) as TOML that floc reads");
+  scene_cmd->add_option("scene", scene_args.scene_path, "scene file (TOML)")->required();
+  scene_cmd->add_option("--set", scene_args.sets, "override a scene key, e.g. --set model.noise=50")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
   (void)keys;
 
+  if (argc < 2) {  // no subcommand: the usage, not only an error
+    std::cout << app.help();
+    return kExitBadInput;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -91,6 +103,10 @@ int floc_main(int argc, char** argv) {
   }
 
   try {
+    if (scene_cmd->parsed()) {
+      std::cout << resolved_toml(load_scene(scene_args.scene_path, scene_args.sets)) << "\n";
+      return kExitOk;
+    }
     if (keys->parsed()) {
       std::cout << describe_keys();
       return kExitOk;

@@ -2,7 +2,7 @@
 
 namespace floc {
 
-/// The `floc` command line: subcommands run, render, still, keys. Returns the exit code.
+/// The `floc` command line: subcommands run, render, scene, keys. Returns the exit code.
 int floc_main(int argc, char** argv);
 
 }  // namespace floc

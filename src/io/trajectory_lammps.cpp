@@ -67,14 +67,17 @@ class LammpsReader : public TrajectoryReader {
       const auto words = text::fields(item);
       const std::string first = words.empty() ? "" : std::string(words[0]);
       if (first == "TIME") {
-        if (!text::parse_number(text::fields(need_line("the time"))[0], time))
-          fail("ITEM: TIME is not a number");
+        const std::string value = need_line("the time");
+        const auto v = text::fields(value);
+        if (v.empty() || !text::parse_number(v[0], time)) fail("ITEM: TIME is not a number");
         has_time = true;
       } else if (first == "TIMESTEP") {
-        const auto v = text::fields(need_line("the timestep"));
+        const std::string value = need_line("the timestep");
+        const auto v = text::fields(value);
         if (v.empty() || !text::parse_integer(v[0], step)) fail("ITEM: TIMESTEP is not an integer");
       } else if (first == "NUMBER") {
-        const auto v = text::fields(need_line("the number of atoms"));
+        const std::string value = need_line("the number of atoms");
+        const auto v = text::fields(value);
         if (v.empty() || !text::parse_integer(v[0], n) || n < 1)
           fail("ITEM: NUMBER OF ATOMS is not a positive integer");
       } else if (first == "BOX") {
@@ -85,7 +88,8 @@ class LammpsReader : public TrajectoryReader {
         if (words.size() < 5 || words[2] != "pp" || words[3] != "pp" || words[4] != "pp")
           fail("the box is not periodic in x, y and z (need BOX BOUNDS pp pp pp)");
         for (int d = 0; d < 3; ++d) {
-          const auto v = text::fields(need_line("box bounds"));
+          const std::string value = need_line("box bounds");
+          const auto v = text::fields(value);
           if (v.size() < 2 || !text::parse_number(v[0], lo[d]) ||
               !text::parse_number(v[1], hi[d]) || !(hi[d] > lo[d]))
             fail("box bounds are not two finite numbers lo < hi");

@@ -166,3 +166,22 @@ TEST(Scene, EveryShippedSceneLoads) {
 
 }  // namespace
 }  // namespace floc
+
+namespace floc {
+namespace {
+
+// `floc scene` prints resolved_toml(): floc reads it back to the very same scene.
+TEST(SceneRoundTrip, ResolvedTomlReadsBackToTheSameScene) {
+  for (const char* name : {"fig2.toml", "fig2-still.toml", "paper-n200.toml", "fig4-ordering.toml",
+                           "fig6-noise-ordered.toml", "fig7-delay.toml"}) {
+    const Scene a = load_scene(std::string(FLOC_SOURCE_DIR) + "/scenes/" + name,
+                               {"output.trajectory=t.h5", "output.trajectory_every=0.5"});
+    const std::string text = resolved_toml(a);
+    const Scene b = parse_scene(text, "resolved.toml");
+    EXPECT_EQ(resolved_toml(b), text) << name;
+    EXPECT_EQ(resolved_json(b), resolved_json(a)) << name;
+  }
+}
+
+}  // namespace
+}  // namespace floc
