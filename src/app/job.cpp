@@ -22,13 +22,13 @@ namespace floc {
 
 EfficiencyLog::EfficiencyLog(const std::string& dir, bool resume) : path_(dir + "/efficiency.tsv") {
   file_ = std::fopen((path_ + ".part").c_str(), resume ? "r+" : "w");
-  if (!file_) throw OutputError("cannot write " + path_ + ".part: " + std::strerror(errno));
+  if (!file_) throw std::runtime_error("cannot write " + path_ + ".part: " + std::strerror(errno));
   if (!resume) std::fprintf(file_, "t\tE\tdir_x\tdir_y\tdir_z\n");
 }
 
 long EfficiencyLog::sync() {
   if (std::fflush(file_) != 0)
-    throw OutputError("cannot write " + path_ + ".part: " + std::strerror(errno));
+    throw std::runtime_error("cannot write " + path_ + ".part: " + std::strerror(errno));
   sync_file(fileno(file_), path_ + ".part");
   return std::ftell(file_);
 }
@@ -36,7 +36,7 @@ long EfficiencyLog::sync() {
 void EfficiencyLog::truncate_to(long length) {
   std::fflush(file_);
   if (::ftruncate(fileno(file_), length) != 0 || std::fseek(file_, 0, SEEK_END) != 0)
-    throw OutputError("cannot resume " + path_ + ".part: " + std::strerror(errno));
+    throw std::runtime_error("cannot resume " + path_ + ".part: " + std::strerror(errno));
 }
 
 EfficiencyLog::~EfficiencyLog() {
@@ -47,16 +47,16 @@ void EfficiencyLog::write(double t, const Efficiency& e) {
   std::fprintf(file_, "%.10g\t%.17g\t%.17g\t%.17g\t%.17g\n", t, e.value, e.heading[0], e.heading[1],
                e.heading[2]);
   if (std::fflush(file_) != 0)
-    throw OutputError("cannot write " + path_ + ".part: " + std::strerror(errno));
+    throw std::runtime_error("cannot write " + path_ + ".part: " + std::strerror(errno));
 }
 
 void EfficiencyLog::close(bool complete) {
   if (!file_) return;
   const bool closed = std::fclose(file_) == 0;
   file_ = nullptr;
-  if (!closed) throw OutputError("cannot write " + path_ + ": " + std::strerror(errno));
+  if (!closed) throw std::runtime_error("cannot write " + path_ + ": " + std::strerror(errno));
   if (complete && std::rename((path_ + ".part").c_str(), path_.c_str()) != 0)
-    throw OutputError("cannot write " + path_ + ": " + std::strerror(errno));
+    throw std::runtime_error("cannot write " + path_ + ": " + std::strerror(errno));
 }
 
 EfficiencySink::EfficiencySink(const Scene& scene, const std::string& dir, bool resume)
@@ -178,6 +178,9 @@ int run_job(const std::string& command, const Scene& scene, Source& source,
     // A complete job is not resumed (its checkpoint starts other runs): no sink positions.
     if (std::string(status) != "complete")
       for (Sink* s : list) sections["sink:" + s->name()] = s->save();
+    // What the sinks wrote (PNG frames, movie and trajectory segments) is on disk before the
+    // checkpoint that points into it: a power cut cannot leave it pointing at nothing.
+    sync_filesystem(dir);
     write_checkpoint(checkpoints.path, sections);
     ++checkpoints_written;
   };

@@ -32,18 +32,18 @@ void write_file_atomic(const std::string& path, const std::string& text) {
   const std::string part = path + ".part";
   {
     std::ofstream out(part, std::ios::binary | std::ios::trunc);
-    if (!out) throw OutputError("cannot write " + path + ": " + std::strerror(errno));
+    if (!out) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
     out << text;
     out.flush();
     if (!out) {
       std::remove(part.c_str());
-      throw OutputError("cannot write " + path + ": " + std::strerror(errno));
+      throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
     }
   }
   if (std::rename(part.c_str(), path.c_str()) != 0) {
     const int err = errno;
     std::remove(part.c_str());
-    throw OutputError("cannot write " + path + ": " + std::strerror(err));
+    throw std::runtime_error("cannot write " + path + ": " + std::strerror(err));
   }
 }
 

@@ -6,7 +6,8 @@
 
 namespace floc {
 
-/// Thrown for problems with output paths; what() is one line naming the path.
+/// Thrown for output directories that cannot be used (exit 2, bad input); what() is one
+/// line naming the path. Failures while writing are std::runtime_error (exit 1).
 class OutputError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -16,7 +17,8 @@ class OutputError : public std::runtime_error {
 /// `force`. Checks the directory is writable. Throws OutputError.
 void prepare_output_dir(const std::string& dir, bool force);
 
-/// Writes `text` to `path` through `path.part` and a rename. Throws OutputError.
+/// Writes `text` to `path` through `path.part` and a rename. Throws std::runtime_error (a
+/// write failure is the environment's: exit 1).
 void write_file_atomic(const std::string& path, const std::string& text);
 
 /// Escapes a string for a JSON string literal (without the quotes).

@@ -108,7 +108,10 @@ struct Recorder::Impl {
   int encoded = 0;
   int segments = 0;
   Pixels first, last;
-  std::promise<std::string>* checkpoint_token = nullptr;  // set by save(), kept by the encoder
+  // Set by save() before its marker goes in, taken by the encode stage at the marker; shared
+  // so that save() can stop waiting when a stage failed while a stage may still hold it.
+  std::shared_ptr<std::promise<std::string>> checkpoint_token;
+  std::mutex token_mutex;
   // PNG stage: frames go to a pool of writers; `png_jobs` bounds the frames in flight.
   struct PngJob {
     int index;
@@ -189,7 +192,7 @@ struct Recorder::Impl {
       }
       while (renderer->pending() > 0) hand_over();
     } catch (...) {
-      error.set(std::current_exception());
+      fail_stage(std::current_exception());
       frames.close();
     }
     pixels.close();
@@ -200,11 +203,26 @@ struct Recorder::Impl {
   void wait_for_pngs() {
     std::unique_lock lock(png_mutex);
     png_done.wait(lock, [&] { return pngs_written >= encoded || error.any(); });
+    if (error.any()) throw std::runtime_error("a PNG frame could not be written");
+  }
+  // A failed stage: the error, then the waiters woken (under the mutex they wait with, so
+  // none of them misses it).
+  void fail_stage(std::exception_ptr e) {
+    {
+      std::lock_guard lock(png_mutex);
+      error.set(e);
+    }
+    png_done.notify_all();
   }
 
   // At a checkpoint marker: every frame so far is in the movie segment and the PNG files.
   void checkpoint_here() {
-    std::promise<std::string>* token = checkpoint_token;
+    std::shared_ptr<std::promise<std::string>> token;
+    {
+      std::lock_guard lock(token_mutex);
+      token = std::move(checkpoint_token);
+    }
+    if (!token) return;
     try {
       if (scene.output.png) wait_for_pngs();
       if (encoder && encoder->frames_written() > 0) {
@@ -248,10 +266,9 @@ struct Recorder::Impl {
         ++encoded;
       }
     } catch (...) {
-      error.set(std::current_exception());
+      fail_stage(std::current_exception());
       frames.close();
       pixels.close();
-      png_done.notify_all();
     }
     png_jobs.close();
   }
@@ -269,11 +286,10 @@ struct Recorder::Impl {
         png_done.notify_all();
       }
     } catch (...) {
-      error.set(std::current_exception());
+      fail_stage(std::current_exception());
       png_jobs.close();
       frames.close();
       pixels.close();
-      png_done.notify_all();
     }
   }
 
@@ -331,6 +347,10 @@ void Recorder::open(const std::string& dir, const std::string* resume) {
       std::remove(m.movie_path().c_str());
     }
     std::remove((dir + "/still.png").c_str());
+    std::error_code ec;
+    if (std::filesystem::is_directory(dir + "/frames", ec))
+      for (const auto& e : std::filesystem::directory_iterator(dir + "/frames", ec))
+        if (e.path().extension() == ".part") std::filesystem::remove(e.path(), ec);
   }
   if (out.png) {
     std::error_code ec;
@@ -359,15 +379,21 @@ bool Recorder::failed() const {
 
 std::string Recorder::save() {
   Impl& m = *impl_;
-  std::promise<std::string> token;
-  std::future<std::string> done = token.get_future();
-  m.checkpoint_token = &token;
+  auto token = std::make_shared<std::promise<std::string>>();
+  std::future<std::string> done = token->get_future();
+  {
+    std::lock_guard lock(m.token_mutex);
+    m.checkpoint_token = token;
+  }
   FrameData marker;
   marker.agents = -1;
   if (!m.frames.push(std::move(marker))) {
     if (std::exception_ptr e = m.error.get()) std::rethrow_exception(e);
     throw std::runtime_error("the recorder stopped");
   }
+  // The encode stage fulfils it at the marker, or a stage fails and it may never come.
+  while (done.wait_for(std::chrono::milliseconds(20)) != std::future_status::ready)
+    if (m.error.any()) std::rethrow_exception(m.error.get());
   return done.get();
 }
 

@@ -2,12 +2,15 @@
 
 #include <unistd.h>
 
+#include <atomic>
 #include <csignal>
 
 namespace floc {
 
 namespace {
-volatile std::sig_atomic_t g_stop = 0;
+// Lock-free, so safe in a handler, and read by every thread of the job.
+std::atomic<int> g_stop{0};
+static_assert(std::atomic<int>::is_always_lock_free);
 extern "C" void on_stop_signal(int signal) {
   // The first signal asks the job to stop cleanly (finish the movie, checkpoint, run.json);
   // a second one, while that is under way, exits at once.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <future>
 #include <mutex>
@@ -31,7 +32,8 @@ struct TrajectorySink::Impl {
     double time;
     Vec3Array position, velocity;
     Efficiency efficiency;
-    std::promise<std::string>* token = nullptr;  // kCheckpoint: the writer's position
+    // kCheckpoint: the writer's position (shared: save() may stop waiting when the writer fails)
+    std::shared_ptr<std::promise<std::string>> token;
   };
   static constexpr int kState = 0, kEfficiency = 1, kCheckpoint = 2;
   // Items go over in batches (one wake-up of the writer per kBatch states), and batches
@@ -237,15 +239,22 @@ SinkReport TrajectorySink::report() const {
 
 std::string TrajectorySink::save() {
   // Through the queue, so the writer thread has written every state before it.
-  std::promise<std::string> token;
-  std::future<std::string> done = token.get_future();
+  auto token = std::make_shared<std::promise<std::string>>();
+  std::future<std::string> done = token->get_future();
   Impl::Item& item = impl_->next_item();
   item.kind = Impl::kCheckpoint;
-  item.token = &token;
+  item.token = token;
   if (!impl_->send()) {
     std::lock_guard lock(impl_->error_mutex);
     if (impl_->error) std::rethrow_exception(impl_->error);
     throw std::runtime_error("trajectory writer stopped");
+  }
+  // The writer fulfils it after every earlier item, or fails and never does.
+  while (done.wait_for(std::chrono::milliseconds(20)) != std::future_status::ready) {
+    if (impl_->failed) {
+      std::lock_guard lock(impl_->error_mutex);
+      std::rethrow_exception(impl_->error);
+    }
   }
   return done.get();
 }

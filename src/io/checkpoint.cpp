@@ -41,6 +41,15 @@ void sync_directory(const std::string& dir) {
   ::close(fd);
 }
 
+void sync_filesystem(const std::string& dir) {
+  const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (fd < 0) return;
+  const int r = ::syncfs(fd);
+  const int e = errno;
+  ::close(fd);
+  if (r != 0) throw std::runtime_error("cannot write to " + dir + ": " + std::strerror(e));
+}
+
 void write_checkpoint(const std::string& path, const CheckpointSections& sections) {
   ByteWriter w;
   w.put<std::uint64_t>(sections.size());

@@ -26,5 +26,8 @@ CheckpointSections read_checkpoint(const std::string& path);
 /// fsync() of an open file descriptor's data, and of a directory entry; throw on failure.
 void sync_file(int fd, const std::string& name);
 void sync_directory(const std::string& dir);
+/// Makes every file written on the filesystem of `dir` durable (syncfs): before a
+/// checkpoint that points into them.
+void sync_filesystem(const std::string& dir);
 
 }  // namespace floc

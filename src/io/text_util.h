@@ -67,6 +67,13 @@ class LineReader {
   long line_ = 0;
 };
 
+/// Whether `atoms` lines of at least 12 bytes each (six numbers and their blanks) fit in a
+/// file of `file_bytes`: a count no file could hold is refused before anything is allocated.
+inline bool atoms_fit(std::int64_t atoms, std::uintmax_t file_bytes) {
+  return atoms >= 1 && atoms <= 100000000 &&
+         static_cast<std::uintmax_t>(atoms) <= file_bytes / 12 + 1;
+}
+
 /// Wraps a finite coordinate into [0, L).
 inline double wrap_into(double x, double box) {
   if (x >= 0 && x < box) return x;

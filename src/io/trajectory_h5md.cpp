@@ -402,26 +402,12 @@ class H5mdReader : public TrajectoryReader {
     if (velocity_.frames != position_.frames)
       fail_open(g + "/velocity has " + std::to_string(velocity_.frames) + " frames, position " +
                 std::to_string(position_.frames));
-    // Steps and times of every frame: small, read whole.
-    steps_ = read_vector<std::int64_t>(position_.step, H5T_NATIVE_INT64, position_.frames, "step");
     header_.has_steps = true;
-    if (position_.time.ok())
-      times_ = read_vector<double>(position_.time, H5T_NATIVE_DOUBLE, position_.frames, "time");
     if (H5Lexists(f, "parameters", H5P_DEFAULT) > 0) {
       Handle parameters(H5Gopen2(f, "parameters", H5P_DEFAULT), H5Gclose);
       header_.scene_toml = string_attr(parameters.get(), "floc_scene");
       header_.dt = double_attr(parameters.get(), "dt");
       header_.speed = double_attr(parameters.get(), "speed");
-    }
-    if (times_.empty()) {
-      const double dt = header_.dt > 0 ? header_.dt : 1.0;
-      for (std::int64_t s : steps_) times_.push_back(static_cast<double>(s) * dt);
-    }
-    for (std::size_t k = 0; k < times_.size(); ++k) {
-      if (!std::isfinite(times_[k])) fail_frame(k, "time is not a finite number");
-      if (k > 0 && !(times_[k] > times_[k - 1]))
-        fail_frame(k, "time " + std::to_string(times_[k]) + " is not after the previous frame's " +
-                          std::to_string(times_[k - 1]) + " (times must increase)");
     }
     if (H5Lexists(f, "observables", H5P_DEFAULT) > 0 &&
         H5Lexists(f, "observables/efficiency", H5P_DEFAULT) > 0) {
@@ -429,6 +415,7 @@ class H5mdReader : public TrajectoryReader {
       Handle v(H5Dopen2(f, "observables/efficiency/value", H5P_DEFAULT), H5Dclose);
       if (t.ok() && v.ok()) {
         const hsize_t n = length(v);
+        if (n > 100000000) fail_open("observables/efficiency holds more than 10^8 points");
         const auto tt = read_vector<double>(t, H5T_NATIVE_DOUBLE, n, "efficiency time");
         const auto vv = read_vector<double>(v, H5T_NATIVE_DOUBLE, n, "efficiency value");
         for (hsize_t k = 0; k < n; ++k) header_.efficiency_log.emplace_back(tt[k], vv[k]);
@@ -441,6 +428,28 @@ class H5mdReader : public TrajectoryReader {
   bool next(TrajectoryFrame& f) override {
     if (next_ >= position_.frames) return false;
     const auto k = static_cast<std::size_t>(next_);
+    // Steps and times a block at a time: memory stays flat however many frames there are.
+    if (next_ >= block_start_ + steps_.size()) {
+      block_start_ = next_;
+      const hsize_t count = std::min<hsize_t>(65536, position_.frames - next_);
+      steps_.resize(static_cast<std::size_t>(count));
+      times_.resize(static_cast<std::size_t>(count));
+      read_rows(position_.step, H5T_NATIVE_INT64, block_start_, count, steps_.data(), "step");
+      if (position_.time.ok()) {
+        read_rows(position_.time, H5T_NATIVE_DOUBLE, block_start_, count, times_.data(), "time");
+      } else {
+        const double dt = header_.dt > 0 ? header_.dt : 1.0;
+        for (std::size_t i = 0; i < steps_.size(); ++i)
+          times_[i] = static_cast<double>(steps_[i]) * dt;
+      }
+    }
+    const auto b = static_cast<std::size_t>(next_ - block_start_);
+    const double time = times_[b];
+    if (!std::isfinite(time)) fail_frame(k, "time is not a finite number");
+    if (next_ > 0 && !(time > last_time_))
+      fail_frame(k, "time " + std::to_string(time) + " is not after the previous frame's " +
+                        std::to_string(last_time_) + " (times must increase)");
+    last_time_ = time;
     read_frame(position_, "position", buffer_);
     f.position.resize(header_.agents);
     const double box = header_.box;
@@ -462,8 +471,8 @@ class H5mdReader : public TrajectoryReader {
       f.velocity.y[i] = r[1];
       f.velocity.z[i] = r[2];
     }
-    f.step = steps_[k];
-    f.time = times_[k];
+    f.step = steps_[b];
+    f.time = time;
     ++next_;
     return true;
   }
@@ -504,6 +513,22 @@ class H5mdReader : public TrajectoryReader {
     return out;
   }
 
+  void read_rows(const Handle& set, hid_t mem_type, hsize_t start, hsize_t n, void* out,
+                 const char* what) {
+    Handle file_space(H5Dget_space(set.get()), H5Sclose);
+    H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, &start, nullptr, &n, nullptr);
+    Handle mem(H5Screate_simple(1, &n, nullptr), H5Sclose);
+    if (H5Dread(set.get(), mem_type, mem.get(), file_space.get(), H5P_DEFAULT, out) < 0)
+      fail_frame(static_cast<std::size_t>(start),
+                 std::string("cannot read the ") + what + " (truncated or damaged?)");
+  }
+
+  // Elements of an attribute (1 for a scalar).
+  static hssize_t points(hid_t attr) {
+    Handle space(H5Aget_space(attr), H5Sclose);
+    return H5Sget_simple_extent_npoints(space.get());
+  }
+
   void read_box(const std::string& where) {
     const hid_t f = file_.get();
     if (H5Lexists(f, where.c_str(), H5P_DEFAULT) <= 0) fail_open("no box (" + where + ")");
@@ -511,12 +536,15 @@ class H5mdReader : public TrajectoryReader {
     if (H5Aexists(box.get(), "dimension") > 0) {
       Handle a(H5Aopen(box.get(), "dimension", H5P_DEFAULT), H5Aclose);
       int d = 0;
+      if (points(a.get()) != 1) fail_open(where + ": dimension is not one number");
       H5Aread(a.get(), H5T_NATIVE_INT, &d);
       if (d != 3) fail_open(where + ": dimension " + std::to_string(d) + " (floc needs 3)");
     }
     if (H5Aexists(box.get(), "boundary") > 0) {
       Handle a(H5Aopen(box.get(), "boundary", H5P_DEFAULT), H5Aclose);
       Handle type(H5Aget_type(a.get()), H5Tclose);
+      if (points(a.get()) != 3 || H5Tget_class(type.get()) != H5T_STRING)
+        fail_open(where + ": boundary is not 3 strings");
       bool periodic = true;
       if (H5Tis_variable_str(type.get()) > 0) {
         char* s[3] = {};
@@ -598,7 +626,7 @@ class H5mdReader : public TrajectoryReader {
     if (H5Aexists(where, name) <= 0) return "";
     Handle a(H5Aopen(where, name, H5P_DEFAULT), H5Aclose);
     Handle type(H5Aget_type(a.get()), H5Tclose);
-    if (H5Tget_class(type.get()) != H5T_STRING) return "";
+    if (H5Tget_class(type.get()) != H5T_STRING || points(a.get()) != 1) return "";
     if (H5Tis_variable_str(type.get()) > 0) {
       char* s = nullptr;
       Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
@@ -616,6 +644,7 @@ class H5mdReader : public TrajectoryReader {
   double double_attr(hid_t where, const char* name) {
     if (H5Aexists(where, name) <= 0) return 0;
     Handle a(H5Aopen(where, name, H5P_DEFAULT), H5Aclose);
+    if (points(a.get()) != 1) return 0;
     double v = 0;
     H5Aread(a.get(), H5T_NATIVE_DOUBLE, &v);
     return std::isfinite(v) ? v : 0;
@@ -625,8 +654,10 @@ class H5mdReader : public TrajectoryReader {
   Handle file_;
   TrajectoryHeader header_;
   Element position_, velocity_;
-  std::vector<std::int64_t> steps_;
+  std::vector<std::int64_t> steps_;  // of frames block_start_ ..
   std::vector<double> times_;
+  hsize_t block_start_ = 0;
+  double last_time_ = 0;
   std::vector<double> buffer_;
   hsize_t next_ = 0;
 };

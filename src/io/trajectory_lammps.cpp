@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <numeric>
 
 #include "io/text_util.h"
@@ -20,6 +21,8 @@ class LammpsReader : public TrajectoryReader {
  public:
   LammpsReader(const std::string& path, double dt)
       : path_(path), in_(path), dt_(dt > 0 ? dt : 1.0) {
+    std::error_code ec;
+    file_bytes_ = std::filesystem::file_size(path, ec);
     if (!in_.ok())
       throw TrajectoryError(path + ": cannot open trajectory: " + std::strerror(errno));
     header_.format = "lammps";
@@ -80,6 +83,8 @@ class LammpsReader : public TrajectoryReader {
         const auto v = text::fields(value);
         if (v.empty() || !text::parse_integer(v[0], n) || n < 1)
           fail("ITEM: NUMBER OF ATOMS is not a positive integer");
+        if (!text::atoms_fit(n, file_bytes_))
+          fail(std::to_string(n) + " atoms: more than the file can hold (or than 10^8)");
       } else if (first == "BOX") {
         // "BOX BOUNDS [xy xz yz] pp pp pp"
         for (auto w : words)
@@ -200,6 +205,7 @@ class LammpsReader : public TrajectoryReader {
   bool have_first_ = false;
   std::int64_t frame_ = -1;
   double last_time_ = 0;
+  std::uintmax_t file_bytes_ = 0;
 };
 
 }  // namespace

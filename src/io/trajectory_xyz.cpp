@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <map>
 
 #include <unistd.h>
@@ -144,6 +145,8 @@ std::map<std::string, std::string> comment_pairs(const std::string& line) {
 class XyzReader : public TrajectoryReader {
  public:
   XyzReader(const std::string& path, double dt) : path_(path), in_(path), dt_arg_(dt) {
+    std::error_code ec;
+    file_bytes_ = std::filesystem::file_size(path, ec);
     if (!in_.ok())
       throw TrajectoryError(path + ": cannot open trajectory: " + std::strerror(errno));
     header_.format = "xyz";
@@ -181,6 +184,8 @@ class XyzReader : public TrajectoryReader {
     const auto count = text::fields(line);
     if (count.size() != 1 || !text::parse_integer(count[0], n) || n < 1)
       fail("expected the number of atoms, got \"" + line.substr(0, 40) + "\"");
+    if (!text::atoms_fit(n, file_bytes_))
+      fail(std::to_string(n) + " atoms: more than the file can hold (or than 10^8)");
     if (header_.agents != 0 && n != header_.agents)
       fail("has " + std::to_string(n) + " atoms, the first frame " +
            std::to_string(header_.agents) + " (N must not change)");
@@ -216,12 +221,14 @@ class XyzReader : public TrajectoryReader {
       }
       if (parts.size() % 3 != 0) fail("Properties is not name:type:count triples");
       for (std::size_t i = 0; i < parts.size(); i += 3) {
-        const int cnt = std::atoi(parts[i + 2].c_str());
-        if (cnt < 1) fail("Properties has a bad count for " + parts[i]);
+        std::int64_t cnt = 0;
+        if (!text::parse_integer(parts[i + 2], cnt) || cnt < 1 || cnt > 1000)
+          fail("Properties has a bad count for " + parts[i] + " (allowed: 1 to 1000)");
+        if (column + cnt > 100000) fail("Properties names more than 100000 columns");
         if (parts[i] == "pos" && cnt == 3) pos = column;
         if ((parts[i] == "velo" || parts[i] == "vel" || parts[i] == "velocities") && cnt == 3)
           vel = column;
-        column += cnt;
+        column += static_cast<int>(cnt);
       }
     }
     if (pos < 0) fail("Properties has no pos:R:3");
@@ -294,6 +301,7 @@ class XyzReader : public TrajectoryReader {
   bool have_first_ = false;
   std::int64_t frame_ = -1;
   double last_time_ = 0;
+  std::uintmax_t file_bytes_ = 0;
 };
 
 }  // namespace
