@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "app/commands.h"
+#include "app/compare_command.h"
 #include "app/output.h"
 #include "app/run_info.h"
 #include "io/checkpoint.h"
@@ -81,6 +82,40 @@ int floc_main(int argc, char** argv) {
                      "EGL device: auto, software, surfaceless, default, or an index "
                      "(default: $FLOC_EGL_DEVICE or auto)");
   CLI::App* keys = app.add_subcommand("keys", "list every scene key with its default and range");
+  Common snap_args;
+  SnapshotOptions snap;
+  std::string snap_size;
+  CLI::App* snapshot = app.add_subcommand(
+      "snapshot", "render the one frame at simulated time T to a PNG (for snapshot tests)");
+  add_common(snapshot, snap_args, false);
+  snapshot->get_option("-o")->description("the PNG to write (default: snapshot.png)");
+  snapshot->add_option("--at", snap.at, "simulated time of the frame (s)")
+      ->required()
+      ->check(CLI::Range(0.0, 1e12));
+  snapshot
+      ->add_option("--size", snap_size,
+                   "frame size, e.g. 640x360 (sets render.width, render.height)")
+      ->type_name("WxH");
+  snapshot->add_option("--from", snap.render.from, "render the frame from this trajectory")
+      ->type_name("TRAJ");
+  snapshot->add_option("--dt", snap.render.from_dt, "with --from: seconds per step (LAMMPS)")
+      ->check(CLI::PositiveNumber);
+  snapshot->add_option("--egl-device", snap.render.egl_device, "EGL device (see floc render)");
+  std::string cmp_expected, cmp_actual;
+  CompareOptions cmp;
+  CLI::App* compare = app.add_subcommand(
+      "compare", "compare PNG images (two files, or two directories of them) within tolerances");
+  compare->add_option("expected", cmp_expected, "the expected (golden) image or directory")
+      ->required();
+  compare->add_option("actual", cmp_actual, "the image or directory to check")->required();
+  compare->add_option("--max-diff", cmp.max_diff, "largest channel difference allowed (0-255)")
+      ->check(CLI::Range(0, 255));
+  compare->add_option("--rms", cmp.rms, "largest RMS channel difference allowed")
+      ->check(CLI::Range(0.0, 255.0));
+  compare->add_option("--diff", cmp.diff, "files: write the difference image here");
+  compare->add_option("--report", cmp.report,
+                      "directories: where report.html and the diff images go "
+                      "(default: ACTUAL/compare-report)");
   Common scene_args;
   CLI::App* scene_cmd = app.add_subcommand(
       "scene", "print the resolved scene (every key with its value) as TOML that floc reads");
@@ -103,6 +138,27 @@ int floc_main(int argc, char** argv) {
   }
 
   try {
+    if (compare->parsed()) return compare_command(cmp_expected, cmp_actual, cmp);
+    if (snapshot->parsed()) {
+      if (snap_args.scene_path.empty() && snap.render.from.empty())
+        throw SceneError("floc snapshot needs a scene file, or --from TRAJ");
+      if (!snap_size.empty()) {
+        const auto x = snap_size.find('x');
+        if (x == std::string::npos ||
+            snap_size.find_first_not_of("0123456789x") != std::string::npos)
+          throw SceneError("--size " + snap_size + ": expected WIDTHxHEIGHT, e.g. 640x360");
+        snap_args.sets.push_back("render.width=" + snap_size.substr(0, x));
+        snap_args.sets.push_back("render.height=" + snap_size.substr(x + 1));
+      }
+      snap.out = snap_args.job.out_dir.empty() ? "snapshot.png" : snap_args.job.out_dir;
+      snap.render.job = snap_args.job;
+      snap.render.scene_path = snap_args.scene_path;
+      snap.render.sets = snap_args.sets;
+      const Scene scene = snap_args.scene_path.empty()
+                              ? parse_scene("", snap.render.from, snap_args.sets)
+                              : load_scene(snap_args.scene_path, snap_args.sets);
+      return snapshot_command(scene, snap);
+    }
     if (scene_cmd->parsed()) {
       std::cout << resolved_toml(load_scene(scene_args.scene_path, scene_args.sets)) << "\n";
       return kExitOk;

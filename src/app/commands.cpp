@@ -1,6 +1,11 @@
 #include "app/commands.h"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
 #include <iostream>
 
 #include "app/file_source.h"
@@ -203,6 +208,61 @@ int render_job_of(Scene scene, const RenderOptions& options, const CheckpointSec
 
 int render_command(const Scene& scene, const RenderOptions& options) {
   return render_job_of(scene, options, nullptr);
+}
+
+int snapshot_command(const Scene& scene_in, const SnapshotOptions& o) {
+  const RenderOptions& options = o.render;
+  apply_threads(options.job.threads);
+  install_stop_handlers();
+  Scene scene = scene_in;
+  std::unique_ptr<Simulation> sim;
+  std::unique_ptr<Source> source;
+  if (options.from.empty()) {
+    // The plot's time axis as in the scene's movie; the run only as long as the frame needs.
+    if (scene.render.overlay.plot_t_max <= 0) scene.render.overlay.plot_t_max = scene.run.duration;
+    scene.run.duration = o.at;
+    sim = std::make_unique<Simulation>(start_config(scene));
+    if (!scene.start_from.path.empty()) sim->set_state(load_start_state(scene));
+    source = std::make_unique<LiveSource>(*sim, scene, options.job.quiet);
+  } else {
+    check_film_only(scene);
+    auto file = std::make_unique<FileSource>(options.from, options.from_dt);
+    if (!file->scene_toml().empty()) {
+      const std::string name = scene.name;
+      scene = load_scene_onto(file->scene_toml(), options.from + " (its floc_scene)",
+                              options.scene_path, options.sets);
+      scene.name = name;
+    }
+    scene.run.duration = file->info().end_time;
+    if (scene.render.overlay.plot_t_max <= 0) scene.render.overlay.plot_t_max = scene.run.duration;
+    source = std::move(file);
+  }
+  scene.frames.count = 1;
+  scene.frames.spacing = FrameSpacing::kLinear;
+  scene.frames.start = scene.frames.end = o.at;
+  scene.output.movie.clear();
+  scene.output.png = scene.output.still = false;
+  scene.output.trajectory.clear();
+  Recorder recorder(scene, options.egl_device, true);
+  const std::filesystem::path parent = std::filesystem::path(o.out).parent_path();
+  std::error_code ec;
+  if (!parent.empty()) std::filesystem::create_directories(parent, ec);
+  if (ec) throw OutputError("cannot create " + parent.string() + ": " + ec.message());
+  if (access(parent.empty() ? "." : parent.c_str(), W_OK) != 0)
+    throw OutputError("cannot write " + o.out + ": " + std::strerror(errno));
+  recorder.open_snapshot(o.out);
+  FrameSink frames(scene, recorder);
+  std::vector<Sink*> sinks{&frames, &recorder};
+  for (Sink* s : sinks) s->start(source->info());
+  const JobEnd end = source->run(
+      sinks, [&] { return !stop_requested() && !recorder.failed(); }, [](double, double) {}, [] {});
+  for (Sink* s : sinks) s->finish(end);
+  if (end != JobEnd::kComplete) {
+    std::cerr << "floc snapshot: " << source->end_message() << "\n";
+    return end == JobEnd::kInterrupted ? kExitInterrupted : kExitNonFinite;
+  }
+  std::cout << o.out << "\n";
+  return kExitOk;
 }
 
 }  // namespace floc

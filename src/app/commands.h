@@ -27,6 +27,17 @@ struct RenderOptions {
 /// `floc run`: simulates the scene. Returns an ExitCode.
 int run_command(const Scene& scene, const JobOptions& options);
 
+/// Options of `floc snapshot`.
+struct SnapshotOptions {
+  double at = 0;         ///< simulated time of the frame (s)
+  std::string out;       ///< the PNG to write
+  RenderOptions render;  ///< egl device, --from and its scene, threads, quiet
+};
+
+/// `floc snapshot`: renders the one frame at time `at`, simulating only up to it (or from a
+/// trajectory with --from). Returns an ExitCode.
+int snapshot_command(const Scene& scene, const SnapshotOptions& options);
+
 /// `floc run --resume DIR` (and render): goes on from DIR/checkpoint.floc. `command` is the
 /// subcommand the user typed, which must be the one that wrote the checkpoint.
 int resume_command(const std::string& command, const std::string& dir, const JobOptions& options,

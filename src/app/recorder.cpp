@@ -123,6 +123,7 @@ struct Recorder::Impl {
   std::mutex png_mutex;
   std::condition_variable png_done;
 
+  std::string snapshot;    // open_snapshot(): the PNG every frame is written to
   std::string movie_file;  // what finish() left, for the report
   std::string encoder_name;
   bool finished = false;
@@ -251,6 +252,7 @@ struct Recorder::Impl {
           continue;
         }
         if (encoder) encoder->add_frame_rgba(p->data(), width * 4, false);
+        if (!snapshot.empty()) write_png(snapshot, width, height, p->data(), false);
         if (scene.output.still) {
           if (encoded == 0) first = *p;
           if (scene.output.png)
@@ -365,6 +367,13 @@ void Recorder::open(const std::string& dir, const std::string* resume) {
     m.encoder.emplace(m.movie_path(), m.movie_settings());
     m.encoder_name = m.encoder->encoder_name();
   }
+  m.t0 = std::chrono::steady_clock::now();
+  m.encode_thread = std::thread([&m] { m.encode_loop(); });
+}
+
+void Recorder::open_snapshot(const std::string& path) {
+  Impl& m = *impl_;
+  m.snapshot = path;
   m.t0 = std::chrono::steady_clock::now();
   m.encode_thread = std::thread([&m] { m.encode_loop(); });
 }

@@ -29,6 +29,8 @@ class Recorder : public Sink, public FrameConsumer {
   /// Opens the outputs in `dir` (the movie, frames/) and starts the encode stage. `resume`:
   /// the position a checkpoint saved (frames so far, movie segments), to go on from it.
   void open(const std::string& dir, const std::string* resume = nullptr);
+  /// Instead of open(): every frame goes to the PNG file `path` (`floc snapshot`: one frame).
+  void open_snapshot(const std::string& path);
 
   void consume(FrameData&& frame) override;
 

@@ -1,0 +1,139 @@
+// `floc snapshot` and `floc compare`, the snapshot-test workflow, through the real binary.
+
+#include <gtest/gtest.h>
+
+#include "cli_util.h"
+#include "record/png_writer.h"
+
+namespace floc {
+namespace {
+
+namespace fs = std::filesystem;
+using test::floc;
+
+std::string bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+const std::string kScene = test::scene_path("fig2.toml") + " --set overlay.font_size=9";
+
+TEST(SnapshotGLTest, SameInputsGiveTheSameBytesOnAnyThreadCount) {
+  const auto dir = test::scratch("snapshot-threads");
+  auto r = floc("snapshot " + kScene + " --at 3 --size 320x240 -o " + (dir / "a.png").string() +
+                " --threads 1");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(r.out, (dir / "a.png").string() + "\n");
+  r = floc("snapshot " + kScene + " --at 3 --size 320x240 -o " + (dir / "b.png").string() +
+           " --threads 2");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(bytes(dir / "a.png") == bytes(dir / "b.png"));
+  r = floc("compare " + (dir / "a.png").string() + " " + (dir / "b.png").string());
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(r.out, (dir / "b.png").string() + ": max 0, rms 0, 0 of 76800 pixels differ: ok\n");
+  // Another time is another picture.
+  r = floc("snapshot " + kScene + " --at 3.2 --size 320x240 -o " + (dir / "c.png").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = floc("compare " + (dir / "a.png").string() + " " + (dir / "c.png").string() + " --diff " +
+           (dir / "d.png").string());
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find(": FAILED (allowed: max <= 0, rms <= 0)"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(dir / "d.png"));
+  r = floc("compare " + (dir / "a.png").string() + " " + (dir / "c.png").string() +
+           " --max-diff 255 --rms 200");
+  EXPECT_EQ(r.code, 0) << r.out;
+}
+
+TEST(SnapshotGLTest, FromATrajectoryIsTheSameFrame) {
+  const auto dir = test::scratch("snapshot-from");
+  const std::string six = " --set run.duration=6";
+  auto r = floc("run " + kScene + six + " -q -o " + (dir / "run").string() +
+                " --set output.trajectory=t.h5 --set output.trajectory_every=0.005");
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = floc("snapshot " + kScene + six + " --at 5 --size 320x240 -o " + (dir / "live.png").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = floc("snapshot --from " + (dir / "run/t.h5").string() + " --set overlay.font_size=9" +
+           " --at 5 --size 320x240 -o " + (dir / "file.png").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = floc("compare " + (dir / "live.png").string() + " " + (dir / "file.png").string());
+  EXPECT_EQ(r.code, 0) << r.out;
+}
+
+// A small RGBA image, every pixel `v`, except pixel 0 set to `v0`.
+void write_flat(const fs::path& p, int w, int h, std::uint8_t v, std::uint8_t v0) {
+  std::vector<std::uint8_t> rgba(static_cast<std::size_t>(w * h * 4), v);
+  rgba[0] = v0;
+  for (std::size_t i = 3; i < rgba.size(); i += 4) rgba[i] = 255;
+  write_png(p.string(), w, h, rgba.data(), false);
+}
+
+TEST(Compare, FilesToleranceAndErrors) {
+  const auto dir = test::scratch("compare-files");
+  fs::create_directories(dir);
+  write_flat(dir / "a.png", 10, 10, 100, 100);
+  write_flat(dir / "b.png", 10, 10, 100, 104);  // one channel of one pixel off by 4
+  write_flat(dir / "small.png", 8, 10, 100, 100);
+  const std::string a = (dir / "a.png").string(), b = (dir / "b.png").string();
+  auto r = floc("compare " + a + " " + b);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.out, b + ": max 4, rms 0.2, 1 of 100 pixels differ: FAILED (allowed: max <= 0, rms "
+                       "<= 0)\n");
+  EXPECT_EQ(floc("compare " + a + " " + b + " --max-diff 4 --rms 0.2").code, 0);
+  EXPECT_EQ(floc("compare " + a + " " + b + " --max-diff 3 --rms 1").code, 1);
+  r = floc("compare " + a + " " + (dir / "small.png").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out, "floc compare: the images differ in size: expected 10x10, actual 8x10\n");
+  r = floc("compare " + a + " " + (dir / "none.png").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out, "floc compare: " + (dir / "none.png").string() + ": no such image\n");
+  std::ofstream(dir / "text.png") << "not a png";
+  r = floc("compare " + a + " " + (dir / "text.png").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out.rfind("floc compare: " + (dir / "text.png").string() + ": not a readable PNG", 0),
+            0u)
+      << r.out;
+}
+
+TEST(Compare, DirectoriesListMissingAndExtraAndWriteAReport) {
+  const auto dir = test::scratch("compare-dirs");
+  const fs::path golden = dir / "golden", actual = dir / "actual";
+  fs::create_directories(golden);
+  fs::create_directories(actual);
+  write_flat(golden / "same.png", 6, 6, 50, 50);
+  write_flat(actual / "same.png", 6, 6, 50, 50);
+  write_flat(golden / "changed.png", 6, 6, 50, 50);
+  write_flat(actual / "changed.png", 6, 6, 50, 90);
+  write_flat(golden / "gone.png", 6, 6, 50, 50);
+  write_flat(actual / "new.png", 6, 6, 50, 50);
+  const auto r = floc("compare " + golden.string() + " " + actual.string());
+  EXPECT_EQ(r.code, 1);
+  // Failures first, each on one line, then the report.
+  const fs::path report = actual / "compare-report";
+  EXPECT_EQ(r.out,
+            "changed.png: FAILED: max 40, rms 3.333, 1 of 36 pixels differ\n"
+            "gone.png: missing: no " +
+                (actual / "gone.png").string() +
+                "\n"
+                "new.png: extra: no expected image " +
+                (golden / "new.png").string() +
+                " (regenerate the goldens to add it)\n"
+                "same.png: ok: max 0, rms 0, 0 of 36 pixels differ\n" +
+                (report / "report.html").string() + "\n");
+  const std::string html = test::read_text(report / "report.html");
+  EXPECT_NE(html.find("floc compare: 3 of 4 failed"), std::string::npos);
+  EXPECT_NE(html.find("<img src=\"diff-changed.png\">"), std::string::npos);
+  EXPECT_NE(html.find("<img src=\"../../golden/changed.png\">"), std::string::npos) << html;
+  EXPECT_TRUE(fs::exists(report / "diff-changed.png"));
+  EXPECT_LT(html.find("changed.png"), html.find("same.png"));
+  // Within tolerance and nothing missing: exit 0.
+  fs::remove(golden / "gone.png");
+  fs::remove(actual / "new.png");
+  EXPECT_EQ(
+      floc("compare " + golden.string() + " " + actual.string() + " --max-diff 40 --rms 3.4").code,
+      0);
+}
+
+}  // namespace
+}  // namespace floc
