@@ -156,13 +156,21 @@ int run_job(const std::string& command, const Scene& scene, Source& source,
     if (stop_requested()) return false;
     return std::none_of(list.begin(), list.end(), [](Sink* s) { return s->failed(); });
   };
+  double first_progress_time = -1, first_progress_wall = 0;
   auto on_progress = [&](double fraction, double time) {
     std::string detail;
     for (Sink* s : list)
       if (std::string d = s->progress_detail(); !d.empty()) detail += d + ", ";
     char t[64];
     std::snprintf(t, sizeof t, "t = %.6g s", time);
-    progress.update(fraction, detail + t, fraction * 100 / std::max(wall(), 1e-9), "%/s");
+    // The rate in simulated seconds per second of wall clock, since the first report.
+    if (first_progress_time < 0) {
+      first_progress_time = time;
+      first_progress_wall = wall();
+    }
+    progress.update(fraction, detail + t,
+                    (time - first_progress_time) / std::max(wall() - first_progress_wall, 1e-9),
+                    "sim s/s");
   };
 
   // Checkpoints: the job, the source and every sink, in one file written atomically.
