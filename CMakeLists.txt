@@ -26,6 +26,7 @@ pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
 pkg_check_modules(GL REQUIRED IMPORTED_TARGET gl)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(ZLIB REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)
 find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
 
@@ -71,7 +72,8 @@ target_link_libraries(floc_sim PUBLIC floc_flags PRIVATE OpenMP::OpenMP_CXX)
 # --- floc_scene: TOML scenes -> validated settings.
 file(GLOB FLOC_SCENE_SOURCES CONFIGURE_DEPENDS src/scene/*.cpp)
 add_library(floc_scene STATIC ${FLOC_SCENE_SOURCES})
-target_link_libraries(floc_scene PUBLIC floc_sim floc_render_settings tomlplusplus::tomlplusplus)
+target_link_libraries(floc_scene PUBLIC floc_sim floc_render_settings tomlplusplus::tomlplusplus
+                      PRIVATE nlohmann_json::nlohmann_json)
 
 # --- floc_render: EGL + OpenGL 3.3 core, trails, cube, overlay. Knows no simulation.
 add_library(floc_render_settings INTERFACE)
@@ -100,6 +102,7 @@ target_link_libraries(floc_io PUBLIC floc_sim floc_flags PRIVATE ${HDF5_C_LIBRAR
 file(GLOB FLOC_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cpp)
 list(FILTER FLOC_APP_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
 add_library(floc_app STATIC ${FLOC_APP_SOURCES})
+target_link_libraries(floc_app PRIVATE nlohmann_json::nlohmann_json)
 target_link_libraries(floc_app PUBLIC floc_scene floc_sim floc_io floc_render floc_record CLI11::CLI11
                       Threads::Threads OpenMP::OpenMP_CXX)
 target_compile_definitions(floc_app PRIVATE FLOC_VERSION="${PROJECT_VERSION}"

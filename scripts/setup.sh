@@ -10,7 +10,7 @@ PRESET="${1:-release}"
 PACKAGES=(
   build-essential cmake pkg-config git
   libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri   # EGL + OpenGL (Mesa llvmpipe when no GPU)
-  libglm-dev libstb-dev libtomlplusplus-dev libcli11-dev
+  libglm-dev libstb-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev   # MP4 (libx264 inside); swscale: tests decode with it
   libhdf5-dev zlib1g-dev                        # H5MD trajectories; PNG frames
   libgtest-dev libbenchmark-dev

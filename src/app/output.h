@@ -21,7 +21,5 @@ void prepare_output_dir(const std::string& dir, bool force);
 /// write failure is the environment's: exit 1).
 void write_file_atomic(const std::string& path, const std::string& text);
 
-/// Escapes a string for a JSON string literal (without the quotes).
-std::string json_escape(const std::string& s);
 
 }  // namespace floc

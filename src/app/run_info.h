@@ -16,7 +16,7 @@ std::string run_json(const Scene& scene,
 
 /// A JSON string literal.
 std::string json_string(const std::string& s);
-/// A JSON number (full precision; non-finite values become null).
+/// A JSON number (the shortest form that reads back exactly; non-finite values become null).
 std::string json_number(double v);
 
 /// floc's version and git revision.

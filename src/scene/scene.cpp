@@ -1,7 +1,10 @@
 #include "scene/scene.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <functional>
@@ -10,6 +13,7 @@
 #include <sstream>
 
 #include <toml++/toml.h>
+#include <nlohmann/json.hpp>
 
 namespace floc {
 
@@ -191,7 +195,14 @@ Key color(std::string name, std::function<std::array<float, 3>&(Scene&)> ref, st
   };
   k.write = [ref](const Scene& s, toml::table& t, const std::string& key) {
     const auto& c = ref(const_cast<Scene&>(s));
-    put(t, key, toml::array{double{c[0]}, double{c[1]}, double{c[2]}});
+    // Each float as the double of its shortest decimal (0.95, not 0.949999988079071), which
+    // reads back to the same float.
+    auto as_written = [](float f) {
+      char buf[32];
+      const auto r = std::to_chars(buf, buf + sizeof buf, f);
+      return std::strtod(std::string(buf, r.ptr).c_str(), nullptr);
+    };
+    put(t, key, toml::array{as_written(c[0]), as_written(c[1]), as_written(c[2])});
   };
   k.name = std::move(name);
   return k;
@@ -543,7 +554,7 @@ std::string value_text(const toml::node& n) {
   if (n.is_string())
     s << '"' << n.value<std::string>().value() << '"';
   else if (n.is_floating_point())
-    s << format_number(n.value<double>().value());
+    s << shortest_float_text(n.value<double>().value());
   else if (n.is_table())
     s << "a table";
   else if (const toml::array* a = n.as_array()) {
@@ -746,15 +757,88 @@ toml::table resolved_table(const Scene& scene) {
 
 }  // namespace
 
+namespace {
+
+// Scene values as JSON (nlohmann's, which prints every double in its shortest exact form).
+nlohmann::ordered_json to_json(const toml::node& n) {
+  if (const toml::table* t = n.as_table()) {
+    nlohmann::ordered_json o = nlohmann::ordered_json::object();
+    for (const auto& [k, v] : *t) o[std::string(k.str())] = to_json(v);
+    return o;
+  }
+  if (const toml::array* a = n.as_array()) {
+    nlohmann::ordered_json o = nlohmann::ordered_json::array();
+    for (const toml::node& v : *a) o.push_back(to_json(v));
+    return o;
+  }
+  if (const auto* str = n.as_string()) return str->get();
+  if (n.is_boolean()) return n.value<bool>().value();
+  if (n.is_integer()) return n.value<std::int64_t>().value();
+  return n.value<double>().value();
+}
+
+// A TOML value as floc writes it: doubles in their shortest exact form (toml++ prints 17
+// digits), always with a point or an exponent so that they read back as floats.
+void toml_value(std::ostream& out, const toml::node& n) {
+  if (const toml::array* a = n.as_array()) {
+    out << "[ ";
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      if (i) out << ", ";
+      toml_value(out, (*a)[i]);
+    }
+    out << " ]";
+  } else if (n.is_floating_point()) {
+    out << shortest_float_text(n.value<double>().value());
+  } else if (n.is_string()) {
+    // A basic string: backslash, quote and control characters escaped.
+    out << '"';
+    for (char c : n.as_string()->get()) {
+      if (c == '"' || c == '\\') {
+        out << '\\' << c;
+      } else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+        char buf[8];
+        std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(c));
+        out << buf;
+      } else {
+        out << c;
+      }
+    }
+    out << '"';
+  } else if (n.is_boolean()) {
+    out << (n.value<bool>().value() ? "true" : "false");
+  } else {
+    out << n.value<std::int64_t>().value();
+  }
+}
+
+}  // namespace
+
+std::string shortest_float_text(double v) {
+  char buf[40];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  std::string s(buf, r.ptr);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";  // "n": inf and nan
+  return s;
+}
+
 std::string resolved_json(const Scene& scene) {
-  std::ostringstream s;
-  s << toml::json_formatter{resolved_table(scene)};
-  return s.str();
+  return to_json(resolved_table(scene)).dump(2);
 }
 
 std::string resolved_toml(const Scene& scene) {
   std::ostringstream s;
-  s << resolved_table(scene);
+  bool first = true;
+  for (const auto& [section, node] : resolved_table(scene)) {
+    const toml::table* t = node.as_table();
+    if (!t) continue;
+    s << (first ? "" : "\n") << "[" << section.str() << "]\n";
+    first = false;
+    for (const auto& [key, value] : *t) {
+      s << key.str() << " = ";
+      toml_value(s, value);
+      s << "\n";
+    }
+  }
   return s.str();
 }
 

@@ -96,6 +96,10 @@ std::string resolved_json(const Scene& scene);
 /// The fully resolved scene as TOML.
 std::string resolved_toml(const Scene& scene);
 
+/// A double in its shortest exact decimal form, with a point or an exponent ("0.95",
+/// "2.0", "1e-05").
+std::string shortest_float_text(double v);
+
 /// All keys, their defaults, ranges and docs, one per line, for `floc keys`.
 std::string describe_keys();
 

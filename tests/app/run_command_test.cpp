@@ -45,7 +45,7 @@ TEST(RunCommand, WritesEfficiencyAndRunJson) {
   EXPECT_NE(json.find("\"status\": \"complete\""), std::string::npos) << json;
   EXPECT_NE(json.find("\"steps\": 2000"), std::string::npos) << json;
   EXPECT_NE(json.find("\"git_revision\""), std::string::npos);
-  EXPECT_NE(json.find("\"duration\" : 2.0"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"duration\": 2.0"), std::string::npos) << json;
   EXPECT_NE(json.find("\"steps_per_second\""), std::string::npos);
 }
 

@@ -49,9 +49,9 @@ TEST(Scene, CameraPresetThenExplicitKeys) {
 
 TEST(Scene, ResolvedJsonHasEveryKey) {
   const std::string json = resolved_json(parse_scene("[model]\nnoise = 3.5\n", "a.toml"));
-  EXPECT_NE(json.find("\"noise\" : 3.5"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"noise\": 3.5"), std::string::npos) << json;
   EXPECT_NE(json.find("\"relaxation_time\""), std::string::npos);
-  EXPECT_NE(json.find("\"noise_convention\" : \"paper\""), std::string::npos);
+  EXPECT_NE(json.find("\"noise_convention\": \"paper\""), std::string::npos);
   // And the resolved TOML reads back to the same scene.
   const Scene again =
       parse_scene(resolved_toml(parse_scene("[model]\nnoise = 3.5\n", "a.toml")), "b.toml");
@@ -181,6 +181,16 @@ TEST(SceneRoundTrip, ResolvedTomlReadsBackToTheSameScene) {
     EXPECT_EQ(resolved_toml(b), text) << name;
     EXPECT_EQ(resolved_json(b), resolved_json(a)) << name;
   }
+  // Numbers as written: the shortest form that reads back exactly.
+  const Scene d = parse_scene("", "x.toml");
+  const std::string toml = resolved_toml(d), json = resolved_json(d), keys = describe_keys();
+  EXPECT_NE(toml.find("palette_color = [ 0.95, 0.55, 0.15 ]"), std::string::npos) << toml;
+  EXPECT_NE(toml.find("dt = 0.001\n"), std::string::npos) << toml;
+  EXPECT_NE(toml.find("distance = 2.9\n"), std::string::npos) << toml;
+  EXPECT_NE(json.find("\"distance\": 2.9,"), std::string::npos) << json;
+  EXPECT_NE(keys.find("render.palette_color = [0.95, 0.55, 0.15]"), std::string::npos) << keys;
+  EXPECT_EQ(shortest_float_text(2.0), "2.0");
+  EXPECT_EQ(shortest_float_text(1e-5), "1e-05");
 }
 
 }  // namespace
