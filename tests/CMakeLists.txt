@@ -10,8 +10,12 @@ function(floc_add_test_program name)
   target_compile_definitions(${name} PRIVATE
     FLOC_SOURCE_DIR="${CMAKE_SOURCE_DIR}" FLOC_BINARY_DIR="${CMAKE_BINARY_DIR}"
     FLOC_EXE="$<TARGET_FILE:floc>")
-  # Tests whose names contain GLTest need EGL; `ctest -E GLTest` or `-LE gl` skips them.
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${name})
+  # Tests whose names contain GLTest need EGL: their label is gl (the others' is the program),
+  # so `ctest -LE gl` (or `ctest -E GLTest`) skips them on a machine without EGL. (One label
+  # each: gtest_discover_tests cannot pass a list of labels.)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "*GLTest*" PROPERTIES LABELS gl)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-*GLTest*"
+                       PROPERTIES LABELS ${name})
 endfunction()
 
 foreach(module sim scene io render record app)

@@ -195,20 +195,34 @@ TEST(Delay, MatchesHandComputationAndZeroIsNoDelay) {
   EXPECT_NE(hand_delayed_speeds(3, 6, dt, 1.0)[5], hand_delayed_speeds(0, 6, dt, 1.0)[5]);
 }
 
-TEST(Delay, ZeroDelayIsBitIdenticalToUndelayed) {
-  SimConfig c = config(300, 60, 10);
-  c.model.noise = 30;
+// With a delay of k steps every step is kicked by the acceleration evaluated k steps earlier,
+// and before the start by the first evaluation: one agent at twice v0 (self-propulsion
+// alone, Euler) gets the same kick for its first k + 1 steps, then other ones.
+TEST(Delay, KicksComeFromKStepsEarlier) {
+  SimConfig c = config(1, 50, 0);
+  c.integrator.method = Method::kEuler;
+  c.integrator.dt = 1e-2;
+  c.model.delay = 0.05;  // k = 5
   Simulation a(c);
-  c.model.delay = 0.0;
+  AgentState s = test::empty_state(1);
+  test::set_agent(s, 0, 10, 10, 10, 2 * c.model.speed, 0, 0);
+  a.set_state(s);
+  const double a0 = (c.model.speed - 2 * c.model.speed) / c.model.relaxation_time;  // m = 1
+  double v = 2 * c.model.speed;
+  for (int n = 1; n <= 6; ++n) {
+    ASSERT_TRUE(a.advance(1).ok);
+    v = v + c.integrator.dt * a0;  // the same operations as the integrator's
+    EXPECT_EQ(a.state().velocity.x[0], v) << "step " << n;
+  }
+  // Step 7 is kicked by the evaluation of step 1, made at a lower speed.
+  ASSERT_TRUE(a.advance(1).ok);
+  EXPECT_NE(a.state().velocity.x[0], v + c.integrator.dt * a0);
+  // Without the delay the second kick already differs.
+  c.model.delay = 0;
   Simulation b(c);
-  ASSERT_TRUE(a.advance(200).ok);
-  ASSERT_TRUE(b.advance(200).ok);
-  EXPECT_EQ(a.state().velocity.x, b.state().velocity.x);
-  // And a nonzero delay gives a different state.
-  c.model.delay = 0.002;
-  Simulation d(c);
-  ASSERT_TRUE(d.advance(200).ok);
-  EXPECT_NE(a.state().velocity.x, d.state().velocity.x);
+  b.set_state(s);
+  ASSERT_TRUE(b.advance(2).ok);
+  EXPECT_NE(b.state().velocity.x[0], 2 * c.model.speed + 2 * c.integrator.dt * a0);
 }
 
 // One step of noninteracting agents at v0 with self-propulsion off: the velocity change is
