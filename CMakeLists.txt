@@ -47,6 +47,12 @@ target_compile_options(floc_flags INTERFACE
   -ffp-contract=off
   # sqrt never sees a negative here; without errno it compiles to one instruction.
   -fno-math-errno)
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  # Clang reports each `omp simd` loop it leaves scalar (the max reductions); the results are
+  # the same bits either way. Its -Wconversion also implies -Wsign-conversion, which GCC's
+  # does not in C++: the same warnings on both compilers.
+  target_compile_options(floc_flags INTERFACE -Wno-pass-failed -Wno-sign-conversion)
+endif()
 if(FLOC_ARCH)
   target_compile_options(floc_flags INTERFACE -march=${FLOC_ARCH})
 endif()

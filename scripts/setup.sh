@@ -16,6 +16,9 @@ PACKAGES=(
   libgtest-dev libbenchmark-dev
 )
 
+# The clang preset (CI builds with both compilers) needs Debian's clang and its OpenMP.
+if [ "$PRESET" = clang ]; then PACKAGES+=(clang libomp-dev); fi
+
 missing=()
 for p in "${PACKAGES[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then

@@ -719,7 +719,8 @@ Scene load_scene_onto(const std::string& base_toml, const std::string& base_orig
           cam->erase("elevation");
         }
       }
-      node->visit([&](auto&& v) { put(table, key, v); });
+      const std::string& name = key;  // C++20 lambdas cannot capture structured bindings
+      node->visit([&](auto&& v) { put(table, name, v); });
     }
     origin = path;
   }

@@ -9,6 +9,13 @@
 #include "sim/pair_kernel.h"
 #include "sim/parallel.h"
 
+// GCC: keep this loop scalar (see its comment); other compilers have no such attribute.
+#if defined(__GNUC__) && !defined(__clang__)
+#define FLOC_NO_TREE_VECTORIZE __attribute__((optimize("no-tree-vectorize")))
+#else
+#define FLOC_NO_TREE_VECTORIZE
+#endif
+
 namespace floc {
 
 double noise_magnitude(const ModelParams& model, double h) {
@@ -45,10 +52,11 @@ void forces_from_differences(int begin, int end, double* __restrict fx, double* 
 }
 
 // The raw position differences x_i - x_j of the listed pairs in [p0, p1), into f (pairs x 3).
-__attribute__((optimize("no-tree-vectorize"))) void pair_differences(
-    const NeighborList& list, int p0, int p1, const double* __restrict px,
-    const double* __restrict py, const double* __restrict pz, double* __restrict fx,
-    double* __restrict fy, double* __restrict fz) {
+FLOC_NO_TREE_VECTORIZE void pair_differences(const NeighborList& list, int p0, int p1,
+                                             const double* __restrict px,
+                                             const double* __restrict py,
+                                             const double* __restrict pz, double* __restrict fx,
+                                             double* __restrict fy, double* __restrict fz) {
   const int* __restrict pi = list.pair_i();
   const int* __restrict pj = list.pair_j();
   for (int q = p0; q < p1; ++q) {

@@ -9,7 +9,9 @@
 #include <stdexcept>
 
 #if defined(__AVX512F__)
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // see pair_kernel.cpp
+#if !defined(__clang__)  // see pair_kernel.cpp
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <immintrin.h>
 #endif
 
@@ -46,7 +48,8 @@ void NeighborList::configure(int agents, double box, double cutoff, double skin)
     for (int cy = 0; cy < side; ++cy)
       for (int cx = 0; cx < side; ++cx) {
         const int cell = (cz * side + cy) * side + cx;
-        int* out = neighbor_cells_.data() + static_cast<std::size_t>(cell) * stencil_;
+        int* out = neighbor_cells_.data() +
+                   static_cast<std::size_t>(cell) * static_cast<std::size_t>(stencil_);
         int n = 0;
         for (int dz = -1; dz <= 1; ++dz)
           for (int dy = -1; dy <= 1; ++dy)

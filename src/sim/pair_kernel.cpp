@@ -7,7 +7,9 @@
 #if defined(__AVX512F__)
 // GCC 12 warns that the undefined upper lanes its own intrinsics start from
 // (_mm512_undefined_pd) may be used uninitialised; they never are.
+#if !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <immintrin.h>
 #endif
 

@@ -33,7 +33,8 @@ Vec3Array place_agents(int agents, double box, double min_distance, std::uint64_
   int side = min_distance > 0 ? static_cast<int>(std::floor(box / min_distance)) : 1;
   side = std::clamp(side, 1, std::max(1, 2 * static_cast<int>(std::cbrt(agents)) + 2));
   const double scale = side / box;
-  std::vector<std::vector<int>> cells(static_cast<std::size_t>(side) * side * side);
+  const auto sides = static_cast<std::size_t>(side);
+  std::vector<std::vector<int>> cells(sides * sides * sides);
   auto cell_index = [&](int cx, int cy, int cz) {
     return (static_cast<std::size_t>((cz + side) % side) * static_cast<std::size_t>(side) +
             static_cast<std::size_t>((cy + side) % side)) *

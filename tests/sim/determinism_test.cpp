@@ -24,7 +24,9 @@ std::uint64_t state_hash(int threads) {
   omp_set_num_threads(threads);
   SimConfig c;
   c.model.agents = 3000;  // above the threshold where loops go parallel
-  c.model.box = 50 * std::cbrt(3000 / 200.0);
+  // 50 * cbrt(3000 / 200), written out: GCC folds cbrt exactly (...352), libm's cbrt, which
+  // clang calls, rounds to ...349, and the hash would follow the compiler.
+  c.model.box = 123.31060371652352;
   c.model.noise = 20;
   c.model.delay = 0.003;
   c.start.seed = 12345;
