@@ -123,3 +123,25 @@ endif()
 if(FLOC_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# --- install: the command, and what it reads at run time, under the prefix (an installed
+# floc finds share/floc/ next to its bin/: src/render/data_dir.h).
+include(GNUInstallDirs)
+install(TARGETS floc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY shaders assets scenes DESTINATION ${CMAKE_INSTALL_DATADIR}/floc)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
+# cpack -G DEB: a Debian package whose Depends are found from the binary's libraries.
+set(CPACK_PACKAGE_NAME floc)
+set(CPACK_PACKAGE_VENDOR "floc")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
+    "Farkas-Wang 3D flocking model: simulate and record movies headlessly (EGL)")
+set(CPACK_PACKAGE_CONTACT "floc developers <floc@localhost>")
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+# Loaded at run time, not linked: Mesa's EGL and its software GL (llvmpipe) for machines
+# without a GPU driver.
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "libegl-mesa0, libgl1-mesa-dri")
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_PACKAGE_INSTALL_DIRECTORY floc)
+include(CPack)

@@ -23,3 +23,9 @@ foreach(module sim scene io render record app)
     add_subdirectory(${module})
   endif()
 endforeach()
+
+# An installed floc (cmake --install, cpack -G DEB) runs from anywhere; needs EGL.
+add_test(NAME InstallGLTest.InstalledFlocRunsAnywhereAndPackages
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(InstallGLTest.InstalledFlocRunsAnywhereAndPackages PROPERTIES LABELS gl
+                     TIMEOUT 300)

@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "render/data_dir.h"
+
 namespace floc {
 namespace {
 
@@ -59,10 +61,7 @@ GLuint compile(const GlFunctions& gl, GLenum stage, const std::string& path,
 }  // namespace
 
 std::string shader_directory() {
-  if (const char* dir = std::getenv("FLOC_SHADER_DIR"); dir != nullptr && *dir != '\0') {
-    return dir;
-  }
-  return FLOC_SHADER_DIR;
+  return data_directory("shaders", "FLOC_SHADER_DIR", FLOC_SHADER_DIR);
 }
 
 GlProgram::GlProgram(const GlFunctions& gl, const std::string& vertex_file,

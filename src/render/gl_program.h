@@ -7,7 +7,8 @@
 
 namespace floc {
 
-/// The folder shaders are read from: $FLOC_SHADER_DIR if set, else the build's FLOC_SHADER_DIR.
+/// The folder shaders are read from: $FLOC_SHADER_DIR if set, else an installed floc's
+/// share/floc/shaders, else the source tree's shaders/ (see data_dir.h).
 std::string shader_directory();
 
 /// A linked vertex + fragment program. Move-only; deletes the program with it (the GL

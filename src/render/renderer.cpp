@@ -14,6 +14,7 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include "render/camera.h"
+#include "render/data_dir.h"
 #include "render/gl_functions.h"
 #include "render/gl_instances.h"
 #include "render/gl_program.h"
@@ -60,8 +61,7 @@ void float_attribute(const GlFunctions& gl, GLuint index, GLint components, std:
 }
 
 std::string asset_path(const char* file) {
-  const char* dir = std::getenv("FLOC_ASSET_DIR");
-  return std::string(dir != nullptr && *dir != '\0' ? dir : FLOC_ASSET_DIR) + "/" + file;
+  return data_directory("assets", "FLOC_ASSET_DIR", FLOC_ASSET_DIR) + "/" + file;
 }
 
 /// A single-sample colour target (with depth when the scene is drawn into it directly).

@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# An installed floc runs from anywhere: `cmake --install` into a temporary prefix, then
+# `floc snapshot` from another directory reads the prefix's shaders, font and scenes (the
+# test breaks a shader in the prefix and expects the error to name it). Then
+# `cpack -G DEB` makes a package whose Depends lists the runtime libraries.
+# Usage: install_test.sh BUILD_DIR
+set -euo pipefail
+build="$1"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+cmake --install "$build" --prefix "$tmp/prefix" >/dev/null
+cd "$tmp"  # not the source or build tree
+"$tmp/prefix/bin/floc" snapshot "$tmp/prefix/share/floc/scenes/fig2.toml" --at 2 --size 160x120 \
+  -o "$tmp/frame.png" >/dev/null
+test -s "$tmp/frame.png"
+mv "$tmp/prefix/share/floc/shaders/line.vert" "$tmp/line.vert"
+if "$tmp/prefix/bin/floc" snapshot "$tmp/prefix/share/floc/scenes/fig2.toml" --at 2 \
+  --size 160x120 -o "$tmp/bad.png" 2>"$tmp/err"; then
+  echo "FAIL: the installed floc did not read its own shaders" >&2
+  exit 1
+fi
+grep -q "$tmp/prefix/share/floc/shaders" "$tmp/err" || { cat "$tmp/err" >&2; exit 1; }
+mv "$tmp/line.vert" "$tmp/prefix/share/floc/shaders/line.vert"
+(cd "$build" && cpack -G DEB -B "$tmp/deb" >/dev/null)
+deb=$(ls "$tmp"/deb/*.deb)
+depends=$(dpkg-deb -f "$deb" Depends)
+for lib in libavcodec libegl1 libhdf5 libegl-mesa0 libgl1-mesa-dri; do
+  grep -q "$lib" <<<"$depends" || { echo "FAIL: Depends lacks $lib: $depends" >&2; exit 1; }
+done
+contents=$(dpkg-deb -c "$deb")
+grep -q "usr/share/floc/shaders/line.vert" <<<"$contents"
+grep -q "usr/bin/floc" <<<"$contents"
+echo "install test passed: $(basename "$deb"), Depends: $depends"
