@@ -139,3 +139,32 @@ TEST(RunCommand, InterruptLeavesPartialFilesMarked) {
 
 }  // namespace
 }  // namespace floc
+
+namespace floc {
+namespace {
+
+// The command line: --set takes one value (a scene path after it stays positional), floc
+// alone prints the usage, and floc scene prints a scene floc reads back.
+TEST(CommandLine, SetBeforeTheSceneAndUsageAndScene) {
+  const auto dir = test::scratch("cli-set-first");
+  auto r = test::floc("run --set run.duration=0.5 " + test::scene_path("paper-n200.toml") +
+                      " -q -o " + dir.string() + " --set model.noise=3");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string json = test::read_text(dir / "run.json");
+  EXPECT_NE(json.find("\"duration\": 0.5"), std::string::npos);
+  EXPECT_NE(json.find("\"noise\": 3.0"), std::string::npos) << json;
+  r = test::floc("");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("Usage:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("snapshot"), std::string::npos) << r.out;
+  const auto toml = dir.parent_path() / "cli-set-first.toml";
+  r = test::floc("scene " + test::scene_path("fig2.toml") + " --set model.noise=2.5");
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ofstream(toml) << r.out;
+  const auto again = test::floc("scene " + toml.string());
+  EXPECT_EQ(again.out, r.out);
+  EXPECT_NE(r.out.find("noise = 2.5\n"), std::string::npos) << r.out;
+}
+
+}  // namespace
+}  // namespace floc
