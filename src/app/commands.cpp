@@ -25,19 +25,23 @@ namespace floc {
 namespace {
 
 // Sinks every job may have, whatever its source.
+// A sink's saved position in the checkpoint being resumed (null when not resuming).
+const std::string* saved_position(const CheckpointSections* resume, const std::string& dir,
+                                  const char* sink, const char* what) {
+  if (!resume) return nullptr;
+  const auto it = resume->find(std::string("sink:") + sink);
+  if (it == resume->end())
+    throw CheckpointError(dir + "/checkpoint.floc: no " + what + " position in the checkpoint");
+  return &it->second;
+}
+
 void add_common_sinks(const Scene& scene, const std::string& dir, const SourceInfo& source,
                       std::vector<std::unique_ptr<Sink>>& sinks,
                       const CheckpointSections* resume = nullptr) {
   sinks.push_back(std::make_unique<EfficiencySink>(scene, dir, resume != nullptr));
   if (!scene.output.trajectory.empty()) {
-    const std::string* token = nullptr;
-    if (resume) {
-      const auto it = resume->find("sink:trajectory");
-      if (it == resume->end())
-        throw CheckpointError(dir + "/checkpoint.floc: no trajectory position in the checkpoint");
-      token = &it->second;
-    }
-    sinks.push_back(std::make_unique<TrajectorySink>(scene, dir, source, token));
+    sinks.push_back(std::make_unique<TrajectorySink>(
+        scene, dir, source, saved_position(resume, dir, "trajectory", "trajectory")));
   }
 }
 
@@ -181,14 +185,7 @@ int render_job_of(Scene scene, const RenderOptions& options, const CheckpointSec
   if (!job.quiet) std::cerr << "floc render: " << recorder->gl_description() << "\n";
   const std::string dir = resume ? job.out_dir : output_dir(scene, job);
   if (!resume) prepare_output_dir(dir, job.force);
-  const std::string* recorder_token = nullptr;
-  if (resume) {
-    const auto it = resume->find("sink:recorder");
-    if (it == resume->end())
-      throw CheckpointError(dir + "/checkpoint.floc: no movie position in the checkpoint");
-    recorder_token = &it->second;
-  }
-  recorder->open(dir, recorder_token);
+  recorder->open(dir, saved_position(resume, dir, "recorder", "movie"));
   std::vector<std::unique_ptr<Sink>> sinks;
   add_common_sinks(scene, dir, source->info(), sinks, resume);
   sinks.push_back(std::make_unique<FrameSink>(scene, *recorder));

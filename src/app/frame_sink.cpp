@@ -85,16 +85,23 @@ std::int64_t FrameSink::next_step(std::int64_t step) const {
   return r;
 }
 
+namespace {
+
+// N x 3 doubles as N interleaved (x, y, z) floats, FrameData's layout.
+void interleave(const Vec3Array& v, std::vector<float>& out) {
+  out.resize(3 * v.x.size());
+  for (std::size_t i = 0; i < v.x.size(); ++i) {
+    out[3 * i] = static_cast<float>(v.x[i]);
+    out[3 * i + 1] = static_cast<float>(v.y[i]);
+    out[3 * i + 2] = static_cast<float>(v.z[i]);
+  }
+}
+
+}  // namespace
+
 FrameSink::Sample FrameSink::sample_of(const Snapshot& s) {
   Sample out{s.step, s.time, {}};
-  const Vec3Array& p = *s.position;
-  const std::size_t n = p.x.size();
-  out.position.resize(3 * n);
-  for (std::size_t i = 0; i < n; ++i) {
-    out.position[3 * i] = static_cast<float>(p.x[i]);
-    out.position[3 * i + 1] = static_cast<float>(p.y[i]);
-    out.position[3 * i + 2] = static_cast<float>(p.z[i]);
-  }
+  interleave(*s.position, out.position);
   return out;
 }
 
@@ -129,13 +136,7 @@ void FrameSink::observe(const Snapshot& s) {
     emit_from_file(previous);
   samples_.push_back(sample_of(s));
   latest_ = samples_.back();
-  const Vec3Array& v = *s.velocity;
-  latest_velocity_.resize(3 * v.x.size());
-  for (std::size_t i = 0; i < v.x.size(); ++i) {
-    latest_velocity_[3 * i] = static_cast<float>(v.x[i]);
-    latest_velocity_[3 * i + 1] = static_cast<float>(v.y[i]);
-    latest_velocity_[3 * i + 2] = static_cast<float>(v.z[i]);
-  }
+  interleave(*s.velocity, latest_velocity_);
   latest_efficiency_ = s.efficiency;
   have_latest_ = true;
   if (info_.efficiency_log.empty()) add_history(s.time, s.efficiency.value);
@@ -157,13 +158,7 @@ void FrameSink::emit_live(const Snapshot& now) {
     age.push_back(static_cast<float>(static_cast<double>(now.step - step) * dt_));
   }
   // The live state's velocities, as the file path keeps them.
-  const Vec3Array& v = *now.velocity;
-  latest_velocity_.resize(3 * v.x.size());
-  for (std::size_t i = 0; i < v.x.size(); ++i) {
-    latest_velocity_[3 * i] = static_cast<float>(v.x[i]);
-    latest_velocity_[3 * i + 1] = static_cast<float>(v.y[i]);
-    latest_velocity_[3 * i + 2] = static_cast<float>(v.z[i]);
-  }
+  interleave(*now.velocity, latest_velocity_);
   emit(now, trail, age);
   // Drop samples no later frame needs.
   if (next_frame_ < frame_count()) {

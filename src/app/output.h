@@ -21,5 +21,4 @@ void prepare_output_dir(const std::string& dir, bool force);
 /// write failure is the environment's: exit 1).
 void write_file_atomic(const std::string& path, const std::string& text);
 
-
 }  // namespace floc

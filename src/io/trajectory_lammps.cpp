@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <numeric>
 
+#include "io/text_reader.h"
 #include "io/text_util.h"
 #include "io/trajectory.h"
 
@@ -17,42 +18,24 @@ namespace floc {
 
 namespace {
 
-class LammpsReader : public TrajectoryReader {
+class LammpsReader : public TextTrajectoryReader {
  public:
   LammpsReader(const std::string& path, double dt)
-      : path_(path), in_(path), dt_(dt > 0 ? dt : 1.0) {
-    std::error_code ec;
-    file_bytes_ = std::filesystem::file_size(path, ec);
-    if (!in_.ok())
-      throw TrajectoryError(path + ": cannot open trajectory: " + std::strerror(errno));
+      : TextTrajectoryReader(path), dt_(dt > 0 ? dt : 1.0) {
     header_.format = "lammps";
     header_.has_steps = true;
     header_.dt = dt_;
-    if (!read_frame(first_)) throw TrajectoryError(path + ": frame 0: no ITEM: TIMESTEP");
-    have_first_ = true;
-  }
-  const TrajectoryHeader& header() const override { return header_; }
-  bool next(TrajectoryFrame& f) override {
-    if (have_first_) {
-      f = std::move(first_);
-      have_first_ = false;
-      return true;
-    }
-    return read_frame(f);
+    read_first("no ITEM: TIMESTEP");
   }
 
  private:
-  [[noreturn]] void fail(const std::string& what) const {
-    throw TrajectoryError(path_ + ": frame " + std::to_string(frame_) + " (line " +
-                          std::to_string(in_.line()) + "): " + what);
-  }
   std::string need_line(const char* what) {
     std::string line;
     if (!in_.next(line)) fail(std::string("truncated: expected ") + what);
     return line;
   }
 
-  bool read_frame(TrajectoryFrame& f) {
+  bool read_frame(TrajectoryFrame& f) override {
     std::string line;
     do {
       if (!in_.next(line)) return false;
@@ -197,15 +180,7 @@ class LammpsReader : public TrajectoryReader {
     }
   }
 
-  std::string path_;
-  text::LineReader in_;
   double dt_;
-  TrajectoryHeader header_;
-  TrajectoryFrame first_;
-  bool have_first_ = false;
-  std::int64_t frame_ = -1;
-  double last_time_ = 0;
-  std::uintmax_t file_bytes_ = 0;
 };
 
 }  // namespace

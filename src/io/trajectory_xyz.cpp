@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "io/checkpoint.h"
+#include "io/text_reader.h"
 #include "io/text_util.h"
 #include "io/trajectory.h"
 #include "sim/serialize.h"
@@ -142,36 +143,15 @@ std::map<std::string, std::string> comment_pairs(const std::string& line) {
   return out;
 }
 
-class XyzReader : public TrajectoryReader {
+class XyzReader : public TextTrajectoryReader {
  public:
-  XyzReader(const std::string& path, double dt) : path_(path), in_(path), dt_arg_(dt) {
-    std::error_code ec;
-    file_bytes_ = std::filesystem::file_size(path, ec);
-    if (!in_.ok())
-      throw TrajectoryError(path + ": cannot open trajectory: " + std::strerror(errno));
+  XyzReader(const std::string& path, double dt) : TextTrajectoryReader(path), dt_arg_(dt) {
     header_.format = "xyz";
-    if (!read_frame(first_))
-      throw TrajectoryError(path + ": frame 0: no frames (expected a line with N)");
-    have_first_ = true;
-  }
-  const TrajectoryHeader& header() const override { return header_; }
-
-  bool next(TrajectoryFrame& f) override {
-    if (have_first_) {
-      f = std::move(first_);
-      have_first_ = false;
-      return true;
-    }
-    return read_frame(f);
+    read_first("no frames (expected a line with N)");
   }
 
  private:
-  [[noreturn]] void fail(const std::string& what) const {
-    throw TrajectoryError(path_ + ": frame " + std::to_string(frame_) + " (line " +
-                          std::to_string(in_.line()) + "): " + what);
-  }
-
-  bool read_frame(TrajectoryFrame& f) {
+  bool read_frame(TrajectoryFrame& f) override {
     std::string line;
     do {
       if (!in_.next(line)) return false;
@@ -293,15 +273,7 @@ class XyzReader : public TrajectoryReader {
     return true;
   }
 
-  std::string path_;
-  text::LineReader in_;
   double dt_arg_;
-  TrajectoryHeader header_;
-  TrajectoryFrame first_;
-  bool have_first_ = false;
-  std::int64_t frame_ = -1;
-  double last_time_ = 0;
-  std::uintmax_t file_bytes_ = 0;
 };
 
 }  // namespace

@@ -677,38 +677,29 @@ Scene build(toml::table table, const std::string& origin,
   return s;
 }
 
-}  // namespace
-
-Scene parse_scene(const std::string& text, const std::string& origin,
-                  const std::vector<std::string>& overrides) {
-  toml::table table;
+// TOML text, or the file `path` when `text` is null, as a table; SceneError on bad TOML.
+toml::table parse_toml(const std::string* text, const std::string& origin) {
   try {
-    table = toml::parse(text, origin);
+    return text ? toml::parse(*text, origin) : toml::parse_file(origin);
   } catch (const toml::parse_error& e) {
     throw SceneError(origin + ":" + std::to_string(e.source().begin.line) + ": " +
                      std::string(e.description()));
   }
-  return build(std::move(table), origin, overrides);
+}
+
+}  // namespace
+
+Scene parse_scene(const std::string& text, const std::string& origin,
+                  const std::vector<std::string>& overrides) {
+  return build(parse_toml(&text, origin), origin, overrides);
 }
 
 Scene load_scene_onto(const std::string& base_toml, const std::string& base_origin,
                       const std::string& path, const std::vector<std::string>& overrides) {
-  toml::table table;
-  try {
-    table = toml::parse(base_toml, base_origin);
-  } catch (const toml::parse_error& e) {
-    throw SceneError(base_origin + ":" + std::to_string(e.source().begin.line) + ": " +
-                     std::string(e.description()));
-  }
+  toml::table table = parse_toml(&base_toml, base_origin);
   std::string origin = base_origin;
   if (!path.empty()) {
-    toml::table user;
-    try {
-      user = toml::parse_file(path);
-    } catch (const toml::parse_error& e) {
-      throw SceneError(path + ":" + std::to_string(e.source().begin.line) + ": " +
-                       std::string(e.description()));
-    }
+    const toml::table user = parse_toml(nullptr, path);
     // The file's keys replace the base's, one by one.
     std::vector<std::pair<std::string, const toml::node*>> leaves;
     flatten(user, "", leaves);
@@ -738,14 +729,7 @@ Scene load_scene_onto(const std::string& base_toml, const std::string& base_orig
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw SceneError(path + ": no such scene file");
-  toml::table table;
-  try {
-    table = toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    throw SceneError(path + ":" + std::to_string(e.source().begin.line) + ": " +
-                     std::string(e.description()));
-  }
-  return build(std::move(table), path, overrides);
+  return build(parse_toml(nullptr, path), path, overrides);
 }
 
 namespace {

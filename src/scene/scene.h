@@ -21,8 +21,8 @@ class SceneError : public std::runtime_error {
 
 /// How long to run and how often to log.
 struct RunSettings {
-  double duration = 1e4;    ///< simulated seconds after t = 0
-  int log_per_decade = 30;  ///< efficiency.tsv: points per decade of time
+  double duration = 1e4;           ///< simulated seconds after t = 0
+  int log_per_decade = 30;         ///< efficiency.tsv: points per decade of time
   double checkpoint_minutes = 10;  ///< wall-clock minutes between checkpoints; 0 = off
 };
 
@@ -44,22 +44,22 @@ struct FrameSettings {
 
 /// What is written.
 struct OutputSettings {
-  std::string movie = "movie.mp4";  ///< file name in the output dir; "" for none
-  bool png = false;                 ///< also write numbered PNG frames
-  int crf = 20;                     ///< x264 constant rate factor
-  std::string preset = "veryfast";  ///< x264 preset
-  std::string codec = "auto";       ///< "auto" (libx264, else built-in), "libx264", "mpeg4"
-  bool still = false;               ///< write still.png: early and late frames side by side
-  int png_compression = 1;          ///< zlib level of the PNG frames (0-9)
-  std::string trajectory;           ///< "" = none; .h5 (H5MD) or .xyz (extended XYZ)
-  double trajectory_every = 0;      ///< simulated seconds between states; 0 = "render"
+  std::string movie = "movie.mp4";     ///< file name in the output dir; "" for none
+  bool png = false;                    ///< also write numbered PNG frames
+  int crf = 20;                        ///< x264 constant rate factor
+  std::string preset = "veryfast";     ///< x264 preset
+  std::string codec = "auto";          ///< "auto" (libx264, else built-in), "libx264", "mpeg4"
+  bool still = false;                  ///< write still.png: early and late frames side by side
+  int png_compression = 1;             ///< zlib level of the PNG frames (0-9)
+  std::string trajectory;              ///< "" = none; .h5 (H5MD) or .xyz (extended XYZ)
+  double trajectory_every = 0;         ///< simulated seconds between states; 0 = "render"
   bool trajectory_compression = true;  ///< H5MD: deflate the positions and velocities
 };
 
 /// A start from a stored state instead of placement (and equilibration).
 struct StartFrom {
-  std::string path;   ///< a checkpoint.floc or a trajectory file; "" = a fresh start
-  double time = -1;   ///< trajectories: the last state at or before this time; < 0 = the last
+  std::string path;  ///< a checkpoint.floc or a trajectory file; "" = a fresh start
+  double time = -1;  ///< trajectories: the last state at or before this time; < 0 = the last
 };
 
 /// A whole scene.

@@ -33,6 +33,14 @@ inline std::string read_text(const std::filesystem::path& p) {
   return s.str();
 }
 
+/// A file's bytes ("" if it cannot be read), to compare outputs byte for byte.
+inline std::string read_bytes(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
 /// A fresh scratch directory under the build tree.
 inline std::filesystem::path scratch(const std::string& name) {
   const auto dir = std::filesystem::path(FLOC_BINARY_DIR) / "test-scratch" / name;

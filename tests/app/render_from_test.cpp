@@ -24,13 +24,6 @@ const std::string kSmall =
     " --set render.width=320 --set render.height=240 --set render.frames=12"
     " --set render.start=1 --set render.schedule=log --set overlay.font_size=9 -q";
 
-std::string bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 int lines(const std::string& s) {
   return static_cast<int>(std::count(s.begin(), s.end(), '\n'));
 }
@@ -70,11 +63,11 @@ TEST(RenderFromGLTest, RenderScheduleTrajectoryReRendersByteIdentical) {
   for (const auto& e : fs::directory_iterator(direct / "frames")) {
     const fs::path other = again / "frames" / e.path().filename();
     ASSERT_TRUE(fs::exists(other)) << other;
-    EXPECT_TRUE(bytes(e.path()) == bytes(other)) << e.path().filename();
+    EXPECT_TRUE(test::read_bytes(e.path()) == test::read_bytes(other)) << e.path().filename();
     ++compared;
   }
   EXPECT_EQ(compared, 12);
-  EXPECT_TRUE(bytes(direct / "still.png") == bytes(again / "still.png"));
+  EXPECT_TRUE(test::read_bytes(direct / "still.png") == test::read_bytes(again / "still.png"));
   EXPECT_FALSE(fs::exists(again / "traj.h5"));  // not copied unless asked for
   const std::string json = test::read_text(again / "run.json");
   EXPECT_NE(json.find("\"source\": \"trajectory "), std::string::npos) << json;
@@ -84,7 +77,8 @@ TEST(RenderFromGLTest, RenderScheduleTrajectoryReRendersByteIdentical) {
   r = floc("render --from " + (direct / "traj.h5").string() + " -o " + side.string() +
            " -q --set camera.preset=top --set output.png=true");
   ASSERT_EQ(r.code, 0) << r.out;
-  EXPECT_TRUE(bytes(direct / "frames/frame_000011.png") != bytes(side / "frames/frame_000011.png"));
+  EXPECT_TRUE(test::read_bytes(direct / "frames/frame_000011.png") !=
+              test::read_bytes(side / "frames/frame_000011.png"));
 }
 
 TEST(RenderFromGLTest, LammpsDumpFilmsWithOneCoarseTrailWarning) {
@@ -164,7 +158,7 @@ TEST(RenderFrom, BrokenFilesOneLineExit2NothingWritten) {
   auto r = floc("run " + test::scene_path("fig2.toml") + " -o " + (base / "run").string() +
                 " -q --set run.duration=1 --set output.trajectory=t.h5");
   ASSERT_EQ(r.code, 0) << r.out;
-  const std::string whole = bytes(base / "run/t.h5");
+  const std::string whole = test::read_bytes(base / "run/t.h5");
   std::ofstream(base / "cut.h5", std::ios::binary) << whole.substr(0, whole.size() / 2);
   r = floc("render --from " + (base / "cut.h5").string() + " -o " + (base / "out-h5").string());
   EXPECT_EQ(r.code, 2) << r.out;
@@ -269,7 +263,7 @@ TEST(RenderGLTest, ResumeAfterSigkillKeepsEveryFrameOnce) {
   EXPECT_EQ(movie_frames(killed / "fig2.mp4"), 240);
   for (const char* f : {"efficiency.tsv", "t.h5", "still.png", "frames/frame_000000.png",
                         "frames/frame_000120.png", "frames/frame_000239.png"})
-    EXPECT_TRUE(bytes(whole / f) == bytes(killed / f)) << f;
+    EXPECT_TRUE(test::read_bytes(whole / f) == test::read_bytes(killed / f)) << f;
   for (const auto& e : fs::directory_iterator(killed)) {
     const std::string name = e.path().filename().string();
     EXPECT_EQ(name.find(".seg"), std::string::npos) << name;

@@ -18,13 +18,6 @@ namespace {
 namespace fs = std::filesystem;
 using test::floc;
 
-std::string bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // Starts `args` in the background, waits until `ready` exists, then sends `sig`.
 int run_and_signal(const std::string& args, const fs::path& ready, int sig) {
   const pid_t pid = fork();
@@ -43,10 +36,10 @@ int run_and_signal(const std::string& args, const fs::path& ready, int sig) {
 }
 
 void expect_same_outputs(const fs::path& a, const fs::path& b, const std::string& trajectory) {
-  EXPECT_TRUE(bytes(a / "efficiency.tsv") == bytes(b / "efficiency.tsv"));
-  EXPECT_TRUE(bytes(a / trajectory) == bytes(b / trajectory)) << trajectory;
+  EXPECT_TRUE(test::read_bytes(a / "efficiency.tsv") == test::read_bytes(b / "efficiency.tsv"));
+  EXPECT_TRUE(test::read_bytes(a / trajectory) == test::read_bytes(b / trajectory)) << trajectory;
   // The end checkpoint holds the final state (agents, histories, step).
-  EXPECT_TRUE(bytes(a / "checkpoint.floc") == bytes(b / "checkpoint.floc"));
+  EXPECT_TRUE(test::read_bytes(a / "checkpoint.floc") == test::read_bytes(b / "checkpoint.floc"));
   for (const auto& e : fs::directory_iterator(b)) {
     const std::string name = e.path().filename().string();
     EXPECT_EQ(name.find(".part"), std::string::npos) << name;

@@ -11,13 +11,6 @@ namespace {
 namespace fs = std::filesystem;
 using test::floc;
 
-std::string bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 const std::string kScene = test::scene_path("fig2.toml") + " --set overlay.font_size=9";
 
 TEST(SnapshotGLTest, SameInputsGiveTheSameBytesOnAnyThreadCount) {
@@ -29,7 +22,7 @@ TEST(SnapshotGLTest, SameInputsGiveTheSameBytesOnAnyThreadCount) {
   r = floc("snapshot " + kScene + " --at 3 --size 320x240 -o " + (dir / "b.png").string() +
            " --threads 2");
   ASSERT_EQ(r.code, 0) << r.out;
-  EXPECT_TRUE(bytes(dir / "a.png") == bytes(dir / "b.png"));
+  EXPECT_TRUE(test::read_bytes(dir / "a.png") == test::read_bytes(dir / "b.png"));
   r = floc("compare " + (dir / "a.png").string() + " " + (dir / "b.png").string());
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(r.out, (dir / "b.png").string() + ": max 0, rms 0, 0 of 76800 pixels differ: ok\n");
