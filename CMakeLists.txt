@@ -14,7 +14,19 @@ option(FLOC_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(FLOC_WERROR "Treat warnings as errors" OFF)
 option(FLOC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FLOC_TSAN "Build with ThreadSanitizer" OFF)
-set(FLOC_ARCH "native" CACHE STRING "Value for -march (results do not depend on it: FP contraction is off)")
+# The baseline every floc binary needs. The hot loops also come compiled for AVX2 and
+# AVX-512 and are picked at run time (src/sim/simd.h), so the default runs on any x86-64 CPU
+# since 2009 at full speed; FLOC_ARCH=native builds for this CPU only. Results do not depend
+# on it (FP contraction is off).
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  set(FLOC_X86 ON)
+  set(FLOC_ARCH_DEFAULT "x86-64-v2")
+else()
+  set(FLOC_X86 OFF)
+  set(FLOC_ARCH_DEFAULT "")
+endif()
+set(FLOC_ARCH "${FLOC_ARCH_DEFAULT}" CACHE STRING
+    "Value for -march: the CPUs the binary runs on (empty: the compiler's default)")
 
 find_package(PkgConfig REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
@@ -46,7 +58,10 @@ target_compile_options(floc_flags INTERFACE
   # No fused multiply-add contraction: results are bit-identical whatever -march says.
   -ffp-contract=off
   # sqrt never sees a negative here; without errno it compiles to one instruction.
-  -fno-math-errno)
+  -fno-math-errno
+  # Nothing reads the floating-point exception flags: GCC may then vectorise selects over
+  # divisions and loads without AVX-512 masks (clang's default). No value changes.
+  -fno-trapping-math)
 if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   # Clang reports each `omp simd` loop it leaves scalar (the max reductions); the results are
   # the same bits either way. Its -Wconversion also implies -Wsign-conversion, which GCC's
@@ -70,10 +85,21 @@ if(FLOC_TSAN)
 endif()
 
 # --- floc_sim: the model. No GL, no files, no threads of its own (OpenMP loops only).
+# The kernels of each SIMD target are compiled with that target's flags; simd.cpp picks.
 file(GLOB FLOC_SIM_SOURCES CONFIGURE_DEPENDS src/sim/*.cpp)
+if(FLOC_X86)
+  set_source_files_properties(src/sim/kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
+  set_source_files_properties(src/sim/kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS
+                              "-mavx2;-mavx512f;-mavx512vl")
+else()
+  list(FILTER FLOC_SIM_SOURCES EXCLUDE REGEX ".*/kernels_avx(2|512)\\.cpp$")
+endif()
 add_library(floc_sim STATIC ${FLOC_SIM_SOURCES})
 target_include_directories(floc_sim PUBLIC src)
 target_link_libraries(floc_sim PUBLIC floc_flags PRIVATE OpenMP::OpenMP_CXX)
+if(FLOC_X86)
+  target_compile_definitions(floc_sim PRIVATE FLOC_HAVE_X86_KERNELS)
+endif()
 
 # --- floc_scene: TOML scenes -> validated settings.
 file(GLOB FLOC_SCENE_SOURCES CONFIGURE_DEPENDS src/scene/*.cpp)

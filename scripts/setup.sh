@@ -18,6 +18,8 @@ PACKAGES=(
 
 # The clang preset (CI builds with both compilers) needs Debian's clang and its OpenMP.
 if [ "$PRESET" = clang ]; then PACKAGES+=(clang libomp-dev); fi
+# The test suite runs floc on emulated older CPUs and the simulation cross-built for aarch64.
+if [ "$PRESET" != release ]; then PACKAGES+=(qemu-user g++-aarch64-linux-gnu); fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -29,3 +29,21 @@ add_test(NAME InstallGLTest.InstalledFlocRunsAnywhereAndPackages
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(InstallGLTest.InstalledFlocRunsAnywhereAndPackages PROPERTIES LABELS gl
                      TIMEOUT 300)
+
+# The baseline binary on older x86-64 CPUs (qemu-user): same numbers under AVX2 and without
+# (a FLOC_ARCH=native build runs only here); the simulation cross-compiled for aarch64 and
+# run there: the same bits.
+if(FLOC_X86)
+  add_test(NAME Portability.Aarch64BuildGivesTheSameBits
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/portability/aarch64_test.sh ${CMAKE_SOURCE_DIR}
+                   ${CMAKE_BINARY_DIR}/test-scratch/aarch64)
+  set_tests_properties(Portability.Aarch64BuildGivesTheSameBits PROPERTIES
+                       LABELS portability TIMEOUT 600)
+endif()
+if(FLOC_X86 AND FLOC_ARCH STREQUAL "x86-64-v2")
+  add_test(NAME Portability.QemuHaswellAndNehalemGiveTheSameNumbers
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/portability/qemu_test.sh $<TARGET_FILE:floc>
+                   ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-scratch/qemu)
+  set_tests_properties(Portability.QemuHaswellAndNehalemGiveTheSameNumbers PROPERTIES
+                       LABELS portability TIMEOUT 300)
+endif()

@@ -10,6 +10,7 @@
 #include "app/run_info.h"
 #include "io/checkpoint.h"
 #include "io/trajectory.h"
+#include "sim/simd.h"
 #include "scene/scene.h"
 #include "sim/simulation.h"
 
@@ -138,6 +139,8 @@ int floc_main(int argc, char** argv) {
   }
 
   try {
+    // FLOC_SIMD (src/sim/simd.h) is checked before anything starts.
+    if (run->parsed() || render->parsed() || snapshot->parsed()) simd_target();
     if (compare->parsed()) return compare_command(cmp_expected, cmp_actual, cmp);
     if (snapshot->parsed()) {
       if (snap_args.scene_path.empty() && snap.render.from.empty())

@@ -4,6 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sim/simd.h"
+
 namespace floc {
 
 const char* floc_version() {
@@ -26,6 +28,7 @@ std::string run_json(const Scene& scene,
   nlohmann::ordered_json j;
   j["floc_version"] = floc_version();
   j["git_revision"] = floc_git_revision();
+  j["simd"] = simd_target_name(simd_target());  // the kernels used (the same bits on any)
   j["scene_file"] = scene.file;
   j["seed"] = scene.sim.start.seed;
   for (const auto& [name, value] : fields) j[name] = nlohmann::ordered_json::parse(value);

@@ -6,15 +6,10 @@
 
 #include <omp.h>
 
+#include "sim/lanes.h"
 #include "sim/pair_kernel.h"
 #include "sim/parallel.h"
-
-// GCC: keep this loop scalar (see its comment); other compilers have no such attribute.
-#if defined(__GNUC__) && !defined(__clang__)
-#define FLOC_NO_TREE_VECTORIZE __attribute__((optimize("no-tree-vectorize")))
-#else
-#define FLOC_NO_TREE_VECTORIZE
-#endif
+#include "sim/simd.h"
 
 namespace floc {
 
@@ -25,54 +20,6 @@ double noise_magnitude(const ModelParams& model, double h) {
 }
 
 namespace {
-
-// Pair forces in two passes, so that the arithmetic runs 8 pairs at a time (AVX-512) without
-// gathers: first the raw coordinate differences of each listed pair are copied out in pair
-// order with scalar loads (forces_from_differences cannot vectorise through the indices:
-// AVX-512 gathers made that 2x slower than scalar code on the Zen 5 measured), then this
-// contiguous, branch-free pass turns them into forces in place. Every operation is an
-// independent IEEE operation on the same inputs as a scalar loop's, so the bits are the same
-// whatever the vector width.
-void forces_from_differences(int begin, int end, double* __restrict fx, double* __restrict fy,
-                             double* __restrict fz, double box, double cutoff2, double strength) {
-  const double half = box / 2;
-  for (int q = begin; q < end; ++q) {
-    const double dx = minimum_image(fx[q], box, half);
-    const double dy = minimum_image(fy[q], box, half);
-    const double dz = minimum_image(fz[q], box, half);
-    const double r2 = dx * dx + dy * dy + dz * dz;
-    // Beyond R (but inside the skin) the force is exactly zero; r2 -> 1 avoids 0/0 there.
-    const bool inside = r2 < cutoff2;
-    const double safe = inside ? r2 : 1.0;
-    const double s = inside ? strength / (safe * std::sqrt(safe)) : 0.0;
-    fx[q] = s * dx;
-    fy[q] = s * dy;
-    fz[q] = s * dz;
-  }
-}
-
-// The raw position differences x_i - x_j of the listed pairs in [p0, p1), into f (pairs x 3).
-FLOC_NO_TREE_VECTORIZE void pair_differences(const NeighborList& list, int p0, int p1,
-                                             const double* __restrict px,
-                                             const double* __restrict py,
-                                             const double* __restrict pz, double* __restrict fx,
-                                             double* __restrict fy, double* __restrict fz) {
-  const int* __restrict pi = list.pair_i();
-  const int* __restrict pj = list.pair_j();
-  for (int q = p0; q < p1; ++q) {
-    const int i = pi[q], j = pj[q];
-    fx[q] = px[i] - px[j];
-    fy[q] = py[i] - py[j];
-    fz[q] = pz[i] - pz[j];
-  }
-}
-
-void pair_forces(const NeighborList& list, int p0, int p1, const double* px, const double* py,
-                 const double* pz, double box, double cutoff2, double strength, double* fx,
-                 double* fy, double* fz) {
-  pair_differences(list, p0, p1, px, py, pz, fx, fy, fz);
-  forces_from_differences(p0, p1, fx, fy, fz, box, cutoff2, strength);
-}
 
 // No cutoff: every other agent, in index order, nearest image.
 inline void repulsion_all_pairs(int i, int n, const double* px, const double* py, const double* pz,
@@ -86,8 +33,8 @@ inline void repulsion_all_pairs(int i, int n, const double* px, const double* py
     const double dx = minimum_image(xi - px[jdx], box, half);
     const double dy = minimum_image(yi - py[jdx], box, half);
     const double dz = minimum_image(zi - pz[jdx], box, half);
-    const double r2 = dx * dx + dy * dy + dz * dz;
-    const double s = j != i ? strength / (r2 * std::sqrt(r2)) : 0.0;
+    const double s =
+        repulsion_over_r3<ScalarLanes>(norm2<ScalarLanes>(dx, dy, dz), j != i, strength);
     sx += s * dx;
     sy += s * dy;
     sz += s * dz;
@@ -176,39 +123,17 @@ void plan_threaded_scatter(const NeighborList& list, int n, int threads, ForceSc
 }
 
 // Self-propulsion and the noise kick of agents [a0, a1): the first terms of their sums.
-// Self-propulsion changes only the speed, along the current heading; written with selects
-// rather than branches, `omp simd` (the arrays do not overlap), so the loop vectorises:
-// elementwise IEEE operations, the same bits at any width.
+// Self-propulsion changes only the speed, along the current heading (kernels.h).
 void propel(const ModelParams& model, const Vec3Array& velocity, Vec3Array& heading,
             const NoiseDraw& noise, Vec3Array& out, int a0, int a1) {
-  const double inv_tau = 1.0 / model.relaxation_time, v0 = model.speed;
   const double noise_scale = noise.magnitude / model.mass;
-  double* __restrict hx = heading.x.data();
-  double* __restrict hy = heading.y.data();
-  double* __restrict hz = heading.z.data();
-  const double* __restrict vxs = velocity.x.data();
-  const double* __restrict vys = velocity.y.data();
-  const double* __restrict vzs = velocity.z.data();
-  double* __restrict ax = out.x.data();
-  double* __restrict ay = out.y.data();
-  double* __restrict az = out.z.data();
-#pragma omp simd
-  for (int i = a0; i < a1; ++i) {
-    const double vx = vxs[i], vy = vys[i], vz = vzs[i];
-    const double speed = std::sqrt(vx * vx + vy * vy + vz * vz);
-    const bool moving = speed > 0;  // a stopped agent keeps its previous heading
-    const double inv_speed = 1 / (moving ? speed : 1.0);
-    const double ux = moving ? vx * inv_speed : hx[i];
-    const double uy = moving ? vy * inv_speed : hy[i];
-    const double uz = moving ? vz * inv_speed : hz[i];
-    hx[i] = ux;
-    hy[i] = uy;
-    hz[i] = uz;
-    const double relax = (v0 - speed) * inv_tau;
-    ax[i] = ux * relax;
-    ay[i] = uy * relax;
-    az[i] = uz * relax;
-  }
+  simd_kernels().propel(a0, a1, model.speed, 1.0 / model.relaxation_time,
+                        {velocity.x.data(), velocity.y.data(), velocity.z.data()},
+                        {heading.x.data(), heading.y.data(), heading.z.data()},
+                        {out.x.data(), out.y.data(), out.z.data()});
+  double* ax = out.x.data();
+  double* ay = out.y.data();
+  double* az = out.z.data();
   if (noise_scale == 0) return;
   for (int i = a0; i < a1; ++i) {
     const int id = noise.ids != nullptr ? noise.ids[i] : i;
@@ -230,6 +155,7 @@ bool prepare_thread_accelerations(const ModelParams& model, const NeighborList* 
                                   int threads, ForceScratch& scratch) {
   if (list == nullptr || model.repulsion == 0 || !list->identity_order() || threads < 2)
     return false;
+  simd_kernels();  // chosen here, not first inside the parallel region
   if (scratch.built_for != list->builds() || scratch.threads != threads)
     plan_threaded_scatter(*list, n, threads, scratch);
   // One packed sum array, shared (each thread writes its own agents' slots and its own
@@ -276,8 +202,7 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
                            const Vec3Array& position, const Vec3Array& velocity, Vec3Array& heading,
                            const NoiseDraw& noise, Vec3Array& out, ForceScratch& scratch) {
   const int n = position.size();
-  const double box = model.box, cutoff2 = model.cutoff * model.cutoff;
-  const double strength = model.repulsion / model.mass;
+  const double box = model.box, strength = model.repulsion / model.mass;
   const double *px = position.x.data(), *py = position.y.data(), *pz = position.z.data();
 
   // On threads with the agents stored in slot order, each thread does everything for its own
@@ -300,69 +225,45 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
     });
   if (strength == 0 || list == nullptr) return;
 
-  // Each pair once, then added to both agents in increasing pair order (see neighbor_list.h).
-  // Serially: a list built for the serial path (N < kParallelAgents), or a slot-space list
-  // whose slots are the stored agents, on one thread (the scatter adds in the same order as
-  // the gather below, without walking the incident lists).
-  ListedPairs listed{list->first_pair(), list->pair_i(), list->pair_j(), {box, cutoff2, strength}};
-  if (!list->slots() || list->identity_order()) {
-    if (scratch.pair_force.empty()) scratch.pair_force.resize(1);
-    if (scratch.packed_position.empty()) scratch.packed_position.resize(1);
-    scratch.packed_position[0].reserve_slots(n + 8);
-    scratch.packed_sum.reserve_slots(n + 8);
-    listed.wrap_from = list->wrap_from();  // agents sorted by cell: the wrap-around partners
-    listed.agents = n;
-    add_listed_pair_forces(listed, 0, n, n, n, 0, position, out, scratch.packed_position[0],
+  // Each pair once, then added to both agents in increasing pair order (see neighbor_list.h),
+  // serially: a list built for the serial path (N < kParallelAgents), or a slot-space list
+  // whose slots are the stored agents, on one thread.
+  ListedPairs listed{list->first_pair(), list->pair_i(), list->pair_j(), pair_law(model)};
+  listed.wrap_from = list->wrap_from();  // agents sorted by cell: the wrap-around partners
+  listed.agents = n;
+  if (scratch.pair_force.empty()) scratch.pair_force.resize(1);
+  if (scratch.packed_position.empty()) scratch.packed_position.resize(1);
+  scratch.packed_position[0].reserve_slots(n + 8);
+  scratch.packed_sum.reserve_slots(n + 8);
+  auto add_pairs = [&](const Vec3Array& at, Vec3Array& sum) {
+    add_listed_pair_forces(listed, 0, n, n, n, 0, at, sum, scratch.packed_position[0],
                            scratch.packed_sum, scratch.pair_force[0]);
+  };
+  if (!list->slots() || list->identity_order()) {
+    add_pairs(position, out);
     return;
   }
-  const int pairs = list->pair_count();
-  Vec3Array& pair_force = scratch.pair_force_soa;
-  if (pair_force.size() < pairs) pair_force.resize_keep(pairs + pairs / 4);
-  double* fx = pair_force.x.data();
-  double* fy = pair_force.y.data();
-  double* fz = pair_force.z.data();
   // A slot-space list whose slots are not the stored agents (relabel_agents_as_slots() was
-  // not called): on threads, positions copied into slot order, all pair forces first, then
-  // each slot gathers its incident pairs.
+  // not called): the same loop on copies in slot order, the sums then put back.
   const int* order = list->order();
-  Vec3Array& sorted = scratch.sorted_position;
-  if (sorted.size() != n) sorted.resize(n);
-  const double *sx = sorted.x.data(), *sy = sorted.y.data(), *sz = sorted.z.data();
-  const int* incident = list->incident();  // made here, not by the threads below
-  const int* first = list->first_incident();
-#pragma omp parallel
-  {
-#pragma omp for schedule(static)
-    for (int k = 0; k < n; ++k) {
-      sorted.x[static_cast<std::size_t>(k)] = px[order[k]];
-      sorted.y[static_cast<std::size_t>(k)] = py[order[k]];
-      sorted.z[static_cast<std::size_t>(k)] = pz[order[k]];
-    }
-    const int team = omp_get_num_threads(), t = omp_get_thread_num();
-    pair_forces(*list, range_begin(pairs, t, team), range_begin(pairs, t + 1, team), sx, sy, sz,
-                box, cutoff2, strength, fx, fy, fz);
-#pragma omp barrier
-#pragma omp for schedule(static)
-    for (int k = 0; k < n; ++k) {
-      const int a = order[k];
-      double gx = ax[a], gy = ay[a], gz = az[a];
-      for (int e = first[k]; e < first[k + 1]; ++e) {
-        const int code = incident[e], q = code >> 1;
-        if (code & 1) {  // k is the pair's second member: the reaction
-          gx -= fx[q];
-          gy -= fy[q];
-          gz -= fz[q];
-        } else {
-          gx += fx[q];
-          gy += fy[q];
-          gz += fz[q];
-        }
-      }
-      ax[a] = gx;
-      ay[a] = gy;
-      az[a] = gz;
-    }
+  Vec3Array &sorted = scratch.sorted_position, &sorted_sum = scratch.sorted_sum;
+  sorted.resize_keep(n);
+  sorted_sum.resize_keep(n);
+  for (int k = 0; k < n; ++k) {
+    const auto a = static_cast<std::size_t>(order[k]), kk = static_cast<std::size_t>(k);
+    sorted.x[kk] = px[a];
+    sorted.y[kk] = py[a];
+    sorted.z[kk] = pz[a];
+    sorted_sum.x[kk] = ax[a];
+    sorted_sum.y[kk] = ay[a];
+    sorted_sum.z[kk] = az[a];
+  }
+  add_pairs(sorted, sorted_sum);
+  for (int k = 0; k < n; ++k) {
+    const auto a = static_cast<std::size_t>(order[k]), kk = static_cast<std::size_t>(k);
+    ax[a] = sorted_sum.x[kk];
+    ay[a] = sorted_sum.y[kk];
+    az[a] = sorted_sum.z[kk];
   }
 }
 

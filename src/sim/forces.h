@@ -32,8 +32,9 @@ double noise_magnitude(const ModelParams& model, double h);
 
 /// Working space of compute_accelerations, grown as needed.
 struct ForceScratch {
-  Vec3Array pair_force_soa;   ///< pairs x 3 (the gather path)
-  Vec3Array sorted_position;  ///< agents x 3, in the neighbour list's slot order
+  /// Positions and sums in the neighbour list's slot order (a slot list on agents stored
+  /// in another order).
+  Vec3Array sorted_position, sorted_sum;
   /// The threaded scatter (agents stored in slot order): thread t owns agents
   /// [range[t], range[t + 1]) and first subtracts the reactions of the pairs of earlier
   /// ranges that reach into its own, (cross_i[e], cross_j[e]) from e = cross_first[t] on, in

@@ -8,8 +8,8 @@
 // agents in increasing pair order (pair_kernel.cpp: each reaction as its force is computed,
 // then each agent's own pairs); on several threads, when the caller stores its agents in
 // slot order (relabel_agents_as_slots, as Simulation does from kParallelAgents on), by each
-// thread over its own range of agents (forces.cpp); otherwise by gathering each agent's
-// incident pairs, listed in that same order. All give the same bits. The order of each row
+// thread over its own range of agents (forces.cpp); otherwise serially. All give the same
+// bits. The order of each row
 // (stencil cells in order, then increasing index) is part of the results.
 
 #include <vector>
@@ -28,7 +28,7 @@ class NeighborList {
   /// otherwise pairs are in agent space.
   void build(const Vec3Array& position, bool threaded);
 
-  /// True if pairs and incident() number slots, not agents.
+  /// True if pairs number slots, not agents.
   bool slots() const { return slots_; }
   /// Slot s is agent order()[s] (agents sorted by cell at the last build).
   const int* order() const { return cell_agents_.data(); }
@@ -44,18 +44,6 @@ class NeighborList {
   const int* pair_j() const { return pair_j_.data(); }
   /// Pairs are grouped by first agent: agent i's are [first_pair()[i], first_pair()[i+1]).
   const int* first_pair() const { return first_pair_.data(); }
-  /// Agent k's incident pairs, in increasing pair order, at incident()[first_incident()[k]
-  /// .. first_incident()[k+1]), each 2p (k is first of pair p) or 2p+1 (k is second).
-  /// Made on first use after a build (only the gather path needs them): not from threads.
-  const int* incident() const {
-    if (!incident_valid_) build_incident();
-    return incident_.data();
-  }
-  const int* first_incident() const {
-    if (!incident_valid_) build_incident();
-    return first_incident_.data();
-  }
-
   /// Slot lists: the first slot that a pair wrapping around the box reaches from more than
   /// half the agents back (the last layer of cells pairs with the first); the number of
   /// agents if none, and always for agent-space lists.
@@ -82,14 +70,10 @@ class NeighborList {
   std::vector<int> first_pair_;       // agents + 1
   bool slots_ = false;
   bool identity_order_ = false;
-  Vec3Array sorted_;  // build positions in cell (slot) order
-  void build_incident() const;
-  mutable std::vector<int> incident_;        // 2 x pairs
-  mutable std::vector<int> first_incident_;  // agents + 1
-  mutable bool incident_valid_ = false;
+  Vec3Array sorted_;  // build positions in cell (slot) order (+ 8 spare)
   std::vector<int> cell_of_;         // agents
   std::vector<int> cell_start_;      // cells + 1, counting sort offsets
-  std::vector<int> cell_agents_;     // agents, sorted by cell then index
+  std::vector<int> cell_agents_;     // agents (+ 8 spare), sorted by cell then index
   std::vector<int> neighbor_cells_;  // cells x stencil_, each cell's distinct neighbours
   // One cell's stencil members, in stencil order: positions and agent (or slot) numbers.
   struct Candidates {

@@ -4,13 +4,15 @@
 // Agents are packed four doubles each (x, y, z, 0), so one load fetches an agent and one
 // add updates its sum. Pairs run in list order; pair q = (i, j) adds f_q to agent i and
 // subtracts it from agent j (Newton's third law), each agent's sum therefore taking its
-// terms in pair order. f_q = c/m r/|r|^3 for r = x_i - x_j in minimum image, 0 from R on.
-// With AVX-512 eight pairs' forces are computed at once; without, one at a time. Both do
-// the same IEEE operations in the same order, so the sums have the same bits.
+// terms in pair order. f_q = c/m r/|r|^3 for r = x_i - x_j in minimum image, 0 from R on
+// (lanes.h). The loops themselves are kernels.h's, for the SIMD target in use (simd.h):
+// eight pairs' forces at once with AVX-512, four with AVX2, one without. All do the same
+// IEEE operations in the same order, so the sums have the same bits.
 
 #include <cstddef>
 #include <vector>
 
+#include "sim/kernels.h"
 #include "sim/state.h"
 
 namespace floc {
@@ -30,13 +32,6 @@ struct Packed3 {
 void pack(const Vec3Array& from, int a0, int a1, Packed3& to);
 /// Copies slots [a0, a1) of `from` back into `to`.
 void unpack(const Packed3& from, int a0, int a1, Vec3Array& to);
-
-/// The geometry and strength of the repulsion, c/m r/|r|^3 inside R.
-struct PairLaw {
-  double box = 0;
-  double cutoff2 = 0;   ///< R^2
-  double strength = 0;  ///< c / m
-};
 
 /// A neighbour list's pairs, grouped by first member: agent a's are [first[a], first[a + 1]),
 /// each (pi[q] = a, pj[q] > a).

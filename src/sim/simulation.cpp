@@ -1,5 +1,8 @@
 #include "sim/simulation.h"
 
+#include "sim/kernels.h"
+#include "sim/simd.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -111,6 +114,7 @@ std::string StepStatus::message() const {
 
 Simulation::Simulation(const SimConfig& config) : config_(config) {
   validate(config_);
+  simd_target();  // the kernels (FLOC_SIMD), chosen before any parallel region
   const ModelParams& m = config_.model;
   const int n = m.agents;
   const double min_distance = config_.start.min_distance * m.box * std::cbrt(1.0 / n);
@@ -372,70 +376,20 @@ StepStatus Simulation::check_finite() const {
 
 namespace {
 
-// The update loops of a step over agents [i0, i1), written for the vectoriser: `omp simd`
-// vouches that the agents are independent (the arrays do not overlap) and makes the max
-// reduction legal; every operation is elementwise and max is exact, so the bits are those
-// of a scalar loop.
+ConstXyz cxyz(const Vec3Array& v) { return {v.x.data(), v.y.data(), v.z.data()}; }
+Xyz xyz(Vec3Array& v) { return {v.x.data(), v.y.data(), v.z.data()}; }
 
-// The midpoint state x_m = x + h v (wrapped), v_m = v + h a; returns the largest |v_m|^2.
+// The update loops of a step over agents [i0, i1) (kernels.h).
 double midpoint_state(int i0, int i1, double h, double box, const Vec3Array& pos,
                       const Vec3Array& vel, const Vec3Array& acc, Vec3Array& mid_pos,
                       Vec3Array& mid_vel) {
-  const double *px = pos.x.data(), *py = pos.y.data(), *pz = pos.z.data();
-  const double *vx = vel.x.data(), *vy = vel.y.data(), *vz = vel.z.data();
-  const double *ax = acc.x.data(), *ay = acc.y.data(), *az = acc.z.data();
-  double *mx = mid_pos.x.data(), *my = mid_pos.y.data(), *mz = mid_pos.z.data();
-  double *ux = mid_vel.x.data(), *uy = mid_vel.y.data(), *uz = mid_vel.z.data();
-  double m = 0;
-#pragma omp simd reduction(max : m)
-  for (int i = i0; i < i1; ++i) {
-    mx[i] = wrap_step(px[i] + h * vx[i], box);
-    my[i] = wrap_step(py[i] + h * vy[i], box);
-    mz[i] = wrap_step(pz[i] + h * vz[i], box);
-    const double wx = vx[i] + h * ax[i];
-    const double wy = vy[i] + h * ay[i];
-    const double wz = vz[i] + h * az[i];
-    ux[i] = wx;
-    uy[i] = wy;
-    uz[i] = wz;
-    m = std::max(m, wx * wx + wy * wy + wz * wz);
-  }
-  return m;
+  return simd_kernels().midpoint_state(i0, i1, h, box, cxyz(pos), cxyz(vel), cxyz(acc),
+                                       xyz(mid_pos), xyz(mid_vel));
 }
 
-// The step: x' = x + dt u, v' = v + dt a, both from the state at the beginning of the step
-// (u = v for Euler, v_m for the midpoint). Returns the largest |v'|^2, or infinity when an
-// agent became non-finite or moved a box length or more.
 double full_step(int i0, int i1, double dt, double box, const Vec3Array& drive,
                  const Vec3Array& kick, Vec3Array& pos, Vec3Array& vel) {
-  const double *ux = drive.x.data(), *uy = drive.y.data(), *uz = drive.z.data();
-  const double *ax = kick.x.data(), *ay = kick.y.data(), *az = kick.z.data();
-  double *px = pos.x.data(), *py = pos.y.data(), *pz = pos.z.data();
-  double *vx = vel.x.data(), *vy = vel.y.data(), *vz = vel.z.data();
-  double m = 0;
-#pragma omp simd reduction(max : m)
-  for (int i = i0; i < i1; ++i) {
-    const double x = px[i] + dt * ux[i];
-    const double y = py[i] + dt * uy[i];
-    const double z = pz[i] + dt * uz[i];
-    const double nvx = vx[i] + dt * ax[i];
-    const double nvy = vy[i] + dt * ay[i];
-    const double nvz = vz[i] + dt * az[i];
-    // x - x is 0 for finite x and NaN for inf or NaN.
-    const double probe = (x + y + z) + (nvx + nvy + nvz);
-    const bool finite = probe - probe == 0.0;
-    const double wx = wrap_step(x, box), wy = wrap_step(y, box), wz = wrap_step(z, box);
-    px[i] = wx;
-    py[i] = wy;
-    pz[i] = wz;
-    vx[i] = nvx;
-    vy[i] = nvy;
-    vz[i] = nvz;
-    const bool ok = finite && in_box(wx, box) && in_box(wy, box) && in_box(wz, box);
-    m = std::max(m,
-                 ok ? nvx * nvx + nvy * nvy + nvz * nvz : std::numeric_limits<double>::infinity());
-  }
-  return m;
+  return simd_kernels().full_step(i0, i1, dt, box, cxyz(drive), cxyz(kick), xyz(pos), xyz(vel));
 }
 
 }  // namespace

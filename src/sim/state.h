@@ -5,6 +5,8 @@
 #include <utility>
 #include <vector>
 
+#include "sim/lanes.h"
+
 namespace floc {
 
 /// N three-vectors as three arrays (x, y, z each of length N).
@@ -49,19 +51,18 @@ struct AgentState {
 
 /// The minimum-image difference of two coordinates already wrapped into [0, L).
 inline double minimum_image(double d, double box, double half_box) {
-  return d > half_box ? d - box : (d < -half_box ? d + box : d);
+  return minimum_image<ScalarLanes>(d, box, half_box);
 }
 
 /// Wraps a coordinate that moved by less than L since it was last wrapped into [0, L),
 /// without branches (so loops over agents vectorise). Returns a value outside [0, L) (or
 /// NaN) only if the move was L or more; callers check with in_box().
 inline double wrap_step(double x, double box) {
-  x = x < 0 ? x + box : x;
-  return x >= box ? x - box : x;  // also catches -tiny + L rounding to exactly L
+  return wrap_step<ScalarLanes>(x, box);
 }
 
 inline bool in_box(double x, double box) {
-  return x >= 0 && x < box;
+  return in_box<ScalarLanes>(x, box);
 }
 
 /// Wraps any finite coordinate into [0, L).

@@ -16,14 +16,19 @@ struct Result {
   std::string out;  // stdout and stderr together
 };
 
-inline Result floc(const std::string& args) {
-  const std::string cmd = std::string(FLOC_EXE) + " " + args + " 2>&1";
+/// floc with `env` (NAME=VALUE ...) in its environment.
+inline Result floc_env(const std::string& env, const std::string& args) {
+  const std::string cmd = "env " + env + " " + std::string(FLOC_EXE) + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   char buf[4096];
   while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
   const int status = pclose(p);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out};
+}
+
+inline Result floc(const std::string& args) {
+  return floc_env("", args);
 }
 
 inline std::string read_text(const std::filesystem::path& p) {

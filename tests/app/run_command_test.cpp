@@ -166,5 +166,35 @@ TEST(CommandLine, SetBeforeTheSceneAndUsageAndScene) {
   EXPECT_NE(r.out.find("noise = 2.5\n"), std::string::npos) << r.out;
 }
 
+// FLOC_SIMD forces the kernels' target: the same numbers on each; a target that does not
+// exist is refused up front, naming the allowed ones, and nothing is written.
+TEST(RunCommand, FlocSimdPicksTheKernelsWithTheSameNumbers) {
+  const auto dir = test::scratch("run-simd");
+  const std::string scene = test::scene_path("paper-n200.toml") + " --set run.duration=3 -q";
+  const auto plain = test::floc("run " + scene + " -o " + (dir / "best").string());
+  ASSERT_EQ(plain.code, 0) << plain.out;
+  const std::string want = test::read_bytes(dir / "best" / "efficiency.tsv");
+  ASSERT_FALSE(want.empty());
+  for (const std::string target : {"scalar", "avx2", "avx512"}) {
+    const auto r =
+        test::floc_env("FLOC_SIMD=" + target, "run " + scene + " -o " + (dir / target).string());
+    if (r.code != 0) {  // a target this CPU lacks: refused with the reason
+      EXPECT_EQ(r.code, 2) << r.out;
+      EXPECT_NE(r.out.find("this CPU or build cannot run it"), std::string::npos) << r.out;
+      continue;
+    }
+    EXPECT_EQ(test::read_bytes(dir / target / "efficiency.tsv"), want) << target;
+    EXPECT_NE(test::read_text(dir / target / "run.json").find("\"simd\": \"" + target + "\""),
+              std::string::npos)
+        << target;
+  }
+  const auto bad =
+      test::floc_env("FLOC_SIMD=avx9", "run " + scene + " -o " + (dir / "bad").string());
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find("FLOC_SIMD=avx9: allowed scalar, avx2, avx512"), std::string::npos)
+      << bad.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "bad"));
+}
+
 }  // namespace
 }  // namespace floc

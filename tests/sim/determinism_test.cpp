@@ -1,55 +1,59 @@
-// Same scene and seed give the same bits on any thread count, and the same bits as when
-// this constant was recorded (any change to the numerics shows up here).
+// Same scene and seed give the same bits on any thread count and SIMD target, and the same
+// bits as when this constant was recorded (any change to the numerics shows up here).
 
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <cstring>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
-#include "sim/simulation.h"
+#include "sim/simd.h"
+#include "sim/state_hash.h"
 
 namespace floc {
 namespace {
 
-std::uint64_t fnv1a(const std::vector<double>& v, std::uint64_t h) {
-  for (double d : v) {
-    unsigned char bytes[sizeof d];
-    std::memcpy(bytes, &d, sizeof d);
-    for (unsigned char b : bytes) h = (h ^ b) * 0x100000001b3ull;
-  }
-  return h;
-}
-
-std::uint64_t state_hash(int threads) {
-  omp_set_num_threads(threads);
-  SimConfig c;
-  c.model.agents = 3000;  // above the threshold where loops go parallel
-  // 50 * cbrt(3000 / 200), written out: GCC folds cbrt exactly (...352), libm's cbrt, which
-  // clang calls, rounds to ...349, and the hash would follow the compiler.
-  c.model.box = 123.31060371652352;
-  c.model.noise = 20;
-  c.model.delay = 0.003;
-  c.start.seed = 12345;
-  Simulation sim(c);
-  EXPECT_TRUE(sim.advance(150).ok);
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  h = fnv1a(sim.state().position.x, h);
-  h = fnv1a(sim.state().position.y, h);
-  h = fnv1a(sim.state().position.z, h);
-  h = fnv1a(sim.state().velocity.x, h);
-  h = fnv1a(sim.state().velocity.y, h);
-  h = fnv1a(sim.state().velocity.z, h);
-  return h;
-}
-
-// Recorded with this code; a change of the numerics must update it knowingly.
-constexpr std::uint64_t kExpectedHash = 0x1c7a76a9f81ff2dbull;
+using test::kExpectedHash;
+using test::state_hash;
 
 TEST(Determinism, SameBitsOnOneAndTwoThreads) {
   const std::uint64_t one = state_hash(1);
   const std::uint64_t two = state_hash(2);
   EXPECT_EQ(one, two);
   EXPECT_EQ(one, kExpectedHash) << std::hex << "got 0x" << one;
+}
+
+// Every target this CPU runs (FLOC_SIMD=scalar|avx2|avx512 picks one for a whole run): one
+// thread takes the serial pair loop, two the threaded one.
+TEST(Determinism, SameBitsOnEverySimdTarget) {
+  const SimdTarget before = simd_target();
+  const std::vector<SimdTarget> targets = runnable_simd_targets();
+  ASSERT_EQ(targets.front(), SimdTarget::kScalar);
+  std::string tested;
+  for (SimdTarget t : targets) {
+    set_simd_target(t);
+    tested += std::string(" ") + simd_target_name(t);
+    EXPECT_EQ(state_hash(1), kExpectedHash) << simd_target_name(t) << ", 1 thread";
+    EXPECT_EQ(state_hash(2), kExpectedHash) << simd_target_name(t) << ", 2 threads";
+  }
+  set_simd_target(before);
+  RecordProperty("simd_targets", tested);
+  std::printf("SIMD targets tested:%s\n", tested.c_str());
+}
+
+TEST(Determinism, RefusesTargetsThisCpuCannotRun) {
+  const std::vector<SimdTarget> targets = runnable_simd_targets();
+  for (SimdTarget t : {SimdTarget::kAvx2, SimdTarget::kAvx512}) {
+    if (std::find(targets.begin(), targets.end(), t) == targets.end()) {
+      EXPECT_THROW(set_simd_target(t), std::invalid_argument) << simd_target_name(t);
+    }
+  }
+  EXPECT_NO_THROW(set_simd_target(SimdTarget::kScalar));
+  set_simd_target(targets.back());
 }
 
 }  // namespace

@@ -87,7 +87,7 @@ TEST_P(NeighborSearch, ForcesEqualAllPairs) {
 }
 
 // L/R = 5 (5 cells), 3.2 (3 cells, non-integer), 2.5 (2 cells: stencil wraps), 1.5 (1 cell),
-// and 0 meaning no cutoff; 3000 agents take the multi-threaded (gather) path.
+// and 0 meaning no cutoff; 3000 agents take the slot-space list of the threaded path.
 INSTANTIATE_TEST_SUITE_P(BoxOverCutoff, NeighborSearch,
                          ::testing::Values(Geometry{5, 300}, Geometry{3.2, 200}, Geometry{2.5, 150},
                                            Geometry{1.5, 80}, Geometry{0, 120}, Geometry{5, 3000}));
@@ -145,9 +145,9 @@ NeighborList threaded_list(const ModelParams& m, const AgentState& s) {
   return list;
 }
 
-// The serial path scatters pair forces; the threaded path (N >= 2048) gathers each agent's
-// incident pairs. Both must give the same bits: scatter here by hand and compare.
-TEST(NeighborList, GatherPathEqualsSerialScatterBitwise) {
+// A slot-space list (N >= 2048) on agents not stored in slot order: the forces must be the
+// bits of a plain serial scatter in pair order, by hand here.
+TEST(NeighborList, SlotListOnUnsortedAgentsEqualsSerialScatterBitwise) {
   const ModelParams m = threaded_gas_model();
   AgentState s = random_gas(m, 5);
   NeighborList list = threaded_list(m, s);
@@ -203,7 +203,6 @@ TEST(NeighborList, FewCellsPerSideCountEachPairOnce) {
     EXPECT_EQ(list.pair_count(), 1);
     list.build(s.position, true);
     EXPECT_EQ(list.pair_count(), 1);
-    EXPECT_EQ(list.first_incident()[2] - list.first_incident()[0], 2);
     EXPECT_EQ(found, 1) << "box " << box << " cells " << list.cells_per_side();
   }
 }

@@ -1,0 +1,297 @@
+#pragma once
+// The kernels of kernels.h, written once over a lane type L (lanes.h, lanes_x86.h) and its
+// scalar companion S (the same Tag, one lane) for what is left over. Included by one
+// translation unit per SIMD target, compiled with that target's flags; everything here is
+// a template on the target's own types or has internal linkage, so nothing compiled for a
+// wide target can stand in for baseline code at link time.
+
+#include <cstddef>
+
+#include "sim/kernels.h"
+#include "sim/lanes.h"
+
+namespace floc {
+
+/// The scalar lane type with the kernels' memory operations (see lanes_x86.h).
+template <class Tag>
+struct ScalarKernelLanes : BasicScalarLanes<Tag> {
+  using V = double;
+  using M = bool;
+  struct Rec {
+    double x, y, z;
+  };
+  static constexpr bool kMaskedRows = false;
+  static V loadu(const double* p) { return *p; }
+  static void storeu(double* p, V v) { *p = v; }
+  static void gather_differences(const double* rec, const int* i, const int* j, V& dx, V& dy,
+                                 V& dz) {
+    const double* a = rec + 4 * static_cast<std::ptrdiff_t>(i[0]);
+    const double* b = rec + 4 * static_cast<std::ptrdiff_t>(j[0]);
+    dx = a[0] - b[0];
+    dy = a[1] - b[1];
+    dz = a[2] - b[2];
+  }
+  static void store_records(V x, V y, V z, double* out) {
+    out[0] = x;
+    out[1] = y;
+    out[2] = z;
+    out[3] = 0;
+  }
+  static void load_records(const double* in, V& x, V& y, V& z) {
+    x = in[0];
+    y = in[1];
+    z = in[2];
+  }
+  static Rec rec_load(const double* p) { return {p[0], p[1], p[2]}; }
+  static void rec_store(double* p, Rec r) {
+    p[0] = r.x;
+    p[1] = r.y;
+    p[2] = r.z;
+  }
+  static Rec rec_add(Rec a, Rec b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+  static Rec rec_sub(Rec a, Rec b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+  static unsigned mask_bits(M m) { return m ? 1u : 0u; }
+  static unsigned greater_bits(const int* ids, int i) { return ids[0] > i ? 1u : 0u; }
+  static int compress_ids(unsigned keep, const int* ids, int* out) {
+    out[0] = ids[0];
+    return static_cast<int>(keep);
+  }
+  static void copy_doubles(const double* from, double* to) { *to = *from; }
+  static void copy_ids(const int* from, int* to) { *to = *from; }
+  static void count_ids(int k, int* to) { *to = k; }
+};
+
+namespace {
+
+inline double* record(double* base, int k) {
+  return base + 4 * static_cast<std::ptrdiff_t>(k);
+}
+inline const double* record(const double* base, int k) {
+  return base + 4 * static_cast<std::ptrdiff_t>(k);
+}
+
+template <class L, class S>
+void pack_range(const double* x, const double* y, const double* z, int a0, int a1, double* out) {
+  int i = a0;
+  for (; i + L::kWidth <= a1; i += L::kWidth)
+    L::store_records(L::loadu(x + i), L::loadu(y + i), L::loadu(z + i), record(out, i));
+  for (; i < a1; ++i) S::store_records(x[i], y[i], z[i], record(out, i));
+}
+
+template <class L, class S>
+void unpack_range(const double* in, int a0, int a1, double* x, double* y, double* z) {
+  int i = a0;
+  for (; i + L::kWidth <= a1; i += L::kWidth) {
+    typename L::V vx, vy, vz;
+    L::load_records(record(in, i), vx, vy, vz);
+    L::storeu(x + i, vx);
+    L::storeu(y + i, vy);
+    L::storeu(z + i, vz);
+  }
+  for (; i < a1; ++i) S::load_records(record(in, i), x[i], y[i], z[i]);
+}
+
+// Pairs [q, q1) in groups of L::kWidth, as far as whole groups go; returns where it stopped.
+// Each group: the pairs' differences in lanes, minimum image, |r|^2, the law, the forces
+// stored as records, then each reaction subtracted from its partner, one pair after another.
+template <class L>
+int forces_in_groups(const int* pi, const int* pj, int q, int q0, int q1, int limit, int sink,
+                     const PairLaw& law, const double* p, double* g, double* s) {
+  using V = typename L::V;
+  const V box = L::set(law.box), half = L::set(law.box / 2), cutoff2 = L::set(law.cutoff2),
+          strength = L::set(law.strength);
+  for (; q + L::kWidth <= q1; q += L::kWidth) {
+    V dx, dy, dz;
+    L::gather_differences(p, pi + q, pj + q, dx, dy, dz);
+    dx = minimum_image<L>(dx, box, half);
+    dy = minimum_image<L>(dy, box, half);
+    dz = minimum_image<L>(dz, box, half);
+    const V r2 = norm2<L>(dx, dy, dz);
+    const V f = repulsion_over_r3<L>(r2, L::lt(r2, cutoff2), strength);
+    double* gq = record(g, q - q0);
+    L::store_records(L::mul(f, dx), L::mul(f, dy), L::mul(f, dz), gq);
+    for (int l = 0; l < L::kWidth; ++l) {
+      const int j = pj[q + l];
+      double* sj = record(s, j < limit ? j : sink + l);
+      L::rec_store(sj, L::rec_sub(L::rec_load(sj), L::rec_load(record(gq, l))));
+    }
+  }
+  return q;
+}
+
+template <class L, class S>
+void forces_and_reactions(const int* pi, const int* pj, int q0, int q1, int limit, int sink,
+                          const PairLaw& law, const double* p, double* g, double* s) {
+  const int q = forces_in_groups<L>(pi, pj, q0, q0, q1, limit, sink, law, p, g, s);
+  forces_in_groups<S>(pi, pj, q, q0, q1, limit, sink, law, p, g, s);
+}
+
+template <class L>
+void add_rows(const int* first, int a0, int a1, int q0, const double* g, double* s,
+              bool many_rows) {
+  int a = a0;
+  if constexpr (L::kMaskedRows) {
+    // Many rows: eight agents at a time, one unpredictable branch per eight rows instead of
+    // one per row (fewer rows: the plain loop below is faster, its branches learnt). The
+    // same additions in the same order either way.
+    for (; many_rows && a + 8 <= a1; a += 8) {
+      double* sum[8];
+      const double* row[8];
+      int len[8];
+      for (int l = 0; l < 8; ++l) {
+        sum[l] = record(s, a + l);
+        row[l] = record(g, first[a + l] - q0);
+        len[l] = first[a + l + 1] - first[a + l];
+      }
+      L::add_rows_masked(sum, row, len);
+    }
+  } else {
+    (void)many_rows;
+  }
+  for (; a < a1; ++a) {
+    typename L::Rec sum = L::rec_load(record(s, a));
+    for (int k = first[a]; k < first[a + 1]; ++k)
+      sum = L::rec_add(sum, L::rec_load(record(g, k - q0)));
+    L::rec_store(record(s, a), sum);
+  }
+}
+
+template <class L>
+int scan_cell(const CellScan& c, int cell) {
+  using V = typename L::V;
+  constexpr int W = L::kWidth;
+  if (c.cell_start[cell] == c.cell_start[cell + 1]) return 0;
+  // The stencil's members copied once into one contiguous list of candidates, W at a time
+  // (the lists have spare entries; the next cell overwrites the excess).
+  int m = 0;
+  const int* stencil = c.stencil + static_cast<std::ptrdiff_t>(cell) * c.stencil_size;
+  for (int e = 0; e < c.stencil_size; ++e) {
+    const int k0 = c.cell_start[stencil[e]], end = c.cell_start[stencil[e] + 1];
+    for (int k = k0; k < end; k += W) {
+      const int at = m + (k - k0);
+      L::copy_doubles(c.x + k, c.cand_x + at);
+      L::copy_doubles(c.y + k, c.cand_y + at);
+      L::copy_doubles(c.z + k, c.cand_z + at);
+      if (c.slots)
+        L::count_ids(k, c.cand_id + at);
+      else
+        L::copy_ids(c.members + k, c.cand_id + at);
+    }
+    m += end - k0;
+  }
+  // Each member's row: W candidates at a time, the kept ones compressed into the row in
+  // order. Branch-free: whether a candidate is within reach is as good as random. Writes
+  // past a full row land in its spare entries (the row is then redone larger).
+  const V box = L::set(c.box), half = L::set(c.box / 2), reach2 = L::set(c.reach2);
+  int longest = 0;
+  for (int k = c.cell_start[cell]; k < c.cell_start[cell + 1]; ++k) {
+    const int i = c.slots ? k : c.members[k];
+    int* out = c.rows + static_cast<std::ptrdiff_t>(i) * c.row_stride;
+    const V xi = L::set(c.x[k]), yi = L::set(c.y[k]), zi = L::set(c.z[k]);
+    int n = 0;
+    for (int t = 0; t < m; t += W) {
+      const V dx = minimum_image<L>(L::sub(xi, L::loadu(c.cand_x + t)), box, half);
+      const V dy = minimum_image<L>(L::sub(yi, L::loadu(c.cand_y + t)), box, half);
+      const V dz = minimum_image<L>(L::sub(zi, L::loadu(c.cand_z + t)), box, half);
+      const unsigned live = m - t >= W ? (1u << W) - 1u : (1u << (m - t)) - 1u;
+      const unsigned keep = L::mask_bits(L::lt(norm2<L>(dx, dy, dz), reach2)) &
+                            L::greater_bits(c.cand_id + t, i) & live;
+      n += L::compress_ids(keep, c.cand_id + t, out + (n < c.capacity ? n : c.capacity));
+    }
+    c.row_count[i] = n;
+    longest = n > longest ? n : longest;
+  }
+  return longest;
+}
+
+// The elementwise loops: plain loops, vectorised by the compiler for the target this file is
+// compiled for. `omp simd` vouches that the arrays do not overlap and makes the max
+// reduction legal; every operation is elementwise and max is exact, so the bits are those of
+// one agent at a time.
+template <class S>
+void propel(int i0, int i1, double v0, double inv_tau, ConstXyz v, Xyz heading, Xyz a) {
+  const double* __restrict vxs = v.x, * __restrict vys = v.y, * __restrict vzs = v.z;
+  double* __restrict hxs = heading.x, * __restrict hys = heading.y, * __restrict hzs = heading.z;
+  double* __restrict ax = a.x, * __restrict ay = a.y, * __restrict az = a.z;
+#pragma omp simd
+  for (int i = i0; i < i1; ++i) {
+    const double vx = vxs[i], vy = vys[i], vz = vzs[i];
+    const double speed = S::sqrt(vx * vx + vy * vy + vz * vz);
+    const bool moving = speed > 0;  // a stopped agent keeps its previous heading
+    const double inv_speed = 1 / (moving ? speed : 1.0);
+    const double ux = moving ? vx * inv_speed : hxs[i];
+    const double uy = moving ? vy * inv_speed : hys[i];
+    const double uz = moving ? vz * inv_speed : hzs[i];
+    hxs[i] = ux;
+    hys[i] = uy;
+    hzs[i] = uz;
+    const double relax = (v0 - speed) * inv_tau;
+    ax[i] = ux * relax;
+    ay[i] = uy * relax;
+    az[i] = uz * relax;
+  }
+}
+
+template <class S>
+double midpoint_state(int i0, int i1, double h, double box, ConstXyz x, ConstXyz v, ConstXyz a,
+                      Xyz x_mid, Xyz v_mid) {
+  double m = 0;
+#pragma omp simd reduction(max : m)
+  for (int i = i0; i < i1; ++i) {
+    x_mid.x[i] = wrap_step<S>(x.x[i] + h * v.x[i], box);
+    x_mid.y[i] = wrap_step<S>(x.y[i] + h * v.y[i], box);
+    x_mid.z[i] = wrap_step<S>(x.z[i] + h * v.z[i], box);
+    const double wx = v.x[i] + h * a.x[i];
+    const double wy = v.y[i] + h * a.y[i];
+    const double wz = v.z[i] + h * a.z[i];
+    v_mid.x[i] = wx;
+    v_mid.y[i] = wy;
+    v_mid.z[i] = wz;
+    const double w2 = wx * wx + wy * wy + wz * wz;
+    m = w2 > m ? w2 : m;
+  }
+  return m;
+}
+
+template <class S>
+double full_step(int i0, int i1, double dt, double box, ConstXyz u, ConstXyz a, Xyz x, Xyz v) {
+  const double* __restrict ux = u.x, * __restrict uy = u.y, * __restrict uz = u.z;
+  const double* __restrict ax = a.x, * __restrict ay = a.y, * __restrict az = a.z;
+  double* __restrict px = x.x, * __restrict py = x.y, * __restrict pz = x.z;
+  double* __restrict vx = v.x, * __restrict vy = v.y, * __restrict vz = v.z;
+  double m = 0;
+#pragma omp simd reduction(max : m)
+  for (int i = i0; i < i1; ++i) {
+    const double nx = px[i] + dt * ux[i];
+    const double ny = py[i] + dt * uy[i];
+    const double nz = pz[i] + dt * uz[i];
+    const double nvx = vx[i] + dt * ax[i];
+    const double nvy = vy[i] + dt * ay[i];
+    const double nvz = vz[i] + dt * az[i];
+    // p - p is 0 for finite p and NaN for inf or NaN.
+    const double probe = (nx + ny + nz) + (nvx + nvy + nvz);
+    const bool finite = probe - probe == 0.0;
+    const double wx = wrap_step<S>(nx, box), wy = wrap_step<S>(ny, box), wz = wrap_step<S>(nz, box);
+    px[i] = wx;
+    py[i] = wy;
+    pz[i] = wz;
+    vx[i] = nvx;
+    vy[i] = nvy;
+    vz[i] = nvz;
+    const bool ok = finite && in_box<S>(wx, box) && in_box<S>(wy, box) && in_box<S>(wz, box);
+    const double v2 = ok ? nvx * nvx + nvy * nvy + nvz * nvz : __builtin_inf();
+    m = v2 > m ? v2 : m;
+  }
+  return m;
+}
+
+}  // namespace
+
+/// The table of one target: L its lanes, S its scalar lanes.
+template <class L, class S>
+constexpr SimdKernels make_kernels() {
+  return {&pack_range<L, S>, &unpack_range<L, S>, &forces_and_reactions<L, S>, &add_rows<L>,
+          &scan_cell<L>,     &propel<S>,          &midpoint_state<S>,          &full_step<S>};
+}
+
+}  // namespace floc
