@@ -102,6 +102,7 @@ void check_film_only(const Scene& scene) {
 
 int run_command(const Scene& scene, const JobOptions& options) {
   // Everything that can fail on bad input happens before the output directory exists.
+  check_fits_in_memory(scene, false);
   {
     Simulation check(start_config(scene));
     if (!scene.start_from.path.empty()) load_start_state(scene);
@@ -156,6 +157,7 @@ int render_job_of(Scene scene, const RenderOptions& options, const CheckpointSec
   set_ffmpeg_log_verbose(false);  // libx264's statistics are noise on a terminal
 
   // Everything that can fail on bad input or a missing GL happens before any file exists.
+  check_fits_in_memory(scene, true);
   std::unique_ptr<Simulation> sim;
   std::unique_ptr<Source> source;
   if (options.from.empty()) {
@@ -212,6 +214,7 @@ int snapshot_command(const Scene& scene_in, const SnapshotOptions& o) {
   apply_threads(options.job.threads);
   install_stop_handlers();
   Scene scene = scene_in;
+  check_fits_in_memory(scene, true);
   std::unique_ptr<Simulation> sim;
   std::unique_ptr<Source> source;
   if (options.from.empty()) {

@@ -1,5 +1,7 @@
 #include "scene/scene.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -68,6 +70,12 @@ std::string range_text(const std::string& name, double lo, double hi, bool lo_op
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// A number node's value; integers beyond 2^53 rounded (toml++'s value<double>() refuses them).
+double number(const toml::node& n) {
+  if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
+  return n.as_floating_point()->get();
+}
+
 Key real(std::string name, std::function<double&(Scene&)> ref, double lo, double hi, bool lo_open,
          bool hi_open, std::string doc) {
   Key k;
@@ -75,7 +83,7 @@ Key real(std::string name, std::function<double&(Scene&)> ref, double lo, double
   k.doc = std::move(doc);
   k.read = [=](const toml::node& n, Scene& s) -> std::string {
     if (!n.is_number()) return "must be a number";
-    const double v = n.value<double>().value();
+    const double v = number(n);
     const bool ok =
         std::isfinite(v) && (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
     if (!ok) return "is out of range";
@@ -490,7 +498,7 @@ const std::vector<Key>& keys() {
           return "";
         }
         if (!n.is_number()) return "must be a number or \"render\"";
-        const double v = n.value<double>().value();
+        const double v = number(n);
         if (!(std::isfinite(v) && v > 0 && v <= 1e12)) return "is out of range";
         s.output.trajectory_every = v;
         return "";
@@ -674,6 +682,15 @@ Scene build(toml::table table, const std::string& origin,
                              " must be > 0 for render.schedule = \"log\"");
   if (s.render.overlay.plot_time_axis == TimeAxis::kLog && !(s.render.overlay.plot_t_min > 0))
     fail("overlay.plot_t_min", "overlay.plot_t_min must be > 0 for overlay.time_axis = \"log\"");
+  // The step counter is exact up to 2^53 steps.
+  const double equilibration =
+      s.sim.start.state == StartState::kOrdered ? s.sim.start.equilibration : 0.0;
+  const double steps = (s.run.duration + equilibration) / s.sim.integrator.dt;
+  if (steps > 9007199254740992.0)
+    fail("run.duration", "run.duration = " + format_number(s.run.duration) +
+                             (equilibration > 0 ? " (plus start.equilibration)" : "") + " is " +
+                             format_number(steps) + " steps of integrator.dt = " +
+                             format_number(s.sim.integrator.dt) + " (allowed: at most 2^53)");
   return s;
 }
 
@@ -724,6 +741,42 @@ Scene load_scene_onto(const std::string& base_toml, const std::string& base_orig
   Scene s = build(std::move(table), origin, overrides);
   s.name = std::filesystem::path(path.empty() ? base_origin : path).stem().string();
   return s;
+}
+
+void check_fits_in_memory(const Scene& scene, bool renders) {
+  const double sim = estimated_bytes(scene.sim);
+  double frames = 0;
+  if (renders) {
+    // Frames in flight (queues of the render, encode and PNG threads, llvmpipe's buffers)
+    // and the trails (positions per sample, the geometry built from them).
+    const double pixels = static_cast<double>(scene.render.width) * scene.render.height;
+    frames = pixels * 4 * 16 +
+             static_cast<double>(scene.sim.model.agents) * scene.frames.trail_samples * 4 * 3 * 4;
+  }
+  const double have =
+      static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
+  if (!(have > 0) || sim + frames <= have) return;
+  auto gib = [](double b) {
+    return format_number(std::round(b / 1073741824.0 * 10) / 10) + " GiB";
+  };
+  std::string why;
+  if (frames > sim)
+    why = "frames of render.width x render.height = " + std::to_string(scene.render.width) + "x" +
+          std::to_string(scene.render.height) +
+          " and trails of render.trail_samples = " + std::to_string(scene.frames.trail_samples) +
+          " for model.agents = " + std::to_string(scene.sim.model.agents);
+  else if (listed_partners(scene.sim) * 8 > 400)
+    why = "model.agents = " + std::to_string(scene.sim.model.agents) + " with " +
+          format_number(std::round(listed_partners(scene.sim))) +
+          " neighbours each within model.cutoff = " + format_number(scene.sim.model.cutoff) +
+          " in model.box = " + format_number(scene.sim.model.box);
+  else
+    why = "model.agents = " + std::to_string(scene.sim.model.agents) +
+          (scene.sim.model.delay > 0
+               ? " and the force history of model.delay = " + format_number(scene.sim.model.delay)
+               : std::string());
+  throw SceneError(scene.file + ": the job needs about " + gib(sim + frames) + " (" + why +
+                   "), more than this machine's " + gib(have) + " of memory");
 }
 
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
@@ -825,6 +878,12 @@ std::string resolved_toml(const Scene& scene) {
     }
   }
   return s.str();
+}
+
+std::vector<std::string> scene_key_names() {
+  std::vector<std::string> names;
+  for (const Key& k : keys()) names.push_back(k.name);
+  return names;
 }
 
 std::string describe_keys() {

@@ -80,6 +80,11 @@ struct Scene {
 /// when it is not valid TOML). Throws SceneError.
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {});
 
+/// Throws SceneError, with the estimate and the keys that drive it, when a job of `scene`
+/// would not fit in this machine's memory (`renders`: with frames and trails). Called before
+/// anything starts.
+void check_fits_in_memory(const Scene& scene, bool renders);
+
 /// A scene on top of another: `base_toml` (a resolved scene, e.g. the one a trajectory file
 /// stores; errors name `base_origin`), then the keys of the scene file `path` (none if
 /// empty), then `overrides`. The name is the stem of `path`, else of `base_origin`.
@@ -102,5 +107,8 @@ std::string shortest_float_text(double v);
 
 /// All keys, their defaults, ranges and docs, one per line, for `floc keys`.
 std::string describe_keys();
+
+/// The names of all keys ("model.agents", ...), in `floc keys` order.
+std::vector<std::string> scene_key_names();
 
 }  // namespace floc

@@ -22,7 +22,7 @@ void NeighborList::configure(int agents, double box, double cutoff, double skin)
   skin_ = skin;
   reach_ = cutoff + skin;
   // Cells of side >= reach: an agent's partners lie in its own or the 26 adjacent cells.
-  cells_per_side_ = std::max(1, static_cast<int>(std::floor(box / reach_)));
+  cells_per_side_ = std::max(1, static_cast<int>(std::floor(std::min(box / reach_, 1e6))));
   // Cap the grid so tiny cutoffs in huge boxes do not allocate billions of empty cells.
   const int max_side = std::max(1, static_cast<int>(std::cbrt(8.0 * agents)) + 1);
   cells_per_side_ = std::min(cells_per_side_, std::max(max_side, 3));
@@ -56,8 +56,9 @@ void NeighborList::configure(int agents, double box, double cutoff, double skin)
   row_count_.assign(static_cast<std::size_t>(agents), 0);
   // A first guess of the row length: the mean count in a sphere of radius reach, doubled.
   const double pi = 3.14159265358979323846;
-  const double mean = agents * 4.0 / 3.0 * pi * reach_ * reach_ * reach_ / (box * box * box);
-  capacity_ = std::min(agents, static_cast<int>(mean) + 16);
+  const double ratio = std::min(1.0, reach_ / box);  // all pairs once reach >= L
+  const double mean = agents * 4.0 / 3.0 * pi * ratio * ratio * ratio;
+  capacity_ = static_cast<int>(std::min(static_cast<double>(agents), mean + 16));
   rows_.assign(static_cast<std::size_t>(agents) * static_cast<std::size_t>(capacity_ + kSpill), 0);
 }
 

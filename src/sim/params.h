@@ -57,6 +57,13 @@ int delay_steps(const SimConfig& config);
 /// Throws std::invalid_argument naming the first parameter out of its allowed range.
 void validate(const SimConfig& config);
 
+/// The mean number of partners within the neighbour list's reach of an agent (0 without a
+/// cutoff).
+double listed_partners(const SimConfig& config);
+/// An estimate of the memory a Simulation of `config` takes (bytes), for refusing jobs that
+/// cannot fit before they start.
+double estimated_bytes(const SimConfig& config);
+
 const char* to_string(NoiseConvention c);
 const char* to_string(Method m);
 const char* to_string(StartState s);

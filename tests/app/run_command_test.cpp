@@ -4,6 +4,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <thread>
 
@@ -102,6 +103,15 @@ TEST(RunCommand, BadInputWritesNothing) {
   r = floc("run " + test::scene_path("paper-n200.toml") + " --threads 0");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.out.find("--threads"), std::string::npos) << r.out;
+  // Jobs beyond this machine's memory or the step counter: refused up front, one line.
+  for (const std::string sets :
+       {"--set model.agents=10000000 --set model.cutoff=1e9",
+        "--set run.duration=1e12 --set integrator.dt=1e-5", "--set model.box=1e-320"}) {
+    r = floc("run " + test::scene_path("paper-n200.toml") + " -o " + dir.string() + " " + sets);
+    EXPECT_EQ(r.code, 2) << sets << ": " << r.out;
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+    EXPECT_FALSE(fs::exists(dir)) << sets;
+  }
 }
 
 TEST(RunCommand, UnwritableOutputDirectory) {
