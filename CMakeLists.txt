@@ -14,6 +14,7 @@ option(FLOC_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(FLOC_WERROR "Treat warnings as errors" OFF)
 option(FLOC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FLOC_TSAN "Build with ThreadSanitizer" OFF)
+option(FLOC_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; scripts/fuzz)" OFF)
 # The baseline every floc binary needs. The hot loops also come compiled for AVX2 and
 # AVX-512 and are picked at run time (src/sim/simd.h), so the default runs on any x86-64 CPU
 # since 2009 at full speed; FLOC_ARCH=native builds for this CPU only. Results do not depend
@@ -83,6 +84,11 @@ if(FLOC_TSAN)
   target_compile_options(floc_flags INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
   target_link_options(floc_flags INTERFACE -fsanitize=thread)
 endif()
+if(FLOC_FUZZ)  # every library instrumented for libFuzzer's coverage, ASan and UBSan
+  target_compile_options(floc_flags INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                                              -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(floc_flags INTERFACE -fsanitize=address,undefined)
+endif()
 
 # --- floc_sim: the model. No GL, no files, no threads of its own (OpenMP loops only).
 # The kernels of each SIMD target are compiled with that target's flags; simd.cpp picks.
@@ -148,6 +154,9 @@ if(FLOC_BUILD_TESTS)
 endif()
 if(FLOC_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(FLOC_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # --- install: the command, and what it reads at run time, under the prefix (an installed

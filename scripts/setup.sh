@@ -17,7 +17,7 @@ PACKAGES=(
 )
 
 # The clang preset (CI builds with both compilers) needs Debian's clang and its OpenMP.
-if [ "$PRESET" = clang ]; then PACKAGES+=(clang libomp-dev); fi
+if [ "$PRESET" = clang ] || [ "$PRESET" = fuzz ]; then PACKAGES+=(clang libomp-dev); fi
 # The test suite runs floc on emulated older CPUs and the simulation cross-built for aarch64.
 if [ "$PRESET" != release ]; then PACKAGES+=(qemu-user g++-aarch64-linux-gnu); fi
 

@@ -47,3 +47,23 @@ if(FLOC_X86 AND FLOC_ARCH STREQUAL "x86-64-v2")
   set_tests_properties(Portability.QemuHaswellAndNehalemGiveTheSameNumbers PROPERTIES
                        LABELS portability TIMEOUT 300)
 endif()
+
+# The fuzz targets' seed corpora and past findings, replayed (tests/fuzz; scripts/fuzz fuzzes).
+set(FLOC_FUZZ_DIR ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
+add_executable(replay_scene ${FLOC_FUZZ_DIR}/fuzz_scene.cpp ${FLOC_FUZZ_DIR}/replay_main.cpp)
+target_link_libraries(replay_scene PRIVATE floc_scene)
+foreach(format scene xyz lammps h5md)
+  if(NOT format STREQUAL scene)
+    add_executable(replay_${format} ${FLOC_FUZZ_DIR}/fuzz_trajectory.cpp
+                                    ${FLOC_FUZZ_DIR}/replay_main.cpp)
+    target_compile_definitions(replay_${format} PRIVATE FLOC_FUZZ_FORMAT="${format}")
+    target_link_libraries(replay_${format} PRIVATE floc_io)
+  endif()
+  add_test(NAME FuzzReplay.${format}
+           COMMAND replay_${format} ${FLOC_FUZZ_DIR}/corpus/${format}
+                   ${FLOC_FUZZ_DIR}/regressions/${format})
+  set_tests_properties(FuzzReplay.${format} PROPERTIES LABELS fuzz)
+endforeach()
+target_compile_definitions(replay_h5md PRIVATE FLOC_FUZZ_H5MD=1)
+target_include_directories(replay_h5md PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(replay_h5md PRIVATE ${HDF5_C_LIBRARIES})

@@ -7,12 +7,14 @@
 #include <stdexcept>
 #include <string>
 
+#include "util/one_line.h"
+
 namespace floc {
 
 /// A checkpoint that cannot be read; what() is one line naming the file.
 class CheckpointError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit CheckpointError(const std::string& what) : std::runtime_error(one_line(what)) {}
 };
 
 using CheckpointSections = std::map<std::string, std::string>;

@@ -11,13 +11,14 @@
 #include <vector>
 
 #include "sim/state.h"
+#include "util/one_line.h"
 
 namespace floc {
 
 /// A file that cannot be read as a trajectory. what() is one line: "FILE: frame K: what".
 class TrajectoryError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit TrajectoryError(const std::string& what) : std::runtime_error(one_line(what)) {}
 };
 
 /// One stored state, agents in id order.

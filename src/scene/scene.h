@@ -10,13 +10,14 @@
 
 #include "render/render_settings.h"
 #include "sim/params.h"
+#include "util/one_line.h"
 
 namespace floc {
 
 /// A scene that cannot be used; what() is one line "FILE:LINE: what is wrong (allowed: ...)".
 class SceneError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit SceneError(const std::string& what) : std::runtime_error(one_line(what)) {}
 };
 
 /// How long to run and how often to log.
