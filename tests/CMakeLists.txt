@@ -67,3 +67,11 @@ endforeach()
 target_compile_definitions(replay_h5md PRIVATE FLOC_FUZZ_H5MD=1)
 target_include_directories(replay_h5md PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(replay_h5md PRIVATE ${HDF5_C_LIBRARIES})
+
+# Write failures (ulimit -f: EFBIG, the path of a full disk) in the movie, PNG frames, a
+# trajectory and a resume: exit 1, one line naming the file, the checkpoint intact. EGL.
+add_test(NAME FaultGLTest.WriteFailuresStopCleanlyAndKeepTheCheckpoint
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/faults/fault_test.sh $<TARGET_FILE:floc>
+                 ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-scratch/faults)
+set_tests_properties(FaultGLTest.WriteFailuresStopCleanlyAndKeepTheCheckpoint PROPERTIES
+                     LABELS gl TIMEOUT 300)

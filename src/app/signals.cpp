@@ -27,6 +27,9 @@ extern "C" void on_stop_signal(int signal) {
 void install_stop_handlers() {
   std::signal(SIGINT, on_stop_signal);
   std::signal(SIGTERM, on_stop_signal);
+  // A file-size limit (ulimit -f) would kill the process mid-write; ignored, the write
+  // fails with EFBIG instead and the job stops with an error naming the file.
+  std::signal(SIGXFSZ, SIG_IGN);
 }
 
 bool stop_requested() {

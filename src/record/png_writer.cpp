@@ -77,6 +77,7 @@ void write_png(const std::string& path, int width, int height, const std::uint8_
   const std::size_t row_bytes = static_cast<std::size_t>(width) * 4;
   std::vector<std::uint8_t> row(row_bytes + 1), out(1 << 18);
   bool ok = true;
+  int write_errno = 0;  // the errno of the first failed write (EFBIG, ENOSPC, ...)
   auto drain = [&](int flush) {
     do {
       z.next_out = out.data();
@@ -84,7 +85,11 @@ void write_png(const std::string& path, int width, int height, const std::uint8_
       const int r = deflate(&z, flush);
       if (r == Z_STREAM_ERROR) return false;
       const std::size_t have = out.size() - z.avail_out;
-      if (have > 0 && !write_chunk(file, "IDAT", out.data(), have)) return false;
+      errno = 0;
+      if (have > 0 && !write_chunk(file, "IDAT", out.data(), have)) {
+        write_errno = errno;
+        return false;
+      }
     } while (z.avail_out == 0);
     return true;
   };
@@ -99,10 +104,14 @@ void write_png(const std::string& path, int width, int height, const std::uint8_
     z.avail_in = static_cast<uInt>(row.size());
     ok = drain(Z_NO_FLUSH);
   }
+  ok = ok && drain(Z_FINISH);
   errno = 0;
-  ok = ok && drain(Z_FINISH) && write_chunk(file, "IEND", nullptr, 0);
+  if (ok && !write_chunk(file, "IEND", nullptr, 0)) {
+    write_errno = errno;
+    ok = false;
+  }
   deflateEnd(&z);
-  if (!ok) throw fail("cannot write " + part, errno != 0 ? errno : EIO);
+  if (!ok) throw fail("cannot write " + part, write_errno != 0 ? write_errno : EIO);
   errno = 0;
   const int close_result = std::fclose(file);
   if (close_result != 0) {

@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# Faults while writing: a file-size limit (ulimit -f, which floc meets as EFBIG, the same
+# path as a full disk) while writing the movie, PNG frames, a trajectory, and while
+# resuming from a checkpoint. Each must stop with exit 1 and one error line naming the file,
+# run.json saying "failed", no output under its final name (only .part), and the last good
+# checkpoint intact: a resume without the limit then finishes the job.
+#   tests/faults/fault_test.sh FLOC_EXE SOURCE_DIR SCRATCH_DIR
+set -uo pipefail
+floc="$1"; src="$2"; out="$3"
+rm -rf "$out"; mkdir -p "$out"
+scene="$src/scenes/paper-n200.toml"
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+
+# expect_write_failure NAME LIMIT_KB FINAL_FILE ARGS...: runs floc ARGS under ulimit -f.
+expect_write_failure() {
+  local name="$1" limit="$2" final="$3"; shift 3
+  local dir="$out/$name"
+  (ulimit -f "$limit"; exec "$floc" "$@" -q -o "$dir") >"$out/$name.out" 2>&1
+  local rc=$?
+  [ "$rc" = 1 ] || fail "$name: exit $rc, expected 1 ($(cat "$out/$name.out"))"
+  [ "$(wc -l <"$out/$name.out")" = 1 ] || fail "$name: not one line: $(cat "$out/$name.out")"
+  grep -q "File too large" "$out/$name.out" || fail "$name: the reason is missing: $(cat "$out/$name.out")"
+  grep -q "$(basename "$final")" "$out/$name.out" || fail "$name: the file is not named: $(cat "$out/$name.out")"
+  grep -q '"status": "failed"' "$dir/run.json" || fail "$name: run.json does not say failed"
+  [ ! -e "$dir/$final" ] || fail "$name: $final exists under its final name"
+  echo "ok: $name: $(cat "$out/$name.out")"
+}
+
+small=(--set render.width=320 --set render.height=240 --set run.duration=20)
+expect_write_failure movie 50 movie.mp4 render "$scene" "${small[@]}" --set render.frames=60
+expect_write_failure png 20 frames/frame_000000.png render "$scene" --set render.width=640 \
+  --set render.height=480 --set run.duration=20 --set render.frames=10 --set output.png=true \
+  --set 'output.movie=""'
+expect_write_failure trajectory 200 t.xyz run "$scene" --set run.duration=200 \
+  --set 'output.trajectory="t.xyz"' --set output.trajectory_every=0.01
+
+# The checkpoint survives a failed resume: stop a run (SIGINT: checkpoint), resume it under
+# a limit its trajectory outgrows, then resume it without one.
+dir="$out/resume"
+"$floc" run "$scene" -q -o "$dir" --set run.duration=3000 --set 'output.trajectory="t.xyz"' \
+  --set output.trajectory_every=0.05 2>"$out/stop.out" &
+pid=$!
+sleep 1.5
+kill -INT "$pid"; wait "$pid"
+[ -s "$dir/checkpoint.floc" ] || fail "resume: no checkpoint after SIGINT"
+cp "$dir/checkpoint.floc" "$out/checkpoint.before"
+size_kb=$(( $(stat -c %s "$dir/t.xyz.part") / 1024 + 64 ))
+(ulimit -f "$size_kb"; exec "$floc" run --resume "$dir" -q) >"$out/resume.out" 2>&1
+rc=$?
+[ "$rc" = 1 ] || fail "resume under the limit: exit $rc ($(cat "$out/resume.out"))"
+grep -q "File too large" "$out/resume.out" || fail "resume: $(cat "$out/resume.out")"
+cmp -s "$dir/checkpoint.floc" "$out/checkpoint.before" || fail "resume: the checkpoint changed"
+[ ! -e "$dir/t.xyz" ] || fail "resume: t.xyz exists under its final name"
+"$floc" run --resume "$dir" -q >"$out/resume2.out" 2>&1 || fail "resume without the limit: $(cat "$out/resume2.out")"
+[ -s "$dir/t.xyz" ] && [ -s "$dir/efficiency.tsv" ] || fail "resume without the limit: outputs missing"
+echo "ok: resume: $(cat "$out/resume.out"); the checkpoint intact, and the job then finished"
+exit $((failures > 0))
