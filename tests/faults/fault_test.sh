@@ -3,7 +3,8 @@
 # path as a full disk) while writing the movie, PNG frames, a trajectory, and while
 # resuming from a checkpoint. Each must stop with exit 1 and one error line naming the file,
 # run.json saying "failed", no output under its final name (only .part), and the last good
-# checkpoint intact: a resume without the limit then finishes the job.
+# checkpoint intact: a resume without the limit then finishes the job. Last, the output
+# directory removed while a job writes into it.
 #   tests/faults/fault_test.sh FLOC_EXE SOURCE_DIR SCRATCH_DIR
 set -uo pipefail
 floc="$1"; src="$2"; out="$3"
@@ -55,4 +56,17 @@ cmp -s "$dir/checkpoint.floc" "$out/checkpoint.before" || fail "resume: the chec
 "$floc" run --resume "$dir" -q >"$out/resume2.out" 2>&1 || fail "resume without the limit: $(cat "$out/resume2.out")"
 [ -s "$dir/t.xyz" ] && [ -s "$dir/efficiency.tsv" ] || fail "resume without the limit: outputs missing"
 echo "ok: resume: $(cat "$out/resume.out"); the checkpoint intact, and the job then finished"
+# The output directory removed mid-run: exit 1, one line naming a file in it.
+dir="$out/removed"
+"$floc" run "$scene" -q -o "$dir" --set run.duration=3000 --set 'output.trajectory="t.xyz"' \
+  --set output.trajectory_every=0.05 >"$out/removed.out" 2>&1 &
+pid=$!
+sleep 1.5
+rm -rf "$dir"
+wait "$pid"
+rc=$?
+[ "$rc" = 1 ] || fail "removed directory: exit $rc ($(cat "$out/removed.out"))"
+[ "$(wc -l <"$out/removed.out")" = 1 ] && grep -q "$dir/" "$out/removed.out" \
+  || fail "removed directory: $(cat "$out/removed.out")"
+echo "ok: removed directory: $(cat "$out/removed.out")"
 exit $((failures > 0))
