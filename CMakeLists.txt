@@ -83,6 +83,8 @@ endif()
 if(FLOC_TSAN)
   target_compile_options(floc_flags INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
   target_link_options(floc_flags INTERFACE -fsanitize=thread)
+  # target_clones resolvers run before ThreadSanitizer is initialised and crash there.
+  target_compile_definitions(floc_flags INTERFACE FLOC_NO_TARGET_CLONES)
 endif()
 if(FLOC_FUZZ)  # every library instrumented for libFuzzer's coverage, ASan and UBSan
   target_compile_options(floc_flags INTERFACE -fsanitize=fuzzer-no-link,address,undefined

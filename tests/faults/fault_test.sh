@@ -39,8 +39,8 @@ expect_write_failure trajectory 200 t.xyz run "$scene" --set run.duration=200 \
 # The checkpoint survives a failed resume: stop a run (SIGINT: checkpoint), resume it under
 # a limit its trajectory outgrows, then resume it without one.
 dir="$out/resume"
-"$floc" run "$scene" -q -o "$dir" --set run.duration=3000 --set 'output.trajectory="t.xyz"' \
-  --set output.trajectory_every=0.05 2>"$out/stop.out" &
+"$floc" run "$scene" -q -o "$dir" --set run.duration=600 --set 'output.trajectory="t.xyz"' \
+  --set output.trajectory_every=0.5 2>"$out/stop.out" &
 pid=$!
 sleep 1.5
 kill -INT "$pid"; wait "$pid"
@@ -58,8 +58,8 @@ cmp -s "$dir/checkpoint.floc" "$out/checkpoint.before" || fail "resume: the chec
 echo "ok: resume: $(cat "$out/resume.out"); the checkpoint intact, and the job then finished"
 # The output directory removed mid-run: exit 1, one line naming a file in it.
 dir="$out/removed"
-"$floc" run "$scene" -q -o "$dir" --set run.duration=3000 --set 'output.trajectory="t.xyz"' \
-  --set output.trajectory_every=0.05 >"$out/removed.out" 2>&1 &
+"$floc" run "$scene" -q -o "$dir" --set run.duration=600 --set 'output.trajectory="t.xyz"' \
+  --set output.trajectory_every=0.5 >"$out/removed.out" 2>&1 &
 pid=$!
 sleep 1.5
 rm -rf "$dir"
