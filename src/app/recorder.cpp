@@ -1,6 +1,7 @@
 #include "app/recorder.h"
 
 #include <condition_variable>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <filesystem>
@@ -245,12 +246,19 @@ struct Recorder::Impl {
   }
 
   void encode_loop() {
+    // A test hook: FLOC_TEST_ENCODER_FAILS_AT=K makes the encoder fail at frame K, as a
+    // failing encoder would (tests/app/render_command_test.cpp).
+    const char* fail_env = std::getenv("FLOC_TEST_ENCODER_FAILS_AT");
+    const long fail_at = fail_env != nullptr ? std::atol(fail_env) : -1;
     try {
       while (auto p = pixels.pop()) {
         if (p->empty()) {
           checkpoint_here();
           continue;
         }
+        if (encoder && encoded == fail_at)
+          throw std::runtime_error("mp4 " + movie_path() + ": the encoder failed at frame " +
+                                   std::to_string(encoded) + " (FLOC_TEST_ENCODER_FAILS_AT)");
         if (encoder) encoder->add_frame_rgba(p->data(), width * 4, false);
         if (!snapshot.empty()) write_png(snapshot, width, height, p->data(), false);
         if (scene.output.still) {
@@ -410,8 +418,21 @@ void Recorder::finish(JobEnd end) {
   Impl& m = *impl_;
   m.join();
   m.finished = true;
-  if (std::exception_ptr e = m.error.get()) std::rethrow_exception(e);
   const OutputSettings& out = m.scene.output;
+  if (std::exception_ptr e = m.error.get()) {
+    // A stage failed (the encoder, a frame's render or PNG): the frames encoded so far are
+    // kept as the partial movie, playable, when the encoder can still finish it; the error
+    // then ends the job (run.json names the movie and the error).
+    m.complete = false;
+    try {
+      if (m.encoder && m.encoder->frames_written() > 0 && m.segments == 0) {
+        m.encoder->finish_as(m.dir + "/" + partial_name(out.movie));
+        m.movie_file = m.encoder->path();
+      }
+    } catch (...) {
+    }
+    std::rethrow_exception(e);
+  }
   m.complete = end == JobEnd::kComplete;
   if (m.encoder) {
     const bool current = m.encoder->frames_written() > 0;

@@ -2,8 +2,10 @@
 // (llvmpipe is enough); `ctest -E GLTest` skips them on machines without it.
 
 #include <gtest/gtest.h>
+
 #include <signal.h>
 #include <unistd.h>
+#include <algorithm>
 
 #include <chrono>
 #include <thread>
@@ -75,6 +77,25 @@ TEST(RenderGLTest, UnwritableOutputDirectory) {
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.out.rfind("floc: cannot create output directory /proc/floc-no: ", 0), 0u) << r.out;
   EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+}
+
+// The encoder failing mid-movie (a test hook makes it fail at frame 7 of 12): exit 1, one line
+// naming the movie; the 7 frames before it kept as a playable partial movie, run.json saying
+// the job failed, why, and which movie it left; nothing under the final name.
+TEST(RenderGLTest, EncoderFailingMidMovieKeepsThePlayableFramesSoFar) {
+  const auto dir = test::scratch("render-encoder-fails");
+  const auto r = test::floc_env(
+      "FLOC_TEST_ENCODER_FAILS_AT=7",
+      "render " + test::scene_path("paper-n200.toml") + " -o " + dir.string() + kSmall);
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("the encoder failed at frame 7"), std::string::npos) << r.out;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+  EXPECT_EQ(test::movie_frames(dir / "movie.partial.mp4"), 7);
+  EXPECT_FALSE(fs::exists(dir / "movie.mp4"));
+  const std::string json = test::read_text(dir / "run.json");
+  EXPECT_NE(json.find("\"status\": \"failed\""), std::string::npos) << json;
+  EXPECT_NE(json.find("the encoder failed at frame 7"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"movie\": \"movie.partial.mp4\""), std::string::npos) << json;
 }
 
 }  // namespace

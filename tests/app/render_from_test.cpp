@@ -1,10 +1,6 @@
 // `floc render --from TRAJ` and output.trajectory end to end, through the real binary.
 // Suites named *GLTest need EGL (llvmpipe is enough).
 
-extern "C" {
-#include <libavformat/avformat.h>
-}
-
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
@@ -19,6 +15,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::floc;
+using test::movie_frames;
 
 const std::string kSmall =
     " --set render.width=320 --set render.height=240 --set render.frames=12"
@@ -26,25 +23,6 @@ const std::string kSmall =
 
 int lines(const std::string& s) {
   return static_cast<int>(std::count(s.begin(), s.end(), '\n'));
-}
-
-// Video packets in an MP4 (one per frame for H.264), or -1 if it does not open.
-int movie_frames(const fs::path& p) {
-  AVFormatContext* f = nullptr;
-  if (avformat_open_input(&f, p.c_str(), nullptr, nullptr) < 0) return -1;
-  int frames = -1;
-  if (avformat_find_stream_info(f, nullptr) >= 0) {
-    const int video = av_find_best_stream(f, AVMEDIA_TYPE_VIDEO, -1, -1, nullptr, 0);
-    AVPacket* pkt = av_packet_alloc();
-    frames = 0;
-    while (av_read_frame(f, pkt) >= 0) {
-      frames += pkt->stream_index == video;
-      av_packet_unref(pkt);
-    }
-    av_packet_free(&pkt);
-  }
-  avformat_close_input(&f);
-  return frames;
 }
 
 // The acceptance test of the trajectory round trip: a file written with
