@@ -419,39 +419,35 @@ void Recorder::finish(JobEnd end) {
   m.join();
   m.finished = true;
   const OutputSettings& out = m.scene.output;
-  if (std::exception_ptr e = m.error.get()) {
-    // A stage failed (the encoder, a frame's render or PNG): the frames encoded so far are
-    // kept as the partial movie, playable, when the encoder can still finish it; the error
-    // then ends the job (run.json names the movie and the error).
-    m.complete = false;
-    try {
-      if (m.encoder && m.encoder->frames_written() > 0 && m.segments == 0) {
-        m.encoder->finish_as(m.dir + "/" + partial_name(out.movie));
-        m.movie_file = m.encoder->path();
+  // A failed stage (the encoder, a frame's render or PNG) ends the job like any incomplete
+  // one: the frames encoded so far are kept as the partial movie, playable, when the encoder
+  // can still finish it; then the error ends the job (run.json names the movie and the error).
+  const std::exception_ptr failed = m.error.get();
+  m.complete = !failed && end == JobEnd::kComplete;
+  try {
+    if (m.encoder) {
+      const bool current = m.encoder->frames_written() > 0;
+      const std::string movie = m.complete ? m.movie_path() : m.dir + "/" + partial_name(out.movie);
+      if (m.segments == 0) {
+        // No checkpoint cut the movie: it is finished in one piece.
+        if (current) {
+          m.encoder->finish_as(movie);
+          m.movie_file = m.encoder->path();
+        }
+      } else {
+        // Segments: the last one, then all of them joined (kept for a resume if incomplete).
+        int count = m.segments;
+        if (current) m.encoder->finish_as(m.segment(count++));
+        m.encoder.reset();
+        concat_mp4(m.segment_list(count), movie);
+        m.movie_file = movie;
+        m.segments = count;  // kept until commit(): a crash before the job ends resumes
       }
-    } catch (...) {
     }
-    std::rethrow_exception(e);
+  } catch (...) {
+    if (!failed) throw;  // after a failed stage, its error is the one reported
   }
-  m.complete = end == JobEnd::kComplete;
-  if (m.encoder) {
-    const bool current = m.encoder->frames_written() > 0;
-    if (m.segments == 0) {
-      // No checkpoint cut the movie: it is finished in one piece.
-      if (current) {
-        m.encoder->finish_as(m.complete ? m.movie_path() : m.dir + "/" + partial_name(out.movie));
-        m.movie_file = m.encoder->path();
-      }
-    } else {
-      // Segments: the last one, then all of them joined (kept for a resume if incomplete).
-      int count = m.segments;
-      if (current) m.encoder->finish_as(m.segment(count++));
-      m.encoder.reset();
-      m.movie_file = m.complete ? m.movie_path() : m.dir + "/" + partial_name(out.movie);
-      concat_mp4(m.segment_list(count), m.movie_file);
-      m.segments = count;  // kept until commit(): a crash before the job ends resumes
-    }
-  }
+  if (failed) std::rethrow_exception(failed);
   if (m.complete && !out.movie.empty())
     std::remove((m.dir + "/" + partial_name(out.movie)).c_str());
   if (m.complete && out.still && m.encoded > 0)
