@@ -744,7 +744,7 @@ Scene load_scene_onto(const std::string& base_toml, const std::string& base_orig
 }
 
 void check_fits_in_memory(const Scene& scene, bool renders) {
-  const double sim = estimated_bytes(scene.sim);
+  const MemoryEstimate sim = estimate_memory(scene.sim);
   double frames = 0;
   if (renders) {
     // Frames in flight (queues of the render, encode and PNG threads, llvmpipe's buffers)
@@ -755,27 +755,27 @@ void check_fits_in_memory(const Scene& scene, bool renders) {
   }
   const double have =
       static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
-  if (!(have > 0) || sim + frames <= have) return;
+  const double need = sim.total() + frames;
+  if (!(have > 0) || need <= have) return;
   auto gib = [](double b) {
     return format_number(std::round(b / 1073741824.0 * 10) / 10) + " GiB";
   };
-  std::string why;
-  if (frames > sim)
+  // The keys behind the largest part.
+  const std::string agents = "model.agents = " + std::to_string(scene.sim.model.agents);
+  std::string why = agents;
+  if (frames >= std::max({sim.agents, sim.history, sim.neighbors}))
     why = "frames of render.width x render.height = " + std::to_string(scene.render.width) + "x" +
           std::to_string(scene.render.height) +
           " and trails of render.trail_samples = " + std::to_string(scene.frames.trail_samples) +
-          " for model.agents = " + std::to_string(scene.sim.model.agents);
-  else if (listed_partners(scene.sim) * 8 > 400)
-    why = "model.agents = " + std::to_string(scene.sim.model.agents) + " with " +
-          format_number(std::round(listed_partners(scene.sim))) +
+          " for " + agents;
+  else if (sim.neighbors >= std::max(sim.agents, sim.history))
+    why = agents + " with " + format_number(std::round(sim.partners)) +
           " neighbours each within model.cutoff = " + format_number(scene.sim.model.cutoff) +
           " in model.box = " + format_number(scene.sim.model.box);
-  else
-    why = "model.agents = " + std::to_string(scene.sim.model.agents) +
-          (scene.sim.model.delay > 0
-               ? " and the force history of model.delay = " + format_number(scene.sim.model.delay)
-               : std::string());
-  throw SceneError(scene.file + ": the job needs about " + gib(sim + frames) + " (" + why +
+  else if (sim.history >= sim.agents)
+    why =
+        agents + " and the force history of model.delay = " + format_number(scene.sim.model.delay);
+  throw SceneError(scene.file + ": the job needs about " + gib(need) + " (" + why +
                    "), more than this machine's " + gib(have) + " of memory");
 }
 

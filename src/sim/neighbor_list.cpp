@@ -16,6 +16,12 @@ namespace floc {
 // Entries past the end of the arrays that the cell scan reads (it copies 8 at a time).
 constexpr int kReadPast = 8;
 
+double mean_within_reach(int agents, double box, double reach) {
+  const double pi = 3.14159265358979323846;
+  const double ratio = std::min(1.0, reach / box);
+  return agents * 4.0 / 3.0 * pi * ratio * ratio * ratio;
+}
+
 void NeighborList::configure(int agents, double box, double cutoff, double skin) {
   agents_ = agents;
   box_ = box;
@@ -55,10 +61,8 @@ void NeighborList::configure(int agents, double box, double cutoff, double skin)
   cell_agents_.assign(static_cast<std::size_t>(agents + kReadPast), 0);
   row_count_.assign(static_cast<std::size_t>(agents), 0);
   // A first guess of the row length: the mean count in a sphere of radius reach, doubled.
-  const double pi = 3.14159265358979323846;
-  const double ratio = std::min(1.0, reach_ / box);  // all pairs once reach >= L
-  const double mean = agents * 4.0 / 3.0 * pi * ratio * ratio * ratio;
-  capacity_ = static_cast<int>(std::min(static_cast<double>(agents), mean + 16));
+  capacity_ = static_cast<int>(
+      std::min(static_cast<double>(agents), mean_within_reach(agents, box, reach_) + 16));
   rows_.assign(static_cast<std::size_t>(agents) * static_cast<std::size_t>(capacity_ + kSpill), 0);
 }
 
@@ -107,7 +111,7 @@ void NeighborList::build(const Vec3Array& p, bool threaded) {
   for (int c = 0; c < cells; ++c)
     most = std::max(most, cell_start_[static_cast<std::size_t>(c) + 1] -
                               cell_start_[static_cast<std::size_t>(c)]);
-  const auto room = static_cast<std::size_t>(stencil_) * static_cast<std::size_t>(most) + 8;
+  const auto room = static_cast<std::size_t>(stencil_) * static_cast<std::size_t>(most) + kReadPast;
   candidates_.resize(static_cast<std::size_t>(omp_get_max_threads()));
   for (Candidates& c : candidates_) c.resize(room);
   const SimdKernels& kernels = simd_kernels();

@@ -18,6 +18,16 @@
 
 namespace floc {
 
+/// The skin Simulation gives its list: a tenth of R (rebuilds every ~R/(20 v0 dt) steps,
+/// few wasted pairs).
+inline double list_skin(double cutoff) {
+  return 0.1 * cutoff;
+}
+
+/// The mean number of `agents` (uniform in a cube of side `box`) within `reach` of a point,
+/// all of them once reach >= L: the first guess of a row's length, and the memory estimate.
+double mean_within_reach(int agents, double box, double reach);
+
 class NeighborList {
  public:
   /// Sets the geometry. `cutoff` > 0; the list holds pairs closer than cutoff + skin.
@@ -70,7 +80,7 @@ class NeighborList {
   std::vector<int> first_pair_;       // agents + 1
   bool slots_ = false;
   bool identity_order_ = false;
-  Vec3Array sorted_;  // build positions in cell (slot) order (+ 8 spare)
+  Vec3Array sorted_;                 // build positions in cell (slot) order (+ 8 spare)
   std::vector<int> cell_of_;         // agents
   std::vector<int> cell_start_;      // cells + 1, counting sort offsets
   std::vector<int> cell_agents_;     // agents (+ 8 spare), sorted by cell then index

@@ -1,5 +1,7 @@
 #include "sim/params.h"
 
+#include "sim/neighbor_list.h"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -84,25 +86,22 @@ void validate(const SimConfig& c) {
           c.start.min_distance, "0 <= min_distance");
 }
 
-double listed_partners(const SimConfig& c) {
+MemoryEstimate estimate_memory(const SimConfig& c) {
   const ModelParams& m = c.model;
-  if (m.cutoff == 0) return 0;
-  const double reach = 1.1 * m.cutoff;  // R + the list's skin R/10
-  const double pi = 3.14159265358979323846;
-  const double ratio = reach / m.box;  // finite: both within [1e-100, 1e100]
-  const double sphere = ratio > 1 ? 4.0 / 3.0 * pi : 4.0 / 3.0 * pi * ratio * ratio * ratio;
-  return std::min(static_cast<double>(m.agents) - 1, m.agents * sphere);
-}
-
-double estimated_bytes(const SimConfig& c) {
-  const double n = c.model.agents;
+  const double n = m.agents;
+  MemoryEstimate e;
+  // ~40 doubles an agent: positions, velocities, headings, midpoint state, sorting scratch,
+  // packed copies.
+  e.agents = n * 40 * 8;
   const double histories = c.integrator.method == Method::kMidpoint ? 2 : 1;
-  const double slots = std::round(c.model.delay / c.integrator.dt) + 1;
-  // Positions, velocities, headings, midpoint state, sorting scratch, packed copies: ~40
-  // doubles an agent; the force history; the list's rows (both halves' worth of room) and
-  // pairs (8 bytes each, half the partners), and a pair force buffer per block.
-  const double per_agent = 40 * 8 + histories * slots * 24 + listed_partners(c) * (4 + 4);
-  return n * per_agent;
+  e.history = n * histories * (std::round(m.delay / c.integrator.dt) + 1) * 24;
+  if (m.cutoff > 0) {
+    e.partners =
+        std::min(n - 1, mean_within_reach(m.agents, m.box, m.cutoff + list_skin(m.cutoff)));
+    // Each row's room (4 bytes a partner) and the pairs (8 bytes, half the partners).
+    e.neighbors = n * e.partners * (4 + 4);
+  }
+  return e;
 }
 
 const char* to_string(NoiseConvention c) {

@@ -57,12 +57,16 @@ int delay_steps(const SimConfig& config);
 /// Throws std::invalid_argument naming the first parameter out of its allowed range.
 void validate(const SimConfig& config);
 
-/// The mean number of partners within the neighbour list's reach of an agent (0 without a
-/// cutoff).
-double listed_partners(const SimConfig& config);
-/// An estimate of the memory a Simulation of `config` takes (bytes), for refusing jobs that
-/// cannot fit before they start.
-double estimated_bytes(const SimConfig& config);
+/// An estimate of the memory a Simulation of `config` takes, by part (bytes), for refusing
+/// jobs that cannot fit before they start.
+struct MemoryEstimate {
+  double agents = 0;     ///< positions, velocities, headings, midpoint state, packed copies
+  double history = 0;    ///< the force history of a delay
+  double neighbors = 0;  ///< the neighbour list's rows and pairs
+  double partners = 0;   ///< neighbours of an agent within the list's reach (0: no cutoff)
+  double total() const { return agents + history + neighbors; }
+};
+MemoryEstimate estimate_memory(const SimConfig& config);
 
 const char* to_string(NoiseConvention c);
 const char* to_string(Method m);

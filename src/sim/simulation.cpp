@@ -136,8 +136,7 @@ Simulation::Simulation(const SimConfig& config) : config_(config) {
   max_speed_ = m.speed;
   use_list_ = m.cutoff > 0;
   if (use_list_) {
-    // A skin of a tenth of R: rebuilds every ~R/(20 v0 dt) steps, few wasted pairs.
-    list_.configure(n, m.box, m.cutoff, 0.1 * m.cutoff);
+    list_.configure(n, m.box, m.cutoff, list_skin(m.cutoff));
   }
   displacement_bound_ = std::numeric_limits<double>::infinity();
   const int k = delay_steps(config_);
@@ -376,8 +375,12 @@ StepStatus Simulation::check_finite() const {
 
 namespace {
 
-ConstXyz cxyz(const Vec3Array& v) { return {v.x.data(), v.y.data(), v.z.data()}; }
-Xyz xyz(Vec3Array& v) { return {v.x.data(), v.y.data(), v.z.data()}; }
+ConstXyz cxyz(const Vec3Array& v) {
+  return {v.x.data(), v.y.data(), v.z.data()};
+}
+Xyz xyz(Vec3Array& v) {
+  return {v.x.data(), v.y.data(), v.z.data()};
+}
 
 // The update loops of a step over agents [i0, i1) (kernels.h).
 double midpoint_state(int i0, int i1, double h, double box, const Vec3Array& pos,
