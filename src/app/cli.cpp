@@ -10,8 +10,8 @@
 #include "app/run_info.h"
 #include "io/checkpoint.h"
 #include "io/trajectory.h"
-#include "sim/simd.h"
 #include "scene/scene.h"
+#include "sim/simd.h"
 #include "sim/simulation.h"
 
 namespace floc {

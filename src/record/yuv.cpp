@@ -40,7 +40,8 @@ inline std::uint32_t load(const std::uint8_t* p) {
   return w;
 }
 
-FLOC_ROW_CLONES void luma_row(const std::uint8_t* __restrict src, int width, std::uint8_t* __restrict y) {
+FLOC_ROW_CLONES void luma_row(const std::uint8_t* __restrict src, int width,
+                              std::uint8_t* __restrict y) {
   for (int x = 0; x < width; ++x) {
     const std::uint32_t w = load(src + 4 * x);
     const auto r = static_cast<std::int32_t>(w & 255),
@@ -51,8 +52,8 @@ FLOC_ROW_CLONES void luma_row(const std::uint8_t* __restrict src, int width, std
 }
 
 // Chroma of the 2x2 blocks of rows `a` and `b`, for the first `pairs` whole pairs.
-FLOC_ROW_CLONES void chroma_row(const std::uint8_t* __restrict a, const std::uint8_t* __restrict b, int pairs,
-                std::uint8_t* __restrict u, std::uint8_t* __restrict v) {
+FLOC_ROW_CLONES void chroma_row(const std::uint8_t* __restrict a, const std::uint8_t* __restrict b,
+                                int pairs, std::uint8_t* __restrict u, std::uint8_t* __restrict v) {
   for (int x = 0; x < pairs; ++x) {
     const std::uint32_t p0 = load(a + 8 * x), p1 = load(a + 8 * x + 4), p2 = load(b + 8 * x),
                         p3 = load(b + 8 * x + 4);

@@ -127,14 +127,12 @@ void plan_threaded_scatter(const NeighborList& list, int n, int threads, ForceSc
 void propel(const ModelParams& model, const Vec3Array& velocity, Vec3Array& heading,
             const NoiseDraw& noise, Vec3Array& out, int a0, int a1) {
   const double noise_scale = noise.magnitude / model.mass;
-  simd_kernels().propel(a0, a1, model.speed, 1.0 / model.relaxation_time,
-                        {velocity.x.data(), velocity.y.data(), velocity.z.data()},
-                        {heading.x.data(), heading.y.data(), heading.z.data()},
-                        {out.x.data(), out.y.data(), out.z.data()});
+  simd_kernels().propel(a0, a1, model.speed, 1.0 / model.relaxation_time, cxyz(velocity),
+                        xyz(heading), xyz(out));
+  if (noise_scale == 0) return;
   double* ax = out.x.data();
   double* ay = out.y.data();
   double* az = out.z.data();
-  if (noise_scale == 0) return;
   for (int i = a0; i < a1; ++i) {
     const int id = noise.ids != nullptr ? noise.ids[i] : i;
     const auto u =

@@ -17,6 +17,14 @@
 
 namespace floc {
 
+/// A Vec3Array's arrays, as the kernels take them.
+inline ConstXyz cxyz(const Vec3Array& v) {
+  return {v.x.data(), v.y.data(), v.z.data()};
+}
+inline Xyz xyz(Vec3Array& v) {
+  return {v.x.data(), v.y.data(), v.z.data()};
+}
+
 /// N agents' three-vectors packed as (x, y, z, 0), 32 bytes each, plus `extra` spare slots.
 struct Packed3 {
   std::vector<double> v;

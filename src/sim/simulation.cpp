@@ -375,13 +375,6 @@ StepStatus Simulation::check_finite() const {
 
 namespace {
 
-ConstXyz cxyz(const Vec3Array& v) {
-  return {v.x.data(), v.y.data(), v.z.data()};
-}
-Xyz xyz(Vec3Array& v) {
-  return {v.x.data(), v.y.data(), v.z.data()};
-}
-
 // The update loops of a step over agents [i0, i1) (kernels.h).
 double midpoint_state(int i0, int i1, double h, double box, const Vec3Array& pos,
                       const Vec3Array& vel, const Vec3Array& acc, Vec3Array& mid_pos,
