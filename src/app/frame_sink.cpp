@@ -4,6 +4,7 @@
 #include <cmath>
 #include <iostream>
 
+#include "app/live_source.h"
 #include "sim/schedule.h"
 #include "sim/serialize.h"
 
@@ -21,7 +22,7 @@ std::vector<std::int64_t> render_steps(const Scene& scene, double dt) {
   sink.start(info);
   std::vector<std::int64_t> steps;
   for (std::size_t k = 0; k < sink.frame_step_.size(); ++k)
-    for (std::int64_t s : sink.sample_steps(sink.frame_step_[k])) steps.push_back(s);
+    for (std::int64_t s : sink.sample_steps(static_cast<int>(k))) steps.push_back(s);
   steps.insert(steps.end(), sink.frame_step_.begin(), sink.frame_step_.end());
   steps.insert(steps.end(), sink.log_step_.begin(), sink.log_step_.end());
   steps.push_back(static_cast<std::int64_t>(std::llround(scene.run.duration / dt)));
@@ -50,22 +51,53 @@ void FrameSink::start(const SourceInfo& info) {
   }
   if (info.live && scene_.render.overlay.plot)
     log_step_ = log_steps(dt_, total, scene_.run.log_per_decade);
+  // Events may change render.trail and the model parameters of the text block: each frame
+  // then has its own (only when some event does).
+  max_trail_ = scene_.frames.trail;
+  if (!scene_.events.empty()) {
+    Scene now = scene_;
+    now.events.clear();
+    std::size_t applied = 0;
+    for (double t : frame_time_) {
+      bool changed = false;
+      while (applied < scene_.events.size() && scene_.events[applied].time <= t) {
+        now = apply_changes(now, scene_.events[applied++].set, scene_.file);
+        changed = true;
+      }
+      frame_trail_.push_back(now.frames.trail);
+      max_trail_ = std::max(max_trail_, now.frames.trail);
+      if (info.live && (changed || frame_parameters_.empty()))
+        frame_parameters_.push_back(parameter_text(now.sim));
+      else if (info.live)
+        frame_parameters_.push_back(frame_parameters_.back());
+    }
+  }
 }
 
-std::vector<std::int64_t> FrameSink::sample_steps(std::int64_t frame_step) const {
+double FrameSink::trail_of(int frame) const {
+  return frame_trail_.empty() ? scene_.frames.trail : frame_trail_[static_cast<std::size_t>(frame)];
+}
+
+std::vector<std::int64_t> FrameSink::sample_steps(int frame) const {
+  return sample_steps(frame_step_[static_cast<std::size_t>(frame)], trail_of(frame));
+}
+
+std::vector<std::int64_t> FrameSink::sample_steps(std::int64_t frame_step, double trail) const {
   std::vector<std::int64_t> steps;
-  const FrameSettings& f = scene_.frames;
-  for (double t : trail_times(static_cast<double>(frame_step) * dt_, f.trail, f.trail_samples, 0.0))
+  for (double t :
+       trail_times(static_cast<double>(frame_step) * dt_, trail, scene_.frames.trail_samples, 0.0))
     steps.push_back(std::min<std::int64_t>(frame_step, std::llround(t / dt_)));
   return steps;
 }
 
 void FrameSink::queue_samples_up_to(std::int64_t step) const {
-  // Frames are queued in order; a frame's samples all lie after the frame before the one
-  // just emitted (its window opened after that frame), so none is missed.
+  // Frames are queued in order, each once the longest trail of any frame would reach back
+  // to `step`: its samples all lie after the frame before the one just emitted (its window
+  // opened after that frame), so none is missed.
+  const auto reach = static_cast<std::int64_t>(std::ceil(max_trail_ / dt_)) + 1;
   while (frames_queued_ < frame_count()) {
-    const auto steps = sample_steps(frame_step_[static_cast<std::size_t>(frames_queued_)]);
-    if (steps.front() > step) break;
+    if (frame_step_[static_cast<std::size_t>(frames_queued_)] - reach > step) break;
+    const auto steps = sample_steps(frames_queued_);
     for (std::int64_t s : steps) pending_.insert(s);
     ++frames_queued_;
   }
@@ -147,7 +179,7 @@ void FrameSink::observe(const Snapshot& s) {
 }
 
 void FrameSink::emit_live(const Snapshot& now) {
-  const auto steps = sample_steps(now.step);
+  const auto steps = sample_steps(next_frame_);
   std::vector<const Sample*> trail;
   std::vector<float> age;
   for (std::int64_t step : steps) {
@@ -162,8 +194,11 @@ void FrameSink::emit_live(const Snapshot& now) {
   emit(now, trail, age);
   // Drop samples no later frame needs.
   if (next_frame_ < frame_count()) {
-    const std::int64_t keep_from =
-        sample_steps(frame_step_[static_cast<std::size_t>(next_frame_)]).front();
+    std::int64_t keep_from = sample_steps(next_frame_).front();
+    if (!frame_trail_.empty())  // a later frame's longer trail may reach back further
+      keep_from =
+          std::min(keep_from, frame_step_[static_cast<std::size_t>(next_frame_)] -
+                                  static_cast<std::int64_t>(std::ceil(max_trail_ / dt_)) - 1);
     while (!samples_.empty() && samples_.front().step < keep_from) samples_.pop_front();
   } else {
     samples_.clear();
@@ -184,7 +219,7 @@ void FrameSink::emit_from_file(const Snapshot& now) {
   while (end != samples_.begin() && std::prev(end)->time > now.time) --end;
   bool exact = info_.exact_steps && dt_ > 0;
   if (exact) {
-    for (std::int64_t step : sample_steps(now.step)) {
+    for (std::int64_t step : sample_steps(now.step, trail_of(next_frame_))) {
       const auto it = std::lower_bound(samples_.begin(), end, step,
                                        [](const Sample& a, std::int64_t b) { return a.step < b; });
       if (it == end || it->step != step) {
@@ -200,8 +235,9 @@ void FrameSink::emit_from_file(const Snapshot& now) {
     trail.clear();
     age.clear();
     const FrameSettings& f = scene_.frames;
-    const double window_start = now.time - f.trail * (1 + 1e-9) - 1e-12;
-    for (double t : trail_times(now.time, f.trail, f.trail_samples, -1e300)) {
+    const double trail_length = trail_of(next_frame_);
+    const double window_start = now.time - trail_length * (1 + 1e-9) - 1e-12;
+    for (double t : trail_times(now.time, trail_length, f.trail_samples, -1e300)) {
       const Sample* best = nullptr;
       for (auto it = samples_.begin(); it != end; ++it) {
         if (it->time < window_start) continue;
@@ -213,12 +249,12 @@ void FrameSink::emit_from_file(const Snapshot& now) {
         age.push_back(static_cast<float>(now.time - best->time));
       }
     }
-    if (f.trail > 0 && f.trail_samples >= 2 &&
+    if (trail_length > 0 && f.trail_samples >= 2 &&
         static_cast<int>(trail.size()) < std::max(2, f.trail_samples / 2)) {
       ++coarse_frames_;
       if (!warned_coarse_) {
         std::cerr << "floc: warning: the trajectory has only " << trail.size()
-                  << " state(s) in the " << f.trail
+                  << " state(s) in the " << trail_length
                   << " s trail window of the frame at t = " << now.time
                   << " s (render.trail_samples = " << f.trail_samples
                   << "): trails are drawn from what is there\n";
@@ -229,7 +265,7 @@ void FrameSink::emit_from_file(const Snapshot& now) {
   emit(now, trail, age);
   // Keep only what a later frame may still need: the window of the newest state on.
   const double slack = dt_ > 0 ? 2 * dt_ : 0.0;
-  const double keep_from = latest_.time - scene_.frames.trail * (1 + 1e-9) - slack - 1e-12;
+  const double keep_from = latest_.time - max_trail_ * (1 + 1e-9) - slack - 1e-12;
   while (samples_.size() > 1 && samples_.front().time < keep_from) samples_.pop_front();
 }
 
@@ -266,7 +302,9 @@ void FrameSink::emit(const Snapshot& now, const std::vector<const Sample*>& trai
     frame.history_t.push_back(t);
     frame.history_e.push_back(now.efficiency.value);
   }
-  frame.parameters = info_.parameters;
+  frame.parameters = frame_parameters_.empty()
+                         ? info_.parameters
+                         : frame_parameters_[static_cast<std::size_t>(next_frame_)];
   ++next_frame_;
   out_.consume(std::move(frame));
 }

@@ -56,8 +56,10 @@ class FrameSink : public Sink {
     double time;
     std::vector<float> position;  // N x 3
   };
-  // The steps of frame k's trail samples, oldest first (live sources and exact files).
-  std::vector<std::int64_t> sample_steps(std::int64_t frame_step) const;
+  // The steps of frame `frame`'s trail samples, oldest first (live sources and exact files).
+  std::vector<std::int64_t> sample_steps(int frame) const;
+  std::vector<std::int64_t> sample_steps(std::int64_t frame_step, double trail) const;
+  double trail_of(int frame) const;  // render.trail at frame `frame` (events may change it)
   void queue_samples_up_to(std::int64_t step) const;
   void emit(const Snapshot& now, const std::vector<const Sample*>& trail,
             const std::vector<float>& age);
@@ -86,6 +88,10 @@ class FrameSink : public Sink {
   bool have_latest_ = false;
   std::vector<double> history_t_, history_e_;
   int coarse_frames_ = 0;
+  // With events: each frame's render.trail and (live sources) text-block parameters.
+  std::vector<double> frame_trail_;
+  double max_trail_ = 0;
+  std::vector<std::vector<std::pair<std::string, std::string>>> frame_parameters_;
   bool warned_coarse_ = false;
 };
 

@@ -73,6 +73,23 @@ LiveSource::LiveSource(Simulation& sim, const Scene& scene, bool quiet)
   info_.end_time = scene.run.duration;
   info_.parameters = parameter_text(scene.sim);
   info_.description = "simulation";
+  for (const SceneEvent& e : scene.events) events_.push_back({event_step(e.time, dt), e});
+  now_ = scene;
+  now_.events.clear();
+}
+
+void LiveSource::apply_due_events() {
+  bool model_changed = false;
+  while (events_applied_ < events_.size() && events_[events_applied_].step <= sim_.step()) {
+    now_ = apply_changes(now_, events_[events_applied_].event.set, scene_.file);
+    model_changed = true;
+    ++events_applied_;
+  }
+  if (model_changed) sim_.set_model(now_.sim.model);
+}
+
+std::int64_t LiveSource::next_event_step() const {
+  return events_applied_ < events_.size() ? events_[events_applied_].step : kNoStep;
 }
 
 JobEnd LiveSource::run(std::vector<Sink*>& sinks, const std::function<bool()>& keep_going,
@@ -103,10 +120,13 @@ JobEnd LiveSource::run(std::vector<Sink*>& sinks, const std::function<bool()>& k
     }
   } timer{*this, begin, first_step};
   for (std::int64_t from = resume_from_; from <= total_steps_;) {
+    apply_due_events();
     std::int64_t want = total_steps_;
     for (Sink* s : sinks) want = std::min(want, s->next_step(from));
     while (sim_.step() < want) {
-      status_ = sim_.advance(std::min(kChunk, want - sim_.step()));
+      const std::int64_t to = std::min(want, next_event_step());
+      status_ = sim_.advance(std::min(kChunk, to - sim_.step()));
+      apply_due_events();
       if (!status_.ok) return JobEnd::kNonFinite;
       if (!keep_going()) return stop_here();
       resume_from_ = from;  // sim_.step() < want: no sink needs the steps before want
@@ -133,18 +153,28 @@ std::string LiveSource::save() const {
   ByteWriter w;
   w.put<std::int64_t>(resume_from_);
   w.put_string(sim_.save_state());
+  w.put<std::uint64_t>(events_applied_);
   return w.take();
 }
 
 void LiveSource::restore(const std::string& saved) {
   ByteReader r(saved);
   resume_from_ = r.get<std::int64_t>();
-  sim_.restore_state(r.get_string());
+  const std::string state = r.get_string();
+  // The model as it was when the state was saved: the events applied by then.
+  const auto applied = r.done() ? 0 : r.get<std::uint64_t>();
+  if (applied > events_.size())
+    throw std::invalid_argument("checkpoint holds more events than the scene");
+  while (events_applied_ < applied)
+    now_ = apply_changes(now_, events_[events_applied_++].event.set, scene_.file);
+  if (applied) sim_.set_model(now_.sim.model);
+  sim_.restore_state(state);
   restored_ = true;
 }
 
 std::vector<std::pair<std::string, std::string>> LiveSource::report() const {
   return {{"equilibration_steps", std::to_string(equilibration_steps_)},
+          {"events_applied", std::to_string(events_applied_)},
           {"steps", std::to_string(sim_.step())},
           {"simulated_time", json_number(sim_.time())},
           {"final_efficiency", json_number(sim_.efficiency().value)},

@@ -23,6 +23,17 @@ class LiveSource : public Source {
   std::string summary() const override;
 
  private:
+  // The scene's events: those due at the current step change the model (in order, each at
+  // most once), and the next one bounds how far a step run may go.
+  void apply_due_events();
+  std::int64_t next_event_step() const;
+  struct Event {
+    std::int64_t step;
+    SceneEvent event;
+  };
+  std::vector<Event> events_;
+  std::size_t events_applied_ = 0;
+  Scene now_;  // the scene with the events applied so far
   Simulation& sim_;
   const Scene& scene_;
   bool quiet_;

@@ -157,6 +157,22 @@ struct Recorder::Impl {
     return ms;
   }
 
+  // Events that change camera.*, overlay.* and render.* keys take effect at the first frame
+  // at or after their time.
+  std::size_t events_applied = 0;
+  void apply_events_up_to(double t) {
+    std::size_t due = events_applied;
+    while (due < scene.events.size() && scene.events[due].time <= t) ++due;
+    if (due == events_applied) return;
+    events_applied = due;
+    Scene now = scene;
+    now.events.resize(due);
+    const RenderSettings r = scene_at(now, t).render;
+    const int keep_samples = settings.samples;
+    settings = r;
+    settings.samples = keep_samples;
+  }
+
   void render_loop(const std::string& device, std::promise<void>& ready) {
     std::optional<EglContext> context;
     std::optional<Renderer> renderer;
@@ -189,6 +205,7 @@ struct Recorder::Impl {
           continue;
         }
         if (renderer->pending() >= Renderer::kReadbackRing - 1) hand_over();
+        apply_events_up_to(frame->time);
         renderer->render(*frame, settings, static_cast<double>(rendered) / scene.frames.fps);
         ++rendered;
       }

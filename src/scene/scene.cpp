@@ -12,6 +12,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include <toml++/toml.h>
@@ -597,16 +598,26 @@ const std::map<std::string, std::pair<double, double>>& camera_presets() {
   return p;
 }
 
-Scene build(toml::table table, const std::string& origin,
-            const std::vector<std::string>& overrides) {
+void toml_value(std::ostream& out, const toml::node& n);
+std::vector<SceneEvent> read_events(const toml::table& table, const std::string& origin);
+
+Scene build(toml::table table, const std::string& origin, const std::vector<std::string>& overrides,
+            const std::string& set_label = "--set") {
   std::map<std::string, std::string> set_origin;
+  // [[events]] are read once the rest of the scene is known (validated against it below).
+  std::vector<SceneEvent> events;
+  if (table.contains("events")) {
+    events = read_events(table, origin);
+    table.erase("events");
+  }
   for (const std::string& o : overrides) {
     const std::size_t eq = o.find('=');
     if (eq == std::string::npos || eq == 0)
-      throw SceneError("--set " + o + ": expected key=value, e.g. --set model.noise=50");
+      throw SceneError(set_label + " " + o + ": expected key=value, e.g. " +
+                       (set_label == "--set" ? "--set " : "") + "model.noise=50");
     const std::string key = o.substr(0, eq), value = o.substr(eq + 1);
     if (!find_key(key) && key != "camera.preset")
-      throw SceneError("--set " + o + ": " + unknown_key_message(key));
+      throw SceneError(set_label + " " + o + ": " + unknown_key_message(key));
     toml::table parsed;
     bool as_toml = false;
     try {
@@ -618,7 +629,7 @@ Scene build(toml::table table, const std::string& origin,
       put(table, key, *parsed.get("v"));
     else
       put(table, key, value);
-    set_origin[key] = "--set " + o;
+    set_origin[key] = set_label + " " + o;
   }
 
   Scene s;
@@ -691,7 +702,61 @@ Scene build(toml::table table, const std::string& origin,
                              (equilibration > 0 ? " (plus start.equilibration)" : "") + " is " +
                              format_number(steps) + " steps of integrator.dt = " +
                              format_number(s.sim.integrator.dt) + " (allowed: at most 2^53)");
+  if (!events.empty()) {
+    s.events = std::move(events);
+    Scene now = s;  // each event on top of the scene and the events before it
+    for (std::size_t i = 0; i < s.events.size(); ++i) {
+      const SceneEvent& e = s.events[i];
+      if (e.time > s.run.duration)
+        throw SceneError(origin + ": events: t = " + format_number(e.time) +
+                         " is after run.duration = " + format_number(s.run.duration));
+      now = apply_changes(now, e.set, origin + " (event at t = " + format_number(e.time) + ")");
+    }
+  }
   return s;
+}
+
+std::vector<SceneEvent> read_events(const toml::table& table, const std::string& origin) {
+  const toml::node& node = *table.get("events");
+  const toml::array* list = node.as_array();
+  auto at = [&](const toml::node& n) {
+    return origin + ":" + std::to_string(n.source().begin.line) + ": ";
+  };
+  const std::string form =
+      "(allowed: [[events]] with t = SECONDS and set = { \"model.noise\" = 30 })";
+  if (!list) throw SceneError(at(node) + "events must be an array of tables " + form);
+  std::vector<SceneEvent> events;
+  for (const toml::node& item : *list) {
+    const toml::table* t = item.as_table();
+    if (!t) throw SceneError(at(item) + "each of events must be a table " + form);
+    SceneEvent e;
+    for (const auto& [k, v] : *t)
+      if (k.str() != "t" && k.str() != "set")
+        throw SceneError(at(v) + "events: unknown key '" + std::string(k.str()) + "' " + form);
+    const toml::node* time = t->get("t");
+    const toml::table* set = t->get("set") ? t->get("set")->as_table() : nullptr;
+    if (!time || !time->is_number() || !std::isfinite(number(*time)) || number(*time) < 0)
+      throw SceneError(at(time ? *time : item) + "events: t must be a number >= 0 " + form);
+    if (!set || set->empty())
+      throw SceneError(at(item) + "events: set must be a table of keys and values " + form);
+    e.time = number(*time);
+    std::vector<std::pair<std::string, const toml::node*>> leaves;
+    flatten(*set, "", leaves);
+    for (const auto& [key, value] : leaves) {
+      if (!find_key(key) && key != "camera.preset")
+        throw SceneError(at(*value) + "events: " + unknown_key_message(key));
+      if (!is_live_key(key))
+        throw SceneError(at(*value) + "events: " + key +
+                         " cannot change during a run (allowed: the live keys of `floc keys`)");
+      std::ostringstream text;
+      toml_value(text, *value);
+      e.set.emplace_back(key, text.str());
+    }
+    events.push_back(std::move(e));
+  }
+  std::stable_sort(events.begin(), events.end(),
+                   [](const SceneEvent& a, const SceneEvent& b) { return a.time < b.time; });
+  return events;
 }
 
 // TOML text, or the file `path` when `text` is null, as a table; SceneError on bad TOML.
@@ -790,6 +855,18 @@ namespace {
 toml::table resolved_table(const Scene& scene) {
   toml::table t;
   for (const Key& k : keys()) k.write(scene, t, k.name);
+  if (!scene.events.empty()) {
+    toml::array events;
+    for (const SceneEvent& e : scene.events) {
+      toml::table set;
+      for (const auto& [key, value] : e.set) {
+        toml::table parsed = toml::parse("v = " + value);
+        set.insert_or_assign(key, *parsed.get("v"));
+      }
+      events.push_back(toml::table{{"t", e.time}, {"set", std::move(set)}});
+    }
+    t.insert("events", std::move(events));
+  }
   return t;
 }
 
@@ -877,7 +954,72 @@ std::string resolved_toml(const Scene& scene) {
       s << "\n";
     }
   }
+  for (const SceneEvent& e : scene.events) {
+    s << "\n[[events]]\nt = " << shortest_float_text(e.time) << "\nset = { ";
+    for (std::size_t i = 0; i < e.set.size(); ++i)
+      s << (i ? ", " : "") << '"' << e.set[i].first << "\" = " << e.set[i].second;
+    s << " }\n";
+  }
   return s.str();
+}
+
+bool is_live_key(const std::string& key) {
+  static const std::set<std::string> model{"model.noise",  "model.delay",     "model.speed",
+                                           "model.cutoff", "model.repulsion", "render.trail",
+                                           "render.color"};
+  return model.count(key) || key.rfind("camera.", 0) == 0 || key.rfind("overlay.", 0) == 0;
+}
+
+std::vector<std::string> live_key_names() {
+  std::vector<std::string> names;
+  for (const Key& k : keys())
+    if (is_live_key(k.name)) names.push_back(k.name);
+  return names;
+}
+
+std::int64_t event_step(double t, double dt) {
+  const double steps = t / dt;
+  const double nearest = std::round(steps);
+  if (std::abs(steps - nearest) <= 1e-9 * std::max(1.0, nearest))
+    return static_cast<std::int64_t>(nearest);
+  return static_cast<std::int64_t>(std::ceil(steps));
+}
+
+Scene apply_changes(const Scene& scene, const std::vector<std::pair<std::string, std::string>>& set,
+                    const std::string& origin, bool live_only) {
+  std::vector<std::string> overrides;
+  toml::table table = resolved_table(scene);
+  table.erase("events");
+  for (const auto& [key, value] : set) {
+    const std::string o = key + "=" + value;
+    if (!find_key(key) && key != "camera.preset")
+      throw SceneError(origin + " " + o + ": " + unknown_key_message(key));
+    if (live_only && !is_live_key(key))
+      throw SceneError(origin + " " + o + ": " + key +
+                       " cannot change during a run (allowed: the live keys of `floc keys`)");
+    if (key == "camera.preset")  // explicit angles of the scene must not win over it
+      if (auto* cam = table["camera"].as_table()) {
+        cam->erase("azimuth");
+        cam->erase("elevation");
+      }
+    overrides.push_back(o);
+  }
+  Scene next = build(std::move(table), scene.file, overrides, origin);
+  next.file = scene.file;
+  next.name = scene.name;
+  next.given = scene.given;
+  for (const auto& [key, value] : set)
+    if (std::find(next.given.begin(), next.given.end(), key) == next.given.end())
+      next.given.push_back(key);
+  next.events = scene.events;
+  return next;
+}
+
+Scene scene_at(const Scene& scene, double t) {
+  Scene now = scene;
+  for (const SceneEvent& e : scene.events)
+    if (e.time <= t) now = apply_changes(now, e.set, scene.file);
+  return now;
 }
 
 std::vector<std::string> scene_key_names() {

@@ -63,6 +63,16 @@ struct StartFrom {
   double time = -1;  ///< trajectories: the last state at or before this time; < 0 = the last
 };
 
+/// A scheduled change of live keys at a simulated time: `[[events]]` in a scene,
+/// `t = 500.0` and `set = { "model.noise" = 30 }`. Validated like every key when the scene
+/// is read (each event on top of the scene and the events before it).
+struct SceneEvent {
+  double time = 0;  ///< t (s), 0 <= t <= run.duration; takes effect at step event_step(t, dt)
+  /// (key, value as TOML text) in key order, applied together; keys are live keys
+  /// (is_live_key).
+  std::vector<std::pair<std::string, std::string>> set;
+};
+
 /// A whole scene.
 struct Scene {
   std::string file;  ///< path it was read from
@@ -75,7 +85,28 @@ struct Scene {
   StartFrom start_from;
   /// The keys the scene file and --set gave, in order (camera.preset not included).
   std::vector<std::string> given;
+  /// Scheduled changes, in time order (ties in file order).
+  std::vector<SceneEvent> events;
 };
+
+/// Keys that may change while a run goes on (events, `floc serve`): model.noise, model.delay,
+/// model.speed, model.cutoff, model.repulsion, render.trail, render.color, camera.* and
+/// overlay.*.
+bool is_live_key(const std::string& key);
+std::vector<std::string> live_key_names();
+
+/// The step at which an event at time `t` takes effect: the first step at or after t (a t
+/// written as step * dt maps back to that step).
+std::int64_t event_step(double t, double dt);
+
+/// `scene` with `set` ((key, value as TOML text), as --set reads it) applied and everything
+/// validated again, as a scene file would be; errors read "ORIGIN key=value: ...". With
+/// `live_only`, keys that are not live are refused. Events are kept. Throws SceneError.
+Scene apply_changes(const Scene& scene, const std::vector<std::pair<std::string, std::string>>& set,
+                    const std::string& origin, bool live_only = true);
+
+/// The scene as it stands at time `t`: every event with time <= t applied.
+Scene scene_at(const Scene& scene, double t);
 
 /// Reads `path` and applies `overrides` ("key=value", value read as TOML, or as a string
 /// when it is not valid TOML). Throws SceneError.

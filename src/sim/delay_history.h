@@ -3,6 +3,7 @@
 // new value is written into one slot and the value from k steps ago is read from another;
 // with k = 0 they are the same slot, so "no delay" costs nothing and is bit-identical.
 
+#include <algorithm>
 #include <vector>
 
 #include "sim/state.h"
@@ -29,6 +30,25 @@ class DelayHistory {
     filled_ = true;
   }
   int steps() const { return static_cast<int>(slots_.size()) - 1; }
+  /// A ring for `steps` steps of delay that goes on from this one, the next evaluation being
+  /// number `count`: the last min(steps, k) + 1 values keep their counts; a longer delay
+  /// reaches back before the oldest value held, and sees that oldest value there (as the
+  /// first evaluation is seen before the start).
+  void resize(int steps, long count) {
+    if (count == 0 || !filled_) {
+      reset(steps, slots_.empty() ? 0 : slots_[0].size());
+      return;
+    }
+    const long old_slots = static_cast<long>(slots_.size());
+    std::vector<Vec3Array> next(static_cast<std::size_t>(steps) + 1);
+    const long new_slots = static_cast<long>(next.size());
+    for (long q = count - new_slots; q < count; ++q) {
+      const long from = std::max({q, count - old_slots, 0L});
+      next[static_cast<std::size_t>(((q % new_slots) + new_slots) % new_slots)] =
+          slots_[index(from)];
+    }
+    slots_ = std::move(next);
+  }
   /// Every slot and whether the first evaluation filled them (for checkpoints).
   const std::vector<Vec3Array>& slots() const { return slots_; }
   bool filled() const { return filled_; }

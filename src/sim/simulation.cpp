@@ -186,6 +186,33 @@ void Simulation::set_state(const AgentState& state) {
   displacement_bound_ = std::numeric_limits<double>::infinity();
 }
 
+void Simulation::set_model(const ModelParams& model) {
+  if (model.agents != config_.model.agents || model.box != config_.model.box)
+    throw std::invalid_argument(
+        "model.agents and model.box cannot change during a run (start a new one)");
+  SimConfig next = config_;
+  next.model = model;
+  validate(next);
+  const int old_delay = delay_steps(config_), new_delay = delay_steps(next);
+  const bool new_cutoff = model.cutoff != config_.model.cutoff;
+  config_ = next;
+  if (new_delay != old_delay) {
+    history_start_.resize(new_delay, evaluations_);
+    if (config_.integrator.method == Method::kMidpoint)
+      history_mid_.resize(new_delay, evaluations_);
+  }
+  if (new_cutoff) {
+    // A new reach: the list is built again at the next step (the agents keep their storage
+    // order until then). Without a cutoff every pair interacts and no list is kept.
+    use_list_ = model.cutoff > 0;
+    if (use_list_) list_.configure(model.agents, model.box, model.cutoff, list_skin(model.cutoff));
+    displacement_bound_ = std::numeric_limits<double>::infinity();
+    list_position_.x.clear();
+    list_position_.y.clear();
+    list_position_.z.clear();
+  }
+}
+
 void Simulation::ensure_list(double reach_needed) {
   if (displacement_bound_ + reach_needed <= list_.skin() / 2) return;
   const bool large = config_.model.agents >= kParallelAgents;

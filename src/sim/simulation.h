@@ -77,6 +77,12 @@ class Simulation {
   /// The agents (in agent order) of bytes from save_state(), without a Simulation: for
   /// starting another run from them. `step` receives the step they were saved at.
   static AgentState agents_of_state(const std::string& bytes, std::int64_t* step = nullptr);
+  /// Changes the model between steps (a live control or a scene event): noise, delay,
+  /// speed, cutoff, repulsion, relaxation time, mass and the noise convention may change;
+  /// model.agents and model.box may not (std::invalid_argument, as for a bad config). The
+  /// run goes on from the current state: a longer delay sees, before the oldest force it
+  /// holds, that force (as the first force is seen before the start).
+  void set_model(const ModelParams& model);
   /// How many times the neighbour list was rebuilt.
   long neighbor_builds() const { return list_.builds(); }
 

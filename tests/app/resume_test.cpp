@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <fstream>
 #include <thread>
 
 #include "cli_util.h"
@@ -66,6 +67,30 @@ TEST(Resume, AfterSigkillTheRunIsByteIdentical) {
   ASSERT_EQ(r.code, 0) << r.out;
   expect_same_outputs(whole, killed, "t.h5");
   EXPECT_NE(test::read_text(killed / "run.json").find("\"resumed\": true"), std::string::npos);
+}
+
+TEST(Resume, AcrossSceneEventsTheRunIsByteIdentical) {
+  // Events before and after the kill change the delay (the force history's length), the
+  // noise and the cutoff; the resumed run applies those of the checkpoint first.
+  const auto whole = test::scratch("resume-events-whole");
+  const auto killed = test::scratch("resume-events");
+  fs::create_directories(whole.parent_path());
+  const fs::path scene = whole.parent_path() / "resume-events.toml";
+  std::ofstream(scene)
+      << "[[events]]\nt = 1.0\nset = { \"model.delay\" = 0.03, \"model.noise\" = 60 }\n"
+         "[[events]]\nt = 120.0\nset = { \"model.noise\" = 5, \"model.cutoff\" = 7 }\n"
+         "[[events]]\nt = 160.0\nset = { \"model.delay\" = 0.0 }\n";
+  const std::string args = scene.string() + " " + kScene.substr(kScene.find(" -q")) +
+                           " --set run.duration=200 --set output.trajectory=t.h5"
+                           " --set output.trajectory_every=0.5";
+  ASSERT_EQ(floc("run " + args + " -o " + whole.string()).code, 0);
+  const int code =
+      run_and_signal("run " + args + " -o " + killed.string(), killed / "checkpoint.floc", SIGKILL);
+  ASSERT_EQ(code, 128 + SIGKILL) << "the run ended before it was killed";
+  const auto r = floc("run --resume " + killed.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  expect_same_outputs(whole, killed, "t.h5");
+  EXPECT_NE(test::read_text(killed / "run.json").find("\"events_applied\": 3"), std::string::npos);
 }
 
 TEST(Resume, AfterSigintTheRunIsByteIdenticalExtendedXyz) {

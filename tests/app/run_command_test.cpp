@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <fstream>
 #include <thread>
 
 #include "cli_util.h"
@@ -48,6 +49,35 @@ TEST(RunCommand, WritesEfficiencyAndRunJson) {
   EXPECT_NE(json.find("\"git_revision\""), std::string::npos);
   EXPECT_NE(json.find("\"duration\": 2.0"), std::string::npos) << json;
   EXPECT_NE(json.find("\"steps_per_second\""), std::string::npos);
+}
+
+TEST(RunCommand, SceneEventsChangeTheRunFromTheirTimeOn) {
+  const auto plain = test::scratch("run-events-plain"), changed = test::scratch("run-events");
+  fs::create_directories(plain.parent_path());
+  const std::string run = "[run]\nduration = 3.0\nlog_per_decade = 20\n";
+  const fs::path with = plain.parent_path() / "run-events.toml";
+  const fs::path without = plain.parent_path() / "run-no-events.toml";
+  std::ofstream(with) << run << "[[events]]\nt = 1.5\nset = { \"model.noise\" = 300 }\n";
+  std::ofstream(without) << run;
+  ASSERT_EQ(floc("run " + with.string() + " -q -o " + changed.string()).code, 0);
+  ASSERT_EQ(floc("run " + without.string() + " -q -o " + plain.string()).code, 0);
+  std::istringstream a(test::read_text(plain / "efficiency.tsv"));
+  std::istringstream b(test::read_text(changed / "efficiency.tsv"));
+  int before = 0, differ_after = 0;
+  for (std::string la, lb; std::getline(a, la) && std::getline(b, lb);) {
+    const double t = std::atof(la.c_str());
+    if (t <= 1.5) {
+      EXPECT_EQ(la, lb);
+      ++before;
+    } else {
+      differ_after += la != lb;
+    }
+  }
+  EXPECT_GT(before, 10);
+  EXPECT_GT(differ_after, 0);
+  const std::string json = test::read_text(changed / "run.json");
+  EXPECT_NE(json.find("\"events_applied\": 1"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"model.noise\": 300"), std::string::npos) << json;
 }
 
 TEST(RunCommand, SameSeedSameNumbersOnAnyThreadCount) {
