@@ -42,6 +42,8 @@ find_package(ZLIB REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)
 find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
+find_package(Boost 1.74 REQUIRED)  # Beast (header-only): floc serve's HTTP and WebSocket
+pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 
 # Git revision for run.json.
 execute_process(COMMAND git describe --always --dirty --abbrev=12
@@ -138,12 +140,19 @@ add_library(floc_io STATIC ${FLOC_IO_SOURCES})
 target_include_directories(floc_io PUBLIC src PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(floc_io PUBLIC floc_sim floc_flags PRIVATE ${HDF5_C_LIBRARIES})
 
+# --- floc_serve: the live session (simulation + renderer on a thread), its HTTP/JSON API
+# and the Beast server. The API knows no sockets (tests and the fuzz target call it).
+file(GLOB FLOC_SERVE_SOURCES CONFIGURE_DEPENDS src/serve/*.cpp)
+add_library(floc_serve STATIC ${FLOC_SERVE_SOURCES})
+target_link_libraries(floc_serve PUBLIC floc_scene floc_sim floc_render floc_record Threads::Threads
+                      PRIVATE nlohmann_json::nlohmann_json Boost::headers PkgConfig::TURBOJPEG)
+
 # --- the floc command.
 file(GLOB FLOC_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cpp)
 list(FILTER FLOC_APP_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
 add_library(floc_app STATIC ${FLOC_APP_SOURCES})
 target_link_libraries(floc_app PRIVATE nlohmann_json::nlohmann_json)
-target_link_libraries(floc_app PUBLIC floc_scene floc_sim floc_io floc_render floc_record CLI11::CLI11
+target_link_libraries(floc_app PUBLIC floc_scene floc_sim floc_io floc_render floc_record floc_serve CLI11::CLI11
                       Threads::Threads OpenMP::OpenMP_CXX)
 target_compile_definitions(floc_app PRIVATE FLOC_VERSION="${PROJECT_VERSION}"
                            FLOC_GIT_REVISION="${FLOC_GIT_REVISION}")

@@ -8,6 +8,7 @@
 #include "app/compare_command.h"
 #include "app/output.h"
 #include "app/run_info.h"
+#include "app/serve_command.h"
 #include "io/checkpoint.h"
 #include "io/trajectory.h"
 #include "scene/scene.h"
@@ -124,6 +125,18 @@ int floc_main(int argc, char** argv) {
   scene_cmd->add_option("--set", scene_args.sets, "override a scene key, e.g. --set model.noise=50")
       ->type_name("KEY=VALUE")
       ->allow_extra_args(false);
+  Common serve_args;
+  ServeOptions serve_opts;
+  CLI::App* serve = app.add_subcommand(
+      "serve", "the scene live in a browser: steer noise, delay, speed, camera as it runs");
+  add_common(serve, serve_args);
+  serve->get_option("-o")->description("where recordings go (default: out/<scene name>)");
+  serve->add_option("--port", serve_opts.port, "TCP port (default 8080; 0: any free one)")
+      ->check(CLI::Range(0, 65535));
+  serve->add_option("--bind", serve_opts.bind,
+                    "address to listen on (default 127.0.0.1: this machine only)");
+  serve->add_option("--egl-device", serve_opts.egl_device, "EGL device (see floc render)");
+  serve->add_option("--url-file", serve_opts.url_file, "also write the URL (with its token) here");
   (void)keys;
 
   if (argc < 2) {  // no subcommand: the usage, not only an error
@@ -140,7 +153,14 @@ int floc_main(int argc, char** argv) {
 
   try {
     // FLOC_SIMD (src/sim/simd.h) is checked before anything starts.
-    if (run->parsed() || render->parsed() || snapshot->parsed()) simd_target();
+    if (run->parsed() || render->parsed() || snapshot->parsed() || serve->parsed()) simd_target();
+    if (serve->parsed()) {
+      serve_opts.job = serve_args.job;
+      serve_opts.job.force = true;  // recordings are added beside what is there
+      const Scene scene = load_scene(serve_args.scene_path, serve_args.sets);
+      if (serve_args.job.threads > 0) apply_threads(serve_args.job.threads);
+      return serve_command(scene, serve_opts);
+    }
     if (compare->parsed()) return compare_command(cmp_expected, cmp_actual, cmp);
     if (snapshot->parsed()) {
       if (snap_args.scene_path.empty() && snap.render.from.empty())

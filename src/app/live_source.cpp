@@ -13,12 +13,6 @@ namespace floc {
 
 namespace {
 
-std::string number_text(double v, const char* unit) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%g%s%s", v, *unit ? " " : "", unit);
-  return buf;
-}
-
 // An ordered start's equilibration (nothing for other starts), with its own progress line.
 StepStatus equilibrate_with_progress(Simulation& sim, bool quiet, std::int64_t& steps,
                                      const std::function<bool()>& keep_going,
@@ -47,18 +41,6 @@ StepStatus equilibrate_with_progress(Simulation& sim, bool quiet, std::int64_t& 
 }
 
 }  // namespace
-
-std::vector<std::pair<std::string, std::string>> parameter_text(const SimConfig& config) {
-  const ModelParams& m = config.model;
-  return {{"N", std::to_string(m.agents)},
-          {"L", number_text(m.box, "m")},
-          {"v0", number_text(m.speed, "m/s")},
-          {"tau", number_text(m.relaxation_time, "s")},
-          {"R", m.cutoff > 0 ? number_text(m.cutoff, "m") : "none"},
-          {"xi", number_text(m.noise, "")},
-          {"t_d", number_text(m.delay, "s")},
-          {"dt", number_text(config.integrator.dt, "s")}};
-}
 
 LiveSource::LiveSource(Simulation& sim, const Scene& scene, bool quiet)
     : sim_(sim), scene_(scene), quiet_(quiet) {
@@ -172,12 +154,24 @@ void LiveSource::restore(const std::string& saved) {
   restored_ = true;
 }
 
+namespace {
+
+// GCC 12 warns (-Wrestrict, falsely) on "\"" + s + "\"" here.
+std::string quoted(std::string s) {
+  s.insert(s.begin(), '"');
+  s.push_back('"');
+  return s;
+}
+
+}  // namespace
+
 std::vector<std::pair<std::string, std::string>> LiveSource::report() const {
   return {{"equilibration_steps", std::to_string(equilibration_steps_)},
           {"events_applied", std::to_string(events_applied_)},
           {"steps", std::to_string(sim_.step())},
           {"simulated_time", json_number(sim_.time())},
           {"final_efficiency", json_number(sim_.efficiency().value)},
+          {"final_state_fingerprint", quoted(fingerprint_text(sim_.state()))},
           {"neighbor_list_builds", std::to_string(sim_.neighbor_builds())},
           {"steps_per_second",
            json_number(static_cast<double>(run_steps_) / std::max(run_seconds_, 1e-9))},

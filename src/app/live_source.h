@@ -47,7 +47,4 @@ class LiveSource : public Source {
   std::int64_t run_steps_ = 0;
 };
 
-/// The text block's model parameters of a scene ("N" = "200", "v0" = "5 m/s", ...).
-std::vector<std::pair<std::string, std::string>> parameter_text(const SimConfig& config);
-
 }  // namespace floc

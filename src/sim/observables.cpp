@@ -1,5 +1,8 @@
 #include "sim/observables.h"
 
+#include <cstdio>
+#include <cstring>
+
 #include <algorithm>
 #include <cmath>
 
@@ -46,6 +49,25 @@ double binder_cumulant(const std::vector<double>& e) {
   m2 /= n;
   m4 /= n;
   return 1 - m4 / (3 * m2 * m2);
+}
+
+std::uint64_t state_fingerprint(const AgentState& state) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (const std::vector<double>* v : {&state.position.x, &state.position.y, &state.position.z,
+                                       &state.velocity.x, &state.velocity.y, &state.velocity.z})
+    for (double d : *v) {
+      unsigned char bytes[sizeof d];
+      std::memcpy(bytes, &d, sizeof d);
+      for (unsigned char b : bytes) h = (h ^ b) * 0x100000001b3ull;
+    }
+  return h;
+}
+
+std::string fingerprint_text(const AgentState& state) {
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "%016llx",
+                static_cast<unsigned long long>(state_fingerprint(state)));
+  return buf;
 }
 
 }  // namespace floc

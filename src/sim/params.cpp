@@ -1,5 +1,7 @@
 #include "sim/params.h"
 
+#include <cstdio>
+
 #include "sim/neighbor_list.h"
 
 #include <algorithm>
@@ -112,6 +114,28 @@ const char* to_string(Method m) {
 }
 const char* to_string(StartState s) {
   return s == StartState::kDisordered ? "disordered" : "ordered";
+}
+
+namespace {
+
+std::string number_text(double v, const char* unit) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%g%s%s", v, *unit ? " " : "", unit);
+  return buf;
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, std::string>> parameter_text(const SimConfig& config) {
+  const ModelParams& m = config.model;
+  return {{"N", std::to_string(m.agents)},
+          {"L", number_text(m.box, "m")},
+          {"v0", number_text(m.speed, "m/s")},
+          {"tau", number_text(m.relaxation_time, "s")},
+          {"R", m.cutoff > 0 ? number_text(m.cutoff, "m") : "none"},
+          {"xi", number_text(m.noise, "")},
+          {"t_d", number_text(m.delay, "s")},
+          {"dt", number_text(config.integrator.dt, "s")}};
 }
 
 }  // namespace floc

@@ -4,6 +4,8 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace floc {
 
@@ -67,6 +69,9 @@ struct MemoryEstimate {
   double total() const { return agents + history + neighbors; }
 };
 MemoryEstimate estimate_memory(const SimConfig& config);
+
+/// The text block's model parameters ("N" = "200", "v0" = "5 m/s", ...).
+std::vector<std::pair<std::string, std::string>> parameter_text(const SimConfig& config);
 
 const char* to_string(NoiseConvention c);
 const char* to_string(Method m);

@@ -6,21 +6,11 @@
 #include <omp.h>
 
 #include <cstdint>
-#include <cstring>
-#include <vector>
 
+#include "sim/observables.h"
 #include "sim/simulation.h"
 
 namespace floc::test {
-
-inline std::uint64_t fnv1a(const std::vector<double>& v, std::uint64_t h) {
-  for (double d : v) {
-    unsigned char bytes[sizeof d];
-    std::memcpy(bytes, &d, sizeof d);
-    for (unsigned char b : bytes) h = (h ^ b) * 0x100000001b3ull;
-  }
-  return h;
-}
 
 inline std::uint64_t state_hash(int threads) {
   omp_set_num_threads(threads);
@@ -34,14 +24,7 @@ inline std::uint64_t state_hash(int threads) {
   c.start.seed = 12345;
   Simulation sim(c);
   if (!sim.advance(150).ok) return 0;
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  h = fnv1a(sim.state().position.x, h);
-  h = fnv1a(sim.state().position.y, h);
-  h = fnv1a(sim.state().position.z, h);
-  h = fnv1a(sim.state().velocity.x, h);
-  h = fnv1a(sim.state().velocity.y, h);
-  h = fnv1a(sim.state().velocity.z, h);
-  return h;
+  return state_fingerprint(sim.state());
 }
 
 // Recorded with this code; a change of the numerics must update it knowingly.

@@ -1,0 +1,23 @@
+#pragma once
+// `floc serve SCENE.toml`: the scene live in a browser (src/serve/).
+
+#include <string>
+
+#include "app/pipeline.h"
+#include "scene/scene.h"
+
+namespace floc {
+
+struct ServeOptions {
+  JobOptions job;  ///< out_dir: where recordings go (default out/<scene name>)
+  std::string bind = "127.0.0.1";
+  int port = 8080;         ///< 0: any free port
+  std::string egl_device;  ///< "" = $FLOC_EGL_DEVICE or auto
+  /// Prints "serving URL" then this file gets the URL (tests and scripts wait for it).
+  std::string url_file;
+};
+
+/// Serves until SIGINT/SIGTERM. Returns an ExitCode.
+int serve_command(const Scene& scene, const ServeOptions& options);
+
+}  // namespace floc

@@ -1,0 +1,618 @@
+#include "serve/live_session.h"
+
+#include <turbojpeg.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "record/mp4_encoder.h"
+#include "record/png_writer.h"
+#include "render/egl_context.h"
+#include "render/renderer.h"
+#include "sim/observables.h"
+#include "sim/params.h"
+#include "sim/simulation.h"
+
+namespace floc {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr double kMaxFps = 30;             // frames per second at most (viewers see up to this)
+constexpr double kStepBudget = 0.030;      // wall seconds of stepping per frame at most
+constexpr std::size_t kMaxHistory = 4000;  // E(t) points kept for the plot (thinned beyond)
+constexpr double kMaxRunSpeed = 1e6;
+constexpr double kDefaultRunSpeed = 10;  // simulated seconds per wall second at the start
+
+struct Command {
+  enum Kind { kSet, kPause, kResume, kStep, kRecordStart, kRecordStop } kind;
+  std::vector<std::pair<std::string, std::string>> changes;
+  std::int64_t steps = 0;
+  std::uint64_t seq = 0;
+  std::string name;  // recordings
+};
+
+bool restarts(const std::string& key) {
+  return key == "model.agents" || key == "model.box";
+}
+
+}  // namespace
+
+struct LiveSession::Impl {
+  std::string device, record_dir;
+
+  // Guarded by m.
+  mutable std::mutex m;
+  mutable std::condition_variable frame_cv;
+  Scene validated;  // the scene with every accepted change (new changes are checked on it)
+  double validated_speed = kDefaultRunSpeed;
+  std::deque<Command> commands;
+  std::uint64_t next_seq = 1;
+  Scene base;                      // the scene the session (or its last new start) began with
+  std::vector<SceneEvent> events;  // applied changes, at the time they took effect
+  std::int64_t step_now = 0;
+  double dt = 1e-3, time_now = 0, efficiency_now = 0, fps = 0, achieved_speed = 0;
+  double run_speed = kDefaultRunSpeed;
+  bool paused = false;
+  std::string fingerprint;
+  Scene applied;  // the scene as the session thread runs it
+  LiveFrame latest;
+  std::vector<std::uint8_t> latest_rgba;
+  int latest_w = 0, latest_h = 0;
+  std::string recording;  // the file being recorded, "" for none
+  std::vector<std::string> finished;
+  std::string gl;
+
+  std::thread thread;
+  std::atomic<bool> stop{false};
+  std::promise<void> ready;
+
+  explicit Impl(const Scene& s) : validated(s), base(s), applied(s) {
+    validated.events.clear();
+    base.events.clear();
+    applied.events.clear();
+    dt = s.sim.integrator.dt;
+  }
+
+  void run();
+};
+
+LiveSession::LiveSession(const Scene& scene, std::string egl_device, std::string record_dir)
+    : impl_(std::make_unique<Impl>(scene)) {
+  impl_->device = std::move(egl_device);
+  impl_->record_dir = std::move(record_dir);
+  if (impl_->validated.render.overlay.plot_t_max <= 0)
+    impl_->validated.render.overlay.plot_t_max = scene.run.duration;
+  impl_->applied = impl_->validated;
+  impl_->base = impl_->validated;
+}
+
+LiveSession::~LiveSession() {
+  stop();
+}
+
+void LiveSession::start() {
+  std::future<void> ready = impl_->ready.get_future();
+  impl_->thread = std::thread([this] { impl_->run(); });
+  try {
+    ready.get();
+  } catch (...) {
+    impl_->thread.join();
+    throw;
+  }
+}
+
+void LiveSession::stop() {
+  impl_->stop = true;
+  if (impl_->thread.joinable()) impl_->thread.join();
+}
+
+std::string LiveSession::gl_description() const {
+  std::lock_guard lock(impl_->m);
+  return impl_->gl;
+}
+
+void LiveSession::Impl::run() {
+  std::optional<EglContext> context;
+  std::optional<Renderer> renderer;
+  std::unique_ptr<Simulation> sim;
+  tjhandle jpeg = nullptr;
+  Scene now;
+  {
+    std::lock_guard lock(m);
+    now = applied;
+  }
+  auto new_simulation = [&] {
+    sim = std::make_unique<Simulation>(now.sim);
+    sim->equilibrate([&](double) { return !stop.load(); });
+  };
+  try {
+    context.emplace(device);
+    const int samples = now.frames.msaa > 0 ? now.frames.msaa : context->software() ? 1 : 4;
+    renderer.emplace(*context, now.render.width, now.render.height, samples);
+    jpeg = tjInitCompress();
+    if (!jpeg) throw std::runtime_error("libturbojpeg cannot start");
+    new_simulation();
+    std::lock_guard lock(m);
+    gl = context->renderer() + " (" + context->platform() + ")";
+  } catch (...) {
+    if (jpeg) tjDestroy(jpeg);
+    ready.set_exception(std::current_exception());
+    return;
+  }
+  ready.set_value();
+
+  RenderSettings settings = now.render;
+  settings.samples = renderer->samples();
+  std::optional<Mp4Encoder> encoder;
+  std::string encoding;  // the recording's file name
+  struct Sample {
+    std::int64_t step;
+    std::vector<float> position;
+  };
+  std::deque<Sample> trail;
+  std::vector<double> history_t, history_e;
+  std::int64_t pending_steps = 0;
+  double carry = 0;  // fractional steps of run speed not taken yet
+  std::uint64_t shown_seq = 0;
+  std::uint64_t frame_id = 0;
+  bool is_paused = false, dirty = true;
+  double speed = kDefaultRunSpeed;
+  auto last = Clock::now();
+  double fps_estimate = 0;
+  std::vector<std::uint8_t> rgba;
+
+  auto sample_every = [&] {
+    const int s = std::max(2, now.frames.trail_samples);
+    return std::max<std::int64_t>(1,
+                                  std::llround(now.frames.trail / (s - 1) / now.sim.integrator.dt));
+  };
+  auto take_sample = [&] {
+    const AgentState& st = sim->state();
+    Sample s{sim->step(), {}};
+    s.position.resize(3 * st.position.x.size());
+    for (std::size_t i = 0; i < st.position.x.size(); ++i) {
+      s.position[3 * i] = static_cast<float>(st.position.x[i]);
+      s.position[3 * i + 1] = static_cast<float>(st.position.y[i]);
+      s.position[3 * i + 2] = static_cast<float>(st.position.z[i]);
+    }
+    trail.push_back(std::move(s));
+    const auto keep =
+        static_cast<std::int64_t>(std::ceil(now.frames.trail / now.sim.integrator.dt));
+    while (!trail.empty() && trail.front().step < sim->step() - keep) trail.pop_front();
+  };
+  auto record_event = [&](const std::vector<std::pair<std::string, std::string>>& changes) {
+    const double t = static_cast<double>(sim->step()) * now.sim.integrator.dt;
+    std::lock_guard lock(m);
+    if (events.empty() || events.back().time != t) events.push_back({t, {}});
+    auto& set = events.back().set;
+    for (const auto& c : changes) {
+      auto it =
+          std::find_if(set.begin(), set.end(), [&](const auto& e) { return e.first == c.first; });
+      if (it != set.end())
+        it->second = c.second;
+      else
+        set.push_back(c);
+    }
+    std::sort(set.begin(), set.end());
+  };
+
+  try {
+    while (!stop) {
+      const auto frame_start = Clock::now();
+      // Controls, in the order they came.
+      std::deque<Command> todo;
+      {
+        std::lock_guard lock(m);
+        todo.swap(commands);
+      }
+      for (Command& c : todo) {
+        switch (c.kind) {
+          case Command::kSet: {
+            std::vector<std::pair<std::string, std::string>> scene_changes;
+            bool restart = false;
+            for (const auto& kv : c.changes) {
+              if (kv.first == "run.speed")
+                speed = std::stod(kv.second);
+              else
+                scene_changes.push_back(kv);
+              restart = restart || restarts(kv.first);
+            }
+            if (!scene_changes.empty()) {
+              const ModelParams before = now.sim.model;
+              now = apply_changes(now, scene_changes, "POST /api/set", false);
+              if (restart) {
+                new_simulation();
+                trail.clear();
+                history_t.clear();
+                history_e.clear();
+                std::lock_guard lock(m);
+                base = now;
+                events.clear();
+              } else {
+                const ModelParams& after = now.sim.model;
+                if (after.noise != before.noise || after.delay != before.delay ||
+                    after.speed != before.speed || after.cutoff != before.cutoff ||
+                    after.repulsion != before.repulsion)
+                  sim->set_model(after);
+                record_event(scene_changes);
+              }
+              const int keep_samples = settings.samples;
+              settings = now.render;
+              settings.samples = keep_samples;
+            }
+            break;
+          }
+          case Command::kPause:
+            is_paused = true;
+            break;
+          case Command::kResume:
+            is_paused = false;
+            carry = 0;
+            break;
+          case Command::kStep:
+            pending_steps += c.steps > 0
+                                 ? c.steps
+                                 : std::max<std::int64_t>(
+                                       1, std::llround(speed / kMaxFps / now.sim.integrator.dt));
+            break;
+          case Command::kRecordStart: {
+            std::filesystem::create_directories(record_dir);
+            Mp4Settings ms;
+            ms.width = settings.width;
+            ms.height = settings.height;
+            ms.fps = static_cast<int>(kMaxFps);
+            ms.crf = now.output.crf;
+            ms.preset = "veryfast";
+            ms.codec = now.output.codec;
+            try {
+              encoder.emplace(record_dir + "/" + c.name, ms);
+              encoding = c.name;
+            } catch (const std::exception& ex) {
+              std::fprintf(stderr, "floc serve: cannot record: %s\n", ex.what());
+              std::lock_guard lock(m);
+              recording.clear();
+            }
+            break;
+          }
+          case Command::kRecordStop:
+            if (encoder) {
+              encoder->finish();
+              encoder.reset();
+              std::lock_guard lock(m);
+              finished.push_back(encoding);
+            }
+            frame_cv.notify_all();
+            encoding.clear();
+            break;
+        }
+        shown_seq = std::max(shown_seq, c.seq);
+        dirty = true;
+      }
+
+      // Steps: run speed x wall time, within the step budget of a frame.
+      const auto t_now = Clock::now();
+      const double wall = std::min(0.1, std::chrono::duration<double>(t_now - last).count());
+      last = t_now;
+      std::int64_t want = pending_steps;
+      pending_steps = 0;
+      if (!is_paused) {
+        carry += speed * wall / now.sim.integrator.dt;
+        want += static_cast<std::int64_t>(carry);
+        carry -= std::floor(carry);
+      }
+      const std::int64_t every = sample_every();
+      const std::int64_t first = sim->step();
+      while (want > 0) {
+        const std::int64_t to_sample = every - (((sim->step() % every) + every) % every);
+        const std::int64_t k = std::min(want, to_sample);
+        const StepStatus st = sim->advance(k);
+        if (!st.ok) throw std::runtime_error(st.message());
+        want -= k;
+        if (sim->step() % every == 0) take_sample();
+        if (std::chrono::duration<double>(Clock::now() - t_now).count() > kStepBudget) {
+          carry = 0;  // the machine cannot keep up: the run speed falls behind
+          break;
+        }
+      }
+      const bool stepped = sim->step() != first;
+      if (!stepped && !dirty && is_paused) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(15));
+        continue;
+      }
+      dirty = false;
+
+      // The frame: trail samples inside render.trail, then the state now.
+      FrameData frame;
+      const AgentState& st = sim->state();
+      const Efficiency e = sim->efficiency();
+      frame.time = sim->time();
+      frame.box = now.sim.model.box;
+      frame.agents = now.sim.model.agents;
+      std::vector<const std::vector<float>*> parts;
+      std::vector<float> current;
+      {
+        Sample s{sim->step(), {}};
+        current.resize(3 * st.position.x.size());
+        for (std::size_t i = 0; i < st.position.x.size(); ++i) {
+          current[3 * i] = static_cast<float>(st.position.x[i]);
+          current[3 * i + 1] = static_cast<float>(st.position.y[i]);
+          current[3 * i + 2] = static_cast<float>(st.position.z[i]);
+        }
+      }
+      const double trail_steps = now.frames.trail / now.sim.integrator.dt;
+      for (const Sample& s : trail)
+        if (s.step < sim->step() &&
+            static_cast<double>(sim->step() - s.step) <= trail_steps + 0.5) {
+          parts.push_back(&s.position);
+          frame.trail_age.push_back(static_cast<float>(static_cast<double>(sim->step() - s.step) *
+                                                       now.sim.integrator.dt));
+        }
+      parts.push_back(&current);
+      frame.trail_age.push_back(0);
+      const std::size_t S = parts.size(), agents = st.position.x.size();
+      frame.samples = static_cast<int>(S);
+      frame.trail.resize(agents * S * 3);
+      for (std::size_t s = 0; s < S; ++s)
+        for (std::size_t i = 0; i < agents; ++i)
+          for (std::size_t c = 0; c < 3; ++c)
+            frame.trail[(i * S + s) * 3 + c] = (*parts[s])[3 * i + c];
+      frame.velocity.resize(3 * agents);
+      for (std::size_t i = 0; i < agents; ++i) {
+        frame.velocity[3 * i] = static_cast<float>(st.velocity.x[i]);
+        frame.velocity[3 * i + 1] = static_cast<float>(st.velocity.y[i]);
+        frame.velocity[3 * i + 2] = static_cast<float>(st.velocity.z[i]);
+      }
+      frame.efficiency = e.value;
+      frame.heading = e.heading;
+      if (history_t.empty() || frame.time > history_t.back()) {
+        history_t.push_back(frame.time);
+        history_e.push_back(e.value);
+        if (history_t.size() > kMaxHistory) {  // every other point, the last kept
+          std::size_t w = 0;
+          for (std::size_t r = 0; r < history_t.size(); r += 2, ++w) {
+            history_t[w] = history_t[r];
+            history_e[w] = history_e[r];
+          }
+          history_t.resize(w);
+          history_e.resize(w);
+          history_t.push_back(frame.time);
+          history_e.push_back(e.value);
+        }
+      }
+      frame.history_t = history_t;
+      frame.history_e = history_e;
+      frame.parameters = parameter_text(now.sim);
+      renderer->render(frame, settings, frame.time);
+      int w = 0, h = 0;
+      renderer->read_pixels(rgba, &w, &h);
+
+      unsigned char* jpeg_buf = nullptr;
+      unsigned long jpeg_size = 0;
+      if (tjCompress2(jpeg, rgba.data(), w, w * 4, h, TJPF_RGBA, &jpeg_buf, &jpeg_size, TJSAMP_420,
+                      85, TJFLAG_FASTDCT) != 0)
+        throw std::runtime_error(std::string("jpeg: ") + tjGetErrorStr2(jpeg));
+      auto bytes =
+          std::make_shared<const std::string>(reinterpret_cast<const char*>(jpeg_buf), jpeg_size);
+      tjFree(jpeg_buf);
+      if (encoder) encoder->add_frame_rgba(rgba.data(), w * 4, false);
+
+      const double seconds = std::chrono::duration<double>(Clock::now() - frame_start).count();
+      const double interval = std::max(seconds, 1.0 / kMaxFps);
+      fps_estimate = fps_estimate == 0 ? 1 / interval : 0.9 * fps_estimate + 0.1 / interval;
+      {
+        std::lock_guard lock(m);
+        ++frame_id;
+        latest.id = frame_id;
+        latest.jpeg = std::move(bytes);
+        nlohmann::json meta{{"frame", frame_id},
+                            {"t", frame.time},
+                            {"E", e.value},
+                            {"seq", shown_seq},
+                            {"step", sim->step()}};
+        latest.meta = meta.dump();
+        latest_rgba = rgba;
+        latest_w = w;
+        latest_h = h;
+        step_now = sim->step();
+        time_now = frame.time;
+        efficiency_now = e.value;
+        fps = fps_estimate;
+        run_speed = speed;
+        paused = is_paused;
+        applied = now;
+        fingerprint = fingerprint_text(st);
+        dt = now.sim.integrator.dt;
+      }
+      frame_cv.notify_all();
+      const auto next = frame_start + std::chrono::duration<double>(1.0 / kMaxFps);
+      std::this_thread::sleep_until(next);
+    }
+  } catch (const std::exception& ex) {
+    std::fprintf(stderr, "floc serve: the session stopped: %s\n", ex.what());
+  }
+  if (encoder) {
+    try {
+      encoder->finish();
+    } catch (...) {
+    }
+  }
+  tjDestroy(jpeg);
+}
+
+std::uint64_t LiveSession::set(const std::vector<std::pair<std::string, std::string>>& changes) {
+  Impl& d = *impl_;
+  std::lock_guard lock(d.m);
+  std::vector<std::pair<std::string, std::string>> scene_changes;
+  double speed = d.validated_speed;
+  for (const auto& [key, value] : changes) {
+    if (key == "run.speed") {
+      char* end = nullptr;
+      const double v = std::strtod(value.c_str(), &end);
+      if (value.empty() || *end != '\0' || !std::isfinite(v) || v <= 0 || v > kMaxRunSpeed)
+        throw SceneError("POST /api/set run.speed=" + value + ": run.speed = " + value +
+                         " is out of range (allowed: 0 < run.speed <= 1e6 simulated seconds per "
+                         "second)");
+      speed = v;
+      continue;
+    }
+    if (!is_live_key(key) && !restarts(key) && key != "camera.preset") {
+      Scene probe = apply_changes(d.validated, {{key, value}}, "POST /api/set", false);
+      (void)probe;  // a valid value of a key that cannot change live
+      throw SceneError("POST /api/set " + key + "=" + value + ": " + key +
+                       " cannot change in a live session (allowed: the live keys, model.agents, "
+                       "model.box, run.speed)");
+    }
+    scene_changes.emplace_back(key, value);
+  }
+  if (!scene_changes.empty()) {
+    Scene next = apply_changes(d.validated, scene_changes, "POST /api/set", false);
+    check_fits_in_memory(next, true);
+    d.validated = std::move(next);
+  }
+  d.validated_speed = speed;
+  Command c{Command::kSet, changes, 0, d.next_seq++, {}};
+  d.commands.push_back(c);
+  return c.seq;
+}
+
+void LiveSession::pause() {
+  std::lock_guard lock(impl_->m);
+  impl_->commands.push_back({Command::kPause, {}, 0, impl_->next_seq++, {}});
+}
+
+void LiveSession::resume() {
+  std::lock_guard lock(impl_->m);
+  impl_->commands.push_back({Command::kResume, {}, 0, impl_->next_seq++, {}});
+}
+
+std::uint64_t LiveSession::step(std::int64_t steps) {
+  std::lock_guard lock(impl_->m);
+  const std::uint64_t seq = impl_->next_seq++;
+  impl_->commands.push_back({Command::kStep, {}, steps, seq, {}});
+  return seq;
+}
+
+std::string LiveSession::state_json() const {
+  const Impl& d = *impl_;
+  std::lock_guard lock(d.m);
+  nlohmann::ordered_json j;
+  j["t"] = d.time_now;
+  j["step"] = d.step_now;
+  j["E"] = d.efficiency_now;
+  j["N"] = d.applied.sim.model.agents;
+  j["paused"] = d.paused;
+  j["frames_per_second"] = std::round(d.fps * 10) / 10;
+  j["frame"] = d.latest.id;
+  j["run_speed"] = d.run_speed;
+  j["recording"] = d.recording;
+  j["recordings"] = d.finished;
+  j["state_fingerprint"] = d.fingerprint;
+  j["events"] = d.events.size();
+  const nlohmann::json resolved = nlohmann::json::parse(resolved_json(d.applied));
+  nlohmann::ordered_json live = nlohmann::ordered_json::object();
+  for (const std::string& key : live_key_names()) {
+    const std::string section = key.substr(0, key.find('.')), name = key.substr(key.find('.') + 1);
+    if (resolved.contains(section) && resolved[section].contains(name))
+      live[key] = resolved[section][name];
+  }
+  live["model.agents"] = d.applied.sim.model.agents;
+  live["model.box"] = d.applied.sim.model.box;
+  j["keys"] = live;
+  j["parameters"] = resolved_toml(d.applied);
+  return j.dump();
+}
+
+std::string LiveSession::scene_toml() const {
+  const Impl& d = *impl_;
+  std::lock_guard lock(d.m);
+  Scene s = d.base;
+  s.events = d.events;
+  // The run up to the current step, as the session ran it.
+  s.run.duration = std::max(static_cast<double>(d.step_now) * d.dt, d.dt);
+  s.frames.end = 0;
+  s.render.overlay.plot_t_max = d.base.render.overlay.plot_t_max;
+  return "# floc serve session, replayable: floc run / floc render this file\n" + resolved_toml(s);
+}
+
+std::string LiveSession::frame_png() const {
+  std::vector<std::uint8_t> rgba;
+  int w = 0, h = 0;
+  {
+    std::lock_guard lock(impl_->m);
+    rgba = impl_->latest_rgba;
+    w = impl_->latest_w;
+    h = impl_->latest_h;
+  }
+  if (rgba.empty()) return {};
+  const auto path =
+      std::filesystem::temp_directory_path() /
+      ("floc-serve-" + std::to_string(::getpid()) + "-" +
+       std::to_string(std::hash<std::thread::id>{}(std::this_thread::get_id())) + ".png");
+  write_png(path.string(), w, h, rgba.data(), false);
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream bytes;
+  bytes << in.rdbuf();
+  std::filesystem::remove(path);
+  return bytes.str();
+}
+
+std::string LiveSession::record_start() {
+  Impl& d = *impl_;
+  std::lock_guard lock(d.m);
+  for (const Command& c : d.commands)
+    if (c.kind == Command::kRecordStart) throw ConflictError("a recording is starting already");
+  if (!d.recording.empty()) throw ConflictError("a recording is running already: " + d.recording);
+  const std::string name = "live-" + std::to_string(d.finished.size() + 1) + ".mp4";
+  d.commands.push_back({Command::kRecordStart, {}, 0, d.next_seq++, name});
+  d.recording = name;
+  return name;
+}
+
+std::string LiveSession::record_stop() {
+  Impl& d = *impl_;
+  std::lock_guard lock(d.m);
+  if (d.recording.empty()) throw ConflictError("no recording is running");
+  const std::string name = d.recording;
+  d.commands.push_back({Command::kRecordStop, {}, 0, d.next_seq++, name});
+  d.recording.clear();
+  // The movie is listed once the session thread has finished it.
+  std::unique_lock wait(d.m, std::adopt_lock);
+  d.frame_cv.wait_for(wait, std::chrono::seconds(20), [&] {
+    return std::find(d.finished.begin(), d.finished.end(), name) != d.finished.end() ||
+           d.stop.load();
+  });
+  wait.release();
+  return name;
+}
+
+std::vector<std::string> LiveSession::recordings() const {
+  std::lock_guard lock(impl_->m);
+  return impl_->finished;
+}
+
+std::string LiveSession::recording_path(const std::string& name) const {
+  std::lock_guard lock(impl_->m);
+  for (const std::string& f : impl_->finished)
+    if (f == name) return impl_->record_dir + "/" + f;
+  return {};
+}
+
+LiveFrame LiveSession::wait_frame(std::uint64_t after, int timeout_ms) const {
+  std::unique_lock lock(impl_->m);
+  impl_->frame_cv.wait_for(lock, std::chrono::milliseconds(timeout_ms),
+                           [&] { return impl_->latest.id > after || impl_->stop.load(); });
+  return impl_->latest;
+}
+
+}  // namespace floc
