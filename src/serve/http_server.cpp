@@ -197,8 +197,18 @@ void HttpServer::Impl::serve(tcp::socket socket) {
 void HttpServer::Impl::stream_frames(websocket::stream<tcp::socket>& ws) {
   std::uint64_t last = 0;
   beast::error_code ec;
+  const int fd = ws.next_layer().native_handle();
   while (!(stop && *stop)) {
-    const LiveFrame f = frames.wait_frame(last, 500);
+    // What the viewer sent (a close, a ping, a message): read between frames, so that a
+    // close is answered and the connection ends.
+    pollfd p{fd, POLLIN, 0};
+    while (::poll(&p, 1, 0) > 0) {
+      if (p.revents & (POLLERR | POLLHUP | POLLNVAL)) return;
+      beast::flat_buffer in;
+      ws.read(in, ec);
+      if (ec) return;  // closed (answered by Beast) or broken
+    }
+    const LiveFrame f = frames.wait_frame(last, 100);
     if (f.id == last || !f.jpeg) continue;
     last = f.id;
     ws.text(true);

@@ -1,0 +1,258 @@
+// floc serve end to end over real sockets (Boost.Beast client): a LiveSession on llvmpipe
+// and the HttpServer on a free port. WebSocket frames, token/Host checks on the upgrade,
+// malformed and oversized requests, 20 viewers coming and going, a recording, and the
+// session replayed by `floc run` from GET /api/scene.toml to the same bits.
+
+#include <gtest/gtest.h>
+
+#include <boost/asio/connect.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "app/cli_util.h"
+#include "serve/api.h"
+#include "serve/http_server.h"
+#include "serve/live_session.h"
+
+namespace floc {
+namespace {
+
+namespace asio = boost::asio;
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+using tcp = asio::ip::tcp;
+using Json = nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+struct Reply {
+  int status = 0;
+  std::string body;
+};
+
+class ServeGLTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new std::filesystem::path(test::scratch("serve"));
+    scene_ = new Scene(load_scene(FLOC_SOURCE_DIR "/scenes/paper-n200.toml",
+                                  {"render.width=640", "render.height=360"}));
+    session_ = new LiveSession(*scene_, "", dir_->string());
+    session_->start();
+    handler_ = new ApiHandler(*session_, "t0k3n", {}, FLOC_SOURCE_DIR "/assets/serve");
+    server_ = new HttpServer(*handler_, *session_, "127.0.0.1", 0);
+    port_ = server_->port();
+    handler_->set_hosts({"127.0.0.1:" + std::to_string(port_)});
+    thread_ = new std::thread([] { server_->run(stop_); });
+  }
+  static void TearDownTestSuite() {
+    stop_ = true;
+    thread_->join();
+    session_->stop();
+    delete thread_;
+    delete server_;
+    delete handler_;
+    delete session_;
+    delete scene_;
+    delete dir_;
+  }
+
+  static std::string host() { return "127.0.0.1:" + std::to_string(port_); }
+
+  static Reply request(http::verb verb, const std::string& target, const std::string& body = "",
+                       const std::string& origin = "") {
+    asio::io_context io;
+    tcp::socket s(io);
+    s.connect(
+        tcp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port_)));
+    http::request<http::string_body> req{verb, target, 11};
+    req.set(http::field::host, host());
+    req.set("X-Floc-Client", "test");
+    if (!origin.empty()) req.set(http::field::origin, origin);
+    req.body() = body;
+    req.prepare_payload();
+    http::write(s, req);
+    beast::flat_buffer buf;
+    http::response<http::string_body> res;
+    http::read(s, buf, res);
+    return {static_cast<int>(res.result_int()), res.body()};
+  }
+  static Reply get(const std::string& path) {
+    return request(http::verb::get, path + "?token=t0k3n");
+  }
+  static Reply post(const std::string& path, const std::string& body = "") {
+    return request(http::verb::post, path + "?token=t0k3n", body);
+  }
+  // Raw bytes in, the status line's code out (0 if the server closed without a reply).
+  static int raw(const std::string& bytes) {
+    asio::io_context io;
+    tcp::socket s(io);
+    s.connect(
+        tcp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port_)));
+    asio::write(s, asio::buffer(bytes));
+    beast::flat_buffer buf;
+    http::response<http::string_body> res;
+    beast::error_code ec;
+    http::read(s, buf, res, ec);
+    return ec ? 0 : static_cast<int>(res.result_int());
+  }
+
+  static inline std::filesystem::path* dir_;
+  static inline Scene* scene_;
+  static inline LiveSession* session_;
+  static inline ApiHandler* handler_;
+  static inline HttpServer* server_;
+  static inline std::thread* thread_;
+  static inline std::atomic<bool> stop_{false};
+  static inline int port_ = 0;
+};
+
+struct Viewer {
+  asio::io_context io;
+  websocket::stream<tcp::socket> ws{io};
+  explicit Viewer(int port, const std::string& target = "/ws?token=t0k3n") {
+    ws.next_layer().connect(
+        tcp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)));
+    ws.handshake("127.0.0.1:" + std::to_string(port), target);
+  }
+  // The next frame: its JSON line and JPEG.
+  std::pair<Json, std::string> frame() {
+    beast::flat_buffer a, b;
+    ws.read(a);
+    ws.read(b);
+    return {Json::parse(beast::buffers_to_string(a.data())), beast::buffers_to_string(b.data())};
+  }
+};
+
+TEST_F(ServeGLTest, StreamsJpegFramesThatChangeAndAChangeShowsWithinAFewFrames) {
+  Viewer v(port_);
+  auto [m1, jpeg1] = v.frame();
+  auto [m2, jpeg2] = v.frame();
+  ASSERT_GE(jpeg1.size(), 1000u);
+  EXPECT_EQ(static_cast<unsigned char>(jpeg1[0]), 0xFF);
+  EXPECT_EQ(static_cast<unsigned char>(jpeg1[1]), 0xD8);
+  EXPECT_GT(m2["frame"].get<int>(), m1["frame"].get<int>());
+  EXPECT_GT(m2["t"].get<double>(), m1["t"].get<double>());
+  EXPECT_NE(jpeg1, jpeg2);
+  const auto sent = Clock::now();
+  const Reply r = post("/api/set", R"({"camera.azimuth": 120})");
+  ASSERT_EQ(r.status, 200) << r.body;
+  const auto seq = Json::parse(r.body)["seq"].get<std::uint64_t>();
+  double latency = -1;
+  for (int k = 0; k < 60 && latency < 0; ++k) {
+    auto [m, jpeg] = v.frame();
+    if (m["seq"].get<std::uint64_t>() >= seq)
+      latency = std::chrono::duration<double>(Clock::now() - sent).count();
+  }
+  ASSERT_GE(latency, 0) << "no frame showed the change";
+  std::printf("[ latency ] POST /api/set to the first frame showing it: %.0f ms\n", latency * 1e3);
+  EXPECT_LT(latency, 2.0);
+}
+
+TEST_F(ServeGLTest, RefusesUpgradesAndRequestsWithoutTokenOrFromForeignPages) {
+  EXPECT_THROW(Viewer(port_, "/ws"), beast::system_error);
+  EXPECT_THROW(Viewer(port_, "/ws?token=wrong"), beast::system_error);
+  EXPECT_EQ(request(http::verb::get, "/api/state").status, 401);
+  EXPECT_EQ(request(http::verb::post, "/api/pause?token=t0k3n", "", "http://evil.example").status,
+            403);
+  EXPECT_EQ(raw("GET /api/state?token=t0k3n HTTP/1.1\r\nHost: evil.example\r\n\r\n"), 403);
+}
+
+TEST_F(ServeGLTest, MalformedAndOversizedRequestsGet4xxAndTheServerGoesOn) {
+  EXPECT_EQ(raw("GARBAGE\r\n\r\n"), 400);
+  EXPECT_EQ(raw("GET / HTTP/1.1\r\nHost: x\r\nContent-Length: -5\r\n\r\n"), 400);
+  EXPECT_EQ(raw("POST /api/set?token=t0k3n HTTP/1.1\r\nHost: " + host() +
+                "\r\nContent-Length: 100000\r\n\r\n"),
+            413);
+  EXPECT_EQ(post("/api/set", "{not json").status, 400);
+  EXPECT_EQ(get("/api/nowhere").status, 404);
+  EXPECT_EQ(get("/api/state").status, 200);
+}
+
+TEST_F(ServeGLTest, TwentyViewersComingAndGoingInALoop) {
+  for (int round = 0; round < 5; ++round) {
+    std::vector<std::unique_ptr<Viewer>> viewers;
+    for (int i = 0; i < 20; ++i) viewers.push_back(std::make_unique<Viewer>(port_));
+    for (int i = 0; i < 20; i += 3) viewers[static_cast<std::size_t>(i)]->frame();
+    // Half leave without a close handshake, half with one.
+    for (int i = 0; i < 20; i += 2) {
+      beast::error_code ec;
+      viewers[static_cast<std::size_t>(i)]->ws.close(websocket::close_code::normal, ec);
+    }
+  }
+  const Reply r = get("/api/state");
+  EXPECT_EQ(r.status, 200);
+  Viewer still(port_);
+  EXPECT_GE(still.frame().second.size(), 1000u);
+}
+
+TEST_F(ServeGLTest, RecordsAnMp4OfWhatIsShown) {
+  ASSERT_EQ(post("/api/record/start").status, 200);
+  EXPECT_EQ(post("/api/record/start").status, 409);
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  const Reply stop = post("/api/record/stop");
+  ASSERT_EQ(stop.status, 200) << stop.body;
+  const std::string url = Json::parse(stop.body)["url"];
+  const Reply movie = get(url);
+  ASSERT_EQ(movie.status, 200);
+  const auto path = *dir_ / "download.mp4";
+  std::ofstream(path, std::ios::binary) << movie.body;
+  EXPECT_GE(test::movie_frames(path), 20);  // about 30 frames per second
+  EXPECT_NE(get("/api/recordings").body.find("live-1.mp4"), std::string::npos);
+}
+
+TEST_F(ServeGLTest, TheSessionReplaysAsASceneToTheSameBits) {
+  ASSERT_EQ(post("/api/resume").status, 200);
+  ASSERT_EQ(post("/api/set", R"({"model.noise": 40, "model.delay": 0.02})").status, 200);
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  ASSERT_EQ(post("/api/set", R"({"model.cutoff": 6, "run.speed": 20})").status, 200);
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  ASSERT_EQ(post("/api/pause").status, 200);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ASSERT_EQ(post("/api/step", R"({"steps": 7})").status, 200);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const Json state = Json::parse(get("/api/state").body);
+  const Reply scene = get("/api/scene.toml");
+  ASSERT_EQ(scene.status, 200);
+  EXPECT_NE(scene.body.find("\"model.noise\" = 40"), std::string::npos) << scene.body;
+  const auto file = *dir_ / "session.toml";
+  std::ofstream(file) << scene.body;
+  const auto out = *dir_ / "replay";
+  const auto r = test::floc("run " + file.string() + " -q -o " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const Json run = Json::parse(test::read_text(out / "run.json"));
+  EXPECT_EQ(run["steps"].get<std::int64_t>(), state["step"].get<std::int64_t>());
+  EXPECT_EQ(run["final_state_fingerprint"].get<std::string>(),
+            state["state_fingerprint"].get<std::string>());
+  EXPECT_EQ(post("/api/resume").status, 200);
+}
+
+TEST_F(ServeGLTest, ReportsFramesPerSecondAndTheLiveKeys) {
+  Viewer v(port_);
+  const auto start = Clock::now();
+  int frames = 0;
+  while (std::chrono::duration<double>(Clock::now() - start).count() < 2) {
+    v.frame();
+    ++frames;
+  }
+  std::printf("[ frames  ] a viewer received %.1f frames/s at 640x360\n", frames / 2.0);
+  EXPECT_GE(frames, 4);
+  const Json state = Json::parse(get("/api/state").body);
+  EXPECT_GT(state["frames_per_second"].get<double>(), 1);
+  EXPECT_TRUE(state["keys"].contains("model.noise"));
+  EXPECT_TRUE(state["keys"].contains("camera.azimuth"));
+  EXPECT_EQ(state["N"].get<int>(), 200);
+}
+
+}  // namespace
+}  // namespace floc
