@@ -13,6 +13,7 @@ PACKAGES=(
   libglm-dev libstb-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev   # MP4 (libx264 inside); swscale: tests decode with it
   libhdf5-dev zlib1g-dev                        # H5MD trajectories; PNG frames
+  libboost-dev libturbojpeg0-dev                # floc serve: HTTP + WebSocket (Beast), JPEG frames
   libgtest-dev libbenchmark-dev
 )
 
@@ -20,6 +21,12 @@ PACKAGES=(
 if [ "$PRESET" = clang ] || [ "$PRESET" = fuzz ]; then PACKAGES+=(clang libomp-dev); fi
 # The test suite runs floc on emulated older CPUs and the simulation cross-built for aarch64.
 if [ "$PRESET" != release ]; then PACKAGES+=(qemu-user g++-aarch64-linux-gnu); fi
+# The browser test of floc serve: Debian's Chromium driven by playwright-core (npm, from
+# tests/serve/browser/package-lock.json; scripts/test installs it), ffprobe for its movie.
+if [ "$PRESET" = ci ]; then
+  PACKAGES+=(chromium ffmpeg)
+  command -v npm >/dev/null || PACKAGES+=(nodejs npm)
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -10,7 +10,7 @@ const q = (path) => path + (path.includes("?") ? "&" : "?") + "token=" + encodeU
 // Sliders: [key, label, min, max, step, scale]; scale "log" maps the slider logarithmically.
 // Ranges are what is useful to steer; the server checks every value as a scene key.
 const SLIDERS = [
-  ["model.noise", "noise xi", 0, 200, 0.5],
+  ["model.noise", "noise xi", 0, 2000, 1],
   ["model.delay", "delay t_d (s)", 0, 0.1, 0.001],
   ["model.speed", "speed v0 (m/s)", 0.5, 20, 0.1],
   ["model.cutoff", "cutoff R (m)", 0, 40, 0.5],

@@ -8,6 +8,7 @@
 
 #include "app/output.h"
 #include "app/signals.h"
+#include "record/mp4_encoder.h"
 #include "render/data_dir.h"
 #include "serve/api.h"
 #include "serve/http_server.h"
@@ -19,6 +20,7 @@ int serve_command(const Scene& scene, const ServeOptions& options) {
   check_fits_in_memory(scene, true);
   const std::string dir = output_dir(scene, options.job);
   install_stop_handlers();
+  set_ffmpeg_log_verbose(false);
   std::signal(SIGPIPE, SIG_IGN);  // a viewer that left: the write fails, the server goes on
   LiveSession session(scene, options.egl_device, dir);
   session.start();

@@ -1,5 +1,5 @@
 # libFuzzer targets (the fuzz preset; scripts/fuzz runs them): the scene loader, and each
-# trajectory reader.
+# trajectory reader, and floc serve's request handling.
 add_executable(fuzz_scene fuzz_scene.cpp)
 target_link_libraries(fuzz_scene PRIVATE floc_scene)
 target_link_options(fuzz_scene PRIVATE -fsanitize=fuzzer)
@@ -12,3 +12,8 @@ endforeach()
 target_compile_definitions(fuzz_h5md PRIVATE FLOC_FUZZ_H5MD=1)
 target_include_directories(fuzz_h5md PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(fuzz_h5md PRIVATE ${HDF5_C_LIBRARIES})
+add_executable(fuzz_http fuzz_http.cpp)
+target_link_libraries(fuzz_http PRIVATE floc_serve nlohmann_json::nlohmann_json)
+target_include_directories(fuzz_http PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_compile_definitions(fuzz_http PRIVATE FLOC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_link_options(fuzz_http PRIVATE -fsanitize=fuzzer)

@@ -1,0 +1,108 @@
+// floc serve's page end to end in headless Chromium (Debian's, driven by playwright-core):
+// frames arrive and change, a drag rotates the view, the noise slider makes E fall on the
+// page, and a recording of two seconds is an MP4 that ffprobe reads. Prints the frames per
+// second the page shows at 1280x720 and the latency from POST /api/set to a frame showing it.
+//   node browser_test.mjs FLOC_EXE SOURCE_DIR SCRATCH_DIR
+import { chromium } from "playwright-core";
+import { spawn, execFileSync } from "node:child_process";
+import fs from "node:fs";
+import path from "node:path";
+
+const [floc, source, scratch] = process.argv.slice(2);
+fs.rmSync(scratch, { recursive: true, force: true });
+fs.mkdirSync(scratch, { recursive: true });
+const fail = (what) => { console.error("FAIL: " + what); process.exitCode = 1; throw new Error(what); };
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+async function until(what, test, seconds) {
+  const end = Date.now() + seconds * 1000;
+  for (;;) {
+    const v = await test();
+    if (v) return v;
+    if (Date.now() > end) fail(what + " (waited " + seconds + " s)");
+    await sleep(100);
+  }
+}
+
+// An ordered flock (E near 1) that noise can break.
+const scene = path.join(scratch, "browser.toml");
+fs.writeFileSync(scene, '[start]\nstate = "ordered"\nequilibration = 5.0\n' +
+                        "[render]\nwidth = 1280\nheight = 720\n");
+const urlFile = path.join(scratch, "url.txt");
+const server = spawn(floc, ["serve", scene, "--port", "0", "--url-file", urlFile, "-o", path.join(scratch, "out")],
+                     { stdio: ["ignore", "inherit", "inherit"] });
+let browser;
+try {
+  await until("floc serve printed its URL", () => fs.existsSync(urlFile), 60);
+  const url = fs.readFileSync(urlFile, "utf8").trim();
+  const token = new URL(url).searchParams.get("token");
+  const api = async (p, init = {}) => {
+    const r = await fetch(new URL(p, url) + (p.includes("?") ? "&" : "?") + "token=" + token, init);
+    return r;
+  };
+  browser = await chromium.launch({ executablePath: "/usr/bin/chromium", args: ["--no-sandbox"] });
+  const page = await browser.newPage({ viewport: { width: 1700, height: 1000 } });
+  page.on("pageerror", (e) => fail("page error: " + e.message));
+  await page.goto(url);
+  const frameNo = () => page.$eval("#frame", (c) => Number(c.dataset.frame || 0));
+  const first = await until("a first frame on the page", async () => (await frameNo()) || 0, 30);
+  await until("frames change", async () => (await frameNo()) > first + 5, 10);
+  await sleep(3000);
+  const fps = Number(await page.$eval("#readout", (r) => r.dataset.fps));
+  console.log(`[ page    ] ${fps.toFixed(1)} frames/s shown at 1280x720`);
+  if (!(fps > 5)) fail("the page shows only " + fps + " frames/s");
+
+  // Drag: the camera turns, and the frame with it.
+  const az0 = (await (await api("/api/state")).json()).keys["camera.azimuth"];
+  const shot0 = await page.locator("#frame").screenshot();
+  const box = await page.locator("#frame").boundingBox();
+  await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+  await page.mouse.down();
+  for (let k = 1; k <= 10; ++k) await page.mouse.move(box.x + box.width / 2 + 25 * k, box.y + box.height / 2, { steps: 2 });
+  await page.mouse.up();
+  await until("the drag turns the camera", async () => {
+    const az = (await (await api("/api/state")).json()).keys["camera.azimuth"];
+    return Math.abs(az - az0) > 45;
+  }, 10);
+  await sleep(300);
+  const shot1 = await page.locator("#frame").screenshot();
+  if (shot0.equals(shot1)) fail("the view did not change after the drag");
+
+  // Latency: a change posted through the API (by the page, which holds control now), seen
+  // in a frame on the page.
+  const t0 = Date.now();
+  const seq = await page.evaluate(async () => (await api("POST", "/api/set", { "camera.distance": 3.2 })).seq);
+  await until("a frame shows the change", async () => (await page.$eval("#frame", (c) => Number(c.dataset.seq || 0))) >= seq, 5);
+  console.log(`[ latency ] POST /api/set to the first frame on the page that shows it: ${Date.now() - t0} ms`);
+  // Another client is refused while the page controls.
+  const other = await api("/api/pause", { method: "POST", headers: { "X-Floc-Client": "script" } });
+  if (other.status !== 409) fail("a second client could steer: " + other.status);
+
+  // The noise slider: E falls on the page.
+  const e0 = Number(await page.$eval("#readout", (r) => r.dataset.e));
+  if (!(e0 > 0.9)) fail("the ordered start shows E = " + e0);
+  await page.locator('input[data-key="model.noise"]').fill("2000");
+  await until("E falls after the noise slider moved", async () =>
+    Number(await page.$eval("#readout", (r) => r.dataset.e)) < 0.6, 60);
+  console.log(`[ noise   ] E fell from ${e0.toFixed(3)} below 0.6 with the noise slider at 2000`);
+
+  // Record two seconds; the movie is listed and ffprobe reads it.
+  await page.click("#record");
+  await until("recording", async () => (await page.textContent("#record")) === "stop recording", 5);
+  await sleep(2000);
+  await page.click("#record");
+  const href = await until("the recording listed", async () => page.$eval("#recordings", (d) => {
+    const a = d.querySelector("a");
+    return a ? a.getAttribute("href") : null;
+  }), 20);
+  const movie = Buffer.from(await (await fetch(new URL(href, url))).arrayBuffer());
+  const file = path.join(scratch, "recorded.mp4");
+  fs.writeFileSync(file, movie);
+  const frames = Number(execFileSync("ffprobe", ["-v", "error", "-count_frames", "-select_streams", "v:0",
+    "-show_entries", "stream=nb_read_frames", "-of", "csv=p=0", file]).toString().trim());
+  console.log(`[ record  ] ${frames} frames in the two-second recording`);
+  if (!(frames >= 10)) fail("the recording has " + frames + " frames");
+  console.log("PASS");
+} finally {
+  if (browser) await browser.close();
+  server.kill("SIGINT");
+}
