@@ -69,10 +69,22 @@ try {
 
   // Latency: a change posted through the API (by the page, which holds control now), seen
   // in a frame on the page.
-  const t0 = Date.now();
-  const seq = await page.evaluate(async () => (await api("POST", "/api/set", { "camera.distance": 3.2 })).seq);
-  await until("a frame shows the change", async () => (await page.$eval("#frame", (c) => Number(c.dataset.seq || 0))) >= seq, 5);
-  console.log(`[ latency ] POST /api/set to the first frame on the page that shows it: ${Date.now() - t0} ms`);
+  // Measured in the page: from the request to the first frame drawn with its seq (5 times,
+  // the median).
+  const latencies = [];
+  for (let k = 0; k < 5; ++k) {
+    latencies.push(await page.evaluate(async (distance) => {
+      const t0 = performance.now();
+      const { seq } = await api("POST", "/api/set", { "camera.distance": distance });
+      const frame = document.getElementById("frame");
+      while (Number(frame.dataset.seq || 0) < seq) await new Promise((r) => requestAnimationFrame(r));
+      return performance.now() - t0;
+    }, 3 + 0.1 * k));
+    await sleep(200);
+  }
+  latencies.sort((a, b) => a - b);
+  console.log(`[ latency ] POST /api/set to the first frame on the page that shows it: ` +
+              `median ${latencies[2].toFixed(0)} ms (${latencies.map((l) => l.toFixed(0)).join(", ")})`);
   // Another client is refused while the page controls.
   const other = await api("/api/pause", { method: "POST", headers: { "X-Floc-Client": "script" } });
   if (other.status !== 409) fail("a second client could steer: " + other.status);
@@ -83,6 +95,7 @@ try {
   await page.locator('input[data-key="model.noise"]').fill("2000");
   await until("E falls after the noise slider moved", async () =>
     Number(await page.$eval("#readout", (r) => r.dataset.e)) < 0.6, 60);
+  await page.screenshot({ path: path.join(scratch, "page.png") });
   console.log(`[ noise   ] E fell from ${e0.toFixed(3)} below 0.6 with the noise slider at 2000`);
 
   // Record two seconds; the movie is listed and ffprobe reads it.
