@@ -287,10 +287,14 @@ void LiveSession::Impl::run() {
           }
           case Command::kRecordStop:
             if (encoder) {
-              encoder->finish();
+              try {
+                encoder->finish();
+                std::lock_guard lock(m);
+                finished.push_back(encoding);
+              } catch (const std::exception& ex) {  // the session goes on without it
+                std::fprintf(stderr, "floc serve: the recording failed: %s\n", ex.what());
+              }
               encoder.reset();
-              std::lock_guard lock(m);
-              finished.push_back(encoding);
             }
             frame_cv.notify_all();
             encoding.clear();
@@ -405,7 +409,16 @@ void LiveSession::Impl::run() {
       auto bytes =
           std::make_shared<const std::string>(reinterpret_cast<const char*>(jpeg_buf), jpeg_size);
       tjFree(jpeg_buf);
-      if (encoder) encoder->add_frame_rgba(rgba.data(), w * 4, false);
+      if (encoder) {
+        try {
+          encoder->add_frame_rgba(rgba.data(), w * 4, false);
+        } catch (const std::exception& ex) {  // e.g. the disk is full: stop recording only
+          std::fprintf(stderr, "floc serve: the recording failed: %s\n", ex.what());
+          encoder.reset();
+          std::lock_guard lock(m);
+          recording.clear();
+        }
+      }
 
       const double seconds = std::chrono::duration<double>(Clock::now() - frame_start).count();
       const double interval = std::max(seconds, 1.0 / kMaxFps);

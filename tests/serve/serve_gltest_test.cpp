@@ -4,6 +4,7 @@
 // session replayed by `floc run` from GET /api/scene.toml to the same bits.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <boost/asio/connect.hpp>
 #include <boost/asio/ip/tcp.hpp>
@@ -21,6 +22,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/cli_util.h"
+#include "record/mp4_encoder.h"
 #include "serve/api.h"
 #include "serve/http_server.h"
 #include "serve/live_session.h"
@@ -44,7 +46,10 @@ struct Reply {
 class ServeGLTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new std::filesystem::path(test::scratch("serve"));
+    // A directory per process: ctest runs each test in a process of its own, in parallel.
+    dir_ = new std::filesystem::path(test::scratch("serve-" + std::to_string(::getpid())));
+    std::filesystem::create_directories(*dir_);
+    set_ffmpeg_log_verbose(false);
     scene_ = new Scene(load_scene(FLOC_SOURCE_DIR "/scenes/paper-n200.toml",
                                   {"render.width=640", "render.height=360"}));
     session_ = new LiveSession(*scene_, "", dir_->string());
