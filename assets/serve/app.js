@@ -146,6 +146,7 @@ function connect() {
     g.drawImage(bitmap, 0, 0);
     bitmap.close();
     fpsFrames++;
+    canvas.dataset.drawn = Number(canvas.dataset.drawn || 0) + 1;
     const now = performance.now();
     if (now - fpsSince > 1000) { viewFps = fpsFrames * 1000 / (now - fpsSince); fpsFrames = 0; fpsSince = now; }
     if (meta) {

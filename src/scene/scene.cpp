@@ -49,6 +49,8 @@ void put(toml::table& root, const std::string& dotted, T&& value) {
     }
     auto [it, inserted] = t->emplace<toml::table>(part);
     t = it->second.as_table();
+    if (!t)  // e.g. `model = 3` in the scene and --set model.box=40
+      throw SceneError("'" + dotted.substr(0, dot) + "' is a value in the scene, not a table of keys");
     begin = dot + 1;
   }
 }
@@ -625,10 +627,14 @@ Scene build(toml::table table, const std::string& origin, const std::vector<std:
       as_toml = true;
     } catch (const toml::parse_error&) {
     }
-    if (as_toml && parsed.contains("v") && parsed.size() == 1)
-      put(table, key, *parsed.get("v"));
-    else
-      put(table, key, value);
+    try {
+      if (as_toml && parsed.contains("v") && parsed.size() == 1)
+        put(table, key, *parsed.get("v"));
+      else
+        put(table, key, value);
+    } catch (const SceneError& e) {
+      throw SceneError(set_label + " " + o + ": " + e.what());
+    }
     set_origin[key] = set_label + " " + o;
   }
 

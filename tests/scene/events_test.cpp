@@ -118,6 +118,12 @@ TEST(Events, ApplyChangesValidatesLikeASceneAndKeepsTheRest) {
   EXPECT_EQ(apply_changes(s, {{"model.agents", "10"}}, "api", false).sim.model.agents, 10);
 }
 
+TEST(Overrides, ASetThroughAValueOfTheSceneIsAnError) {
+  // Found by fuzz_scene: `model = 3` and --set model.box=... crashed in the table insert.
+  EXPECT_EQ(error_of("model = 3\n", {"model.box=40"}),
+            "--set model.box=40: 'model' is a value in the scene, not a table of keys");
+}
+
 TEST(Events, EventStepMapsStepTimesBackToTheirSteps) {
   for (double dt : {1e-3, 1e-4, 0.37e-3})
     for (std::int64_t k : {0LL, 1LL, 7LL, 1000LL, 123457LL, 99999999LL})

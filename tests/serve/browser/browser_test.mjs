@@ -46,8 +46,11 @@ try {
   const frameNo = () => page.$eval("#frame", (c) => Number(c.dataset.frame || 0));
   const first = await until("a first frame on the page", async () => (await frameNo()) || 0, 30);
   await until("frames change", async () => (await frameNo()) > first + 5, 10);
-  await sleep(3000);
-  const fps = Number(await page.$eval("#readout", (r) => r.dataset.fps));
+  // Frames drawn on the page over 5 s.
+  const drawn = () => page.$eval("#frame", (c) => Number(c.dataset.drawn || 0));
+  const d0 = await drawn(), t0 = Date.now();
+  await sleep(5000);
+  const fps = ((await drawn()) - d0) / ((Date.now() - t0) / 1000);
   console.log(`[ page    ] ${fps.toFixed(1)} frames/s shown at 1280x720`);
   if (!(fps > 5)) fail("the page shows only " + fps + " frames/s");
 
