@@ -75,6 +75,7 @@ function buildSliders() {
 function showState(s) {
   state = s;
   for (const [key, sl] of Object.entries(sliders)) {
+    if (s.allowed && s.allowed[key]) sl.input.title = "allowed: " + s.allowed[key];
     const v = key === "run.speed" ? s.run_speed : s.keys[key];
     if (v === undefined || document.activeElement === sl.input) continue;
     sl.input.value = sl.log ? Math.log10(v) : v;

@@ -50,7 +50,8 @@ void put(toml::table& root, const std::string& dotted, T&& value) {
     auto [it, inserted] = t->emplace<toml::table>(part);
     t = it->second.as_table();
     if (!t)  // e.g. `model = 3` in the scene and --set model.box=40
-      throw SceneError("'" + dotted.substr(0, dot) + "' is a value in the scene, not a table of keys");
+      throw SceneError("'" + dotted.substr(0, dot) +
+                       "' is a value in the scene, not a table of keys");
     begin = dot + 1;
   }
 }
@@ -981,6 +982,11 @@ std::vector<std::string> live_key_names() {
   for (const Key& k : keys())
     if (is_live_key(k.name)) names.push_back(k.name);
   return names;
+}
+
+std::string key_allowed(const std::string& key) {
+  const Key* k = find_key(key);
+  return k ? k->allowed : std::string();
 }
 
 std::int64_t event_step(double t, double dt) {

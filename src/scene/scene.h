@@ -94,6 +94,8 @@ struct Scene {
 /// overlay.*.
 bool is_live_key(const std::string& key);
 std::vector<std::string> live_key_names();
+/// What a key allows, as `floc keys` says it ("0 <= noise"); "" for an unknown key.
+std::string key_allowed(const std::string& key);
 
 /// The step at which an event at time `t` takes effect: the first step at or after t (a t
 /// written as step * dt maps back to that step).

@@ -542,6 +542,10 @@ std::string LiveSession::state_json() const {
   live["model.agents"] = d.applied.sim.model.agents;
   live["model.box"] = d.applied.sim.model.box;
   j["keys"] = live;
+  nlohmann::ordered_json allowed = nlohmann::ordered_json::object();
+  for (const auto& [key, value] : live.items()) allowed[key] = key_allowed(key);
+  allowed["run.speed"] = "0 < run.speed <= 1e6 simulated seconds per second";
+  j["allowed"] = allowed;
   j["parameters"] = resolved_toml(d.applied);
   return j.dump();
 }

@@ -54,6 +54,7 @@ class ServeGLTest : public ::testing::Test {
                                   {"render.width=640", "render.height=360"}));
     session_ = new LiveSession(*scene_, "", dir_->string());
     session_->start();
+    session_->wait_frame(0, 10000);  // the first frame is drawn
     handler_ = new ApiHandler(*session_, "t0k3n", {}, FLOC_SOURCE_DIR "/assets/serve");
     server_ = new HttpServer(*handler_, *session_, "127.0.0.1", 0);
     port_ = server_->port();
@@ -240,6 +241,28 @@ TEST_F(ServeGLTest, TheSessionReplaysAsASceneToTheSameBits) {
   EXPECT_EQ(run["final_state_fingerprint"].get<std::string>(),
             state["state_fingerprint"].get<std::string>());
   EXPECT_EQ(post("/api/resume").status, 200);
+}
+
+TEST_F(ServeGLTest, ANewAgentCountStartsAfreshAndTheFrameIsAPng) {
+  const Reply png = get("/api/frame.png");
+  ASSERT_EQ(png.status, 200);
+  EXPECT_EQ(png.body.substr(1, 3), "PNG");
+  ASSERT_EQ(post("/api/set", R"({"model.agents": 120})").status, 200);
+  Json state;
+  for (int k = 0; k < 50; ++k) {
+    state = Json::parse(get("/api/state").body);
+    if (state["N"] == 120) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  EXPECT_EQ(state["N"].get<int>(), 120);
+  EXPECT_EQ(state["events"].get<int>(), 0);  // the replay starts at the new start
+  EXPECT_LT(state["t"].get<double>(), 60.0);
+  const std::string scene = get("/api/scene.toml").body;
+  EXPECT_NE(scene.find("agents = 120"), std::string::npos);
+  EXPECT_EQ(state["allowed"]["model.noise"].get<std::string>(), "0 <= noise");
+  ASSERT_EQ(post("/api/set", R"({"model.agents": 200})").status, 200);
+  EXPECT_EQ(post("/api/set", R"({"model.agents": 0})").status, 400);
+  EXPECT_EQ(post("/api/set", R"({"integrator.dt": 0.002})").status, 400);
 }
 
 TEST_F(ServeGLTest, ReportsFramesPerSecondAndTheLiveKeys) {
