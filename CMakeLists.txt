@@ -147,12 +147,17 @@ add_library(floc_serve STATIC ${FLOC_SERVE_SOURCES})
 target_link_libraries(floc_serve PUBLIC floc_scene floc_sim floc_render floc_record Threads::Threads
                       PRIVATE nlohmann_json::nlohmann_json Boost::headers PkgConfig::TURBOJPEG)
 
+# --- floc_experiment: the paper's experiments: ensemble statistics (later figures, Eigen).
+file(GLOB FLOC_EXPERIMENT_SOURCES CONFIGURE_DEPENDS src/experiment/*.cpp)
+add_library(floc_experiment STATIC ${FLOC_EXPERIMENT_SOURCES})
+target_link_libraries(floc_experiment PUBLIC floc_sim floc_flags)
+
 # --- the floc command.
 file(GLOB FLOC_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cpp)
 list(FILTER FLOC_APP_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
 add_library(floc_app STATIC ${FLOC_APP_SOURCES})
 target_link_libraries(floc_app PRIVATE nlohmann_json::nlohmann_json)
-target_link_libraries(floc_app PUBLIC floc_scene floc_sim floc_io floc_render floc_record floc_serve CLI11::CLI11
+target_link_libraries(floc_app PUBLIC floc_scene floc_sim floc_io floc_render floc_record floc_serve floc_experiment CLI11::CLI11
                       Threads::Threads OpenMP::OpenMP_CXX)
 target_compile_definitions(floc_app PRIVATE FLOC_VERSION="${PROJECT_VERSION}"
                            FLOC_GIT_REVISION="${FLOC_GIT_REVISION}")

@@ -6,6 +6,7 @@
 
 #include "app/commands.h"
 #include "app/compare_command.h"
+#include "app/experiment_command.h"
 #include "app/output.h"
 #include "app/run_info.h"
 #include "app/serve_command.h"
@@ -137,6 +138,23 @@ int floc_main(int argc, char** argv) {
                     "address to listen on (default 127.0.0.1: this machine only)");
   serve->add_option("--egl-device", serve_opts.egl_device, "EGL device (see floc render)");
   serve->add_option("--url-file", serve_opts.url_file, "also write the URL (with its token) here");
+  CLI::App* experiment = app.add_subcommand("experiment", "the paper's experiments (see README)");
+  experiment->require_subcommand(1);
+  Common ensemble_args;
+  EnsembleOptions ensemble_opts;
+  CLI::App* ensemble = experiment->add_subcommand(
+      "ensemble",
+      "K seeds of a scene on every core: ensemble.tsv (mean, spread, Binder) and "
+      "histogram.tsv of E(t) (Figs. 4, 5)");
+  add_common(ensemble, ensemble_args);
+  ensemble->get_option("-o")->description("output directory (default: out/<scene>-ensemble)");
+  ensemble
+      ->add_option("--seeds", ensemble_opts.seeds, "number of runs K (default 30; 8 with --quick)")
+      ->check(CLI::Range(1, 100000));
+  ensemble->add_option("--first-seed", ensemble_opts.first_seed, "seeds S .. S+K-1 (default 1)");
+  ensemble->add_option("--jobs", ensemble_opts.jobs, "runs at once (default: one per core)")
+      ->check(CLI::Range(1, 1024));
+  ensemble->add_flag("--quick", ensemble_opts.quick, "run.duration at most 2000 s (minutes here)");
   (void)keys;
 
   if (argc < 2) {  // no subcommand: the usage, not only an error
@@ -154,6 +172,12 @@ int floc_main(int argc, char** argv) {
   try {
     // FLOC_SIMD (src/sim/simd.h) is checked before anything starts.
     if (run->parsed() || render->parsed() || snapshot->parsed() || serve->parsed()) simd_target();
+    if (ensemble->parsed()) {
+      ensemble_opts.job = ensemble_args.job;
+      ensemble_opts.scene_path = ensemble_args.scene_path;
+      ensemble_opts.sets = ensemble_args.sets;
+      return ensemble_command(ensemble_opts);
+    }
     if (serve->parsed()) {
       serve_opts.job = serve_args.job;
       serve_opts.job.force = true;  // recordings are added beside what is there

@@ -1,0 +1,118 @@
+// Ensemble statistics against hand-computed values, and `floc experiment ensemble` through
+// the binary: each run's files are those of running it alone, any number of jobs gives the
+// same files, and an interrupted ensemble goes on to the same result.
+
+#include "experiment/ensemble.h"
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <thread>
+
+#include "app/cli_util.h"
+
+namespace floc {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(EnsembleStats, MeanSpreadHistogramAndBinderByHand) {
+  // Three runs, two times: E = (0.1, 0.2, 0.6) and (1.0, 0.995, 0.5).
+  const std::vector<EfficiencySeries> runs{
+      {{0, 10}, {0.1, 1.0}}, {{0, 10}, {0.2, 0.995}}, {{0, 10}, {0.6, 0.5}}};
+  const EnsembleStats s = ensemble_stats(runs);
+  ASSERT_EQ(s.t, (std::vector<double>{0, 10}));
+  EXPECT_EQ(s.runs, 3);
+  EXPECT_NEAR(s.mean[0], 0.3, 1e-15);
+  // <E^2> = (0.01 + 0.04 + 0.36) / 3 = 0.13666..., minus 0.09: 0.046666...
+  EXPECT_NEAR(s.stddev[0], std::sqrt(0.41 / 3 - 0.09), 1e-15);
+  // <E^4> = (1e-4 + 16e-4 + 0.1296) / 3; B = 1 - <E^4> / (3 <E^2>^2)
+  EXPECT_NEAR(s.binder[0], 1 - (0.1313 / 3) / (3 * (0.41 / 3) * (0.41 / 3)), 1e-13);
+  EXPECT_EQ(s.histogram[0][10], 1);  // 0.1
+  EXPECT_EQ(s.histogram[0][20], 1);  // 0.2
+  EXPECT_EQ(s.histogram[0][60], 1);  // 0.6
+  EXPECT_EQ(s.histogram[1][99], 2);  // 1.0 and 0.995 in the last bin
+  EXPECT_EQ(s.histogram[1][50], 1);
+  int total = 0;
+  for (int c : s.histogram[1]) total += c;
+  EXPECT_EQ(total, 3);
+  // Identical E everywhere: B = 1 - 1/3.
+  const EnsembleStats same = ensemble_stats({{{0}, {0.4}}, {{0}, {0.4}}});
+  EXPECT_NEAR(same.binder[0], 2.0 / 3.0, 1e-15);
+  EXPECT_EQ(same.stddev[0], 0);
+  const std::string tsv = ensemble_tsv(s, 200);
+  EXPECT_EQ(tsv.substr(0, tsv.find('\n')), "t\truns\tmean_E\tstd_E\tbinder\tbinder_per_agent");
+  EXPECT_NE(histogram_tsv(s).find("\tE_0.99\n"), std::string::npos);
+}
+
+TEST(EnsembleStats, RunsOnOtherSchedulesAreRefused) {
+  EXPECT_THROW(ensemble_stats({}), std::invalid_argument);
+  EXPECT_THROW(ensemble_stats({{{0, 1}, {0.1, 0.2}}, {{0, 2}, {0.1, 0.2}}}), std::invalid_argument);
+}
+
+std::string files_of(const fs::path& dir) {
+  std::string all;
+  for (const char* f : {"ensemble.tsv", "histogram.tsv"}) all += test::read_bytes(dir / f);
+  for (int s = 3; s <= 6; ++s)
+    all += test::read_bytes(dir / "runs" / ("seed-" + std::to_string(s)) / "efficiency.tsv");
+  return all;
+}
+
+const std::string kEnsemble = "experiment ensemble " + test::scene_path("paper-n200.toml") +
+                              " --seeds 4 --first-seed 3 --set run.duration=30 -q"
+                              " --set model.noise=10";
+
+TEST(EnsembleCommand, EachRunIsTheRunAloneAndJobsDoNotMatter) {
+  const auto one = test::scratch("ensemble-j1"), two = test::scratch("ensemble-j2");
+  const auto alone = test::scratch("ensemble-alone");
+  ASSERT_EQ(test::floc(kEnsemble + " --jobs 1 -o " + one.string()).code, 0);
+  ASSERT_EQ(test::floc(kEnsemble + " --jobs 2 -o " + two.string()).code, 0);
+  EXPECT_TRUE(files_of(one) == files_of(two));
+  ASSERT_EQ(test::floc("run " + test::scene_path("paper-n200.toml") +
+                       " --set run.duration=30 --set model.noise=10 --set start.seed=5 -q -o " +
+                       alone.string())
+                .code,
+            0);
+  EXPECT_TRUE(test::read_bytes(alone / "efficiency.tsv") ==
+              test::read_bytes(one / "runs" / "seed-5" / "efficiency.tsv"));
+  // Another ensemble in the same directory is refused.
+  const auto other = test::floc("experiment ensemble " + test::scene_path("paper-n200.toml") +
+                                " --seeds 5 --set run.duration=30 -q -o " + one.string());
+  EXPECT_EQ(other.code, 2);
+  EXPECT_NE(other.out.find("holds another ensemble"), std::string::npos) << other.out;
+}
+
+TEST(EnsembleCommand, AnInterruptedEnsembleGoesOnToTheSameFiles) {
+  const auto whole = test::scratch("ensemble-whole"), stopped = test::scratch("ensemble-stopped");
+  const std::string longer =
+      kEnsemble + " --set run.duration=150 --set run.checkpoint_minutes=0.002";
+  ASSERT_EQ(test::floc(longer + " -o " + whole.string()).code, 0);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string cmd = "exec " + std::string(FLOC_EXE) + " " + longer + " -o " +
+                            stopped.string() + " >/dev/null 2>&1";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
+    _exit(127);
+  }
+  const auto cp = stopped / "runs" / "seed-3" / "checkpoint.floc";
+  for (int i = 0; i < 4000 && !fs::exists(cp); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 130) << "the ensemble ended before it was stopped";
+  EXPECT_FALSE(fs::exists(stopped / "ensemble.tsv"));
+  const auto r = test::floc(longer + " -o " + stopped.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(files_of(whole) == files_of(stopped));
+}
+
+}  // namespace
+}  // namespace floc
