@@ -98,7 +98,8 @@ try {
   await page.locator('input[data-key="model.noise"]').fill("2000");
   await until("E falls after the noise slider moved", async () =>
     Number(await page.$eval("#readout", (r) => r.dataset.e)) < 0.6, 60);
-  await page.screenshot({ path: path.join(scratch, "page.png") });
+  await page.screenshot({ path: path.join(scratch, "page.jpg"), type: "jpeg", quality: 85,
+                         clip: { x: 0, y: 0, width: 1700, height: 830 } });
   console.log(`[ noise   ] E fell from ${e0.toFixed(3)} below 0.6 with the noise slider at 2000`);
 
   // Record two seconds; the movie is listed and ffprobe reads it.
