@@ -274,7 +274,12 @@ int run_job(const std::string& command, const Scene& scene, Source& source,
   if (checkpoints.resume) fields.push_back({"resumed", "true"});
   fields.push_back({"wall_seconds", json_number(wall())});
   fields.push_back({"peak_rss_mib", json_number(peak_rss_mib())});
-  write_file_atomic(dir + "/run.json", run_json(scene, fields));
+  try {
+    write_file_atomic(dir + "/run.json", run_json(scene, fields));
+  } catch (...) {
+    // The directory is gone or unwritable: the first failure is the one to report.
+    if (!error) throw;
+  }
   if (error) std::rethrow_exception(error);  // the caller prints it and picks the exit code
 
   if (end != JobEnd::kComplete) {

@@ -4,7 +4,7 @@
 # resuming from a checkpoint. Each must stop with exit 1 and one error line naming the file,
 # run.json saying "failed", no output under its final name (only .part), and the last good
 # checkpoint intact: a resume without the limit then finishes the job. Last, the output
-# directory removed while a job writes into it.
+# directory removed, and made unwritable, while a job writes into it.
 #   tests/faults/fault_test.sh FLOC_EXE SOURCE_DIR SCRATCH_DIR
 set -uo pipefail
 floc="$1"; src="$2"; out="$3"
@@ -69,4 +69,29 @@ rc=$?
 [ "$(wc -l <"$out/removed.out")" = 1 ] && grep -q "$dir/" "$out/removed.out" \
   || fail "removed directory: $(cat "$out/removed.out")"
 echo "ok: removed directory: $(cat "$out/removed.out")"
+# The output directory made unwritable mid-run. Root writes through permissions, so the
+# directory is made immutable (chattr +i, ext4 and most Linux filesystems): files open in it
+# stay writable, nothing can be created or renamed. Exit 1, one line naming a file in it,
+# nothing under a final name; writable again, the job resumes from its last checkpoint.
+dir="$out/unwritable"
+"$floc" run "$scene" -q -o "$dir" --set run.duration=600 --set 'output.trajectory="t.xyz"' \
+  --set output.trajectory_every=0.5 --set run.checkpoint_minutes=0.005 >"$out/unwritable.out" 2>&1 &
+pid=$!
+sleep 1.5
+if chattr +i "$dir" 2>/dev/null; then
+  wait "$pid"
+  rc=$?
+  chattr -i "$dir"
+  [ "$rc" = 1 ] || fail "unwritable directory: exit $rc ($(cat "$out/unwritable.out"))"
+  [ "$(wc -l <"$out/unwritable.out")" = 1 ] && grep -q "$dir/" "$out/unwritable.out" \
+    || fail "unwritable directory: $(cat "$out/unwritable.out")"
+  [ ! -e "$dir/t.xyz" ] && [ ! -e "$dir/efficiency.tsv" ] || fail "unwritable directory: a final name"
+  "$floc" run --resume "$dir" -q >"$out/unwritable2.out" 2>&1 \
+    || fail "unwritable directory, resumed: $(cat "$out/unwritable2.out")"
+  [ -s "$dir/t.xyz" ] && [ -s "$dir/efficiency.tsv" ] || fail "unwritable directory: not finished"
+  echo "ok: unwritable directory: $(cat "$out/unwritable.out"); resumed to the end"
+else
+  kill "$pid"; wait "$pid"
+  echo "skipped: unwritable directory (chattr +i is not allowed here)"
+fi
 exit $((failures > 0))
