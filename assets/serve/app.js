@@ -69,7 +69,10 @@ function buildSliders() {
     input.addEventListener("input", () => { out.textContent = value(); set({ [key]: value() }); });
     sliders[key] = { input, out, log };
   }
-  $("color").addEventListener("change", (e) => set({ "render.color": e.target.value }));
+  for (const sel of [$("color"), $("projection")])
+    sel.addEventListener("change", (e) => set({ [sel.dataset.key]: e.target.value }));
+  for (const box of document.querySelectorAll(".toggles input"))
+    box.addEventListener("change", () => set({ [box.dataset.key]: box.checked }));
 }
 
 function showState(s) {
@@ -81,7 +84,9 @@ function showState(s) {
     sl.input.value = sl.log ? Math.log10(v) : v;
     sl.out.textContent = Number(Number(v).toPrecision(4));
   }
-  if (document.activeElement !== $("color")) $("color").value = s.keys["render.color"];
+  for (const sel of [$("color"), $("projection")])
+    if (document.activeElement !== sel) sel.value = s.keys[sel.dataset.key];
+  for (const box of document.querySelectorAll(".toggles input")) box.checked = !!s.keys[box.dataset.key];
   $("pause").textContent = s.paused ? "resume" : "pause";
   $("pause").classList.toggle("on", s.paused);
   $("step").disabled = readonly || !s.paused;

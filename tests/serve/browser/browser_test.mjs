@@ -70,6 +70,15 @@ try {
   const shot1 = await page.locator("#frame").screenshot();
   if (shot0.equals(shot1)) fail("the view did not change after the drag");
 
+  // A checkbox: the E(t) plot off and on again.
+  const plotBox = page.locator('.toggles input[data-key="overlay.plot"]');
+  await plotBox.uncheck();
+  await until("the plot turned off", async () =>
+    (await (await api("/api/state")).json()).keys["overlay.plot"] === false, 5);
+  await plotBox.check();
+  await until("the plot turned on", async () =>
+    (await (await api("/api/state")).json()).keys["overlay.plot"] === true, 5);
+
   // Latency: a change posted through the API (by the page, which holds control now), seen
   // in a frame on the page.
   // Measured in the page: from the request to the first frame drawn with its seq (5 times,
