@@ -155,6 +155,22 @@ int floc_main(int argc, char** argv) {
   ensemble->add_option("--jobs", ensemble_opts.jobs, "runs at once (default: one per core)")
       ->check(CLI::Range(1, 1024));
   ensemble->add_flag("--quick", ensemble_opts.quick, "run.duration at most 2000 s (minutes here)");
+  Common noise_args;
+  NoiseOptions noise_opts;
+  CLI::App* noise_cmd = experiment->add_subcommand(
+      "noise", "final E against the noise from ordered and disordered starts: noise.tsv (Fig. 6)");
+  add_common(noise_cmd, noise_args);
+  noise_cmd->get_option("-o")->description("output directory (default: out/<scene>-noise)");
+  noise_cmd->add_option("--noise", noise_opts.noise, "the xi values, e.g. --noise 0,50,100")
+      ->delimiter(',');
+  noise_cmd
+      ->add_option("--seeds", noise_opts.seeds,
+                   "runs per xi and start (default 30; 4 with --quick)")
+      ->check(CLI::Range(1, 100000));
+  noise_cmd->add_option("--jobs", noise_opts.jobs, "runs at once (default: one per core)")
+      ->check(CLI::Range(1, 1024));
+  noise_cmd->add_flag("--quick", noise_opts.quick,
+                      "run.duration and start.equilibration at most 1000 s");
   (void)keys;
 
   if (argc < 2) {  // no subcommand: the usage, not only an error
@@ -177,6 +193,12 @@ int floc_main(int argc, char** argv) {
       ensemble_opts.scene_path = ensemble_args.scene_path;
       ensemble_opts.sets = ensemble_args.sets;
       return ensemble_command(ensemble_opts);
+    }
+    if (noise_cmd->parsed()) {
+      noise_opts.job = noise_args.job;
+      noise_opts.scene_path = noise_args.scene_path;
+      noise_opts.sets = noise_args.sets;
+      return noise_command(noise_opts);
     }
     if (serve->parsed()) {
       serve_opts.job = serve_args.job;

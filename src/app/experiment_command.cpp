@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -65,6 +66,99 @@ std::string last_line(const fs::path& log) {
 
 }  // namespace
 
+int run_pool(const fs::path& runs, const std::vector<RunSpec>& specs, int jobs_wanted, bool quiet,
+             const std::string& what) {
+  const int jobs = jobs_wanted > 0
+                       ? jobs_wanted
+                       : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  char exe[4096];
+  const ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (len <= 0) throw std::runtime_error("cannot find the floc executable (/proc/self/exe)");
+  exe[len] = '\0';
+  std::error_code ec;
+  fs::create_directories(runs, ec);
+  if (ec) throw OutputError(runs.string() + ": cannot create the directory: " + ec.message());
+  install_stop_handlers();
+  std::vector<const RunSpec*> todo;
+  const int total = static_cast<int>(specs.size());
+  int done = 0;
+  for (const RunSpec& r : specs) {
+    if (complete(runs / r.name))
+      ++done;
+    else
+      todo.push_back(&r);
+  }
+  const auto begin = std::chrono::steady_clock::now();
+  if (!quiet)
+    std::cerr << what << ": " << total << " runs (" << done << " done before), " << jobs
+              << " at a time\n";
+  std::map<pid_t, const RunSpec*> running;
+  std::size_t next = 0;
+  std::string failure;
+  int failure_code = 0;
+  bool forwarded = false;
+  auto log_of = [&](const RunSpec& r) { return runs / (r.name + ".log"); };
+  while ((next < todo.size() && failure.empty() && !stop_requested()) || !running.empty()) {
+    while (running.size() < static_cast<std::size_t>(jobs) && next < todo.size() &&
+           failure.empty() && !stop_requested()) {
+      const RunSpec& r = *todo[next++];
+      const fs::path dir = runs / r.name;
+      std::vector<std::string> args{exe, "run"};
+      if (fs::exists(dir / "checkpoint.floc")) {
+        args.insert(args.end(), {"--resume", dir.string()});
+      } else {
+        fs::remove_all(dir);
+        args.insert(args.end(), r.args.begin(), r.args.end());
+        args.insert(args.end(), {"-o", dir.string(), "--threads", "1"});
+      }
+      args.push_back("-q");
+      running[spawn(args, log_of(r))] = &r;
+    }
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    if (stop_requested() && !forwarded) {  // pass it on: each run checkpoints and stops
+      for (const auto& [p, r] : running) kill(p, SIGINT);
+      forwarded = true;
+    }
+    if (pid == 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      continue;
+    }
+    if (pid < 0) break;
+    const auto it = running.find(pid);
+    if (it == running.end()) continue;
+    const RunSpec& r = *it->second;
+    running.erase(it);
+    const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    if (code == 0) {
+      ++done;
+      if (!quiet) {
+        const double sec =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+        std::cerr << what << ": " << done << "/" << total << " runs done (" << static_cast<int>(sec)
+                  << " s)\n";
+      }
+    } else if (code != kExitInterrupted && code != 128 + SIGINT && failure.empty()) {
+      failure = r.name + ": " + last_line(log_of(r));
+      failure_code = code;
+      for (const auto& [p, other] : running) kill(p, SIGINT);
+    }
+  }
+  if (!failure.empty()) {
+    std::cerr << "floc: the " << what << " stopped: " << failure << "\n";
+    return failure_code == kExitBadInput || failure_code == kExitNonFinite ? failure_code
+                                                                           : kExitFailure;
+  }
+  if (done < total) {
+    std::cerr << "floc: the " << what << " stopped with " << done << " of " << total
+              << " runs complete; the same command goes on from there\n";
+    return kExitInterrupted;
+  }
+  return kExitOk;
+}
+
+namespace {}  // namespace
+
 int ensemble_command(const EnsembleOptions& options) {
   std::vector<std::string> sets = options.sets;
   Scene scene = load_scene(options.scene_path, sets);
@@ -74,9 +168,6 @@ int ensemble_command(const EnsembleOptions& options) {
   }
   check_fits_in_memory(scene, false);
   const int seeds = options.seeds > 0 ? options.seeds : options.quick ? 8 : 30;
-  const int jobs = options.jobs > 0
-                       ? options.jobs
-                       : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   const fs::path dir = options.job.out_dir.empty() ? fs::path("out") / (scene.name + "-ensemble")
                                                    : fs::path(options.job.out_dir);
   std::error_code ec;
@@ -94,92 +185,18 @@ int ensemble_command(const EnsembleOptions& options) {
                       "); use another -o DIR");
   write_file_atomic(spec_file.string(), spec.str());
 
-  char exe[4096];
-  const ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
-  if (len <= 0) throw std::runtime_error("cannot find the floc executable (/proc/self/exe)");
-  exe[len] = '\0';
-
-  install_stop_handlers();
-  struct Run {
-    std::uint64_t seed;
-    fs::path dir;
-  };
-  std::vector<Run> todo;
-  int done = 0;
+  std::vector<RunSpec> specs;
   for (int k = 0; k < seeds; ++k) {
     const std::uint64_t seed = options.first_seed + static_cast<std::uint64_t>(k);
-    const fs::path run = dir / "runs" / ("seed-" + std::to_string(seed));
-    if (complete(run))
-      ++done;
-    else
-      todo.push_back({seed, run});
+    std::vector<std::string> args{options.scene_path, "--set",
+                                  "start.seed=" + std::to_string(seed)};
+    for (const std::string& s : sets) args.insert(args.end(), {"--set", s});
+    specs.push_back({"seed-" + std::to_string(seed), args});
   }
-  const auto begin = std::chrono::steady_clock::now();
-  if (!options.job.quiet)
-    std::cerr << "ensemble: " << seeds << " runs of " << scene.name << " (" << done
-              << " done before), " << jobs << " at a time\n";
-  std::map<pid_t, Run> running;
-  std::size_t next = 0;
-  std::string failure;
-  int failure_code = 0;
-  bool forwarded = false;
-  while ((next < todo.size() && failure.empty() && !stop_requested()) || !running.empty()) {
-    while (running.size() < static_cast<std::size_t>(jobs) && next < todo.size() &&
-           failure.empty() && !stop_requested()) {
-      const Run& r = todo[next++];
-      std::vector<std::string> args{exe, "run"};
-      if (fs::exists(r.dir / "checkpoint.floc")) {
-        args.insert(args.end(), {"--resume", r.dir.string()});
-      } else {
-        fs::remove_all(r.dir);
-        args.insert(args.end(), {options.scene_path, "-o", r.dir.string(), "--threads", "1",
-                                 "--set", "start.seed=" + std::to_string(r.seed)});
-        for (const std::string& s : sets) args.insert(args.end(), {"--set", s});
-      }
-      args.push_back("-q");
-      running[spawn(args, dir / "runs" / ("seed-" + std::to_string(r.seed) + ".log"))] = r;
-    }
-    int status = 0;
-    const pid_t pid = waitpid(-1, &status, WNOHANG);
-    if (stop_requested() && !forwarded) {  // pass it on: each run checkpoints and stops
-      for (const auto& [p, r] : running) kill(p, SIGINT);
-      forwarded = true;
-    }
-    if (pid == 0) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      continue;
-    }
-    if (pid < 0) break;
-    const auto it = running.find(pid);
-    if (it == running.end()) continue;
-    const Run r = it->second;
-    running.erase(it);
-    const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    if (code == 0) {
-      ++done;
-      if (!options.job.quiet) {
-        const double s =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-        std::cerr << "ensemble: " << done << "/" << seeds << " runs done (" << static_cast<int>(s)
-                  << " s)\n";
-      }
-    } else if (code != kExitInterrupted && code != 128 + SIGINT && failure.empty()) {
-      failure = "seed " + std::to_string(r.seed) + ": " +
-                last_line(dir / "runs" / ("seed-" + std::to_string(r.seed) + ".log"));
-      failure_code = code;
-      for (const auto& [p, other] : running) kill(p, SIGINT);
-    }
-  }
-  if (!failure.empty()) {
-    std::cerr << "floc: the ensemble stopped: " << failure << "\n";
-    return failure_code == kExitBadInput || failure_code == kExitNonFinite ? failure_code
-                                                                           : kExitFailure;
-  }
-  if (done < seeds) {
-    std::cerr << "floc: the ensemble stopped with " << done << " of " << seeds
-              << " runs complete; the same command goes on from there\n";
-    return kExitInterrupted;
-  }
+  if (const int code = run_pool(dir / "runs", specs, options.jobs, options.job.quiet,
+                                "ensemble of " + scene.name);
+      code != kExitOk)
+    return code;
   std::vector<EfficiencySeries> series;
   for (int k = 0; k < seeds; ++k)
     series.push_back(read_efficiency_tsv(
@@ -193,6 +210,96 @@ int ensemble_command(const EnsembleOptions& options) {
   std::cout << (dir / "ensemble.tsv").string() << "\n"
             << (dir / "histogram.tsv").string() << "\n"
             << (dir / "runs").string() << "/seed-*/\n";
+  return kExitOk;
+}
+
+}  // namespace floc
+
+namespace floc {
+
+int noise_command(const NoiseOptions& options) {
+  std::vector<std::string> sets = options.sets;
+  if (options.quick) sets.insert(sets.end(), {"run.duration=1000.0", "start.equilibration=1000.0"});
+  const Scene scene = load_scene(options.scene_path, sets);
+  check_fits_in_memory(scene, false);
+  const std::vector<double> noise =
+      options.noise.empty() ? std::vector<double>{0, 25, 50, 75, 100, 150, 200} : options.noise;
+  for (double xi : noise)
+    if (!(xi >= 0) || !std::isfinite(xi))
+      throw SceneError("--noise " + shortest_float_text(xi) + ": each value must be >= 0");
+  const int seeds = options.seeds > 0 ? options.seeds : options.quick ? 4 : 30;
+  const fs::path dir = options.job.out_dir.empty() ? fs::path("out") / (scene.name + "-noise")
+                                                   : fs::path(options.job.out_dir);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw OutputError(dir.string() + ": cannot create the directory: " + ec.message());
+  std::ostringstream spec;
+  spec << "scene = " << fs::absolute(options.scene_path).string() << "\nseeds = " << seeds
+       << "\nnoise =";
+  for (double xi : noise) spec << " " << shortest_float_text(xi);
+  spec << "\n";
+  for (const std::string& s : sets) spec << "set = " << s << "\n";
+  const fs::path spec_file = dir / "noise.spec";
+  if (fs::exists(spec_file) && read_text(spec_file) != spec.str())
+    throw OutputError(dir.string() + " holds another noise experiment (" + spec_file.string() +
+                      "); use another -o DIR");
+  write_file_atomic(spec_file.string(), spec.str());
+
+  // The ordered flock, equilibrated once without noise (a run of one step after the
+  // equilibration); every ordered start begins from its checkpoint.
+  const std::string dt = shortest_float_text(scene.sim.integrator.dt);
+  std::vector<std::string> base{options.scene_path};
+  for (const std::string& s : sets) base.insert(base.end(), {"--set", s});
+  std::vector<std::string> equilibrate = base;
+  equilibrate.insert(equilibrate.end(), {"--set", "start.state=ordered", "--set", "model.noise=0",
+                                         "--set", "run.duration=" + dt});
+  if (const int code =
+          run_pool(dir, {{"equilibrated", equilibrate}}, 1, options.job.quiet, "equilibration");
+      code != kExitOk)
+    return code;
+  const std::string from = fs::absolute(dir / "equilibrated" / "checkpoint.floc").string();
+  std::vector<RunSpec> specs;
+  for (double xi : noise)
+    for (const char* start : {"ordered", "disordered"})
+      for (int k = 1; k <= seeds; ++k) {
+        std::vector<std::string> args = base;
+        args.insert(args.end(), {"--set", "model.noise=" + shortest_float_text(xi), "--set",
+                                 "start.seed=" + std::to_string(k)});
+        if (std::string(start) == "ordered")
+          args.insert(args.end(), {"--set", "start.from=\"" + from + "\""});
+        else
+          args.insert(args.end(), {"--set", "start.state=disordered"});
+        specs.push_back(
+            {"xi-" + shortest_float_text(xi) + "-" + start + "-" + std::to_string(k), args});
+      }
+  if (const int code = run_pool(dir / "runs", specs, options.jobs, options.job.quiet,
+                                "noise experiment on " + scene.name);
+      code != kExitOk)
+    return code;
+  std::ostringstream table, finals;
+  table << "xi\tstart\truns\tmean_E\tstd_E\n";
+  finals << "xi\tstart\tseed\tE\n";
+  std::size_t at = 0;
+  for (double xi : noise)
+    for (const char* start : {"ordered", "disordered"}) {
+      double sum = 0, sum2 = 0;
+      for (int k = 1; k <= seeds; ++k, ++at) {
+        const EfficiencySeries e =
+            read_efficiency_tsv((dir / "runs" / specs[at].name / "efficiency.tsv").string());
+        const double last = e.e.empty() ? 0.0 : e.e.back();
+        sum += last;
+        sum2 += last * last;
+        finals << shortest_float_text(xi) << '\t' << start << '\t' << k << '\t'
+               << shortest_float_text(last) << '\n';
+      }
+      const double mean = sum / seeds;
+      table << shortest_float_text(xi) << '\t' << start << '\t' << seeds << '\t'
+            << shortest_float_text(mean) << '\t'
+            << shortest_float_text(std::sqrt(std::max(0.0, sum2 / seeds - mean * mean))) << '\n';
+    }
+  write_file_atomic((dir / "noise.tsv").string(), table.str());
+  write_file_atomic((dir / "final.tsv").string(), finals.str());
+  std::cout << (dir / "noise.tsv").string() << "\n" << (dir / "final.tsv").string() << "\n";
   return kExitOk;
 }
 

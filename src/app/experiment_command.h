@@ -1,8 +1,10 @@
 #pragma once
 // `floc experiment`: the paper's experiments as commands that write their data (TSV).
 //   ensemble   K seeds of one scene, every core busy (Figs. 4 and 5)
+//   noise      final E against the noise, from ordered and disordered starts (Fig. 6)
 
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -20,10 +22,38 @@ struct EnsembleOptions {
   int jobs = 0;                  ///< runs at once; 0 = one per core
 };
 
+/// One `floc run` of an experiment: its directory name and its arguments (scene and --set).
+struct RunSpec {
+  std::string name;
+  std::vector<std::string> args;
+};
+
+/// Runs `specs` as `floc run ARGS -o RUNS/NAME --threads 1 -q`, `jobs` at a time (0: one per
+/// core), each logging to RUNS/NAME.log. Complete runs are kept, runs with a checkpoint are
+/// resumed; a stop signal is passed on. Returns kExitOk once every run is complete, else the
+/// exit code (130 after a stop, with a line saying how many are complete).
+int run_pool(const std::filesystem::path& runs, const std::vector<RunSpec>& specs, int jobs,
+             bool quiet, const std::string& what);
+
 /// Runs each seed as its own `floc run` (so each run's files are those of running it alone),
 /// `jobs` at a time, in DIR/runs/seed-S; then writes DIR/ensemble.tsv and histogram.tsv.
 /// Run again after an interruption, it keeps the finished runs and resumes the others from
 /// their checkpoints. Returns an ExitCode.
 int ensemble_command(const EnsembleOptions& options);
+
+struct NoiseOptions {
+  JobOptions job;  ///< out_dir ("" = out/<scene name>-noise), quiet
+  std::string scene_path;
+  std::vector<std::string> sets;
+  std::vector<double> noise;  ///< the xi values; empty = 0, 25, 50, 75, 100, 150, 200
+  int seeds = 0;              ///< K per xi and start; 0 = 30 (4 with quick)
+  bool quick = false;         ///< run.duration and start.equilibration at most 1000 s
+  int jobs = 0;
+};
+
+/// For each xi: K ordered starts (from one equilibrated state, start.from) and K disordered
+/// starts; DIR/noise.tsv (xi, start, mean and spread of the final E) and DIR/final.tsv (every
+/// run's final E). Goes on after an interruption as ensemble_command does.
+int noise_command(const NoiseOptions& options);
 
 }  // namespace floc

@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -112,6 +113,51 @@ TEST(EnsembleCommand, AnInterruptedEnsembleGoesOnToTheSameFiles) {
   const auto r = test::floc(longer + " -o " + stopped.string());
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_TRUE(files_of(whole) == files_of(stopped));
+}
+
+}  // namespace
+}  // namespace floc
+
+namespace floc {
+namespace {
+
+TEST(NoiseCommand, OrderedAndDisorderedStartsPerNoiseAndEachRunAsAlone) {
+  const auto dir = test::scratch("noise-experiment"), alone = test::scratch("noise-alone");
+  const std::string scene = test::scene_path("paper-n200.toml");
+  const auto r = test::floc("experiment noise " + scene +
+                            " --noise 0,3000 --seeds 2 --set run.duration=20"
+                            " --set start.equilibration=30 -q -o " +
+                            dir.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::istringstream table(test::read_text(dir / "noise.tsv"));
+  std::string line;
+  std::getline(table, line);
+  EXPECT_EQ(line, "xi\tstart\truns\tmean_E\tstd_E");
+  std::vector<std::pair<std::string, double>> rows;
+  while (std::getline(table, line)) {
+    char start[32];
+    double xi = 0, mean = 0, sd = 0;
+    int runs = 0;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf %31s %d %lf %lf", &xi, start, &runs, &mean, &sd), 5);
+    EXPECT_EQ(runs, 2);
+    rows.emplace_back(std::to_string(static_cast<int>(xi)) + start, mean);
+  }
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_GT(rows[0].second, 0.99);                  // xi = 0, ordered: stays ordered
+  EXPECT_LT(rows[1].second, 0.3);                   // xi = 0, disordered
+  EXPECT_LT(rows[2].second, rows[0].second - 0.2);  // strong noise breaks the order
+  // An ordered run is `floc run` from the equilibrated checkpoint with its noise and seed.
+  const std::string from = (dir / "equilibrated" / "checkpoint.floc").string();
+  ASSERT_EQ(test::floc("run " + scene +
+                       " --set run.duration=20 --set start.equilibration=30"
+                       " --set model.noise=3000.0 --set start.seed=2 --set 'start.from=\"" +
+                       from + "\"' -q -o " + alone.string())
+                .code,
+            0);
+  EXPECT_TRUE(test::read_bytes(alone / "efficiency.tsv") ==
+              test::read_bytes(dir / "runs" / "xi-3000.0-ordered-2" / "efficiency.tsv"));
+  const std::string finals = test::read_text(dir / "final.tsv");
+  EXPECT_EQ(std::count(finals.begin(), finals.end(), '\n'), 9);  // header + 2 x 2 x 2 runs
 }
 
 }  // namespace
