@@ -171,6 +171,21 @@ int floc_main(int argc, char** argv) {
       ->check(CLI::Range(1, 1024));
   noise_cmd->add_flag("--quick", noise_opts.quick,
                       "run.duration and start.equilibration at most 1000 s");
+  Common delay_args;
+  DelayOptions delay_opts;
+  CLI::App* delay_cmd = experiment->add_subcommand(
+      "delay", "mean E(t) for each delay from ordered and disordered starts: delay.tsv (Fig. 7)");
+  add_common(delay_cmd, delay_args);
+  delay_cmd->get_option("-o")->description("output directory (default: out/<scene>-delay)");
+  delay_cmd->add_option("--delays", delay_opts.delays, "the t_d values (s), e.g. --delays 0,0.02")
+      ->delimiter(',');
+  delay_cmd
+      ->add_option("--seeds", delay_opts.seeds,
+                   "runs per delay and start (default 30; 4 with --quick)")
+      ->check(CLI::Range(1, 100000));
+  delay_cmd->add_option("--jobs", delay_opts.jobs, "runs at once (default: one per core)")
+      ->check(CLI::Range(1, 1024));
+  delay_cmd->add_flag("--quick", delay_opts.quick, "run.duration at most 1000 s");
   (void)keys;
 
   if (argc < 2) {  // no subcommand: the usage, not only an error
@@ -199,6 +214,12 @@ int floc_main(int argc, char** argv) {
       noise_opts.scene_path = noise_args.scene_path;
       noise_opts.sets = noise_args.sets;
       return noise_command(noise_opts);
+    }
+    if (delay_cmd->parsed()) {
+      delay_opts.job = delay_args.job;
+      delay_opts.scene_path = delay_args.scene_path;
+      delay_opts.sets = delay_args.sets;
+      return delay_command(delay_opts);
     }
     if (serve->parsed()) {
       serve_opts.job = serve_args.job;

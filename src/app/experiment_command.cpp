@@ -304,3 +304,72 @@ int noise_command(const NoiseOptions& options) {
 }
 
 }  // namespace floc
+
+namespace floc {
+
+int delay_command(const DelayOptions& options) {
+  std::vector<std::string> sets = options.sets;
+  if (options.quick) sets.push_back("run.duration=1000.0");
+  const Scene scene = load_scene(options.scene_path, sets);
+  const std::vector<double> delays =
+      options.delays.empty() ? std::vector<double>{0, 0.01, 0.02, 0.05} : options.delays;
+  for (double d : delays) {  // each must make a valid scene (a whole number of steps)
+    std::vector<std::string> with = sets;
+    with.push_back("model.delay=" + shortest_float_text(d));
+    check_fits_in_memory(load_scene(options.scene_path, with), false);
+  }
+  const int seeds = options.seeds > 0 ? options.seeds : options.quick ? 4 : 30;
+  const fs::path dir = options.job.out_dir.empty() ? fs::path("out") / (scene.name + "-delay")
+                                                   : fs::path(options.job.out_dir);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw OutputError(dir.string() + ": cannot create the directory: " + ec.message());
+  std::ostringstream spec;
+  spec << "scene = " << fs::absolute(options.scene_path).string() << "\nseeds = " << seeds
+       << "\ndelays =";
+  for (double d : delays) spec << " " << shortest_float_text(d);
+  spec << "\n";
+  for (const std::string& s : sets) spec << "set = " << s << "\n";
+  const fs::path spec_file = dir / "delay.spec";
+  if (fs::exists(spec_file) && read_text(spec_file) != spec.str())
+    throw OutputError(dir.string() + " holds another delay experiment (" + spec_file.string() +
+                      "); use another -o DIR");
+  write_file_atomic(spec_file.string(), spec.str());
+
+  std::vector<RunSpec> specs;
+  for (double d : delays)
+    for (const char* start : {"ordered", "disordered"})
+      for (int k = 1; k <= seeds; ++k) {
+        std::vector<std::string> args{options.scene_path};
+        for (const std::string& s : sets) args.insert(args.end(), {"--set", s});
+        args.insert(args.end(), {"--set", "model.delay=" + shortest_float_text(d), "--set",
+                                 std::string("start.state=") + start, "--set",
+                                 "start.seed=" + std::to_string(k)});
+        specs.push_back(
+            {"td-" + shortest_float_text(d) + "-" + start + "-" + std::to_string(k), args});
+      }
+  if (const int code = run_pool(dir / "runs", specs, options.jobs, options.job.quiet,
+                                "delay experiment on " + scene.name);
+      code != kExitOk)
+    return code;
+  std::ostringstream table;
+  table << "t_d\tstart\tt\truns\tmean_E\tstd_E\n";
+  std::size_t at = 0;
+  for (double d : delays)
+    for (const char* start : {"ordered", "disordered"}) {
+      std::vector<EfficiencySeries> group;
+      for (int k = 1; k <= seeds; ++k, ++at)
+        group.push_back(
+            read_efficiency_tsv((dir / "runs" / specs[at].name / "efficiency.tsv").string()));
+      const EnsembleStats s = ensemble_stats(group);
+      for (std::size_t i = 0; i < s.t.size(); ++i)
+        table << shortest_float_text(d) << '\t' << start << '\t' << shortest_float_text(s.t[i])
+              << '\t' << s.runs << '\t' << shortest_float_text(s.mean[i]) << '\t'
+              << shortest_float_text(s.stddev[i]) << '\n';
+    }
+  write_file_atomic((dir / "delay.tsv").string(), table.str());
+  std::cout << (dir / "delay.tsv").string() << "\n";
+  return kExitOk;
+}
+
+}  // namespace floc

@@ -2,6 +2,7 @@
 // `floc experiment`: the paper's experiments as commands that write their data (TSV).
 //   ensemble   K seeds of one scene, every core busy (Figs. 4 and 5)
 //   noise      final E against the noise, from ordered and disordered starts (Fig. 6)
+//   delay      mean E(t) for each delay, from ordered and disordered starts (Fig. 7)
 
 #include <cstdint>
 #include <filesystem>
@@ -55,5 +56,19 @@ struct NoiseOptions {
 /// starts; DIR/noise.tsv (xi, start, mean and spread of the final E) and DIR/final.tsv (every
 /// run's final E). Goes on after an interruption as ensemble_command does.
 int noise_command(const NoiseOptions& options);
+
+struct DelayOptions {
+  JobOptions job;  ///< out_dir ("" = out/<scene name>-delay), quiet
+  std::string scene_path;
+  std::vector<std::string> sets;
+  std::vector<double> delays;  ///< t_d values (s); empty = 0, 0.01, 0.02, 0.05
+  int seeds = 0;               ///< K per delay and start; 0 = 30 (4 with quick)
+  bool quick = false;          ///< run.duration at most 1000 s
+  int jobs = 0;
+};
+
+/// For each delay: K ordered starts (the scene's start.equilibration, 0 in fig7-delay.toml)
+/// and K disordered starts; DIR/delay.tsv: mean and spread of E(t) per delay and start.
+int delay_command(const DelayOptions& options);
 
 }  // namespace floc

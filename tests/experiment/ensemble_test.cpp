@@ -162,3 +162,37 @@ TEST(NoiseCommand, OrderedAndDisorderedStartsPerNoiseAndEachRunAsAlone) {
 
 }  // namespace
 }  // namespace floc
+
+namespace floc {
+namespace {
+
+TEST(DelayCommand, MeanEOfEachDelayAndStartAndBadDelaysRefused) {
+  const auto dir = test::scratch("delay-experiment"), alone = test::scratch("delay-alone");
+  const std::string scene = test::scene_path("fig7-delay.toml");
+  const auto r =
+      test::floc("experiment delay " + scene +
+                 " --delays 0,0.05 --seeds 2 --set run.duration=10 -q -o " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string table = test::read_text(dir / "delay.tsv");
+  EXPECT_EQ(table.substr(0, table.find('\n')), "t_d\tstart\tt\truns\tmean_E\tstd_E");
+  for (const char* group :
+       {"\n0.0\tordered\t", "\n0.0\tdisordered\t", "\n0.05\tordered\t", "\n0.05\tdisordered\t"})
+    EXPECT_NE(table.find(group), std::string::npos) << group;
+  ASSERT_EQ(test::floc("run " + scene +
+                       " --set run.duration=10 --set model.delay=0.05"
+                       " --set start.state=disordered --set start.seed=2 -q -o " +
+                       alone.string())
+                .code,
+            0);
+  EXPECT_TRUE(test::read_bytes(alone / "efficiency.tsv") ==
+              test::read_bytes(dir / "runs" / "td-0.05-disordered-2" / "efficiency.tsv"));
+  const auto bad = test::floc("experiment delay " + scene + " --delays 0.0015 -q -o " +
+                              test::scratch("delay-bad").string());
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_EQ(bad.out,
+            "floc: --set model.delay=0.0015: model.delay = 0.0015 is not a whole multiple "
+            "of integrator.dt = 0.001\n");
+}
+
+}  // namespace
+}  // namespace floc
