@@ -39,7 +39,12 @@ async function api(method, path, body) {
 function showError(e) { $("error").textContent = e ? String(e.message || e) : ""; }
 
 // Changes go out at most every 40 ms, merged (a drag sends its latest angles).
+// Keys this page changed lately: the state polled meanwhile may not show them yet, so the
+// controls keep what the viewer set for a moment instead of jumping back.
+const touched = {};
+const recentlyTouched = (key) => performance.now() - (touched[key] || -1e9) < 1500;
 function set(changes) {
+  for (const key of Object.keys(changes)) touched[key] = performance.now();
   Object.assign(pendingSet, changes);
   if (setTimer) return;
   const wait = Math.max(0, 40 - (performance.now() - lastSet));
@@ -80,13 +85,14 @@ function showState(s) {
   for (const [key, sl] of Object.entries(sliders)) {
     if (s.allowed && s.allowed[key]) sl.input.title = "allowed: " + s.allowed[key];
     const v = key === "run.speed" ? s.run_speed : s.keys[key];
-    if (v === undefined || document.activeElement === sl.input) continue;
+    if (v === undefined || document.activeElement === sl.input || recentlyTouched(key)) continue;
     sl.input.value = sl.log ? Math.log10(v) : v;
     sl.out.textContent = Number(Number(v).toPrecision(4));
   }
   for (const sel of [$("color"), $("projection")])
-    if (document.activeElement !== sel) sel.value = s.keys[sel.dataset.key];
-  for (const box of document.querySelectorAll(".toggles input")) box.checked = !!s.keys[box.dataset.key];
+    if (document.activeElement !== sel && !recentlyTouched(sel.dataset.key)) sel.value = s.keys[sel.dataset.key];
+  for (const box of document.querySelectorAll(".toggles input"))
+    if (!recentlyTouched(box.dataset.key)) box.checked = !!s.keys[box.dataset.key];
   $("pause").textContent = s.paused ? "resume" : "pause";
   $("pause").classList.toggle("on", s.paused);
   $("step").disabled = readonly || !s.paused;

@@ -72,10 +72,11 @@ try {
 
   // A checkbox: the E(t) plot off and on again.
   const plotBox = page.locator('.toggles input[data-key="overlay.plot"]');
-  await plotBox.uncheck();
+  await until("the page shows the plot's key", async () => plotBox.isChecked(), 20);
+  await plotBox.click();
   await until("the plot turned off", async () =>
     (await (await api("/api/state")).json()).keys["overlay.plot"] === false, 20);
-  await plotBox.check();
+  await plotBox.click();
   await until("the plot turned on", async () =>
     (await (await api("/api/state")).json()).keys["overlay.plot"] === true, 20);
 
