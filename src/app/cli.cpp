@@ -39,6 +39,15 @@ void add_common(CLI::App* cmd, Common& c, bool scene_required = true) {
       ->check(CLI::Range(1, 1024));
 }
 
+// The options every experiment has: how many runs, how many at once, the quick version.
+void add_runs_options(CLI::App* cmd, int& seeds, int& jobs, bool& quick,
+                      const std::string& seeds_doc, const std::string& quick_doc) {
+  cmd->add_option("--seeds", seeds, seeds_doc)->check(CLI::Range(1, 100000));
+  cmd->add_option("--jobs", jobs, "runs at once (default: one per core)")
+      ->check(CLI::Range(1, 1024));
+  cmd->add_flag("--quick", quick, quick_doc);
+}
+
 // Every error ends as one line on stderr and an exit code.
 int report(const std::exception& e, int code) {
   std::cerr << "floc: " << e.what() << "\n";
@@ -148,13 +157,10 @@ int floc_main(int argc, char** argv) {
       "histogram.tsv of E(t) (Figs. 4, 5)");
   add_common(ensemble, ensemble_args);
   ensemble->get_option("-o")->description("output directory (default: out/<scene>-ensemble)");
-  ensemble
-      ->add_option("--seeds", ensemble_opts.seeds, "number of runs K (default 30; 8 with --quick)")
-      ->check(CLI::Range(1, 100000));
   ensemble->add_option("--first-seed", ensemble_opts.first_seed, "seeds S .. S+K-1 (default 1)");
-  ensemble->add_option("--jobs", ensemble_opts.jobs, "runs at once (default: one per core)")
-      ->check(CLI::Range(1, 1024));
-  ensemble->add_flag("--quick", ensemble_opts.quick, "run.duration at most 2000 s (minutes here)");
+  add_runs_options(ensemble, ensemble_opts.seeds, ensemble_opts.jobs, ensemble_opts.quick,
+                   "number of runs K (default 30; 8 with --quick)",
+                   "run.duration at most 2000 s (minutes here)");
   Common noise_args;
   NoiseOptions noise_opts;
   CLI::App* noise_cmd = experiment->add_subcommand(
@@ -163,14 +169,9 @@ int floc_main(int argc, char** argv) {
   noise_cmd->get_option("-o")->description("output directory (default: out/<scene>-noise)");
   noise_cmd->add_option("--noise", noise_opts.noise, "the xi values, e.g. --noise 0,50,100")
       ->delimiter(',');
-  noise_cmd
-      ->add_option("--seeds", noise_opts.seeds,
-                   "runs per xi and start (default 30; 4 with --quick)")
-      ->check(CLI::Range(1, 100000));
-  noise_cmd->add_option("--jobs", noise_opts.jobs, "runs at once (default: one per core)")
-      ->check(CLI::Range(1, 1024));
-  noise_cmd->add_flag("--quick", noise_opts.quick,
-                      "run.duration and start.equilibration at most 1000 s");
+  add_runs_options(noise_cmd, noise_opts.seeds, noise_opts.jobs, noise_opts.quick,
+                   "runs per xi and start (default 30; 4 with --quick)",
+                   "run.duration and start.equilibration at most 1000 s");
   Common delay_args;
   DelayOptions delay_opts;
   CLI::App* delay_cmd = experiment->add_subcommand(
@@ -179,13 +180,9 @@ int floc_main(int argc, char** argv) {
   delay_cmd->get_option("-o")->description("output directory (default: out/<scene>-delay)");
   delay_cmd->add_option("--delays", delay_opts.delays, "the t_d values (s), e.g. --delays 0,0.02")
       ->delimiter(',');
-  delay_cmd
-      ->add_option("--seeds", delay_opts.seeds,
-                   "runs per delay and start (default 30; 4 with --quick)")
-      ->check(CLI::Range(1, 100000));
-  delay_cmd->add_option("--jobs", delay_opts.jobs, "runs at once (default: one per core)")
-      ->check(CLI::Range(1, 1024));
-  delay_cmd->add_flag("--quick", delay_opts.quick, "run.duration at most 1000 s");
+  add_runs_options(delay_cmd, delay_opts.seeds, delay_opts.jobs, delay_opts.quick,
+                   "runs per delay and start (default 30; 4 with --quick)",
+                   "run.duration at most 1000 s");
   (void)keys;
 
   if (argc < 2) {  // no subcommand: the usage, not only an error

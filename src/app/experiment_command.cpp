@@ -64,6 +64,58 @@ std::string last_line(const fs::path& log) {
   return last;
 }
 
+// The experiment's directory (default out/<scene name>-<kind>), claimed by its spec: the
+// same command goes on in it, another experiment is refused.
+fs::path claim_experiment_dir(const std::string& out_dir, const Scene& scene,
+                              const std::string& kind, const std::string& spec) {
+  const fs::path dir =
+      out_dir.empty() ? fs::path("out") / (scene.name + "-" + kind) : fs::path(out_dir);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw OutputError(dir.string() + ": cannot create the directory: " + ec.message());
+  const fs::path spec_file = dir / (kind + ".spec");
+  if (fs::exists(spec_file) && read_text(spec_file) != spec)
+    throw OutputError(dir.string() + " holds another " + kind + " experiment (" +
+                      spec_file.string() + "); use another -o DIR");
+  write_file_atomic(spec_file.string(), spec);
+  return dir;
+}
+
+// The start of a spec: the scene, then what varies, then every --set.
+std::string spec_text(const std::string& scene_path, const std::string& varies,
+                      const std::vector<std::string>& sets) {
+  std::ostringstream spec;
+  spec << "scene = " << fs::absolute(scene_path).string() << "\n" << varies << "\n";
+  for (const std::string& s : sets) spec << "set = " << s << "\n";
+  return spec.str();
+}
+
+std::string values_text(const std::vector<double>& values) {
+  std::string out;
+  for (double v : values) {
+    out += ' ';
+    out += shortest_float_text(v);
+  }
+  return out;
+}
+
+// `floc run` arguments of the scene with its --set values.
+std::vector<std::string> scene_args(const std::string& scene_path,
+                                    const std::vector<std::string>& sets) {
+  std::vector<std::string> args{scene_path};
+  for (const std::string& s : sets) args.insert(args.end(), {"--set", s});
+  return args;
+}
+
+// E(t) of each run of `specs[first, first + count)`, from RUNS/NAME/efficiency.tsv.
+std::vector<EfficiencySeries> series_of(const fs::path& runs, const std::vector<RunSpec>& specs,
+                                        std::size_t first, std::size_t count) {
+  std::vector<EfficiencySeries> out;
+  for (std::size_t k = first; k < first + count; ++k)
+    out.push_back(read_efficiency_tsv((runs / specs[k].name / "efficiency.tsv").string()));
+  return out;
+}
+
 }  // namespace
 
 int run_pool(const fs::path& runs, const std::vector<RunSpec>& specs, int jobs_wanted, bool quiet,
@@ -157,8 +209,6 @@ int run_pool(const fs::path& runs, const std::vector<RunSpec>& specs, int jobs_w
   return kExitOk;
 }
 
-namespace {}  // namespace
-
 int ensemble_command(const EnsembleOptions& options) {
   std::vector<std::string> sets = options.sets;
   Scene scene = load_scene(options.scene_path, sets);
@@ -168,43 +218,24 @@ int ensemble_command(const EnsembleOptions& options) {
   }
   check_fits_in_memory(scene, false);
   const int seeds = options.seeds > 0 ? options.seeds : options.quick ? 8 : 30;
-  const fs::path dir = options.job.out_dir.empty() ? fs::path("out") / (scene.name + "-ensemble")
-                                                   : fs::path(options.job.out_dir);
-  std::error_code ec;
-  fs::create_directories(dir / "runs", ec);
-  if (ec) throw OutputError(dir.string() + ": cannot create the directory: " + ec.message());
-  // The ensemble's own record: the same command goes on with it; another is refused.
-  std::ostringstream spec;
-  spec << "scene = " << fs::absolute(options.scene_path).string()
-       << "\nseeds = " << options.first_seed << " .. "
-       << options.first_seed + static_cast<std::uint64_t>(seeds) - 1 << "\n";
-  for (const std::string& s : sets) spec << "set = " << s << "\n";
-  const fs::path spec_file = dir / "ensemble.spec";
-  if (fs::exists(spec_file) && read_text(spec_file) != spec.str())
-    throw OutputError(dir.string() + " holds another ensemble (" + spec_file.string() +
-                      "); use another -o DIR");
-  write_file_atomic(spec_file.string(), spec.str());
-
+  const fs::path dir = claim_experiment_dir(
+      options.job.out_dir, scene, "ensemble",
+      spec_text(options.scene_path,
+                "seeds = " + std::to_string(options.first_seed) + " .. " +
+                    std::to_string(options.first_seed + static_cast<std::uint64_t>(seeds) - 1),
+                sets));
   std::vector<RunSpec> specs;
   for (int k = 0; k < seeds; ++k) {
     const std::uint64_t seed = options.first_seed + static_cast<std::uint64_t>(k);
-    std::vector<std::string> args{options.scene_path, "--set",
-                                  "start.seed=" + std::to_string(seed)};
-    for (const std::string& s : sets) args.insert(args.end(), {"--set", s});
+    std::vector<std::string> args = scene_args(options.scene_path, sets);
+    args.insert(args.end(), {"--set", "start.seed=" + std::to_string(seed)});
     specs.push_back({"seed-" + std::to_string(seed), args});
   }
   if (const int code = run_pool(dir / "runs", specs, options.jobs, options.job.quiet,
                                 "ensemble of " + scene.name);
       code != kExitOk)
     return code;
-  std::vector<EfficiencySeries> series;
-  for (int k = 0; k < seeds; ++k)
-    series.push_back(read_efficiency_tsv(
-        (dir / "runs" /
-         ("seed-" + std::to_string(options.first_seed + static_cast<std::uint64_t>(k))) /
-         "efficiency.tsv")
-            .string()));
-  const EnsembleStats stats = ensemble_stats(series);
+  const EnsembleStats stats = ensemble_stats(series_of(dir / "runs", specs, 0, specs.size()));
   write_file_atomic((dir / "ensemble.tsv").string(), ensemble_tsv(stats, scene.sim.model.agents));
   write_file_atomic((dir / "histogram.tsv").string(), histogram_tsv(stats));
   std::cout << (dir / "ensemble.tsv").string() << "\n"
@@ -212,10 +243,6 @@ int ensemble_command(const EnsembleOptions& options) {
             << (dir / "runs").string() << "/seed-*/\n";
   return kExitOk;
 }
-
-}  // namespace floc
-
-namespace floc {
 
 int noise_command(const NoiseOptions& options) {
   std::vector<std::string> sets = options.sets;
@@ -228,28 +255,15 @@ int noise_command(const NoiseOptions& options) {
     if (!(xi >= 0) || !std::isfinite(xi))
       throw SceneError("--noise " + shortest_float_text(xi) + ": each value must be >= 0");
   const int seeds = options.seeds > 0 ? options.seeds : options.quick ? 4 : 30;
-  const fs::path dir = options.job.out_dir.empty() ? fs::path("out") / (scene.name + "-noise")
-                                                   : fs::path(options.job.out_dir);
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw OutputError(dir.string() + ": cannot create the directory: " + ec.message());
-  std::ostringstream spec;
-  spec << "scene = " << fs::absolute(options.scene_path).string() << "\nseeds = " << seeds
-       << "\nnoise =";
-  for (double xi : noise) spec << " " << shortest_float_text(xi);
-  spec << "\n";
-  for (const std::string& s : sets) spec << "set = " << s << "\n";
-  const fs::path spec_file = dir / "noise.spec";
-  if (fs::exists(spec_file) && read_text(spec_file) != spec.str())
-    throw OutputError(dir.string() + " holds another noise experiment (" + spec_file.string() +
-                      "); use another -o DIR");
-  write_file_atomic(spec_file.string(), spec.str());
+  const fs::path dir = claim_experiment_dir(
+      options.job.out_dir, scene, "noise",
+      spec_text(options.scene_path,
+                "seeds = " + std::to_string(seeds) + "\nnoise =" + values_text(noise), sets));
 
   // The ordered flock, equilibrated once without noise (a run of one step after the
   // equilibration); every ordered start begins from its checkpoint.
   const std::string dt = shortest_float_text(scene.sim.integrator.dt);
-  std::vector<std::string> base{options.scene_path};
-  for (const std::string& s : sets) base.insert(base.end(), {"--set", s});
+  const std::vector<std::string> base = scene_args(options.scene_path, sets);
   std::vector<std::string> equilibrate = base;
   equilibrate.insert(equilibrate.end(), {"--set", "start.state=ordered", "--set", "model.noise=0",
                                          "--set", "run.duration=" + dt});
@@ -282,30 +296,24 @@ int noise_command(const NoiseOptions& options) {
   std::size_t at = 0;
   for (double xi : noise)
     for (const char* start : {"ordered", "disordered"}) {
-      double sum = 0, sum2 = 0;
-      for (int k = 1; k <= seeds; ++k, ++at) {
-        const EfficiencySeries e =
-            read_efficiency_tsv((dir / "runs" / specs[at].name / "efficiency.tsv").string());
-        const double last = e.e.empty() ? 0.0 : e.e.back();
-        sum += last;
-        sum2 += last * last;
-        finals << shortest_float_text(xi) << '\t' << start << '\t' << k << '\t'
-               << shortest_float_text(last) << '\n';
+      // The final E of each run, as one-time series: their statistics at that time.
+      std::vector<EfficiencySeries> last;
+      for (const EfficiencySeries& e :
+           series_of(dir / "runs", specs, at, static_cast<std::size_t>(seeds))) {
+        last.push_back({{e.t.empty() ? 0.0 : e.t.back()}, {e.e.empty() ? 0.0 : e.e.back()}});
+        finals << shortest_float_text(xi) << '\t' << start << '\t' << last.size() << '\t'
+               << shortest_float_text(last.back().e[0]) << '\n';
       }
-      const double mean = sum / seeds;
+      at += static_cast<std::size_t>(seeds);
+      const EnsembleStats s = ensemble_stats(last);
       table << shortest_float_text(xi) << '\t' << start << '\t' << seeds << '\t'
-            << shortest_float_text(mean) << '\t'
-            << shortest_float_text(std::sqrt(std::max(0.0, sum2 / seeds - mean * mean))) << '\n';
+            << shortest_float_text(s.mean[0]) << '\t' << shortest_float_text(s.stddev[0]) << '\n';
     }
   write_file_atomic((dir / "noise.tsv").string(), table.str());
   write_file_atomic((dir / "final.tsv").string(), finals.str());
   std::cout << (dir / "noise.tsv").string() << "\n" << (dir / "final.tsv").string() << "\n";
   return kExitOk;
 }
-
-}  // namespace floc
-
-namespace floc {
 
 int delay_command(const DelayOptions& options) {
   std::vector<std::string> sets = options.sets;
@@ -319,29 +327,16 @@ int delay_command(const DelayOptions& options) {
     check_fits_in_memory(load_scene(options.scene_path, with), false);
   }
   const int seeds = options.seeds > 0 ? options.seeds : options.quick ? 4 : 30;
-  const fs::path dir = options.job.out_dir.empty() ? fs::path("out") / (scene.name + "-delay")
-                                                   : fs::path(options.job.out_dir);
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw OutputError(dir.string() + ": cannot create the directory: " + ec.message());
-  std::ostringstream spec;
-  spec << "scene = " << fs::absolute(options.scene_path).string() << "\nseeds = " << seeds
-       << "\ndelays =";
-  for (double d : delays) spec << " " << shortest_float_text(d);
-  spec << "\n";
-  for (const std::string& s : sets) spec << "set = " << s << "\n";
-  const fs::path spec_file = dir / "delay.spec";
-  if (fs::exists(spec_file) && read_text(spec_file) != spec.str())
-    throw OutputError(dir.string() + " holds another delay experiment (" + spec_file.string() +
-                      "); use another -o DIR");
-  write_file_atomic(spec_file.string(), spec.str());
+  const fs::path dir = claim_experiment_dir(
+      options.job.out_dir, scene, "delay",
+      spec_text(options.scene_path,
+                "seeds = " + std::to_string(seeds) + "\ndelays =" + values_text(delays), sets));
 
   std::vector<RunSpec> specs;
   for (double d : delays)
     for (const char* start : {"ordered", "disordered"})
       for (int k = 1; k <= seeds; ++k) {
-        std::vector<std::string> args{options.scene_path};
-        for (const std::string& s : sets) args.insert(args.end(), {"--set", s});
+        std::vector<std::string> args = scene_args(options.scene_path, sets);
         args.insert(args.end(), {"--set", "model.delay=" + shortest_float_text(d), "--set",
                                  std::string("start.state=") + start, "--set",
                                  "start.seed=" + std::to_string(k)});
@@ -357,11 +352,9 @@ int delay_command(const DelayOptions& options) {
   std::size_t at = 0;
   for (double d : delays)
     for (const char* start : {"ordered", "disordered"}) {
-      std::vector<EfficiencySeries> group;
-      for (int k = 1; k <= seeds; ++k, ++at)
-        group.push_back(
-            read_efficiency_tsv((dir / "runs" / specs[at].name / "efficiency.tsv").string()));
-      const EnsembleStats s = ensemble_stats(group);
+      const EnsembleStats s =
+          ensemble_stats(series_of(dir / "runs", specs, at, static_cast<std::size_t>(seeds)));
+      at += static_cast<std::size_t>(seeds);
       for (std::size_t i = 0; i < s.t.size(); ++i)
         table << shortest_float_text(d) << '\t' << start << '\t' << shortest_float_text(s.t[i])
               << '\t' << s.runs << '\t' << shortest_float_text(s.mean[i]) << '\t'
