@@ -117,20 +117,6 @@ std::int64_t FrameSink::next_step(std::int64_t step) const {
   return r;
 }
 
-namespace {
-
-// N x 3 doubles as N interleaved (x, y, z) floats, FrameData's layout.
-void interleave(const Vec3Array& v, std::vector<float>& out) {
-  out.resize(3 * v.x.size());
-  for (std::size_t i = 0; i < v.x.size(); ++i) {
-    out[3 * i] = static_cast<float>(v.x[i]);
-    out[3 * i + 1] = static_cast<float>(v.y[i]);
-    out[3 * i + 2] = static_cast<float>(v.z[i]);
-  }
-}
-
-}  // namespace
-
 FrameSink::Sample FrameSink::sample_of(const Snapshot& s) {
   Sample out{s.step, s.time, {}};
   interleave(*s.position, out.position);

@@ -164,12 +164,15 @@ std::string ApiHandler::refuse(const HttpRequest& r, int* status) const {
   return {};
 }
 
+bool ApiHandler::lease_held(std::chrono::steady_clock::time_point now) const {
+  return controlled_ &&
+         std::chrono::duration<double>(now - controller_seen_).count() < kControlLeaseSeconds;
+}
+
 bool ApiHandler::may_control(const std::string& client) {
   std::lock_guard lock(control_mutex_);
   const auto now = std::chrono::steady_clock::now();
-  const bool held = controlled_ && std::chrono::duration<double>(now - controller_seen_).count() <
-                                       kControlLeaseSeconds;
-  if (held && client != controller_) return false;
+  if (lease_held(now) && client != controller_) return false;
   controller_ = client;
   controlled_ = true;
   controller_seen_ = now;
@@ -238,9 +241,7 @@ HttpResponse ApiHandler::route(const HttpRequest& r, const std::string& path) {
     {
       std::lock_guard lock(control_mutex_);
       const auto now = std::chrono::steady_clock::now();
-      const bool held =
-          controlled_ &&
-          std::chrono::duration<double>(now - controller_seen_).count() < kControlLeaseSeconds;
+      const bool held = lease_held(now);
       if (held && r.client == controller_) controller_seen_ = now;  // the holder is still there
       j["control"] = held ? (r.client == controller_ ? "you" : "another viewer") : "free";
     }

@@ -59,6 +59,8 @@ class ApiHandler {
  private:
   HttpResponse route(const HttpRequest& request, const std::string& path);
   bool may_control(const std::string& client);
+  // A viewer holds control and was heard from within kControlLeaseSeconds (control_mutex_).
+  bool lease_held(std::chrono::steady_clock::time_point now) const;
 
   LiveControl& control_;
   std::string token_;

@@ -178,14 +178,8 @@ void LiveSession::Impl::run() {
                                   std::llround(now.frames.trail / (s - 1) / now.sim.integrator.dt));
   };
   auto take_sample = [&] {
-    const AgentState& st = sim->state();
     Sample s{sim->step(), {}};
-    s.position.resize(3 * st.position.x.size());
-    for (std::size_t i = 0; i < st.position.x.size(); ++i) {
-      s.position[3 * i] = static_cast<float>(st.position.x[i]);
-      s.position[3 * i + 1] = static_cast<float>(st.position.y[i]);
-      s.position[3 * i + 2] = static_cast<float>(st.position.z[i]);
-    }
+    interleave(sim->state().position, s.position);
     trail.push_back(std::move(s));
     const auto keep =
         static_cast<std::int64_t>(std::ceil(now.frames.trail / now.sim.integrator.dt));
@@ -345,15 +339,7 @@ void LiveSession::Impl::run() {
       frame.agents = now.sim.model.agents;
       std::vector<const std::vector<float>*> parts;
       std::vector<float> current;
-      {
-        Sample s{sim->step(), {}};
-        current.resize(3 * st.position.x.size());
-        for (std::size_t i = 0; i < st.position.x.size(); ++i) {
-          current[3 * i] = static_cast<float>(st.position.x[i]);
-          current[3 * i + 1] = static_cast<float>(st.position.y[i]);
-          current[3 * i + 2] = static_cast<float>(st.position.z[i]);
-        }
-      }
+      interleave(st.position, current);
       const double trail_steps = now.frames.trail / now.sim.integrator.dt;
       for (const Sample& s : trail)
         if (s.step < sim->step() &&
@@ -371,12 +357,7 @@ void LiveSession::Impl::run() {
         for (std::size_t i = 0; i < agents; ++i)
           for (std::size_t c = 0; c < 3; ++c)
             frame.trail[(i * S + s) * 3 + c] = (*parts[s])[3 * i + c];
-      frame.velocity.resize(3 * agents);
-      for (std::size_t i = 0; i < agents; ++i) {
-        frame.velocity[3 * i] = static_cast<float>(st.velocity.x[i]);
-        frame.velocity[3 * i + 1] = static_cast<float>(st.velocity.y[i]);
-        frame.velocity[3 * i + 2] = static_cast<float>(st.velocity.z[i]);
-      }
+      interleave(st.velocity, frame.velocity);
       frame.efficiency = e.value;
       frame.heading = e.heading;
       if (history_t.empty() || frame.time > history_t.back()) {
@@ -558,7 +539,6 @@ std::string LiveSession::scene_toml() const {
   // The run up to the current step, as the session ran it.
   s.run.duration = std::max(static_cast<double>(d.step_now) * d.dt, d.dt);
   s.frames.end = 0;
-  s.render.overlay.plot_t_max = d.base.render.overlay.plot_t_max;
   return "# floc serve session, replayable: floc run / floc render this file\n" + resolved_toml(s);
 }
 
@@ -598,18 +578,16 @@ std::string LiveSession::record_start() {
 
 std::string LiveSession::record_stop() {
   Impl& d = *impl_;
-  std::lock_guard lock(d.m);
+  std::unique_lock lock(d.m);
   if (d.recording.empty()) throw ConflictError("no recording is running");
   const std::string name = d.recording;
   d.commands.push_back({Command::kRecordStop, {}, 0, d.next_seq++, name});
   d.recording.clear();
   // The movie is listed once the session thread has finished it.
-  std::unique_lock wait(d.m, std::adopt_lock);
-  d.frame_cv.wait_for(wait, std::chrono::seconds(20), [&] {
+  d.frame_cv.wait_for(lock, std::chrono::seconds(20), [&] {
     return std::find(d.finished.begin(), d.finished.end(), name) != d.finished.end() ||
            d.stop.load();
   });
-  wait.release();
   return name;
 }
 

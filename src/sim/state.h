@@ -41,6 +41,16 @@ struct Vec3Array {
   }
 };
 
+/// `v` as N interleaved (x, y, z) floats (FrameData's layout), into `out` (resized).
+inline void interleave(const Vec3Array& v, std::vector<float>& out) {
+  out.resize(3 * v.x.size());
+  for (std::size_t i = 0; i < v.x.size(); ++i) {
+    out[3 * i] = static_cast<float>(v.x[i]);
+    out[3 * i + 1] = static_cast<float>(v.y[i]);
+    out[3 * i + 2] = static_cast<float>(v.z[i]);
+  }
+}
+
 /// The mutable state of the agents (like mjData): positions wrapped into [0, L)^3,
 /// velocities, and the last well-defined heading of each agent (used when |v| = 0).
 struct AgentState {
