@@ -10,15 +10,6 @@
 namespace floc {
 namespace {
 
-void expect_same(const AgentState& a, const AgentState& b) {
-  EXPECT_EQ(a.position.x, b.position.x);
-  EXPECT_EQ(a.position.y, b.position.y);
-  EXPECT_EQ(a.position.z, b.position.z);
-  EXPECT_EQ(a.velocity.x, b.velocity.x);
-  EXPECT_EQ(a.velocity.z, b.velocity.z);
-  EXPECT_EQ(a.heading.y, b.heading.y);
-}
-
 // Runs `before` steps, saves, then runs `after` more in the original and in a restored copy.
 void continue_after_restore(const SimConfig& config, std::int64_t before, std::int64_t after,
                             int threads) {
@@ -29,10 +20,10 @@ void continue_after_restore(const SimConfig& config, std::int64_t before, std::i
   Simulation b(config);
   b.restore_state(saved);
   EXPECT_EQ(b.step(), a.step());
-  expect_same(a.state(), b.state());
+  test::expect_same_state(a.state(), b.state());
   ASSERT_TRUE(a.advance(after).ok);
   ASSERT_TRUE(b.advance(after).ok);
-  expect_same(a.state(), b.state());
+  test::expect_same_state(a.state(), b.state());
   EXPECT_EQ(a.efficiency().value, b.efficiency().value);
   EXPECT_EQ(a.save_state(), b.save_state());
 }
@@ -62,7 +53,7 @@ TEST(Checkpoint, SortedAgentsOnTwoThreadsContinueBitForBit) {
   Simulation b(c);
   b.restore_state(saved);
   ASSERT_TRUE(b.advance(150).ok);
-  expect_same(a.state(), b.state());
+  test::expect_same_state(a.state(), b.state());
 }
 
 TEST(Checkpoint, EquilibrationGoesOnFromTheSavedStep) {
@@ -82,7 +73,7 @@ TEST(Checkpoint, EquilibrationGoesOnFromTheSavedStep) {
   resumed.restore_state(part.save_state());
   ASSERT_TRUE(resumed.equilibrate().ok);
   EXPECT_EQ(resumed.step(), 0);
-  expect_same(whole.state(), resumed.state());
+  test::expect_same_state(whole.state(), resumed.state());
 }
 
 TEST(Checkpoint, MismatchedConfigIsRefused) {

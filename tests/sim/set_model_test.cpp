@@ -11,15 +11,6 @@
 namespace floc {
 namespace {
 
-void expect_same(const AgentState& a, const AgentState& b) {
-  EXPECT_EQ(a.position.x, b.position.x);
-  EXPECT_EQ(a.position.y, b.position.y);
-  EXPECT_EQ(a.position.z, b.position.z);
-  EXPECT_EQ(a.velocity.x, b.velocity.x);
-  EXPECT_EQ(a.velocity.y, b.velocity.y);
-  EXPECT_EQ(a.velocity.z, b.velocity.z);
-}
-
 SimConfig noisy_delayed() {
   SimConfig c = test::config(120, 30, 8);
   c.model.noise = 20;
@@ -34,7 +25,7 @@ TEST(SetModel, TheSameValuesChangeNothing) {
   ASSERT_TRUE(b.advance(300).ok);
   b.set_model(c.model);
   ASSERT_TRUE(b.advance(300).ok);
-  expect_same(a.state(), b.state());
+  test::expect_same_state(a.state(), b.state());
 }
 
 TEST(SetModel, NoiseTakesEffectOnceTheDelayHasPassed) {
@@ -46,11 +37,11 @@ TEST(SetModel, NoiseTakesEffectOnceTheDelayHasPassed) {
   m.noise = 400;
   loud.set_model(m);
   EXPECT_EQ(loud.config().model.noise, 400);
-  expect_same(quiet.state(), loud.state());  // the state itself is not touched
+  test::expect_same_state(quiet.state(), loud.state());  // the state itself is not touched
   // The noise is part of the force, which acts 10 steps (model.delay) after it is drawn.
   ASSERT_TRUE(quiet.advance(10).ok);
   ASSERT_TRUE(loud.advance(10).ok);
-  expect_same(quiet.state(), loud.state());
+  test::expect_same_state(quiet.state(), loud.state());
   ASSERT_TRUE(quiet.advance(1).ok);
   ASSERT_TRUE(loud.advance(1).ok);
   EXPECT_NE(quiet.state().velocity.x, loud.state().velocity.x);
@@ -68,7 +59,7 @@ TEST(SetModel, ANewCutoffIsAsIfTheRunStartedFromThisStateWithIt) {
     a.set_model(with.model);
     ASSERT_TRUE(a.advance(300).ok);
     ASSERT_TRUE(fresh.advance(300).ok);
-    expect_same(a.state(), fresh.state());
+    test::expect_same_state(a.state(), fresh.state());
   }
 }
 
@@ -128,7 +119,7 @@ TEST(SetModel, ADelayChangeBeforeTheFirstStepIsAFreshRing) {
   a.set_model(longer.model);
   ASSERT_TRUE(a.advance(200).ok);
   ASSERT_TRUE(b.advance(200).ok);
-  expect_same(a.state(), b.state());
+  test::expect_same_state(a.state(), b.state());
 }
 
 TEST(SetModel, ARestoredSimulationWithTheChangedModelGoesOnBitForBit) {
@@ -146,7 +137,7 @@ TEST(SetModel, ARestoredSimulationWithTheChangedModelGoesOnBitForBit) {
   b.restore_state(saved);
   ASSERT_TRUE(a.advance(200).ok);
   ASSERT_TRUE(b.advance(200).ok);
-  expect_same(a.state(), b.state());
+  test::expect_same_state(a.state(), b.state());
 }
 
 }  // namespace

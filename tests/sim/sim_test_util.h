@@ -1,11 +1,23 @@
 #pragma once
 // Small helpers shared by the simulation tests.
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 
 #include "sim/simulation.h"
 
 namespace floc::test {
+
+/// Two states the same bit for bit: positions, velocities and headings.
+inline void expect_same_state(const AgentState& a, const AgentState& b) {
+  for (auto [u, v] : {std::pair{&a.position, &b.position}, std::pair{&a.velocity, &b.velocity},
+                      std::pair{&a.heading, &b.heading}}) {
+    EXPECT_EQ(u->x, v->x);
+    EXPECT_EQ(u->y, v->y);
+    EXPECT_EQ(u->z, v->z);
+  }
+}
 
 /// A config with no noise and the given geometry.
 inline SimConfig config(int agents, double box, double cutoff) {
