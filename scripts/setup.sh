@@ -14,6 +14,7 @@ PACKAGES=(
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev   # MP4 (libx264 inside); swscale: tests decode with it
   libhdf5-dev zlib1g-dev                        # H5MD trajectories; PNG frames
   libboost-dev libturbojpeg0-dev                # floc serve: HTTP + WebSocket (Beast), JPEG frames
+  libcairo2-dev libeigen3-dev                   # experiment figures (PNG, SVG, PDF); structure observables
   libgtest-dev libbenchmark-dev
 )
 

@@ -183,6 +183,23 @@ int floc_main(int argc, char** argv) {
   add_runs_options(delay_cmd, delay_opts.seeds, delay_opts.jobs, delay_opts.quick,
                    "runs per delay and start (default 30; 4 with --quick)",
                    "run.duration at most 1000 s");
+  Common encounter_args;
+  EncounterOptions encounter_opts;
+  CLI::App* encounter_cmd = experiment->add_subcommand(
+      "encounter",
+      "the symmetric two-agent encounter on a grid of d and phi: encounter.tsv of Delta I, "
+      "threshold.tsv (Fig. 3)");
+  add_common(encounter_cmd, encounter_args);
+  encounter_cmd->get_option("-o")->description(
+      "output directory (default: out/<scene>-encounter)");
+  encounter_cmd->add_option("--d", encounter_opts.d, "plane distances (m), e.g. --d 0.5,1,2")
+      ->delimiter(',');
+  encounter_cmd->add_option("--phi", encounter_opts.phi, "angles (degrees), e.g. --phi 30,60,90")
+      ->delimiter(',');
+  encounter_cmd->add_option("--jobs", encounter_opts.jobs, "points at once (default: one per core)")
+      ->check(CLI::Range(1, 1024));
+  encounter_cmd->add_flag("--quick", encounter_opts.quick,
+                          "integrator.dt = 1e-4 and a coarser grid (minutes here)");
   (void)keys;
 
   if (argc < 2) {  // no subcommand: the usage, not only an error
@@ -211,6 +228,12 @@ int floc_main(int argc, char** argv) {
       noise_opts.scene_path = noise_args.scene_path;
       noise_opts.sets = noise_args.sets;
       return noise_command(noise_opts);
+    }
+    if (encounter_cmd->parsed()) {
+      encounter_opts.job = encounter_args.job;
+      encounter_opts.scene_path = encounter_args.scene_path;
+      encounter_opts.sets = encounter_args.sets;
+      return encounter_command(encounter_opts);
     }
     if (delay_cmd->parsed()) {
       delay_opts.job = delay_args.job;

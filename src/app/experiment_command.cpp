@@ -12,12 +12,15 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <atomic>
 #include <map>
+#include <mutex>
 #include <sstream>
 #include <thread>
 
 #include "app/output.h"
 #include "app/signals.h"
+#include "experiment/encounter.h"
 #include "experiment/ensemble.h"
 #include "scene/scene.h"
 
@@ -362,6 +365,225 @@ int delay_command(const DelayOptions& options) {
     }
   write_file_atomic((dir / "delay.tsv").string(), table.str());
   std::cout << (dir / "delay.tsv").string() << "\n";
+  return kExitOk;
+}
+
+namespace {
+
+struct EncounterPoint {
+  double d = 0, phi = 0;
+  EncounterResult fine, coarse;  // at dt and at 10 dt
+};
+
+// points.tsv: one line per finished point, in the order they finished.
+constexpr const char* kPointsHeader =
+    "d\tphi\tdelta_I\tdelta_I_10dt\tfinal_angle\tclosest\tt_end\n";
+
+std::string point_line(const EncounterPoint& p) {
+  std::string line;
+  for (double v : {p.d, p.phi, p.fine.delta_i, p.coarse.delta_i, p.fine.final_angle,
+                   p.fine.closest, p.fine.t_end}) {
+    if (!line.empty()) line.push_back('\t');
+    line += shortest_float_text(v);
+  }
+  line.push_back('\n');
+  return line;
+}
+
+// The finished points of an earlier, interrupted run, by "d phi" text.
+std::map<std::string, EncounterPoint> read_points(const fs::path& file) {
+  std::map<std::string, EncounterPoint> done;
+  std::istringstream in(read_text(file));
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream fields(line);
+    EncounterPoint p;
+    if (!(fields >> p.d >> p.phi >> p.fine.delta_i >> p.coarse.delta_i >> p.fine.final_angle >>
+          p.fine.closest >> p.fine.t_end))
+      continue;  // the header, or a line cut short by the interruption
+    p.fine.ok = p.coarse.ok = true;
+    done[shortest_float_text(p.d) + " " + shortest_float_text(p.phi)] = p;
+  }
+  return done;
+}
+
+// Per d, the angle at which Delta I changes sign from negative to positive (linear between
+// grid points); "none" when it does not.
+std::string threshold_tsv(const std::vector<double>& ds, const std::vector<double>& phis,
+                          const std::vector<EncounterPoint>& grid) {
+  std::ostringstream out;
+  out << "d\tphi_threshold\n";
+  for (std::size_t i = 0; i < ds.size(); ++i) {
+    out << shortest_float_text(ds[i]) << '\t';
+    std::string found = "none";
+    for (std::size_t j = 1; j < phis.size(); ++j) {
+      const double a = grid[i * phis.size() + j - 1].fine.delta_i;
+      const double b = grid[i * phis.size() + j].fine.delta_i;
+      if (a <= 0 && b > 0) {
+        const double f = a == b ? 0 : -a / (b - a);
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%.3f", phis[j - 1] + f * (phis[j] - phis[j - 1]));
+        found = buf;
+        break;
+      }
+    }
+    out << found << '\n';
+  }
+  return out.str();
+}
+
+}  // namespace
+
+int encounter_command(const EncounterOptions& options) {
+  std::vector<std::string> sets = options.sets;
+  if (options.quick) sets.push_back("integrator.dt=1e-4");
+  const Scene scene = load_scene(options.scene_path, sets);
+  const std::vector<double> ds =
+      !options.d.empty() ? options.d
+      : options.quick    ? std::vector<double>{0.5, 1, 2}
+                         : std::vector<double>{0.25, 0.5, 1, 1.5, 2, 3};
+  std::vector<double> phis = options.phi;
+  if (phis.empty())
+    for (int a = options.quick ? 20 : 10; a < 180; a += options.quick ? 20 : 10)
+      phis.push_back(a);
+  const EncounterSetup shape;
+  SimConfig coarse_base = scene.sim;
+  coarse_base.integrator.dt *= 10;
+  for (double d : ds)  // every point a valid configuration, before anything runs
+    for (double phi : phis) {
+      EncounterSetup g = shape;
+      g.d = d;
+      g.phi = phi;
+      try {
+        encounter_config(scene.sim, g);
+        encounter_config(coarse_base, g);
+      } catch (const std::invalid_argument& e) {
+        throw SceneError(std::string("encounter at d = ") + shortest_float_text(d) +
+                         " m, phi = " + shortest_float_text(phi) + ": " + e.what());
+      }
+    }
+  const fs::path dir = claim_experiment_dir(
+      options.job.out_dir, scene, "encounter",
+      spec_text(options.scene_path, "d =" + values_text(ds) + "\nphi =" + values_text(phis),
+                sets));
+
+  const fs::path points_file = dir / "points.tsv";
+  std::map<std::string, EncounterPoint> done = read_points(points_file);
+  std::vector<EncounterPoint> grid;
+  std::vector<std::size_t> todo;
+  for (double d : ds)
+    for (double phi : phis) {
+      const auto it = done.find(shortest_float_text(d) + " " + shortest_float_text(phi));
+      if (it != done.end()) {
+        grid.push_back(it->second);
+      } else {
+        todo.push_back(grid.size());
+        grid.push_back({d, phi, {}, {}});
+      }
+    }
+  {  // the header and the points kept (without a line an interruption cut short)
+    std::string kept = kPointsHeader;
+    for (const EncounterPoint& p : grid)
+      if (done.count(shortest_float_text(p.d) + " " + shortest_float_text(p.phi)))
+        kept += point_line(p);
+    write_file_atomic(points_file.string(), kept);
+  }
+  install_stop_handlers();
+  const int jobs = options.jobs > 0
+                       ? options.jobs
+                       : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  if (!options.job.quiet)
+    std::cerr << "encounter: " << grid.size() << " points (" << grid.size() - todo.size()
+              << " done before), " << jobs << " at a time, dt = "
+              << shortest_float_text(scene.sim.integrator.dt) << " and 10 dt\n";
+  std::atomic<std::size_t> next{0};
+  std::mutex mutex;  // points.tsv, the count, the first error
+  std::size_t finished = grid.size() - todo.size();
+  std::string error;
+  int error_code = kExitNonFinite;
+  const auto begin = std::chrono::steady_clock::now();
+  auto keep_going = [&] { return !stop_requested(); };
+  auto work = [&] {
+    for (std::size_t k; (k = next++) < todo.size();) {
+      EncounterPoint& p = grid[todo[k]];
+      EncounterSetup g = shape;
+      g.d = p.d;
+      g.phi = p.phi;
+      p.fine = run_encounter(encounter_config(scene.sim, g), g.stop_distance, keep_going);
+      if (p.fine.ok)
+        p.coarse = run_encounter(encounter_config(coarse_base, g), g.stop_distance, keep_going);
+      const std::lock_guard<std::mutex> lock(mutex);
+      const EncounterResult& bad = p.fine.ok ? p.coarse : p.fine;
+      if (!bad.ok) {
+        if (bad.error != "stopped" && error.empty())
+          error = "d = " + shortest_float_text(p.d) + " m, phi = " + shortest_float_text(p.phi) +
+                  (p.fine.ok ? " at 10 dt: " : ": ") + bad.error;
+        return;
+      }
+      std::ofstream out(points_file, std::ios::app);
+      out << point_line(p);
+      out.flush();
+      if (!out) {
+        if (error.empty()) {
+          error = points_file.string() + ": cannot write";
+          error_code = kExitFailure;
+        }
+        return;
+      }
+      ++finished;
+      if (!options.job.quiet)
+        std::cerr << "encounter: " << finished << "/" << grid.size() << " points ("
+                  << static_cast<int>(std::chrono::duration<double>(
+                                          std::chrono::steady_clock::now() - begin)
+                                          .count())
+                  << " s)\n";
+    }
+  };
+  std::vector<std::thread> workers;
+  for (int j = 0; j < std::min<int>(jobs, static_cast<int>(todo.size())); ++j)
+    workers.emplace_back(work);
+  for (std::thread& t : workers) t.join();
+  if (!error.empty()) {
+    std::cerr << "floc: the encounter stopped: " << error << "\n";
+    return error_code;
+  }
+  if (finished < grid.size()) {
+    std::cerr << "floc: the encounter stopped with " << finished << " of " << grid.size()
+              << " points complete; the same command goes on from there\n";
+    return kExitInterrupted;
+  }
+
+  std::ostringstream table;
+  table << kPointsHeader;
+  double worst = -1, worst_d = 0, worst_phi = 0, smallest = HUGE_VAL;
+  for (const EncounterPoint& p : grid) {
+    table << point_line(p);
+    const double diff = std::abs(p.fine.delta_i - p.coarse.delta_i);
+    if (diff > worst) {
+      worst = diff;
+      worst_d = p.d;
+      worst_phi = p.phi;
+    }
+    smallest = std::min(smallest, std::abs(p.fine.delta_i));
+  }
+  std::ostringstream summary;
+  summary << "{\n  \"dt\": " << shortest_float_text(scene.sim.integrator.dt)
+          << ",\n  \"points\": " << grid.size()
+          << ",\n  \"max_abs_delta_I_difference_dt_vs_10dt\": " << shortest_float_text(worst)
+          << ",\n  \"at\": {\"d\": " << shortest_float_text(worst_d)
+          << ", \"phi\": " << shortest_float_text(worst_phi) << "}"
+          << ",\n  \"min_abs_delta_I\": " << shortest_float_text(smallest) << "\n}\n";
+  write_file_atomic((dir / "encounter.tsv").string(), table.str());
+  write_file_atomic((dir / "threshold.tsv").string(), threshold_tsv(ds, phis, grid));
+  write_file_atomic((dir / "encounter.json").string(), summary.str());
+  std::cout << (dir / "encounter.tsv").string() << "\n"
+            << (dir / "threshold.tsv").string() << "\n"
+            << (dir / "encounter.json").string() << "\n";
+  if (!options.job.quiet)
+    std::cerr << "encounter: largest |Delta I(dt) - Delta I(10 dt)| = "
+              << shortest_float_text(worst) << " (d = " << shortest_float_text(worst_d)
+              << " m, phi = " << shortest_float_text(worst_phi)
+              << "); smallest |Delta I| = " << shortest_float_text(smallest) << "\n";
   return kExitOk;
 }
 

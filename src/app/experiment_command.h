@@ -3,6 +3,7 @@
 //   ensemble   K seeds of one scene, every core busy (Figs. 4 and 5)
 //   noise      final E against the noise, from ordered and disordered starts (Fig. 6)
 //   delay      mean E(t) for each delay, from ordered and disordered starts (Fig. 7)
+//   encounter  the symmetric two-agent encounter on a grid of d and phi (Fig. 3)
 
 #include <cstdint>
 #include <filesystem>
@@ -70,5 +71,21 @@ struct DelayOptions {
 /// For each delay: K ordered starts (the scene's start.equilibration, 0 in fig7-delay.toml)
 /// and K disordered starts; DIR/delay.tsv: mean and spread of E(t) per delay and start.
 int delay_command(const DelayOptions& options);
+
+struct EncounterOptions {
+  JobOptions job;  ///< out_dir ("" = out/<scene name>-encounter), quiet
+  std::string scene_path;
+  std::vector<std::string> sets;
+  std::vector<double> d;    ///< plane distances (m); empty = 0.25, 0.5, 1, 1.5, 2, 3
+  std::vector<double> phi;  ///< angles (degrees); empty = 10, 20, ..., 170
+  bool quick = false;       ///< integrator.dt = 1e-4 and d = 0.5, 1, 2; phi = 20, 40, ..., 160
+  int jobs = 0;             ///< points at once; 0 = one per core
+};
+
+/// Each (d, phi) of the grid run at integrator.dt and at 10 dt (Euler, the scene's model):
+/// DIR/encounter.tsv (Delta I and more per point), DIR/threshold.tsv (per d, the angle where
+/// Delta I turns positive) and DIR/encounter.json (the largest |Delta I(dt) - Delta I(10 dt)|).
+/// Finished points are kept in DIR/points.tsv: run again after an interruption, it goes on.
+int encounter_command(const EncounterOptions& options);
 
 }  // namespace floc

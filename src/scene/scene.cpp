@@ -220,6 +220,36 @@ Key color(std::string name, std::function<std::array<float, 3>&(Scene&)> ref, st
   return k;
 }
 
+// An array of [x, y, z] numbers (start.positions, start.velocities); [] = none.
+Key vectors(std::string name, std::function<std::vector<std::array<double, 3>>&(Scene&)> ref,
+            std::string doc) {
+  Key k;
+  k.allowed = "[] or [[x, y, z], ...], one per agent";
+  k.doc = std::move(doc);
+  k.read = [ref](const toml::node& n, Scene& s) -> std::string {
+    const toml::array* a = n.as_array();
+    if (!a) return "must be an array of [x, y, z] arrays";
+    std::vector<std::array<double, 3>> out;
+    out.reserve(a->size());
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const toml::array* v = (*a)[i].as_array();
+      if (!v || v->size() != 3 || !(*v)[0].is_number() || !(*v)[1].is_number() ||
+          !(*v)[2].is_number())
+        return "has entry " + std::to_string(i + 1) + " that is not [x, y, z] of 3 numbers";
+      out.push_back({number((*v)[0]), number((*v)[1]), number((*v)[2])});
+    }
+    ref(s) = std::move(out);
+    return "";
+  };
+  k.write = [ref](const Scene& s, toml::table& t, const std::string& key) {
+    toml::array list;
+    for (const auto& v : ref(const_cast<Scene&>(s))) list.push_back(toml::array{v[0], v[1], v[2]});
+    put(t, key, std::move(list));
+  };
+  k.name = std::move(name);
+  return k;
+}
+
 bool is_file_name(const std::string& v) {
   return v.find('/') == std::string::npos && v != "." && v != "..";
 }
@@ -284,6 +314,14 @@ const std::vector<Key>& keys() {
     k.push_back(real(
         "start.min_distance", [](S& s) -> double& { return s.sim.start.min_distance; }, 0, 2, false,
         false, "placement: no pair closer than this * L * N^(-1/3)"));
+    k.push_back(vectors(
+        "start.positions", [](S& s) -> auto& { return s.sim.start.positions; },
+        "agents placed by hand (m), one [x, y, z] per agent, wrapped into the cube; [] = random "
+        "placement (start.min_distance)"));
+    k.push_back(vectors(
+        "start.velocities", [](S& s) -> auto& { return s.sim.start.velocities; },
+        "velocities by hand (m/s), one [x, y, z] per agent; [] = speed v0 along start.state's "
+        "headings"));
     k.push_back(text(
         "start.from", [](S& s) -> std::string& { return s.start_from.path; },
         "a path to a checkpoint.floc or a trajectory file, or \"\"",
@@ -570,8 +608,11 @@ std::string value_text(const toml::node& n) {
   else if (n.is_table())
     s << "a table";
   else if (const toml::array* a = n.as_array()) {
+    // Long arrays (start.positions of many agents) shortened to stay one readable line.
+    const std::size_t shown = a->size() > 6 ? 3 : a->size();
     s << "[";
-    for (std::size_t i = 0; i < a->size(); ++i) s << (i ? ", " : "") << value_text((*a)[i]);
+    for (std::size_t i = 0; i < shown; ++i) s << (i ? ", " : "") << value_text((*a)[i]);
+    if (shown < a->size()) s << ", ... (" << a->size() << " entries)";
     s << "]";
   } else
     n.visit([&](auto&& v) { s << v; });

@@ -86,6 +86,24 @@ void validate(const SimConfig& c) {
           c.start.equilibration, "0 <= equilibration");
   require(std::isfinite(c.start.min_distance) && c.start.min_distance >= 0, "start.min_distance",
           c.start.min_distance, "0 <= min_distance");
+  auto check_vectors = [&](const std::vector<std::array<double, 3>>& list, const char* key) {
+    if (!list.empty() && list.size() != static_cast<std::size_t>(m.agents)) {
+      std::ostringstream msg;
+      msg << key << " has " << list.size() << " entries for model.agents = " << m.agents
+          << " (allowed: none, or one [x, y, z] per agent)";
+      throw std::invalid_argument(msg.str());
+    }
+    for (std::size_t i = 0; i < list.size(); ++i)
+      for (double v : list[i])
+        if (!(std::abs(v) <= kLargest)) {
+          std::ostringstream msg;
+          msg << key << " of agent " << i + 1 << " has " << shortest(v)
+              << " (allowed: finite, |value| <= 1e100)";
+          throw std::invalid_argument(msg.str());
+        }
+  };
+  check_vectors(c.start.positions, "start.positions");
+  check_vectors(c.start.velocities, "start.velocities");
 }
 
 MemoryEstimate estimate_memory(const SimConfig& c) {

@@ -2,6 +2,7 @@
 // Model, integrator and start parameters: constant during a run (like mjModel), with the
 // paper's values as defaults. The scene loader fills and validates them.
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -44,6 +45,12 @@ struct StartParams {
   double equilibration = 1e5;  ///< ordered starts: noise-free run before t = 0 (s)
   std::uint64_t seed = 1;
   double min_distance = 0.6;  ///< placement: no pair closer than this * L * N^(-1/3)
+  /// Agents placed by hand (m): empty = random placement, else one per agent (wrapped into
+  /// the cube; start.min_distance is not used).
+  std::vector<std::array<double, 3>> positions;
+  /// Velocities by hand (m/s): empty = speed v0 along start.state's headings, else one per
+  /// agent; an agent's heading is its velocity's direction (a random one where v = 0).
+  std::vector<std::array<double, 3>> velocities;
 };
 
 /// Everything that defines a simulation.

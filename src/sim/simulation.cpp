@@ -117,23 +117,41 @@ Simulation::Simulation(const SimConfig& config) : config_(config) {
   simd_target();  // the kernels (FLOC_SIMD), chosen before any parallel region
   const ModelParams& m = config_.model;
   const int n = m.agents;
-  const double min_distance = config_.start.min_distance * m.box * std::cbrt(1.0 / n);
-  state_.position = place_agents(n, m.box, min_distance, config_.start.seed);
+  const StartParams& start = config_.start;
+  if (start.positions.empty()) {
+    const double min_distance = start.min_distance * m.box * std::cbrt(1.0 / n);
+    state_.position = place_agents(n, m.box, min_distance, start.seed);
+  } else {
+    state_.position.resize(n);
+    for (std::size_t i = 0; i < start.positions.size(); ++i) {
+      state_.position.x[i] = wrap(start.positions[i][0], m.box);
+      state_.position.y[i] = wrap(start.positions[i][1], m.box);
+      state_.position.z[i] = wrap(start.positions[i][2], m.box);
+    }
+  }
   state_.velocity.resize(n);
   state_.heading.resize(n);
-  const bool ordered = config_.start.state == StartState::kOrdered;
+  const bool ordered = start.state == StartState::kOrdered;
+  double vmax2 = 0;
   for (int i = 0; i < n; ++i) {
     const auto idx = static_cast<std::size_t>(i);
-    const auto u = unit_vector(config_.start.seed, 0, ordered ? 0u : static_cast<std::uint32_t>(i),
-                               RandomPurpose::kHeading);
+    std::array<double, 3> u = unit_vector(
+        start.seed, 0, ordered ? 0u : static_cast<std::uint32_t>(i), RandomPurpose::kHeading);
+    std::array<double, 3> v{m.speed * u[0], m.speed * u[1], m.speed * u[2]};
+    if (!start.velocities.empty()) {
+      v = start.velocities[idx];
+      const double speed = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+      if (speed > 0) u = {v[0] / speed, v[1] / speed, v[2] / speed};
+    }
     state_.heading.x[idx] = u[0];
     state_.heading.y[idx] = u[1];
     state_.heading.z[idx] = u[2];
-    state_.velocity.x[idx] = m.speed * u[0];
-    state_.velocity.y[idx] = m.speed * u[1];
-    state_.velocity.z[idx] = m.speed * u[2];
+    state_.velocity.x[idx] = v[0];
+    state_.velocity.y[idx] = v[1];
+    state_.velocity.z[idx] = v[2];
+    vmax2 = std::max(vmax2, v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
   }
-  max_speed_ = m.speed;
+  max_speed_ = start.velocities.empty() ? m.speed : std::sqrt(vmax2);
   use_list_ = m.cutoff > 0;
   if (use_list_) {
     list_.configure(n, m.box, m.cutoff, list_skin(m.cutoff));

@@ -35,6 +35,50 @@ TEST(Scene, ReadsValuesAndOverrides) {
   EXPECT_EQ(s.output.movie, "");
 }
 
+TEST(Scene, AgentsPlacedByHandReadBackAndAreCheckedAgainstTheCount) {
+  const Scene s = parse_scene(
+      "[model]\nagents = 2\n[start]\npositions = [[1, 2, 3.5], [4, 5, 6]]\n"
+      "velocities = [[0.0, 1.0, 0.0], [-1, 0, 0]]\n",
+      "a.toml");
+  ASSERT_EQ(s.sim.start.positions.size(), 2u);
+  EXPECT_EQ(s.sim.start.positions[0][2], 3.5);
+  EXPECT_EQ(s.sim.start.velocities[1][0], -1);
+  const Scene back = parse_scene(resolved_toml(s), "resolved.toml");
+  EXPECT_EQ(back.sim.start.positions, s.sim.start.positions);
+  EXPECT_EQ(back.sim.start.velocities, s.sim.start.velocities);
+  EXPECT_TRUE(parse_scene("", "a.toml").sim.start.positions.empty());
+
+  auto error = [](const std::string& text, const std::vector<std::string>& sets = {}) {
+    try {
+      parse_scene(text, "a.toml", sets);
+    } catch (const SceneError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(error("[model]\nagents = 3\n[start]\npositions = [[1, 2, 3], [4, 5, 6]]\n"),
+            "a.toml:4: start.positions has 2 entries for model.agents = 3 (allowed: none, or "
+            "one [x, y, z] per agent)");
+  EXPECT_EQ(error("[model]\nagents = 2\n", {"start.velocities=[[1, 2], [3, 4, 5]]"}),
+            "--set start.velocities=[[1, 2], [3, 4, 5]]: start.velocities = [[1, 2], [3, 4, 5]] "
+            "has entry 1 that is not [x, y, z] of 3 numbers (allowed: [] or [[x, y, z], ...], "
+            "one per agent)");
+  EXPECT_EQ(error("[start]\npositions = 3\n"),
+            "a.toml:2: start.positions = 3 must be an array of [x, y, z] arrays (allowed: [] "
+            "or [[x, y, z], ...], one per agent)");
+  EXPECT_EQ(error("[model]\nagents = 1\n[start]\nvelocities = [[1e300, 0, 0]]\n"),
+            "a.toml:4: start.velocities of agent 1 has 1e+300 (allowed: finite, |value| <= "
+            "1e100)");
+  // A long list is shortened in the message, so that it stays one readable line.
+  std::string many = "[start]\npositions = [";
+  for (int i = 0; i < 50; ++i) many += "[1, 2, 3], ";
+  many += "[1, 2]]\n";
+  EXPECT_EQ(error(many),
+            "a.toml:2: start.positions = [[1, 2, 3], [1, 2, 3], [1, 2, 3], ... (51 entries)] has "
+            "entry 51 that is not [x, y, z] of 3 numbers (allowed: [] or [[x, y, z], ...], one "
+            "per agent)");
+}
+
 TEST(Scene, IntegersAreAcceptedForReals) {
   const Scene s = parse_scene("[model]\nbox = 60\n", "a.toml");
   EXPECT_EQ(s.sim.model.box, 60.0);
