@@ -117,13 +117,21 @@ add_library(floc_scene STATIC ${FLOC_SCENE_SOURCES})
 target_link_libraries(floc_scene PUBLIC floc_sim floc_render_settings tomlplusplus::tomlplusplus
                       PRIVATE nlohmann_json::nlohmann_json)
 
+# --- floc_plot: axis ticks (shared by the in-frame overlay and the figures) and the
+# experiments' figures, drawn with Cairo (PNG, SVG, PDF) in the overlay's font (FreeType).
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo cairo-ft cairo-svg cairo-pdf freetype2)
+file(GLOB FLOC_PLOT_SOURCES CONFIGURE_DEPENDS src/plot/*.cpp)
+add_library(floc_plot STATIC ${FLOC_PLOT_SOURCES})
+target_include_directories(floc_plot PUBLIC src)
+target_link_libraries(floc_plot PUBLIC floc_flags PRIVATE PkgConfig::CAIRO)
+
 # --- floc_render: EGL + OpenGL 3.3 core, trails, cube, overlay. Knows no simulation.
 add_library(floc_render_settings INTERFACE)
 target_include_directories(floc_render_settings INTERFACE src)
 file(GLOB FLOC_RENDER_SOURCES CONFIGURE_DEPENDS src/render/*.cpp)
 add_library(floc_render STATIC ${FLOC_RENDER_SOURCES})
 target_include_directories(floc_render PUBLIC src PRIVATE ${STB_INCLUDE_DIR})
-target_link_libraries(floc_render PUBLIC floc_flags floc_render_settings glm::glm
+target_link_libraries(floc_render PUBLIC floc_flags floc_render_settings floc_plot glm::glm
                       PRIVATE PkgConfig::EGL PkgConfig::GL)
 target_compile_definitions(floc_render PUBLIC
   FLOC_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders" FLOC_ASSET_DIR="${CMAKE_SOURCE_DIR}/assets")
@@ -150,7 +158,7 @@ target_link_libraries(floc_serve PUBLIC floc_scene floc_sim floc_render floc_rec
 # --- floc_experiment: the paper's experiments: ensemble statistics (later figures, Eigen).
 file(GLOB FLOC_EXPERIMENT_SOURCES CONFIGURE_DEPENDS src/experiment/*.cpp)
 add_library(floc_experiment STATIC ${FLOC_EXPERIMENT_SOURCES})
-target_link_libraries(floc_experiment PUBLIC floc_sim floc_flags)
+target_link_libraries(floc_experiment PUBLIC floc_sim floc_plot floc_flags)
 
 # --- the floc command.
 file(GLOB FLOC_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cpp)

@@ -22,6 +22,8 @@
 #include "app/signals.h"
 #include "experiment/encounter.h"
 #include "experiment/ensemble.h"
+#include "experiment/figures.h"
+#include "render/data_dir.h"
 #include "scene/scene.h"
 
 namespace floc {
@@ -65,6 +67,16 @@ std::string last_line(const fs::path& log) {
   while (std::getline(in, line))
     if (!line.empty()) last = line;
   return last;
+}
+
+// The figures' font: the overlay's.
+std::string figure_font() {
+  return data_directory("assets", "FLOC_ASSET_DIR", FLOC_ASSET_DIR) + "/DejaVuSansMono.ttf";
+}
+
+// Prints the three files of a figure written at BASE.
+void print_figure(const fs::path& base) {
+  for (const char* ext : {".png", ".svg", ".pdf"}) std::cout << base.string() << ext << "\n";
 }
 
 // The experiment's directory (default out/<scene name>-<kind>), claimed by its spec: the
@@ -238,12 +250,18 @@ int ensemble_command(const EnsembleOptions& options) {
                                 "ensemble of " + scene.name);
       code != kExitOk)
     return code;
-  const EnsembleStats stats = ensemble_stats(series_of(dir / "runs", specs, 0, specs.size()));
+  const std::vector<EfficiencySeries> runs = series_of(dir / "runs", specs, 0, specs.size());
+  const EnsembleStats stats = ensemble_stats(runs);
   write_file_atomic((dir / "ensemble.tsv").string(), ensemble_tsv(stats, scene.sim.model.agents));
   write_file_atomic((dir / "histogram.tsv").string(), histogram_tsv(stats));
+  ordering_figure(runs, stats, (dir / "fig4-ordering").string(), figure_font());
+  distribution_figure(stats, scene.sim.model.agents, (dir / "fig5-distribution").string(),
+                      figure_font());
   std::cout << (dir / "ensemble.tsv").string() << "\n"
-            << (dir / "histogram.tsv").string() << "\n"
-            << (dir / "runs").string() << "/seed-*/\n";
+            << (dir / "histogram.tsv").string() << "\n";
+  print_figure(dir / "fig4-ordering");
+  print_figure(dir / "fig5-distribution");
+  std::cout << (dir / "runs").string() << "/seed-*/\n";
   return kExitOk;
 }
 
@@ -297,6 +315,8 @@ int noise_command(const NoiseOptions& options) {
   table << "xi\tstart\truns\tmean_E\tstd_E\n";
   finals << "xi\tstart\tseed\tE\n";
   std::size_t at = 0;
+  std::vector<LabelledSeries> curves{{"ordered starts", {}, {}, {}, false},
+                                     {"disordered starts", {}, {}, {}, true}};
   for (double xi : noise)
     for (const char* start : {"ordered", "disordered"}) {
       // The final E of each run, as one-time series: their statistics at that time.
@@ -311,10 +331,16 @@ int noise_command(const NoiseOptions& options) {
       const EnsembleStats s = ensemble_stats(last);
       table << shortest_float_text(xi) << '\t' << start << '\t' << seeds << '\t'
             << shortest_float_text(s.mean[0]) << '\t' << shortest_float_text(s.stddev[0]) << '\n';
+      LabelledSeries& c = curves[std::string(start) == "ordered" ? 0 : 1];
+      c.x.push_back(xi);
+      c.y.push_back(s.mean[0]);
+      c.spread.push_back(s.stddev[0]);
     }
   write_file_atomic((dir / "noise.tsv").string(), table.str());
   write_file_atomic((dir / "final.tsv").string(), finals.str());
+  noise_figure(curves, (dir / "fig6-noise").string(), figure_font());
   std::cout << (dir / "noise.tsv").string() << "\n" << (dir / "final.tsv").string() << "\n";
+  print_figure(dir / "fig6-noise");
   return kExitOk;
 }
 
@@ -352,6 +378,7 @@ int delay_command(const DelayOptions& options) {
     return code;
   std::ostringstream table;
   table << "t_d\tstart\tt\truns\tmean_E\tstd_E\n";
+  std::vector<LabelledSeries> curves;
   std::size_t at = 0;
   for (double d : delays)
     for (const char* start : {"ordered", "disordered"}) {
@@ -362,9 +389,14 @@ int delay_command(const DelayOptions& options) {
         table << shortest_float_text(d) << '\t' << start << '\t' << shortest_float_text(s.t[i])
               << '\t' << s.runs << '\t' << shortest_float_text(s.mean[i]) << '\t'
               << shortest_float_text(s.stddev[i]) << '\n';
+      char label[64];
+      std::snprintf(label, sizeof label, "t_d = %g ms, %s", d * 1000, start);
+      curves.push_back({label, s.t, s.mean, s.stddev, std::string(start) == "disordered"});
     }
   write_file_atomic((dir / "delay.tsv").string(), table.str());
+  delay_figure(curves, (dir / "fig7-delay").string(), figure_font());
   std::cout << (dir / "delay.tsv").string() << "\n";
+  print_figure(dir / "fig7-delay");
   return kExitOk;
 }
 
@@ -576,9 +608,13 @@ int encounter_command(const EncounterOptions& options) {
   write_file_atomic((dir / "encounter.tsv").string(), table.str());
   write_file_atomic((dir / "threshold.tsv").string(), threshold_tsv(ds, phis, grid));
   write_file_atomic((dir / "encounter.json").string(), summary.str());
+  std::vector<double> delta_i;
+  for (const EncounterPoint& p : grid) delta_i.push_back(p.fine.delta_i);
+  encounter_figure(ds, phis, delta_i, (dir / "fig3-encounter").string(), figure_font());
   std::cout << (dir / "encounter.tsv").string() << "\n"
             << (dir / "threshold.tsv").string() << "\n"
             << (dir / "encounter.json").string() << "\n";
+  print_figure(dir / "fig3-encounter");
   if (!options.job.quiet)
     std::cerr << "encounter: largest |Delta I(dt) - Delta I(10 dt)| = "
               << shortest_float_text(worst) << " (d = " << shortest_float_text(worst_d)

@@ -9,6 +9,7 @@
 #include <iterator>
 #include <stdexcept>
 
+#include "plot/ticks.h"
 #include "render/color.h"
 
 // stb_truetype is compiled here, static to this file (so it cannot clash with the copy in
@@ -356,84 +357,10 @@ class CornerLayout {
   std::array<float, 4> used_{};
 };
 
-// ----- axis ticks
-
-struct Tick {
-  double value;
-  std::string label;  // empty: a minor tick
-};
-
-/// Formats a tick value compactly: "0", "0.5", "250", "2e5", "1.5e-3".
-std::string format_tick(double v, double step) {
-  if (v == 0) return "0";
-  char buf[32];
-  const double mag = std::abs(v);
-  if (mag >= 1e5 || mag < 1e-3) {
-    const int exponent = static_cast<int>(std::floor(std::log10(mag)));
-    double mantissa = v / std::pow(10.0, exponent);
-    mantissa = std::round(mantissa * 100) / 100;
-    std::snprintf(buf, sizeof buf, "%ge%d", mantissa, exponent);
-  } else {
-    const int decimals = std::clamp(-static_cast<int>(std::floor(std::log10(step))), 0, 6);
-    std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  }
-  return buf;
-}
-
-/// A round step (1, 2 or 5 times a power of ten) giving about `count` intervals over `span`.
-double nice_step(double span, double count) {
-  const double raw = span / std::max(count, 1.0);
-  const double decade = std::pow(10.0, std::floor(std::log10(raw)));
-  const double f = raw / decade;
-  return (f < 1.5 ? 1 : f < 3.5 ? 2 : f < 7.5 ? 5 : 10) * decade;
-}
-
-std::vector<Tick> linear_ticks(double lo, double hi, double count) {
-  std::vector<Tick> ticks;
-  const double step = nice_step(hi - lo, count);
-  const double first = std::ceil(lo / step - 1e-9);
-  for (double k = first; k * step <= hi + 1e-9 * step && ticks.size() < 64; ++k) {
-    const double v = k * step;
-    ticks.push_back({v, format_tick(v, step)});
-  }
-  return ticks;
-}
-
-/// Decades (labelled "1e2") with unlabelled minor ticks at 2..9 times each decade; ranges
-/// shorter than two decades get linear round ticks instead, which read better there.
-std::vector<Tick> log_ticks(double lo, double hi, double max_labels) {
-  const int first = static_cast<int>(std::ceil(std::log10(lo) - 1e-9));
-  const int last = static_cast<int>(std::floor(std::log10(hi) + 1e-9));
-  if (last - first < 1) return linear_ticks(lo, hi, std::min(max_labels, 4.0));
-  const int decades = last - first + 1;
-  const int every = static_cast<int>(std::ceil(decades / std::max(max_labels, 1.0)));
-  std::vector<Tick> ticks;
-  for (int k = first - 1; k <= last; ++k) {
-    const double decade = std::pow(10.0, k);
-    if (k >= first && (k - first) % every == 0) ticks.push_back({decade, "1e" + std::to_string(k)});
-    // Minor ticks would crowd a long axis; skip them when decades are narrow.
-    if (decades <= 8)
-      for (int m = 2; m <= 9; ++m)
-        if (m * decade >= lo && m * decade <= hi) ticks.push_back({m * decade, ""});
-  }
-  return ticks;
-}
-
 // ----- the three overlays
 
-struct PlotAxis {
-  bool log;
-  double lo, hi;
-  /// Fraction of the axis at t: 0 at lo, 1 at hi; t <= 0 on a log axis is at 0.
-  double fraction(double t) const {
-    if (log)
-      return t > 0 ? (std::log10(t) - std::log10(lo)) / (std::log10(hi) - std::log10(lo)) : 0;
-    return (t - lo) / (hi - lo);
-  }
-};
-
-PlotAxis time_axis(const FrameData& frame, const OverlaySettings& s) {
-  PlotAxis axis{s.plot_time_axis == TimeAxis::kLog, s.plot_t_min, s.plot_t_max};
+AxisScale time_axis(const FrameData& frame, const OverlaySettings& s) {
+  AxisScale axis{s.plot_time_axis == TimeAxis::kLog, s.plot_t_min, s.plot_t_max};
   const double last = frame.history_t.empty() ? frame.time : frame.history_t.back();
   if (!std::isfinite(axis.lo) || (axis.log && axis.lo <= 0)) axis.lo = axis.log ? 1 : 0;
   // Without an end time the axis runs to "now", but spans at least a decade from its start.
@@ -493,7 +420,7 @@ void draw_plot(Painter& p, CornerLayout& layout, const FrameData& frame,
   if (panel.width() <= 0 || panel.height() <= 0) return;
   draw_panel(p, panel, settings);
 
-  const PlotAxis axis = time_axis(frame, s);
+  const AxisScale axis = time_axis(frame, s);
   const float pad = 0.6f * em, tick = 0.3f * em, gap = 0.25f * em;
   const float line_w = unit;
   const float dot_radius = std::max(2.0f, 0.2f * em);
@@ -517,19 +444,8 @@ void draw_plot(Painter& p, CornerLayout& layout, const FrameData& frame,
 
   // Grid and ticks first, so the curve is drawn over them.
   // As many x ticks as fit with at least 1.5 em between neighbouring labels.
-  std::vector<Tick> x_ticks;
-  for (double count = std::clamp(std::floor(area.width() / (3.0 * em)), 1.0, 10.0);; --count) {
-    x_ticks = axis.log ? log_ticks(axis.lo, axis.hi, count) : linear_ticks(axis.lo, axis.hi, count);
-    float widest = 0, closest = area.width();
-    float last_x = -1e9f;
-    for (const Tick& t : x_ticks) {
-      if (t.label.empty()) continue;
-      widest = std::max(widest, p.text_width(t.label));
-      closest = std::min(closest, x_at(t.value) - last_x);
-      last_x = x_at(t.value);
-    }
-    if (count <= 1 || widest + 1.5f * em <= closest) break;
-  }
+  const std::vector<Tick> x_ticks = fitted_ticks(
+      axis, area.width(), em, [&](const std::string& label) { return p.text_width(label); });
   const float label_baseline = area.y1 + tick + gap + p.ascent();
   for (const Tick& t : x_ticks) {
     const float x = x_at(t.value);

@@ -134,6 +134,8 @@ TEST(EncounterCommand, WritesTheGridAndJobsDoNotMatter) {
             std::string::npos);
   EXPECT_NE(test::read_text(one / "encounter.json").find("max_abs_delta_I_difference"),
             std::string::npos);
+  for (const char* f : {"fig3-encounter.png", "fig3-encounter.svg", "fig3-encounter.pdf"})
+    EXPECT_GT(fs::file_size(one / f), 1000u) << f;
 }
 
 TEST(EncounterCommand, FinishedPointsAreKeptAndBadGridsRefused) {

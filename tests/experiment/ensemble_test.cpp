@@ -74,6 +74,8 @@ TEST(EnsembleCommand, EachRunIsTheRunAloneAndJobsDoNotMatter) {
   ASSERT_EQ(test::floc(kEnsemble + " --jobs 1 -o " + one.string()).code, 0);
   ASSERT_EQ(test::floc(kEnsemble + " --jobs 2 -o " + two.string()).code, 0);
   EXPECT_TRUE(files_of(one) == files_of(two));
+  for (const char* f : {"fig4-ordering.png", "fig4-ordering.pdf", "fig5-distribution.svg"})
+    EXPECT_GT(fs::file_size(one / f), 1000u) << f;
   ASSERT_EQ(test::floc("run " + test::scene_path("paper-n200.toml") +
                        " --set run.duration=30 --set model.noise=10 --set start.seed=5 -q -o " +
                        alone.string())

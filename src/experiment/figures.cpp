@@ -1,0 +1,179 @@
+#include "experiment/figures.h"
+
+#include <cmath>
+
+#include "plot/figure.h"
+
+namespace floc {
+
+namespace {
+
+// Distinct colours for a handful of curves (Okabe-Ito, readable in print and to most eyes).
+const Rgb kPalette[] = {{0.0f, 0.447f, 0.698f}, {0.835f, 0.369f, 0.0f}, {0.0f, 0.620f, 0.451f},
+                        {0.800f, 0.475f, 0.655f}, {0.902f, 0.624f, 0.0f}, {0.337f, 0.706f, 0.914f},
+                        {0.941f, 0.894f, 0.259f}, {0.1f, 0.1f, 0.1f}};
+
+Rgb palette(std::size_t k) {
+  return kPalette[k % (sizeof kPalette / sizeof kPalette[0])];
+}
+
+// Cell edges around sorted centres: midpoints, and half a step beyond each end (on a log
+// axis, geometric midpoints).
+std::vector<double> edges_of(const std::vector<double>& c, bool log) {
+  std::vector<double> e;
+  if (c.size() == 1) return log ? std::vector<double>{c[0] / 1.5, c[0] * 1.5}
+                                : std::vector<double>{c[0] - 0.5, c[0] + 0.5};
+  auto mid = [log](double a, double b) { return log ? std::sqrt(a * b) : (a + b) / 2; };
+  auto beyond = [log](double a, double b) { return log ? a * a / b : 2 * a - b; };
+  e.push_back(beyond(c[0], mid(c[0], c[1])));
+  for (std::size_t i = 0; i + 1 < c.size(); ++i) e.push_back(mid(c[i], c[i + 1]));
+  e.push_back(beyond(c.back(), mid(c[c.size() - 2], c.back())));
+  return e;
+}
+
+Figure base_figure(const std::string& font) {
+  Figure f;
+  f.font_path = font;
+  return f;
+}
+
+}  // namespace
+
+void encounter_figure(const std::vector<double>& ds, const std::vector<double>& phis,
+                      const std::vector<double>& delta_i, const std::string& base,
+                      const std::string& font) {
+  Figure f = base_figure(font);
+  f.main.x = {"\u03c6 (degrees)", false, NAN, NAN};
+  f.main.y = {"d (m)", false, NAN, NAN};
+  f.main.title = "Symmetric two-agent encounter: \u0394I, and the \u0394I = 0 contour";
+  PlotHeatMap h;
+  h.x_edges = edges_of(phis, false);
+  h.y_edges = edges_of(ds, false);
+  h.values = delta_i;  // row i (d), column j (phi): as the heat map wants
+  h.diverging = true;
+  h.label = "\u0394I (kg m/s)";
+  h.contours = {0.0};
+  f.main.heat = h;
+  write_figure(f, base);
+}
+
+void ordering_figure(const std::vector<EfficiencySeries>& runs, const EnsembleStats& stats,
+                     const std::string& base, const std::string& font) {
+  Figure f = base_figure(font);
+  f.main.x = {"t (s)", true, NAN, NAN};
+  f.main.y = {"E", false, 0, 1.02};
+  f.main.title = "Ordering from disordered starts: " + std::to_string(stats.runs) + " runs";
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    PlotSeries s;
+    s.x = runs[k].t;
+    s.y = runs[k].e;
+    s.color = {0.45f, 0.55f, 0.7f};
+    s.width = 0.7;
+    s.alpha = 0.55;
+    if (k == 0) s.label = "each run";
+    f.main.series.push_back(std::move(s));
+  }
+  PlotSeries mean;
+  mean.x = stats.t;
+  mean.y = stats.mean;
+  mean.color = {0.8f, 0.15f, 0.1f};
+  mean.width = 2.2;
+  mean.label = "average";
+  f.main.series.push_back(std::move(mean));
+  write_figure(f, base);
+}
+
+void distribution_figure(const EnsembleStats& stats, int agents, const std::string& base,
+                         const std::string& font) {
+  Figure f = base_figure(font);
+  f.main.x = {"t (s)", true, NAN, NAN};
+  f.main.y = {"E", false, 0, 1};
+  f.main.title = "Distribution of E over " + std::to_string(stats.runs) + " runs";
+  // Times > 0 only (the log axis); the bins of E are the histogram's.
+  std::vector<double> t;
+  std::vector<std::size_t> rows;
+  for (std::size_t k = 0; k < stats.t.size(); ++k)
+    if (stats.t[k] > 0) {
+      t.push_back(stats.t[k]);
+      rows.push_back(k);
+    }
+  if (t.empty()) return;
+  PlotHeatMap h;
+  h.x_edges = edges_of(t, true);
+  for (int b = 0; b <= kHistogramBins; ++b) h.y_edges.push_back(b / double(kHistogramBins));
+  h.values.assign(static_cast<std::size_t>(kHistogramBins) * t.size(), NAN);
+  for (std::size_t i = 0; i < t.size(); ++i)
+    for (int b = 0; b < kHistogramBins; ++b) {
+      const int count = stats.histogram[rows[i]][static_cast<std::size_t>(b)];
+      if (count > 0)
+        h.values[static_cast<std::size_t>(b) * t.size() + i] = double(count) / stats.runs;
+    }
+  h.lo = 0;
+  h.label = "fraction of runs";
+  f.main.heat = h;
+  PlotPanel inset;
+  inset.x = {"t (s)", true, NAN, NAN};
+  inset.y = {"B/N", false, NAN, NAN};
+  PlotSeries b;
+  for (std::size_t k : rows) {
+    b.x.push_back(stats.t[k]);
+    b.y.push_back(stats.binder[k] / agents);
+  }
+  b.color = {0.8f, 0.15f, 0.1f};
+  b.width = 1.4;
+  b.label = "N = " + std::to_string(agents);
+  inset.series.push_back(std::move(b));
+  inset.legend_corner = PlotPanel::Corner::kBottomRight;
+  f.inset = inset;
+  f.inset_box = {0.04, 0.06, 0.42, 0.42};
+  write_figure(f, base);
+}
+
+void noise_figure(const std::vector<LabelledSeries>& starts, const std::string& base,
+                  const std::string& font) {
+  Figure f = base_figure(font);
+  f.main.x = {"\u03be (noise)", false, NAN, NAN};
+  f.main.y = {"final E", false, 0, 1.02};
+  f.main.title = "Noise hysteresis: ordered and disordered starts";
+  f.main.legend_corner = PlotPanel::Corner::kTopRight;
+  for (std::size_t k = 0; k < starts.size(); ++k) {
+    PlotSeries s;
+    s.x = starts[k].x;
+    s.y = starts[k].y;
+    s.spread = starts[k].spread;
+    s.markers = true;
+    s.line = true;
+    s.width = 0.9;
+    s.dashed = starts[k].dashed;
+    s.color = palette(k);
+    s.label = starts[k].label;
+    f.main.series.push_back(std::move(s));
+  }
+  write_figure(f, base);
+}
+
+void delay_figure(const std::vector<LabelledSeries>& curves, const std::string& base,
+                  const std::string& font) {
+  Figure f = base_figure(font);
+  f.main.x = {"t (s)", true, NAN, NAN};
+  f.main.y = {"mean E", false, NAN, NAN};
+  f.main.title = "Delay of every force: mean E(t) per delay";
+  f.main.legend_corner = PlotPanel::Corner::kMiddleLeft;
+  std::size_t colour = 0;
+  for (std::size_t k = 0; k < curves.size(); ++k) {
+    if (k > 0 && curves[k].label.substr(0, curves[k].label.find(',')) !=
+                     curves[k - 1].label.substr(0, curves[k - 1].label.find(',')))
+      ++colour;  // one colour per delay, solid and dashed for the two starts
+    PlotSeries s;
+    s.x = curves[k].x;
+    s.y = curves[k].y;
+    s.dashed = curves[k].dashed;
+    s.color = palette(colour);
+    s.width = 1.6;
+    s.label = curves[k].label;
+    f.main.series.push_back(std::move(s));
+  }
+  write_figure(f, base);
+}
+
+}  // namespace floc

@@ -1,0 +1,42 @@
+#pragma once
+// The experiments' figures, as the paper draws them, from their tables: each writes
+// BASE.png, BASE.svg and BASE.pdf (plot/figure.h). `font` is the overlay's TrueType font.
+
+#include <string>
+#include <vector>
+
+#include "experiment/ensemble.h"
+
+namespace floc {
+
+/// Fig. 3: Delta I over (phi, d) as a heat map (white at 0) with its colour bar and the
+/// Delta I = 0 contour. `delta_i[i * phis.size() + j]` is at (ds[i], phis[j]).
+void encounter_figure(const std::vector<double>& ds, const std::vector<double>& phis,
+                      const std::vector<double>& delta_i, const std::string& base,
+                      const std::string& font);
+
+/// Fig. 4: every run's E(t) and their mean on a log time axis.
+void ordering_figure(const std::vector<EfficiencySeries>& runs, const EnsembleStats& stats,
+                     const std::string& base, const std::string& font);
+
+/// Fig. 5: the distribution of E over log time as a heat map (fraction of runs per bin of
+/// 0.01), with the Binder cumulant per agent, B/N, against time as an inset.
+void distribution_figure(const EnsembleStats& stats, int agents, const std::string& base,
+                         const std::string& font);
+
+/// One curve or set of points of a figure with a legend.
+struct LabelledSeries {
+  std::string label;
+  std::vector<double> x, y, spread;
+  bool dashed = false;
+};
+
+/// Fig. 6: final E (mean and spread) against xi, ordered and disordered starts.
+void noise_figure(const std::vector<LabelledSeries>& starts, const std::string& base,
+                  const std::string& font);
+
+/// Fig. 7: mean E(t) per delay (log time axis), each curve labelled with its delay.
+void delay_figure(const std::vector<LabelledSeries>& curves, const std::string& base,
+                  const std::string& font);
+
+}  // namespace floc
