@@ -160,11 +160,26 @@ file(GLOB FLOC_EXPERIMENT_SOURCES CONFIGURE_DEPENDS src/experiment/*.cpp)
 add_library(floc_experiment STATIC ${FLOC_EXPERIMENT_SOURCES})
 target_link_libraries(floc_experiment PUBLIC floc_sim floc_plot floc_flags)
 
+# --- MPI (optional): `mpirun -np P floc experiment ...` spreads an experiment's runs over the
+# ranks. Found when Open MPI's development files are there (libopenmpi-dev); FLOC_MPI=OFF
+# builds without.
+option(FLOC_MPI "build with MPI when it is found" ON)
+if(FLOC_MPI)
+  find_package(MPI COMPONENTS C QUIET)
+endif()
+
 # --- the floc command.
 file(GLOB FLOC_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cpp)
 list(FILTER FLOC_APP_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
 add_library(floc_app STATIC ${FLOC_APP_SOURCES})
 target_link_libraries(floc_app PRIVATE nlohmann_json::nlohmann_json)
+if(MPI_C_FOUND)
+  target_link_libraries(floc_app PRIVATE MPI::MPI_C)
+  # The C API only (Open MPI's mpi.h would pull in its deprecated C++ bindings).
+  set_source_files_properties(src/app/cluster.cpp PROPERTIES COMPILE_DEFINITIONS
+                              "FLOC_HAVE_MPI;OMPI_SKIP_MPICXX=1;MPICH_SKIP_MPICXX=1")
+  message(STATUS "floc: with MPI (${MPI_C_LIBRARY_VERSION_STRING})")
+endif()
 target_link_libraries(floc_app PUBLIC floc_scene floc_sim floc_io floc_render floc_record floc_serve floc_experiment CLI11::CLI11
                       Threads::Threads OpenMP::OpenMP_CXX)
 target_compile_definitions(floc_app PRIVATE FLOC_VERSION="${PROJECT_VERSION}"

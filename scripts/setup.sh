@@ -24,8 +24,9 @@ if [ "$PRESET" = clang ] || [ "$PRESET" = fuzz ]; then PACKAGES+=(clang libomp-d
 if [ "$PRESET" != release ]; then PACKAGES+=(qemu-user g++-aarch64-linux-gnu); fi
 # The browser test of floc serve: Debian's Chromium driven by playwright-core (npm, from
 # tests/serve/browser/package-lock.json; scripts/test installs it), ffprobe for its movie.
+# The MPI path of the experiments (mpirun -np 2 in the suite): Open MPI.
 if [ "$PRESET" = ci ]; then
-  PACKAGES+=(chromium ffmpeg)
+  PACKAGES+=(chromium ffmpeg libopenmpi-dev openmpi-bin)
   command -v npm >/dev/null || PACKAGES+=(nodejs npm)
 fi
 

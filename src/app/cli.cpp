@@ -40,12 +40,30 @@ void add_common(CLI::App* cmd, Common& c, bool scene_required = true) {
 }
 
 // The options every experiment has: how many runs, how many at once, the quick version.
-void add_runs_options(CLI::App* cmd, int& seeds, int& jobs, bool& quick,
+void add_share_options(CLI::App* cmd, ShareOptions& share) {
+  cmd->add_option("--shard", share.shard,
+                  "run only share K of N of the runs (K/N, 1 <= K <= N: a Slurm job array); "
+                  "--merge writes the tables once every shard is done")
+      ->type_name("K/N");
+  cmd->add_flag("--merge", share.merge,
+                "run nothing: write the tables and figures from the complete runs of every "
+                "shard");
+}
+
+void add_runs_options(CLI::App* cmd, int& seeds, int& jobs, bool& quick, ShareOptions& share,
                       const std::string& seeds_doc, const std::string& quick_doc) {
   cmd->add_option("--seeds", seeds, seeds_doc)->check(CLI::Range(1, 100000));
   cmd->add_option("--jobs", jobs, "runs at once (default: one per core)")
       ->check(CLI::Range(1, 1024));
   cmd->add_flag("--quick", quick, quick_doc);
+  add_share_options(cmd, share);
+}
+
+// An experiment's exit: MPI ended where it was started (after an error the process exits
+// without, and mpirun stops the other ranks).
+int finish_cluster(int code) {
+  end_cluster();
+  return code;
 }
 
 // Every error ends as one line on stderr and an exit code.
@@ -158,7 +176,7 @@ int floc_main(int argc, char** argv) {
   add_common(ensemble, ensemble_args);
   ensemble->get_option("-o")->description("output directory (default: out/<scene>-ensemble)");
   ensemble->add_option("--first-seed", ensemble_opts.first_seed, "seeds S .. S+K-1 (default 1)");
-  add_runs_options(ensemble, ensemble_opts.seeds, ensemble_opts.jobs, ensemble_opts.quick,
+  add_runs_options(ensemble, ensemble_opts.seeds, ensemble_opts.jobs, ensemble_opts.quick, ensemble_opts.share,
                    "number of runs K (default 30; 8 with --quick)",
                    "run.duration at most 2000 s (minutes here)");
   Common noise_args;
@@ -169,7 +187,7 @@ int floc_main(int argc, char** argv) {
   noise_cmd->get_option("-o")->description("output directory (default: out/<scene>-noise)");
   noise_cmd->add_option("--noise", noise_opts.noise, "the xi values, e.g. --noise 0,50,100")
       ->delimiter(',');
-  add_runs_options(noise_cmd, noise_opts.seeds, noise_opts.jobs, noise_opts.quick,
+  add_runs_options(noise_cmd, noise_opts.seeds, noise_opts.jobs, noise_opts.quick, noise_opts.share,
                    "runs per xi and start (default 30; 4 with --quick)",
                    "run.duration and start.equilibration at most 1000 s");
   Common delay_args;
@@ -180,7 +198,7 @@ int floc_main(int argc, char** argv) {
   delay_cmd->get_option("-o")->description("output directory (default: out/<scene>-delay)");
   delay_cmd->add_option("--delays", delay_opts.delays, "the t_d values (s), e.g. --delays 0,0.02")
       ->delimiter(',');
-  add_runs_options(delay_cmd, delay_opts.seeds, delay_opts.jobs, delay_opts.quick,
+  add_runs_options(delay_cmd, delay_opts.seeds, delay_opts.jobs, delay_opts.quick, delay_opts.share,
                    "runs per delay and start (default 30; 4 with --quick)",
                    "run.duration at most 1000 s");
   Common encounter_args;
@@ -200,6 +218,7 @@ int floc_main(int argc, char** argv) {
       ->check(CLI::Range(1, 1024));
   encounter_cmd->add_flag("--quick", encounter_opts.quick,
                           "integrator.dt = 1e-4 and a coarser grid (minutes here)");
+  add_share_options(encounter_cmd, encounter_opts.share);
   (void)keys;
 
   if (argc < 2) {  // no subcommand: the usage, not only an error
@@ -221,25 +240,25 @@ int floc_main(int argc, char** argv) {
       ensemble_opts.job = ensemble_args.job;
       ensemble_opts.scene_path = ensemble_args.scene_path;
       ensemble_opts.sets = ensemble_args.sets;
-      return ensemble_command(ensemble_opts);
+      return finish_cluster(ensemble_command(ensemble_opts));
     }
     if (noise_cmd->parsed()) {
       noise_opts.job = noise_args.job;
       noise_opts.scene_path = noise_args.scene_path;
       noise_opts.sets = noise_args.sets;
-      return noise_command(noise_opts);
+      return finish_cluster(noise_command(noise_opts));
     }
     if (encounter_cmd->parsed()) {
       encounter_opts.job = encounter_args.job;
       encounter_opts.scene_path = encounter_args.scene_path;
       encounter_opts.sets = encounter_args.sets;
-      return encounter_command(encounter_opts);
+      return finish_cluster(encounter_command(encounter_opts));
     }
     if (delay_cmd->parsed()) {
       delay_opts.job = delay_args.job;
       delay_opts.scene_path = delay_args.scene_path;
       delay_opts.sets = delay_args.sets;
-      return delay_command(delay_opts);
+      return finish_cluster(delay_command(delay_opts));
     }
     if (serve->parsed()) {
       serve_opts.job = serve_args.job;

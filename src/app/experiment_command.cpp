@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -131,6 +132,29 @@ std::vector<EfficiencySeries> series_of(const fs::path& runs, const std::vector<
   return out;
 }
 
+// Runs this process's share of `specs` (all of them for a whole experiment, none with
+// --merge) and waits for the other ranks of an MPI job. Returns an exit code; `merge_here`
+// tells whether this process goes on to write the tables: then every run is complete.
+int run_share(const fs::path& runs, const std::vector<RunSpec>& specs, const Share& share,
+              int jobs, bool quiet, const std::string& what, bool& merge_here);
+
+// Holds an exclusive lock on FILE (flock) while it lives: shards of one experiment take turns
+// at the step they share (the noise experiment's equilibration).
+class FileLock {
+ public:
+  explicit FileLock(const fs::path& file) : fd_(::open(file.c_str(), O_RDWR | O_CREAT, 0644)) {
+    if (fd_ < 0) throw OutputError(file.string() + ": cannot create the lock file");
+    while (flock(fd_, LOCK_EX) != 0 && errno == EINTR) {
+    }
+  }
+  ~FileLock() { close(fd_); }
+  FileLock(const FileLock&) = delete;
+  FileLock& operator=(const FileLock&) = delete;
+
+ private:
+  int fd_;
+};
+
 }  // namespace
 
 int run_pool(const fs::path& runs, const std::vector<RunSpec>& specs, int jobs_wanted, bool quiet,
@@ -224,6 +248,46 @@ int run_pool(const fs::path& runs, const std::vector<RunSpec>& specs, int jobs_w
   return kExitOk;
 }
 
+namespace {
+
+int run_share(const fs::path& runs, const std::vector<RunSpec>& specs, const Share& share,
+              int jobs, bool quiet, const std::string& what, bool& merge_here) {
+  merge_here = false;
+  std::vector<RunSpec> mine;
+  for (std::size_t k = 0; k < specs.size(); ++k)
+    if (share.mine(k)) mine.push_back(specs[k]);
+  int code = kExitOk;
+  if (!share.merge_only) code = run_pool(runs, mine, jobs, quiet, what + share.label());
+  code = all_ranks_done(code);
+  if (code != kExitOk) return code;
+  if (!share.merges()) {
+    if (!quiet && !share.mpi)
+      std::cerr << what << share.label() << ": its " << mine.size()
+                << " runs are complete; once every shard is: the same command with --merge "
+                   "(and without --shard) writes the tables\n";
+    return kExitOk;
+  }
+  std::size_t missing = 0;
+  const RunSpec* first = nullptr;
+  for (const RunSpec& r : specs)
+    if (!complete(runs / r.name)) {
+      ++missing;
+      if (!first) first = &r;
+    }
+  if (missing > 0)
+    throw OutputError(std::to_string(missing) + " of " + std::to_string(specs.size()) +
+                      " runs in " + runs.string() + " are not complete (" + first->name +
+                      " first): run every shard (or the whole experiment) before --merge");
+  merge_here = true;
+  return kExitOk;
+}
+
+int jobs_or_default(int jobs) {
+  return jobs > 0 ? jobs : default_jobs();
+}
+
+}  // namespace
+
 int ensemble_command(const EnsembleOptions& options) {
   std::vector<std::string> sets = options.sets;
   Scene scene = load_scene(options.scene_path, sets);
@@ -246,9 +310,11 @@ int ensemble_command(const EnsembleOptions& options) {
     args.insert(args.end(), {"--set", "start.seed=" + std::to_string(seed)});
     specs.push_back({"seed-" + std::to_string(seed), args});
   }
-  if (const int code = run_pool(dir / "runs", specs, options.jobs, options.job.quiet,
-                                "ensemble of " + scene.name);
-      code != kExitOk)
+  const Share share = experiment_share(options.share.shard, options.share.merge);
+  bool merge_here = false;
+  if (const int code = run_share(dir / "runs", specs, share, jobs_or_default(options.jobs),
+                                 options.job.quiet, "ensemble of " + scene.name, merge_here);
+      code != kExitOk || !merge_here)
     return code;
   const std::vector<EfficiencySeries> runs = series_of(dir / "runs", specs, 0, specs.size());
   const EnsembleStats stats = ensemble_stats(runs);
@@ -288,10 +354,14 @@ int noise_command(const NoiseOptions& options) {
   std::vector<std::string> equilibrate = base;
   equilibrate.insert(equilibrate.end(), {"--set", "start.state=ordered", "--set", "model.noise=0",
                                          "--set", "run.duration=" + dt});
-  if (const int code =
-          run_pool(dir, {{"equilibrated", equilibrate}}, 1, options.job.quiet, "equilibration");
-      code != kExitOk)
-    return code;
+  const Share share = experiment_share(options.share.shard, options.share.merge);
+  if (!share.merge_only) {  // one shard equilibrates; the others wait for it, then use it
+    const FileLock lock(dir / "equilibrated.lock");
+    if (const int code =
+            run_pool(dir, {{"equilibrated", equilibrate}}, 1, options.job.quiet, "equilibration");
+        code != kExitOk)
+      return code;
+  }
   const std::string from = fs::absolute(dir / "equilibrated" / "checkpoint.floc").string();
   std::vector<RunSpec> specs;
   for (double xi : noise)
@@ -307,9 +377,11 @@ int noise_command(const NoiseOptions& options) {
         specs.push_back(
             {"xi-" + shortest_float_text(xi) + "-" + start + "-" + std::to_string(k), args});
       }
-  if (const int code = run_pool(dir / "runs", specs, options.jobs, options.job.quiet,
-                                "noise experiment on " + scene.name);
-      code != kExitOk)
+  bool merge_here = false;
+  if (const int code = run_share(dir / "runs", specs, share, jobs_or_default(options.jobs),
+                                 options.job.quiet, "noise experiment on " + scene.name,
+                                 merge_here);
+      code != kExitOk || !merge_here)
     return code;
   std::ostringstream table, finals;
   table << "xi\tstart\truns\tmean_E\tstd_E\n";
@@ -372,9 +444,12 @@ int delay_command(const DelayOptions& options) {
         specs.push_back(
             {"td-" + shortest_float_text(d) + "-" + start + "-" + std::to_string(k), args});
       }
-  if (const int code = run_pool(dir / "runs", specs, options.jobs, options.job.quiet,
-                                "delay experiment on " + scene.name);
-      code != kExitOk)
+  const Share share = experiment_share(options.share.shard, options.share.merge);
+  bool merge_here = false;
+  if (const int code = run_share(dir / "runs", specs, share, jobs_or_default(options.jobs),
+                                 options.job.quiet, "delay experiment on " + scene.name,
+                                 merge_here);
+      code != kExitOk || !merge_here)
     return code;
   std::ostringstream table;
   table << "t_d\tstart\tt\truns\tmean_E\tstd_E\n";
@@ -499,38 +574,49 @@ int encounter_command(const EncounterOptions& options) {
       spec_text(options.scene_path, "d =" + values_text(ds) + "\nphi =" + values_text(phis),
                 sets));
 
-  const fs::path points_file = dir / "points.tsv";
-  std::map<std::string, EncounterPoint> done = read_points(points_file);
+  // Each process keeps its finished points in its own file: points.tsv, or
+  // points-K-of-N.tsv for a share; all of them count as done.
+  const Share share = experiment_share(options.share.shard, options.share.merge);
+  const fs::path points_file =
+      dir / (share.count == 1 ? std::string("points.tsv")
+                              : "points-" + std::to_string(share.index + 1) + "-of-" +
+                                    std::to_string(share.count) + ".tsv");
+  auto all_done = [&] {
+    std::map<std::string, EncounterPoint> done;
+    for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
+      const std::string name = e.path().filename().string();
+      if (name.rfind("points", 0) == 0 && e.path().extension() == ".tsv")
+        for (auto& [key, p] : read_points(e.path())) done.emplace(key, p);
+    }
+    return done;
+  };
+  auto key_of = [](double d, double phi) {
+    return shortest_float_text(d) + " " + shortest_float_text(phi);
+  };
+  std::map<std::string, EncounterPoint> done = all_done();
   std::vector<EncounterPoint> grid;
   std::vector<std::size_t> todo;
   for (double d : ds)
     for (double phi : phis) {
-      const auto it = done.find(shortest_float_text(d) + " " + shortest_float_text(phi));
-      if (it != done.end()) {
-        grid.push_back(it->second);
-      } else {
+      const auto it = done.find(key_of(d, phi));
+      if (it == done.end() && share.mine(grid.size()) && !share.merge_only)
         todo.push_back(grid.size());
-        grid.push_back({d, phi, {}, {}});
-      }
+      grid.push_back(it != done.end() ? it->second : EncounterPoint{d, phi, {}, {}});
     }
-  {  // the header and the points kept (without a line an interruption cut short)
+  if (!share.merge_only) {  // the header and this file's points (not a line cut short)
     std::string kept = kPointsHeader;
-    for (const EncounterPoint& p : grid)
-      if (done.count(shortest_float_text(p.d) + " " + shortest_float_text(p.phi)))
-        kept += point_line(p);
+    for (const auto& [key, p] : read_points(points_file)) kept += point_line(p);
     write_file_atomic(points_file.string(), kept);
   }
   install_stop_handlers();
-  const int jobs = options.jobs > 0
-                       ? options.jobs
-                       : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  if (!options.job.quiet)
-    std::cerr << "encounter: " << grid.size() << " points (" << grid.size() - todo.size()
-              << " done before), " << jobs << " at a time, dt = "
+  const int jobs = jobs_or_default(options.jobs);
+  if (!options.job.quiet && !share.merge_only)
+    std::cerr << "encounter" << share.label() << ": " << todo.size() << " of " << grid.size()
+              << " points to run, " << jobs << " at a time, dt = "
               << shortest_float_text(scene.sim.integrator.dt) << " and 10 dt\n";
   std::atomic<std::size_t> next{0};
-  std::mutex mutex;  // points.tsv, the count, the first error
-  std::size_t finished = grid.size() - todo.size();
+  std::mutex mutex;  // the points file, the count, the first error
+  std::size_t finished = 0;
   std::string error;
   int error_code = kExitNonFinite;
   const auto begin = std::chrono::steady_clock::now();
@@ -564,7 +650,8 @@ int encounter_command(const EncounterOptions& options) {
       }
       ++finished;
       if (!options.job.quiet)
-        std::cerr << "encounter: " << finished << "/" << grid.size() << " points ("
+        std::cerr << "encounter" << share.label() << ": " << finished << "/" << todo.size()
+                  << " points ("
                   << static_cast<int>(std::chrono::duration<double>(
                                           std::chrono::steady_clock::now() - begin)
                                           .count())
@@ -575,15 +662,37 @@ int encounter_command(const EncounterOptions& options) {
   for (int j = 0; j < std::min<int>(jobs, static_cast<int>(todo.size())); ++j)
     workers.emplace_back(work);
   for (std::thread& t : workers) t.join();
+  int code = kExitOk;
   if (!error.empty()) {
-    std::cerr << "floc: the encounter stopped: " << error << "\n";
-    return error_code;
+    std::cerr << "floc: the encounter stopped" << share.label() << ": " << error << "\n";
+    code = error_code;
+  } else if (finished < todo.size()) {
+    std::cerr << "floc: the encounter stopped" << share.label() << " with " << finished << " of "
+              << todo.size() << " points complete; the same command goes on from there\n";
+    code = kExitInterrupted;
   }
-  if (finished < grid.size()) {
-    std::cerr << "floc: the encounter stopped with " << finished << " of " << grid.size()
-              << " points complete; the same command goes on from there\n";
-    return kExitInterrupted;
+  code = all_ranks_done(code);
+  if (code != kExitOk) return code;
+  if (!share.merges()) {
+    if (!options.job.quiet && !share.mpi)
+      std::cerr << "encounter" << share.label() << ": its points are complete; once every "
+                << "shard's are: the same command with --merge (without --shard)\n";
+    return kExitOk;
   }
+  // Every process's points (another rank's or shard's are in their files).
+  done = all_done();
+  std::size_t missing = 0;
+  for (EncounterPoint& p : grid) {
+    const auto it = done.find(key_of(p.d, p.phi));
+    if (it == done.end())
+      ++missing;
+    else
+      p = it->second;
+  }
+  if (missing > 0)
+    throw OutputError(std::to_string(missing) + " of " + std::to_string(grid.size()) +
+                      " encounter points in " + dir.string() +
+                      " are not complete: run every shard (or the whole grid) before --merge");
 
   std::ostringstream table;
   table << kPointsHeader;

@@ -10,11 +10,19 @@
 #include <string>
 #include <vector>
 
+#include "app/cluster.h"
 #include "app/pipeline.h"
 
 namespace floc {
 
+/// How an experiment's runs are spread: --shard K/N and --merge (see app/cluster.h).
+struct ShareOptions {
+  std::string shard;  ///< "" or "K/N"
+  bool merge = false;
+};
+
 struct EnsembleOptions {
+  ShareOptions share;
   JobOptions job;  ///< out_dir ("" = out/<scene name>-ensemble), quiet
   std::string scene_path;
   std::vector<std::string> sets;
@@ -44,6 +52,7 @@ int run_pool(const std::filesystem::path& runs, const std::vector<RunSpec>& spec
 int ensemble_command(const EnsembleOptions& options);
 
 struct NoiseOptions {
+  ShareOptions share;
   JobOptions job;  ///< out_dir ("" = out/<scene name>-noise), quiet
   std::string scene_path;
   std::vector<std::string> sets;
@@ -59,6 +68,7 @@ struct NoiseOptions {
 int noise_command(const NoiseOptions& options);
 
 struct DelayOptions {
+  ShareOptions share;
   JobOptions job;  ///< out_dir ("" = out/<scene name>-delay), quiet
   std::string scene_path;
   std::vector<std::string> sets;
@@ -73,6 +83,7 @@ struct DelayOptions {
 int delay_command(const DelayOptions& options);
 
 struct EncounterOptions {
+  ShareOptions share;
   JobOptions job;  ///< out_dir ("" = out/<scene name>-encounter), quiet
   std::string scene_path;
   std::vector<std::string> sets;
