@@ -17,6 +17,8 @@
 #include <vector>
 
 #include "sim/forces.h"
+#include "sim/kernels.h"
+#include "sim/simd.h"
 #include "sim/simulation.h"
 
 namespace {
@@ -68,6 +70,55 @@ BENCHMARK(BM_MidpointStep)
                         })
     ->UseRealTime()
     ->Unit(benchmark::kMicrosecond);
+
+// What noise and delay cost: the paper's N = 200 on one thread, without either (kind 0),
+// with noise xi = 50 (1), with a delay of 20 ms (2), with both (3). Min over five runs:
+//   build/release/bench/step_bench --benchmark_filter=NoiseAndDelay
+void BM_NoiseAndDelay(benchmark::State& state) {
+  omp_set_num_threads(1);
+  floc::SimConfig c = paper_density(200);
+  const int kind = static_cast<int>(state.range(0));
+  if (kind & 1) c.model.noise = 50;
+  if (kind & 2) c.model.delay = 0.02;
+  floc::Simulation sim(c);
+  sim.advance(200);
+  for (auto _ : state) {
+    const auto status = sim.advance(1);
+    benchmark::DoNotOptimize(status.ok);
+  }
+  state.counters["us_per_step"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * 1e-6,
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+BENCHMARK(BM_NoiseAndDelay)
+    ->ArgNames({"noise_delay"})
+    ->DenseRange(0, 3)
+    ->MinTime(0.5)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true)
+    ->ComputeStatistics("min",
+                        [](const std::vector<double>& v) {
+                          return *std::min_element(v.begin(), v.end());
+                        })
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
+
+// The noise kicks of one evaluation of N = 200 (kernels.h add_noise): ns per agent.
+void BM_NoiseKicks(benchmark::State& state) {
+  const int n = 200;
+  std::vector<double> x(n), y(n), z(n);
+  std::int64_t step = 0;
+  for (auto _ : state) {
+    const floc::NoiseKey key{7, step++, 4};
+    floc::simd_kernels().add_noise(0, n, key, nullptr, 1e-3, floc::Xyz{x.data(), y.data(), z.data()});
+    benchmark::DoNotOptimize(x.data());
+  }
+  state.counters["ns_per_agent"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * n * 1e-9,
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_NoiseKicks)->MinTime(0.3)->Repetitions(3)->ReportAggregatesOnly(true)->Unit(benchmark::kMicrosecond);
 
 // The parts of a step, for the paper's system: one force evaluation and one list build.
 void BM_ForceEvaluation(benchmark::State& state) {

@@ -130,17 +130,8 @@ void propel(const ModelParams& model, const Vec3Array& velocity, Vec3Array& head
   simd_kernels().propel(a0, a1, model.speed, 1.0 / model.relaxation_time, cxyz(velocity),
                         xyz(heading), xyz(out));
   if (noise_scale == 0) return;
-  double* ax = out.x.data();
-  double* ay = out.y.data();
-  double* az = out.z.data();
-  for (int i = a0; i < a1; ++i) {
-    const int id = noise.ids != nullptr ? noise.ids[i] : i;
-    const auto u =
-        unit_vector(noise.seed, noise.step, static_cast<std::uint32_t>(id), noise.purpose);
-    ax[i] += noise_scale * u[0];
-    ay[i] += noise_scale * u[1];
-    az[i] += noise_scale * u[2];
-  }
+  const NoiseKey key{noise.seed, noise.step, static_cast<std::uint32_t>(noise.purpose)};
+  simd_kernels().add_noise(a0, a1, key, noise.ids, noise_scale, xyz(out));
 }
 
 PairLaw pair_law(const ModelParams& model) {

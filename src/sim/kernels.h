@@ -3,7 +3,16 @@
 // target in kernels_scalar.cpp, kernels_avx2.cpp, kernels_avx512.cpp); simd.h picks the
 // table at run time. Every table gives the same bits (lanes.h).
 
+#include <cstdint>
+
 namespace floc {
+
+/// The key of one evaluation's noise: unit_vector(seed, step, id, purpose) of random.h.
+struct NoiseKey {
+  std::uint64_t seed = 0;
+  std::int64_t step = 0;
+  std::uint32_t purpose = 0;
+};
 
 /// The geometry and strength of the repulsion, c/m r/|r|^3 inside R.
 struct PairLaw {
@@ -66,6 +75,10 @@ struct SimdKernels {
   /// x' = x + dt u, v' = v + dt a (x' wrapped); returns the largest |v'|^2, or infinity when
   /// an agent became non-finite or moved a box length or more.
   double (*full_step)(int i0, int i1, double dt, double box, ConstXyz u, ConstXyz a, Xyz x, Xyz v);
+  /// a += scale u for agents [i0, i1), u = unit_vector(key, id) of random.h bit for bit (id =
+  /// ids[i], or i without ids): the Philox blocks of the first two draws of many agents at
+  /// once, the rare agent that rejects both drawn alone.
+  void (*add_noise)(int i0, int i1, const NoiseKey& key, const int* ids, double scale, Xyz a);
 };
 
 }  // namespace floc

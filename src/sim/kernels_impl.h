@@ -5,10 +5,18 @@
 // a template on the target's own types or has internal linkage, so nothing compiled for a
 // wide target can stand in for baseline code at link time.
 
+#include <algorithm>
 #include <cstddef>
+#include <cstdint>
+#include <vector>
 
 #include "sim/kernels.h"
 #include "sim/lanes.h"
+#include "sim/random.h"
+
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
 
 namespace floc {
 
@@ -285,13 +293,217 @@ double full_step(int i0, int i1, double dt, double box, ConstXyz u, ConstXyz a, 
   return m;
 }
 
+// Philox4x32-10 (random.cpp) of kNoiseBlock counters at once. Each 32-bit word sits in a
+// 64-bit lane, so that a round is the target's 32 x 32 -> 64 bit multiply, shifts, masks and
+// xors with no shuffles; integer arithmetic gives the same bits on every target.
+constexpr int kNoiseBlock = 32;
+
+// p = M * (low 32 bits of x) for lanes of 64 bits: the x86 widening multiply (pmuludq)
+// where the target has it, which the compiler does not find on its own.
+#if defined(__AVX512F__)
+using MulLane = __m512i;
+inline MulLane mul_lo32(MulLane m, MulLane x) { return _mm512_mul_epu32(m, x); }
+inline MulLane splat(std::uint64_t v) { return _mm512_set1_epi64(static_cast<long long>(v)); }
+#elif defined(__AVX2__)
+using MulLane = __m256i;
+inline MulLane mul_lo32(MulLane m, MulLane x) { return _mm256_mul_epu32(m, x); }
+inline MulLane splat(std::uint64_t v) { return _mm256_set1_epi64x(static_cast<long long>(v)); }
+#elif defined(__SSE2__)
+using MulLane = __m128i;
+inline MulLane mul_lo32(MulLane m, MulLane x) { return _mm_mul_epu32(m, x); }
+inline MulLane splat(std::uint64_t v) { return _mm_set1_epi64x(static_cast<long long>(v)); }
+#endif
+
+// Counters (c0, c1, id[l], c3) of B lanes -> Philox's four output words per lane.
+template <int B>
+inline void philox_block(const std::uint32_t* __restrict id, std::uint32_t c0, std::uint32_t c1,
+                         std::uint32_t c3, std::uint32_t key0, std::uint32_t key1,
+                         std::uint64_t* __restrict x0, std::uint64_t* __restrict x1,
+                         std::uint64_t* __restrict x2, std::uint64_t* __restrict x3) {
+  constexpr std::uint64_t kM0 = 0xD2511F53u, kM1 = 0xCD9E8D57u, kLow = 0xFFFFFFFFu;
+  constexpr std::uint32_t kW0 = 0x9E3779B9u, kW1 = 0xBB67AE85u;
+#if defined(__SSE2__)
+  // Rounds outside, vectors inside: the vectors' rounds are independent chains, which the
+  // CPU overlaps (one chain waits on its multiplies' latency).
+  constexpr int kWidth = static_cast<int>(sizeof(MulLane) / sizeof(std::uint64_t));
+  constexpr int kChains = B / kWidth;
+  static_assert(B % kWidth == 0);
+  using U = std::uint64_t __attribute__((vector_size(sizeof(MulLane))));
+  using U32 = std::uint32_t __attribute__((vector_size(sizeof(MulLane) / 2)));
+  const MulLane m0 = splat(kM0), m1 = splat(kM1);
+  const U low = reinterpret_cast<U>(splat(kLow));
+  U w0[kChains], w1[kChains], w2[kChains], w3[kChains];
+  for (int c = 0; c < kChains; ++c) {
+    U32 ids;
+    __builtin_memcpy(&ids, id + c * kWidth, sizeof ids);
+    w0[c] = reinterpret_cast<U>(splat(c0));
+    w1[c] = reinterpret_cast<U>(splat(c1));
+    w2[c] = __builtin_convertvector(ids, U);
+    w3[c] = reinterpret_cast<U>(splat(c3));
+  }
+  std::uint32_t k0 = key0, k1 = key1;
+  for (int round = 0; round < 10; ++round) {
+    const U kk0 = reinterpret_cast<U>(splat(k0)), kk1 = reinterpret_cast<U>(splat(k1));
+    for (int c = 0; c < kChains; ++c) {
+      const U p0 = reinterpret_cast<U>(mul_lo32(m0, reinterpret_cast<MulLane>(w0[c])));
+      const U p1 = reinterpret_cast<U>(mul_lo32(m1, reinterpret_cast<MulLane>(w2[c])));
+      // Words 1 and 3 keep the product's high half until the end: only their low 32 bits
+      // go into words 0 and 2, whose high bits the multiply ignores.
+      w0[c] = (p1 >> 32) ^ w1[c] ^ kk0;
+      w2[c] = (p0 >> 32) ^ w3[c] ^ kk1;
+      w1[c] = p1;
+      w3[c] = p0;
+    }
+    k0 += kW0;
+    k1 += kW1;
+  }
+  for (int c = 0; c < kChains; ++c) {
+    w0[c] &= low;
+    w1[c] &= low;
+    w2[c] &= low;
+    w3[c] &= low;
+    __builtin_memcpy(x0 + c * kWidth, &w0[c], sizeof(U));
+    __builtin_memcpy(x1 + c * kWidth, &w1[c], sizeof(U));
+    __builtin_memcpy(x2 + c * kWidth, &w2[c], sizeof(U));
+    __builtin_memcpy(x3 + c * kWidth, &w3[c], sizeof(U));
+  }
+#else
+  std::uint64_t k0 = key0, k1 = key1;
+  for (int l = 0; l < B; ++l) {
+    x0[l] = c0;
+    x1[l] = c1;
+    x2[l] = id[l];
+    x3[l] = c3;
+  }
+  for (int round = 0; round < 10; ++round) {
+    for (int l = 0; l < B; ++l) {
+      const std::uint64_t p0 = kM0 * x0[l], p1 = kM1 * x2[l];  // x0, x2 < 2^32
+      const std::uint64_t n0 = (p1 >> 32) ^ x1[l] ^ k0, n2 = (p0 >> 32) ^ x3[l] ^ k1;
+      x1[l] = p1 & kLow;
+      x3[l] = p0 & kLow;
+      x0[l] = n0;
+      x2[l] = n2;
+    }
+    k0 = (k0 + kW0) & kLow;
+    k1 = (k1 + kW1) & kLow;
+  }
+#endif
+}
+
+// An integer below 2^52 as a double, exactly: its bits under the exponent of 2^52.
+inline double small_to_double(std::uint64_t v) {
+  return __builtin_bit_cast(double, v | 0x4330000000000000u) - 4503599627370496.0;
+}
+
+// Marsaglia's direction from Philox output words (uniform2 and unit_vector of random.cpp,
+// the same operations): accepted unless the point falls outside the unit disc or at 0.
+template <class S>
+inline bool direction(std::uint64_t r0, std::uint64_t r1, std::uint64_t r2, std::uint64_t r3,
+                      double& x, double& y, double& z) {
+  constexpr double kTwoTo21 = 2097152.0, kTwoToMinus53 = 1.0 / 9007199254740992.0;
+  // uniform2's (r0 r1 >> 11) * 2^-53, exact: r0 * 2^21 + (r1 >> 11) < 2^53.
+  const double u0 = (small_to_double(r0) * kTwoTo21 + small_to_double(r1 >> 11)) * kTwoToMinus53;
+  const double u1 = (small_to_double(r2) * kTwoTo21 + small_to_double(r3 >> 11)) * kTwoToMinus53;
+  const double v1 = 2 * u0 - 1, v2 = 2 * u1 - 1;
+  const double sum = v1 * v1 + v2 * v2;
+  const bool good = sum < 1 && sum != 0;
+  const double root = 2 * S::sqrt(good ? 1 - sum : 1.0);
+  x = v1 * root;
+  y = v2 * root;
+  z = 1 - 2 * sum;
+  return good;
+}
+
+// Draw `draw` of the agents at storage indices idx[0, count): each accepted one gets its
+// kick; the others are written to idx[0, returned) for the next draw.
+template <class S, int B>
+int noise_draw(std::uint32_t* idx, int count, std::uint32_t draw, const NoiseKey& key,
+               const int* ids, double scale, Xyz a) {
+  const auto k0 = static_cast<std::uint32_t>(key.seed);
+  const auto k1 = static_cast<std::uint32_t>(key.seed >> 32);
+  const auto step = static_cast<std::uint64_t>(key.step);
+  int kept = 0;
+  for (int b = 0; b < count; b += B) {
+    const int n = std::min(B, count - b);
+    alignas(64) std::uint64_t x0[B], x1[B], x2[B], x3[B];
+    alignas(64) std::uint32_t id[B];
+    for (int l = 0; l < B; ++l) {
+      const std::uint32_t i = idx[b + (l < n ? l : 0)];
+      id[l] = ids ? static_cast<std::uint32_t>(ids[i]) : i;
+    }
+    philox_block<B>(id, static_cast<std::uint32_t>(step), static_cast<std::uint32_t>(step >> 32),
+                 (key.purpose << 24) | draw, k0, k1, x0, x1, x2, x3);
+    alignas(64) double dx[B], dy[B], dz[B];
+    alignas(64) std::uint64_t good[B];
+#pragma omp simd
+    for (int l = 0; l < B; ++l) {
+      double x, y, z;
+      good[l] = direction<S>(x0[l], x1[l], x2[l], x3[l], x, y, z) ? 1u : 0u;
+      dx[l] = x;
+      dy[l] = y;
+      dz[l] = z;
+    }
+    if (n == B && idx[b + n - 1] == idx[b] + n - 1) {
+      // Consecutive agents (every block of the first draw): the kicks added in vector form.
+      const std::uint32_t first = idx[b];
+      double* __restrict ax = a.x + first;
+      double* __restrict ay = a.y + first;
+      double* __restrict az = a.z + first;
+#pragma omp simd
+      for (int l = 0; l < B; ++l) {
+        ax[l] = good[l] ? ax[l] + scale * dx[l] : ax[l];
+        ay[l] = good[l] ? ay[l] + scale * dy[l] : ay[l];
+        az[l] = good[l] ? az[l] + scale * dz[l] : az[l];
+      }
+      for (int l = 0; l < B; ++l) {
+        idx[kept] = first + static_cast<std::uint32_t>(l);
+        kept += good[l] ? 0 : 1;
+      }
+      continue;
+    }
+    for (int l = 0; l < n; ++l) {
+      const std::uint32_t i = idx[b + l];
+      if (good[l]) {
+        a.x[i] += scale * dx[l];
+        a.y[i] += scale * dy[l];
+        a.z[i] += scale * dz[l];
+      } else {
+        idx[kept++] = i;  // kept <= b + l: the slot was read already
+      }
+    }
+  }
+  return kept;
+}
+
+template <class S>
+void add_noise(int i0, int i1, const NoiseKey& key, const int* ids, double scale, Xyz a) {
+  if (i1 <= i0) return;
+  thread_local std::vector<std::uint32_t> pending;
+  pending.resize(static_cast<std::size_t>(i1 - i0));
+  for (int i = i0; i < i1; ++i) pending[static_cast<std::size_t>(i - i0)] = static_cast<std::uint32_t>(i);
+  // Draws 0..3 many agents at a time (draw 0 is kept with probability pi/4, so 1 agent in
+  // 400 needs a fifth), then the few left one at a time from their fifth draw on.
+  int count = i1 - i0;
+  for (std::uint32_t draw = 0; draw < 4 && count > 0; ++draw)
+    count = noise_draw<S, kNoiseBlock>(pending.data(), count, draw, key, ids, scale, a);
+  for (int k = 0; k < count; ++k) {
+    const std::uint32_t i = pending[static_cast<std::size_t>(k)];
+    const std::uint32_t id = ids ? static_cast<std::uint32_t>(ids[i]) : i;
+    const auto u = unit_vector(key.seed, key.step, id, static_cast<RandomPurpose>(key.purpose));
+    a.x[i] += scale * u[0];
+    a.y[i] += scale * u[1];
+    a.z[i] += scale * u[2];
+  }
+}
+
 }  // namespace
 
 /// The table of one target: L its lanes, S its scalar lanes.
 template <class L, class S>
 constexpr SimdKernels make_kernels() {
   return {&pack_range<L, S>, &unpack_range<L, S>, &forces_and_reactions<L, S>, &add_rows<L>,
-          &scan_cell<L>,     &propel<S>,          &midpoint_state<S>,          &full_step<S>};
+          &scan_cell<L>,     &propel<S>,          &midpoint_state<S>,          &full_step<S>,
+          &add_noise<S>};
 }
 
 }  // namespace floc
