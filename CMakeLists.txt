@@ -155,10 +155,12 @@ add_library(floc_serve STATIC ${FLOC_SERVE_SOURCES})
 target_link_libraries(floc_serve PUBLIC floc_scene floc_sim floc_render floc_record Threads::Threads
                       PRIVATE nlohmann_json::nlohmann_json Boost::headers PkgConfig::TURBOJPEG)
 
-# --- floc_experiment: the paper's experiments: ensemble statistics (later figures, Eigen).
+# --- floc_experiment: the paper's experiments: ensemble statistics, the encounter, the
+# figures, the flock's structure (Eigen).
 file(GLOB FLOC_EXPERIMENT_SOURCES CONFIGURE_DEPENDS src/experiment/*.cpp)
 add_library(floc_experiment STATIC ${FLOC_EXPERIMENT_SOURCES})
-target_link_libraries(floc_experiment PUBLIC floc_sim floc_plot floc_flags)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+target_link_libraries(floc_experiment PUBLIC floc_sim floc_plot floc_flags PRIVATE Eigen3::Eigen)
 
 # --- MPI (optional): `mpirun -np P floc experiment ...` spreads an experiment's runs over the
 # ranks. Found when Open MPI's development files are there (libopenmpi-dev); FLOC_MPI=OFF

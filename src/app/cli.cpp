@@ -219,6 +219,17 @@ int floc_main(int argc, char** argv) {
   encounter_cmd->add_flag("--quick", encounter_opts.quick,
                           "integrator.dt = 1e-4 and a coarser grid (minutes here)");
   add_share_options(encounter_cmd, encounter_opts.share);
+  Common structure_args;
+  StructureOptions structure_opts;
+  CLI::App* structure_cmd = experiment->add_subcommand(
+      "structure",
+      "the flock's order, shape, spacing and bond order over time: structure.tsv, gr.tsv, "
+      "structure.json and figures");
+  add_common(structure_cmd, structure_args);
+  structure_cmd->get_option("-o")->description(
+      "output directory (default: out/<scene>-structure)");
+  structure_cmd->add_flag("--quick", structure_opts.quick,
+                          "start.equilibration and run.duration at most 2000 s");
   (void)keys;
 
   if (argc < 2) {  // no subcommand: the usage, not only an error
@@ -247,6 +258,12 @@ int floc_main(int argc, char** argv) {
       noise_opts.scene_path = noise_args.scene_path;
       noise_opts.sets = noise_args.sets;
       return finish_cluster(noise_command(noise_opts));
+    }
+    if (structure_cmd->parsed()) {
+      structure_opts.job = structure_args.job;
+      structure_opts.scene_path = structure_args.scene_path;
+      structure_opts.sets = structure_args.sets;
+      return finish_cluster(structure_command(structure_opts));
     }
     if (encounter_cmd->parsed()) {
       encounter_opts.job = encounter_args.job;

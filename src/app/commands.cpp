@@ -39,6 +39,10 @@ void add_common_sinks(const Scene& scene, const std::string& dir, const SourceIn
                       std::vector<std::unique_ptr<Sink>>& sinks,
                       const CheckpointSections* resume = nullptr) {
   sinks.push_back(std::make_unique<EfficiencySink>(scene, dir, resume != nullptr));
+  if (scene.output.structure) {
+    if (resume) saved_position(resume, dir, "structure", "structure log");
+    sinks.push_back(std::make_unique<StructureSink>(scene, dir, resume != nullptr));
+  }
   if (!scene.output.trajectory.empty()) {
     sinks.push_back(std::make_unique<TrajectorySink>(
         scene, dir, source, saved_position(resume, dir, "trajectory", "trajectory")));

@@ -732,4 +732,94 @@ int encounter_command(const EncounterOptions& options) {
   return kExitOk;
 }
 
+namespace {
+
+// A TSV with a header line: its columns by name (numbers; "none" and the like as NaN).
+std::map<std::string, std::vector<double>> read_columns(const fs::path& file) {
+  std::istringstream in(read_text(file));
+  std::string line;
+  std::vector<std::string> names;
+  if (std::getline(in, line)) {
+    std::istringstream h(line);
+    for (std::string name; std::getline(h, name, '\t');) names.push_back(name);
+  }
+  std::map<std::string, std::vector<double>> columns;
+  while (std::getline(in, line)) {
+    std::istringstream f(line);
+    std::string cell;
+    for (std::size_t k = 0; k < names.size() && std::getline(f, cell, '\t'); ++k)
+      columns[names[k]].push_back(std::strtod(cell.c_str(), nullptr));
+  }
+  return columns;
+}
+
+}  // namespace
+
+int structure_command(const StructureOptions& options) {
+  std::vector<std::string> sets = options.sets;
+  Scene scene = load_scene(options.scene_path, sets);
+  if (options.quick) {
+    if (scene.sim.start.equilibration > 2000) sets.push_back("start.equilibration=2000.0");
+    if (scene.run.duration > 2000) sets.push_back("run.duration=2000.0");
+    scene = load_scene(options.scene_path, sets);
+  }
+  check_fits_in_memory(scene, false);
+  const fs::path dir = claim_experiment_dir(options.job.out_dir, scene, "structure",
+                                            spec_text(options.scene_path, "", sets));
+  std::vector<std::string> args = scene_args(options.scene_path, sets);
+  args.insert(args.end(), {"--set", "output.structure=true"});
+  const Share share = experiment_share(options.share.shard, options.share.merge);
+  bool merge_here = false;
+  if (const int code = run_share(dir, {{"run", args}}, share, 1, options.job.quiet,
+                                 "structure of " + scene.name, merge_here);
+      code != kExitOk || !merge_here)
+    return code;
+
+  auto t = read_columns(dir / "run" / "structure.tsv");
+  auto gr = read_columns(dir / "run" / "gr.tsv");
+  if (t["t"].empty() || gr["r"].empty())
+    throw OutputError((dir / "run").string() + ": structure.tsv or gr.tsv is empty");
+  const std::vector<LabelledSeries> curves{
+      {"E (polar order)", t["t"], t["E"], {}, false},
+      {"S (nematic order)", t["t"], t["nematic"], {}, true},
+      {"q6 (bond order)", t["t"], t["q6"], {}, false},
+      {"q4 (bond order)", t["t"], t["q4"], {}, true}};
+  structure_figure(curves, "Structure of the flock: " + scene.name,
+                   (dir / "fig-structure").string(), figure_font());
+  pair_distribution_figure(gr["r"], gr["g"], "Pair distribution at the end: " + scene.name,
+                           (dir / "fig-gr").string(), figure_font());
+  // The last state's bond order beside the crystals' (12 neighbours; Lechner and Dellago
+  // 2008) and an ideal gas's (measured, tests/experiment/structure_test.cpp's gas).
+  struct Reference {
+    const char* name;
+    double q4, q6;
+  };
+  const Reference refs[] = {{"fcc", 0.19094, 0.57452},
+                            {"hcp", 0.09722, 0.48476},
+                            {"icosahedral", 0.0, 0.66332}};
+  const double q4 = t["q4"].back(), q6 = t["q6"].back();
+  std::ostringstream json;
+  json << "{\n  \"t\": " << shortest_float_text(t["t"].back())
+       << ",\n  \"E\": " << shortest_float_text(t["E"].back())
+       << ",\n  \"q4\": " << shortest_float_text(q4) << ",\n  \"q6\": " << shortest_float_text(q6)
+       << ",\n  \"nn_mean\": " << shortest_float_text(t["nn_mean"].back())
+       << ",\n  \"nn_std\": " << shortest_float_text(t["nn_std"].back())
+       << ",\n  \"references\": {";
+  const Reference* nearest = &refs[0];
+  for (const Reference& r : refs) {
+    json << (&r == refs ? "" : ", ") << "\"" << r.name << "\": [" << r.q4 << ", " << r.q6 << "]";
+    if (std::hypot(q4 - r.q4, q6 - r.q6) < std::hypot(q4 - nearest->q4, q6 - nearest->q6))
+      nearest = &r;
+  }
+  json << "},\n  \"nearest_crystal\": \"" << nearest->name << "\",\n  \"distance\": "
+       << shortest_float_text(std::hypot(q4 - nearest->q4, q6 - nearest->q6)) << "\n}\n";
+  write_file_atomic((dir / "structure.json").string(), json.str());
+  std::cout << (dir / "run" / "structure.tsv").string() << "\n"
+            << (dir / "run" / "gr.tsv").string() << "\n"
+            << (dir / "structure.json").string() << "\n";
+  print_figure(dir / "fig-structure");
+  print_figure(dir / "fig-gr");
+  return kExitOk;
+}
+
 }  // namespace floc

@@ -4,6 +4,7 @@
 //   noise      final E against the noise, from ordered and disordered starts (Fig. 6)
 //   delay      mean E(t) for each delay, from ordered and disordered starts (Fig. 7)
 //   encounter  the symmetric two-agent encounter on a grid of d and phi (Fig. 3)
+//   structure  the flock's order, shape, spacing and bond order over time (beyond the paper)
 
 #include <cstdint>
 #include <filesystem>
@@ -98,5 +99,18 @@ struct EncounterOptions {
 /// Delta I turns positive) and DIR/encounter.json (the largest |Delta I(dt) - Delta I(10 dt)|).
 /// Finished points are kept in DIR/points.tsv: run again after an interruption, it goes on.
 int encounter_command(const EncounterOptions& options);
+
+struct StructureOptions {
+  ShareOptions share;
+  JobOptions job;  ///< out_dir ("" = out/<scene name>-structure), quiet
+  std::string scene_path;
+  std::vector<std::string> sets;
+  bool quick = false;  ///< start.equilibration and run.duration at most 2000 s
+};
+
+/// One `floc run` of the scene with output.structure (DIR/run: structure.tsv, gr.tsv), then
+/// DIR/structure.json (the last state's q4, q6 beside those of the crystals with 12
+/// neighbours) and the figures fig-structure (order against time) and fig-gr (g(r)).
+int structure_command(const StructureOptions& options);
 
 }  // namespace floc

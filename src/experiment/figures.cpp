@@ -176,4 +176,49 @@ void delay_figure(const std::vector<LabelledSeries>& curves, const std::string& 
   write_figure(f, base);
 }
 
+void structure_figure(const std::vector<LabelledSeries>& curves, const std::string& title,
+                      const std::string& base, const std::string& font) {
+  Figure f = base_figure(font);
+  f.main.x = {"t (s)", true, NAN, NAN};
+  f.main.y = {"order", false, 0, 1.02};
+  f.main.title = title;
+  f.main.legend_corner = PlotPanel::Corner::kMiddleLeft;
+  for (std::size_t k = 0; k < curves.size(); ++k) {
+    PlotSeries s;
+    s.x = curves[k].x;
+    s.y = curves[k].y;
+    s.dashed = curves[k].dashed;
+    s.color = palette(k);
+    s.width = 1.6;
+    s.label = curves[k].label;
+    f.main.series.push_back(std::move(s));
+  }
+  write_figure(f, base);
+}
+
+void pair_distribution_figure(const std::vector<double>& r, const std::vector<double>& g,
+                              const std::string& title, const std::string& base,
+                              const std::string& font) {
+  Figure f = base_figure(font);
+  f.main.x = {"r (m)", false, 0, NAN};
+  f.main.y = {"g(r)", false, 0, NAN};
+  f.main.title = title;
+  PlotSeries s;
+  s.x = r;
+  s.y = g;
+  s.color = palette(0);
+  s.width = 1.3;
+  f.main.series.push_back(std::move(s));
+  PlotSeries one;  // the ideal gas
+  one.x = {r.empty() ? 0.0 : r.front(), r.empty() ? 1.0 : r.back()};
+  one.y = {1, 1};
+  one.color = {0.5f, 0.5f, 0.5f};
+  one.width = 0.8;
+  one.dashed = true;
+  one.label = "ideal gas";
+  f.main.series.push_back(std::move(one));
+  f.main.legend_corner = PlotPanel::Corner::kTopRight;
+  write_figure(f, base);
+}
+
 }  // namespace floc

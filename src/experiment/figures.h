@@ -35,6 +35,15 @@ struct LabelledSeries {
 void noise_figure(const std::vector<LabelledSeries>& starts, const std::string& base,
                   const std::string& font);
 
+/// The structure over time: curves against log t (labelled), values in [0, 1].
+void structure_figure(const std::vector<LabelledSeries>& curves, const std::string& title,
+                      const std::string& base, const std::string& font);
+
+/// g(r) of one state.
+void pair_distribution_figure(const std::vector<double>& r, const std::vector<double>& g,
+                              const std::string& title, const std::string& base,
+                              const std::string& font);
+
 /// Fig. 7: mean E(t) per delay (log time axis), each curve labelled with its delay.
 void delay_figure(const std::vector<LabelledSeries>& curves, const std::string& base,
                   const std::string& font);

@@ -490,6 +490,10 @@ const std::vector<Key>& keys() {
         "output.png", [](S& s) -> bool& { return s.output.png; },
         "also write frames/frame_NNNNNN.png"));
     k.push_back(boolean(
+        "output.structure", [](S& s) -> bool& { return s.output.structure; },
+        "also write structure.tsv (order tensor, principal radii, neighbour spacing, q4, q6 at "
+        "the logged times) and gr.tsv (g(r) at the end)"));
+    k.push_back(boolean(
         "output.still", [](S& s) -> bool& { return s.output.still; },
         "write still.png: first and last frame side by side (Fig. 2 style)"));
     k.push_back(int_key(

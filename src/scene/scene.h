@@ -55,6 +55,7 @@ struct OutputSettings {
   std::string trajectory;              ///< "" = none; .h5 (H5MD) or .xyz (extended XYZ)
   double trajectory_every = 0;         ///< simulated seconds between states; 0 = "render"
   bool trajectory_compression = true;  ///< H5MD: deflate the positions and velocities
+  bool structure = false;  ///< structure.tsv and gr.tsv (experiment/structure.h)
 };
 
 /// A start from a stored state instead of placement (and equilibration).

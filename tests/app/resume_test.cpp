@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "cli_util.h"
@@ -91,6 +92,35 @@ TEST(Resume, AcrossSceneEventsTheRunIsByteIdentical) {
   ASSERT_EQ(r.code, 0) << r.out;
   expect_same_outputs(whole, killed, "t.h5");
   EXPECT_NE(test::read_text(killed / "run.json").find("\"events_applied\": 3"), std::string::npos);
+}
+
+TEST(Resume, TheStructureLogGoesOnByteIdentical) {
+  const auto whole = test::scratch("resume-structure-whole");
+  const auto killed = test::scratch("resume-structure");
+  const std::string args = kScene + " --set run.duration=200 --set output.structure=true"
+                                    " --set output.trajectory=t.xyz --set output.trajectory_every=50";
+  ASSERT_EQ(floc("run " + args + " -o " + whole.string()).code, 0);
+  const int code =
+      run_and_signal("run " + args + " -o " + killed.string(), killed / "checkpoint.floc", SIGKILL);
+  ASSERT_EQ(code, 128 + SIGKILL) << "the run ended before it was killed";
+  ASSERT_FALSE(fs::exists(killed / "structure.tsv"));
+  const auto r = floc("run --resume " + killed.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  expect_same_outputs(whole, killed, "t.xyz");
+  for (const char* f : {"structure.tsv", "gr.tsv"})
+    EXPECT_TRUE(test::read_bytes(whole / f) == test::read_bytes(killed / f)) << f;
+  // One structure line per efficiency line, at the same times.
+  std::istringstream e(test::read_text(whole / "efficiency.tsv")),
+      q(test::read_text(whole / "structure.tsv"));
+  std::string le, lq;
+  int lines = 0;
+  while (std::getline(e, le) && std::getline(q, lq)) {
+    if (lines++ > 0) {
+      EXPECT_EQ(le.substr(0, le.find('\t')), lq.substr(0, lq.find('\t')));
+    }
+  }
+  EXPECT_FALSE(std::getline(q, lq));
+  EXPECT_GT(lines, 50);
 }
 
 TEST(Resume, AfterSigintTheRunIsByteIdenticalExtendedXyz) {
