@@ -811,8 +811,11 @@ int structure_command(const StructureOptions& options) {
     if (std::hypot(q4 - r.q4, q6 - r.q6) < std::hypot(q4 - nearest->q4, q6 - nearest->q6))
       nearest = &r;
   }
-  json << "},\n  \"nearest_crystal\": \"" << nearest->name << "\",\n  \"distance\": "
-       << shortest_float_text(std::hypot(q4 - nearest->q4, q6 - nearest->q6)) << "\n}\n";
+  // A crystal's q4, q6 are sharp; thermal ones stay within a few hundredths of them.
+  const double distance = std::hypot(q4 - nearest->q4, q6 - nearest->q6);
+  json << "},\n  \"nearest\": \"" << nearest->name << "\",\n  \"distance\": "
+       << shortest_float_text(distance) << ",\n  \"crystal\": \""
+       << (distance <= 0.05 ? nearest->name : "none") << "\"\n}\n";
   write_file_atomic((dir / "structure.json").string(), json.str());
   std::cout << (dir / "run" / "structure.tsv").string() << "\n"
             << (dir / "run" / "gr.tsv").string() << "\n"

@@ -110,7 +110,8 @@ struct StructureOptions {
 
 /// One `floc run` of the scene with output.structure (DIR/run: structure.tsv, gr.tsv), then
 /// DIR/structure.json (the last state's q4, q6 beside those of the crystals with 12
-/// neighbours) and the figures fig-structure (order against time) and fig-gr (g(r)).
+/// neighbours: the nearest, and "crystal" when within 0.05 of it, else "none") and the
+/// figures fig-structure (order against time) and fig-gr (g(r)).
 int structure_command(const StructureOptions& options);
 
 }  // namespace floc

@@ -125,7 +125,8 @@ TEST(StructureCommand, WritesTheTablesTheFiguresAndTheNearestCrystal) {
                             dir.string());
   ASSERT_EQ(r.code, 0) << r.out;
   const std::string json = test::read_text(dir / "structure.json");
-  EXPECT_NE(json.find("\"nearest_crystal\": \""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"nearest\": \""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"crystal\": \""), std::string::npos) << json;
   EXPECT_NE(json.find("\"q6\": 0."), std::string::npos) << json;
   for (const char* f : {"fig-structure.png", "fig-structure.pdf", "fig-gr.svg", "run/gr.tsv"})
     EXPECT_GT(std::filesystem::file_size(dir / f), 500u) << f;
