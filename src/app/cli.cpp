@@ -176,6 +176,11 @@ int floc_main(int argc, char** argv) {
   add_common(ensemble, ensemble_args);
   ensemble->get_option("-o")->description("output directory (default: out/<scene>-ensemble)");
   ensemble->add_option("--first-seed", ensemble_opts.first_seed, "seeds S .. S+K-1 (default 1)");
+  ensemble->add_option("--agents", ensemble_opts.agents,
+                       "one ensemble per N at the scene's density (model.box scaled as N^(1/3)), "
+                       "e.g. --agents 100,200,400: Fig. 5's Binder inset for several N")
+      ->delimiter(',')
+      ->check(CLI::Range(2, 10000000));
   add_runs_options(ensemble, ensemble_opts.seeds, ensemble_opts.jobs, ensemble_opts.quick, ensemble_opts.share,
                    "number of runs K (default 30; 8 with --quick)",
                    "run.duration at most 2000 s (minutes here)");

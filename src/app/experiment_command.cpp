@@ -295,39 +295,76 @@ int ensemble_command(const EnsembleOptions& options) {
     sets.push_back("run.duration=2000.0");
     scene = load_scene(options.scene_path, sets);
   }
+  // The system sizes: the scene's own, or each of --agents at the scene's density.
+  struct Size {
+    int agents;
+    std::vector<std::string> sets;
+    std::string prefix;  // of the run names and the tables: "" or "N-<n>-"
+  };
+  std::vector<Size> sizes;
+  if (options.agents.empty()) {
+    sizes.push_back({scene.sim.model.agents, sets, ""});
+  } else {
+    for (int n : options.agents) {
+      std::vector<std::string> with = sets;
+      // To 12 digits, so that 50 (25/200)^(1/3) is 25, not cbrt's 24.999999999999996.
+      char digits[32];
+      std::snprintf(digits, sizeof digits, "%.12g",
+                    scene.sim.model.box * std::cbrt(static_cast<double>(n) / scene.sim.model.agents));
+      const double box = std::strtod(digits, nullptr);
+      with.insert(with.end(), {"model.agents=" + std::to_string(n),
+                               "model.box=" + shortest_float_text(box)});
+      check_fits_in_memory(load_scene(options.scene_path, with), false);
+      sizes.push_back({n, with, "N-" + std::to_string(n) + "-"});
+    }
+    std::sort(sizes.begin(), sizes.end(), [](const Size& a, const Size& b) { return a.agents < b.agents; });
+  }
   check_fits_in_memory(scene, false);
   const int seeds = options.seeds > 0 ? options.seeds : options.quick ? 8 : 30;
-  const fs::path dir = claim_experiment_dir(
-      options.job.out_dir, scene, "ensemble",
-      spec_text(options.scene_path,
-                "seeds = " + std::to_string(options.first_seed) + " .. " +
-                    std::to_string(options.first_seed + static_cast<std::uint64_t>(seeds) - 1),
-                sets));
-  std::vector<RunSpec> specs;
-  for (int k = 0; k < seeds; ++k) {
-    const std::uint64_t seed = options.first_seed + static_cast<std::uint64_t>(k);
-    std::vector<std::string> args = scene_args(options.scene_path, sets);
-    args.insert(args.end(), {"--set", "start.seed=" + std::to_string(seed)});
-    specs.push_back({"seed-" + std::to_string(seed), args});
+  std::string varies = "seeds = " + std::to_string(options.first_seed) + " .. " +
+                       std::to_string(options.first_seed + static_cast<std::uint64_t>(seeds) - 1);
+  if (!options.agents.empty()) {
+    varies += "\nagents =";
+    for (const Size& z : sizes) varies += " " + std::to_string(z.agents);
   }
+  const fs::path dir = claim_experiment_dir(options.job.out_dir, scene, "ensemble",
+                                            spec_text(options.scene_path, varies, sets));
+  std::vector<RunSpec> specs;
+  for (const Size& z : sizes)
+    for (int k = 0; k < seeds; ++k) {
+      const std::uint64_t seed = options.first_seed + static_cast<std::uint64_t>(k);
+      std::vector<std::string> args = scene_args(options.scene_path, z.sets);
+      args.insert(args.end(), {"--set", "start.seed=" + std::to_string(seed)});
+      specs.push_back({z.prefix + "seed-" + std::to_string(seed), args});
+    }
   const Share share = experiment_share(options.share.shard, options.share.merge);
   bool merge_here = false;
   if (const int code = run_share(dir / "runs", specs, share, jobs_or_default(options.jobs),
                                  options.job.quiet, "ensemble of " + scene.name, merge_here);
       code != kExitOk || !merge_here)
     return code;
-  const std::vector<EfficiencySeries> runs = series_of(dir / "runs", specs, 0, specs.size());
-  const EnsembleStats stats = ensemble_stats(runs);
-  write_file_atomic((dir / "ensemble.tsv").string(), ensemble_tsv(stats, scene.sim.model.agents));
-  write_file_atomic((dir / "histogram.tsv").string(), histogram_tsv(stats));
-  ordering_figure(runs, stats, (dir / "fig4-ordering").string(), figure_font());
-  distribution_figure(stats, scene.sim.model.agents, (dir / "fig5-distribution").string(),
-                      figure_font());
-  std::cout << (dir / "ensemble.tsv").string() << "\n"
-            << (dir / "histogram.tsv").string() << "\n";
+  std::vector<EnsembleStats> stats;
+  std::vector<EfficiencySeries> runs;  // of the largest N, for Fig. 4
+  for (std::size_t z = 0; z < sizes.size(); ++z) {
+    runs = series_of(dir / "runs", specs, z * static_cast<std::size_t>(seeds),
+                     static_cast<std::size_t>(seeds));
+    stats.push_back(ensemble_stats(runs));
+    // ensemble.tsv, or ensemble-N-<n>.tsv for each of several sizes.
+    const std::string suffix =
+        options.agents.empty() ? "" : "-N-" + std::to_string(sizes[z].agents);
+    const fs::path table = dir / ("ensemble" + suffix + ".tsv");
+    const fs::path histogram = dir / ("histogram" + suffix + ".tsv");
+    write_file_atomic(table.string(), ensemble_tsv(stats.back(), sizes[z].agents));
+    write_file_atomic(histogram.string(), histogram_tsv(stats.back()));
+    std::cout << table.string() << "\n" << histogram.string() << "\n";
+  }
+  std::vector<BinderCurve> binder;
+  for (std::size_t z = 0; z < sizes.size(); ++z) binder.push_back({sizes[z].agents, &stats[z]});
+  ordering_figure(runs, stats.back(), (dir / "fig4-ordering").string(), figure_font());
+  distribution_figure(stats.back(), binder, (dir / "fig5-distribution").string(), figure_font());
   print_figure(dir / "fig4-ordering");
   print_figure(dir / "fig5-distribution");
-  std::cout << (dir / "runs").string() << "/seed-*/\n";
+  std::cout << (dir / "runs").string() << "/" << (sizes.size() > 1 ? "N-*-" : "") << "seed-*/\n";
   return kExitOk;
 }
 

@@ -31,6 +31,8 @@ struct EnsembleOptions {
   std::uint64_t first_seed = 1;  ///< seeds first_seed .. first_seed + K - 1
   bool quick = false;            ///< run.duration at most 2000 s: minutes here
   int jobs = 0;                  ///< runs at once; 0 = one per core
+  /// One ensemble per N at the scene's density (DIR/N-<n>/...); empty = the scene's N only.
+  std::vector<int> agents;
 };
 
 /// One `floc run` of an experiment: its directory name and its arguments (scene and --set).
@@ -48,6 +50,8 @@ int run_pool(const std::filesystem::path& runs, const std::vector<RunSpec>& spec
 
 /// Runs each seed as its own `floc run` (so each run's files are those of running it alone),
 /// `jobs` at a time, in DIR/runs/seed-S; then writes DIR/ensemble.tsv and histogram.tsv.
+/// With `agents`, the same for each N in DIR/N-<n>/ (model.box scaled to the scene's
+/// density), and the figures of the largest N with every N's B/N in Fig. 5's inset.
 /// Run again after an interruption, it keeps the finished runs and resumes the others from
 /// their checkpoints. Returns an ExitCode.
 int ensemble_command(const EnsembleOptions& options);

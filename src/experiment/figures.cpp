@@ -83,12 +83,13 @@ void ordering_figure(const std::vector<EfficiencySeries>& runs, const EnsembleSt
   write_figure(f, base);
 }
 
-void distribution_figure(const EnsembleStats& stats, int agents, const std::string& base,
-                         const std::string& font) {
+void distribution_figure(const EnsembleStats& stats, const std::vector<BinderCurve>& binder,
+                         const std::string& base, const std::string& font) {
   Figure f = base_figure(font);
   f.main.x = {"t (s)", true, NAN, NAN};
   f.main.y = {"E", false, 0, 1};
-  f.main.title = "Distribution of E over " + std::to_string(stats.runs) + " runs";
+  f.main.title = "Distribution of E over " + std::to_string(stats.runs) + " runs" +
+                 (binder.empty() ? "" : ", N = " + std::to_string(binder.back().agents));
   // Times > 0 only (the log axis); the bins of E are the histogram's.
   std::vector<double> t;
   std::vector<std::size_t> rows;
@@ -114,15 +115,19 @@ void distribution_figure(const EnsembleStats& stats, int agents, const std::stri
   PlotPanel inset;
   inset.x = {"t (s)", true, NAN, NAN};
   inset.y = {"B/N", false, NAN, NAN};
-  PlotSeries b;
-  for (std::size_t k : rows) {
-    b.x.push_back(stats.t[k]);
-    b.y.push_back(stats.binder[k] / agents);
+  for (std::size_t c = 0; c < binder.size(); ++c) {
+    PlotSeries b;
+    const EnsembleStats& e = *binder[c].stats;
+    for (std::size_t k = 0; k < e.t.size(); ++k)
+      if (e.t[k] > 0) {
+        b.x.push_back(e.t[k]);
+        b.y.push_back(e.binder[k] / binder[c].agents);
+      }
+    b.color = binder.size() == 1 ? Rgb{0.8f, 0.15f, 0.1f} : palette(c);
+    b.width = 1.4;
+    b.label = "N = " + std::to_string(binder[c].agents);
+    inset.series.push_back(std::move(b));
   }
-  b.color = {0.8f, 0.15f, 0.1f};
-  b.width = 1.4;
-  b.label = "N = " + std::to_string(agents);
-  inset.series.push_back(std::move(b));
   inset.legend_corner = PlotPanel::Corner::kBottomRight;
   f.inset = inset;
   f.inset_box = {0.04, 0.06, 0.42, 0.42};

@@ -19,10 +19,17 @@ void encounter_figure(const std::vector<double>& ds, const std::vector<double>& 
 void ordering_figure(const std::vector<EfficiencySeries>& runs, const EnsembleStats& stats,
                      const std::string& base, const std::string& font);
 
+/// One system size's ensemble, for Fig. 5's inset.
+struct BinderCurve {
+  int agents;
+  const EnsembleStats* stats;
+};
+
 /// Fig. 5: the distribution of E over log time as a heat map (fraction of runs per bin of
-/// 0.01), with the Binder cumulant per agent, B/N, against time as an inset.
-void distribution_figure(const EnsembleStats& stats, int agents, const std::string& base,
-                         const std::string& font);
+/// 0.01), with the Binder cumulant per agent, B/N, against time as an inset, one curve per
+/// system size in `binder`.
+void distribution_figure(const EnsembleStats& stats, const std::vector<BinderCurve>& binder,
+                         const std::string& base, const std::string& font);
 
 /// One curve or set of points of a figure with a legend.
 struct LabelledSeries {

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "app/cli_util.h"
@@ -88,6 +89,32 @@ TEST(EnsembleCommand, EachRunIsTheRunAloneAndJobsDoNotMatter) {
                                 " --seeds 5 --set run.duration=30 -q -o " + one.string());
   EXPECT_EQ(other.code, 2);
   EXPECT_NE(other.out.find("holds another ensemble"), std::string::npos) << other.out;
+}
+
+TEST(EnsembleCommand, SeveralSizesAtTheSceneDensity) {
+  const auto dir = test::scratch("ensemble-sizes");
+  const auto r = test::floc("experiment ensemble " + test::scene_path("paper-n200.toml") +
+                            " --agents 100,25 --seeds 2 --set run.duration=10 -q -o " +
+                            dir.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* f : {"ensemble-N-25.tsv", "ensemble-N-100.tsv", "histogram-N-25.tsv",
+                        "fig5-distribution.pdf"})
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  // N = 25 at the density of 200 in 50^3: L = 50 (25/200)^(1/3) = 25.
+  const std::string json = test::read_text(dir / "runs" / "N-25-seed-2" / "run.json");
+  EXPECT_NE(json.find("\"agents\": 25"), std::string::npos);
+  EXPECT_NE(json.find("\"box\": 25.0"), std::string::npos) << json.substr(0, 400);
+  // Its binder_per_agent is B / 25.
+  std::istringstream t(test::read_text(dir / "ensemble-N-25.tsv"));
+  std::string line;
+  std::getline(t, line);
+  std::getline(t, line);
+  double time, mean, sd, b, per;
+  int runs;
+  std::istringstream f(line);
+  ASSERT_TRUE(f >> time >> runs >> mean >> sd >> b >> per) << line;
+  EXPECT_EQ(runs, 2);
+  EXPECT_NEAR(per, b / 25, 1e-12);
 }
 
 TEST(EnsembleCommand, AnInterruptedEnsembleGoesOnToTheSameFiles) {
