@@ -91,18 +91,20 @@ void BM_NoiseAndDelay(benchmark::State& state) {
       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
-BENCHMARK(BM_NoiseAndDelay)
-    ->ArgNames({"noise_delay"})
-    ->DenseRange(0, 3)
-    ->MinTime(0.5)
-    ->Repetitions(5)
-    ->ReportAggregatesOnly(true)
-    ->ComputeStatistics("min",
-                        [](const std::vector<double>& v) {
-                          return *std::min_element(v.begin(), v.end());
-                        })
-    ->UseRealTime()
-    ->Unit(benchmark::kMicrosecond);
+// Five runs of 0.5 s, their median and min (as BM_MidpointStep).
+void five_runs(benchmark::internal::Benchmark* b) {
+  b->MinTime(0.5)
+      ->Repetitions(5)
+      ->ReportAggregatesOnly(true)
+      ->ComputeStatistics("min",
+                          [](const std::vector<double>& v) {
+                            return *std::min_element(v.begin(), v.end());
+                          })
+      ->UseRealTime()
+      ->Unit(benchmark::kMicrosecond);
+}
+
+BENCHMARK(BM_NoiseAndDelay)->ArgNames({"noise_delay"})->DenseRange(0, 3)->Apply(five_runs);
 
 // The noise kicks of one evaluation of N = 200 (kernels.h add_noise): ns per agent.
 void BM_NoiseKicks(benchmark::State& state) {

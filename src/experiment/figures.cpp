@@ -31,6 +31,19 @@ std::vector<double> edges_of(const std::vector<double>& c, bool log) {
   return e;
 }
 
+// A labelled curve as a line of the figure.
+PlotSeries line_of(const LabelledSeries& c, Rgb color, double width) {
+  PlotSeries s;
+  s.x = c.x;
+  s.y = c.y;
+  s.spread = c.spread;
+  s.dashed = c.dashed;
+  s.color = color;
+  s.width = width;
+  s.label = c.label;
+  return s;
+}
+
 Figure base_figure(const std::string& font) {
   Figure f;
   f.font_path = font;
@@ -142,16 +155,8 @@ void noise_figure(const std::vector<LabelledSeries>& starts, const std::string& 
   f.main.title = "Noise hysteresis: ordered and disordered starts";
   f.main.legend_corner = PlotPanel::Corner::kTopRight;
   for (std::size_t k = 0; k < starts.size(); ++k) {
-    PlotSeries s;
-    s.x = starts[k].x;
-    s.y = starts[k].y;
-    s.spread = starts[k].spread;
-    s.markers = true;
-    s.line = true;
-    s.width = 0.9;
-    s.dashed = starts[k].dashed;
-    s.color = palette(k);
-    s.label = starts[k].label;
+    PlotSeries s = line_of(starts[k], palette(k), 0.9);
+    s.markers = true;  // with error bars of the spread
     f.main.series.push_back(std::move(s));
   }
   write_figure(f, base);
@@ -169,13 +174,8 @@ void delay_figure(const std::vector<LabelledSeries>& curves, const std::string& 
     if (k > 0 && curves[k].label.substr(0, curves[k].label.find(',')) !=
                      curves[k - 1].label.substr(0, curves[k - 1].label.find(',')))
       ++colour;  // one colour per delay, solid and dashed for the two starts
-    PlotSeries s;
-    s.x = curves[k].x;
-    s.y = curves[k].y;
-    s.dashed = curves[k].dashed;
-    s.color = palette(colour);
-    s.width = 1.6;
-    s.label = curves[k].label;
+    PlotSeries s = line_of(curves[k], palette(colour), 1.6);
+    s.spread.clear();  // the mean only: bands of 8 curves would hide each other
     f.main.series.push_back(std::move(s));
   }
   write_figure(f, base);
@@ -188,16 +188,8 @@ void structure_figure(const std::vector<LabelledSeries>& curves, const std::stri
   f.main.y = {"order", false, 0, 1.02};
   f.main.title = title;
   f.main.legend_corner = PlotPanel::Corner::kMiddleLeft;
-  for (std::size_t k = 0; k < curves.size(); ++k) {
-    PlotSeries s;
-    s.x = curves[k].x;
-    s.y = curves[k].y;
-    s.dashed = curves[k].dashed;
-    s.color = palette(k);
-    s.width = 1.6;
-    s.label = curves[k].label;
-    f.main.series.push_back(std::move(s));
-  }
+  for (std::size_t k = 0; k < curves.size(); ++k)
+    f.main.series.push_back(line_of(curves[k], palette(k), 1.6));
   write_figure(f, base);
 }
 
