@@ -155,12 +155,18 @@ add_library(floc_serve STATIC ${FLOC_SERVE_SOURCES})
 target_link_libraries(floc_serve PUBLIC floc_scene floc_sim floc_render floc_record Threads::Threads
                       PRIVATE nlohmann_json::nlohmann_json Boost::headers PkgConfig::TURBOJPEG)
 
+# --- floc_analysis: observables beyond E (order tensor, gyration tensor, g(r), bond order),
+# with Eigen; reads states, never changes them.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+file(GLOB FLOC_ANALYSIS_SOURCES CONFIGURE_DEPENDS src/analysis/*.cpp)
+add_library(floc_analysis STATIC ${FLOC_ANALYSIS_SOURCES})
+target_link_libraries(floc_analysis PUBLIC floc_sim floc_flags PRIVATE Eigen3::Eigen)
+
 # --- floc_experiment: the paper's experiments: ensemble statistics, the encounter, the
-# figures, the flock's structure (Eigen).
+# figures.
 file(GLOB FLOC_EXPERIMENT_SOURCES CONFIGURE_DEPENDS src/experiment/*.cpp)
 add_library(floc_experiment STATIC ${FLOC_EXPERIMENT_SOURCES})
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-target_link_libraries(floc_experiment PUBLIC floc_sim floc_plot floc_flags PRIVATE Eigen3::Eigen)
+target_link_libraries(floc_experiment PUBLIC floc_sim floc_plot floc_flags)
 
 # --- MPI (optional): `mpirun -np P floc experiment ...` spreads an experiment's runs over the
 # ranks. Found when Open MPI's development files are there (libopenmpi-dev); FLOC_MPI=OFF
@@ -182,7 +188,7 @@ if(MPI_C_FOUND)
                               "FLOC_HAVE_MPI;OMPI_SKIP_MPICXX=1;MPICH_SKIP_MPICXX=1")
   message(STATUS "floc: with MPI (${MPI_C_LIBRARY_VERSION_STRING})")
 endif()
-target_link_libraries(floc_app PUBLIC floc_scene floc_sim floc_io floc_render floc_record floc_serve floc_experiment CLI11::CLI11
+target_link_libraries(floc_app PUBLIC floc_scene floc_sim floc_io floc_render floc_record floc_serve floc_experiment floc_analysis CLI11::CLI11
                       Threads::Threads OpenMP::OpenMP_CXX)
 target_compile_definitions(floc_app PRIVATE FLOC_VERSION="${PROJECT_VERSION}"
                            FLOC_GIT_REVISION="${FLOC_GIT_REVISION}")

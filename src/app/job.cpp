@@ -15,7 +15,7 @@
 #include "app/progress.h"
 #include "app/run_info.h"
 #include "app/signals.h"
-#include "experiment/structure.h"
+#include "analysis/structure.h"
 #include "io/checkpoint.h"
 #include "sim/serialize.h"
 

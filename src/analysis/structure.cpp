@@ -1,4 +1,4 @@
-#include "experiment/structure.h"
+#include "analysis/structure.h"
 
 #include <Eigen/Dense>
 #include <algorithm>

@@ -1,0 +1,2 @@
+file(GLOB FLOC_ANALYSIS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+floc_add_test_program(floc_analysis_tests SOURCES ${FLOC_ANALYSIS_TEST_SOURCES} LIBS floc_analysis)
