@@ -190,6 +190,7 @@ if(MPI_C_FOUND)
 endif()
 target_link_libraries(floc_app PUBLIC floc_scene floc_sim floc_io floc_render floc_record floc_serve floc_experiment floc_analysis CLI11::CLI11
                       Threads::Threads OpenMP::OpenMP_CXX)
+target_compile_definitions(floc_app PRIVATE FLOC_SCENE_DIR="${CMAKE_SOURCE_DIR}/scenes")
 target_compile_definitions(floc_app PRIVATE FLOC_VERSION="${PROJECT_VERSION}"
                            FLOC_GIT_REVISION="${FLOC_GIT_REVISION}")
 add_executable(floc src/app/main.cpp)

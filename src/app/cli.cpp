@@ -7,6 +7,7 @@
 #include "app/commands.h"
 #include "app/compare_command.h"
 #include "app/experiment_command.h"
+#include "render/data_dir.h"
 #include "app/output.h"
 #include "app/run_info.h"
 #include "app/serve_command.h"
@@ -37,6 +38,13 @@ void add_common(CLI::App* cmd, Common& c, bool scene_required = true) {
   cmd->add_flag("-q,--quiet", c.job.quiet, "no progress on stderr");
   cmd->add_option("--threads", c.job.threads, "threads for the simulation (default: all cores)")
       ->check(CLI::Range(1, 1024));
+}
+
+// An experiment's scene: the one given, else its own from floc's scenes/ (the source tree's,
+// or share/floc/scenes of an installed floc; FLOC_SCENE_DIR overrides).
+std::string experiment_scene(const std::string& given, const char* own) {
+  if (!given.empty()) return given;
+  return data_directory("scenes", "FLOC_SCENE_DIR", FLOC_SCENE_DIR) + "/" + own;
 }
 
 // The options every experiment has: how many runs, how many at once, the quick version.
@@ -173,7 +181,8 @@ int floc_main(int argc, char** argv) {
       "ensemble",
       "K seeds of a scene on every core: ensemble.tsv (mean, spread, Binder) and "
       "histogram.tsv of E(t) (Figs. 4, 5)");
-  add_common(ensemble, ensemble_args);
+  add_common(ensemble, ensemble_args, false);
+  ensemble->get_option("scene")->description("scene file (default: floc's scenes/fig4-ordering.toml)");
   ensemble->get_option("-o")->description("output directory (default: out/<scene>-ensemble)");
   ensemble->add_option("--first-seed", ensemble_opts.first_seed, "seeds S .. S+K-1 (default 1)");
   ensemble->add_option("--agents", ensemble_opts.agents,
@@ -188,7 +197,8 @@ int floc_main(int argc, char** argv) {
   NoiseOptions noise_opts;
   CLI::App* noise_cmd = experiment->add_subcommand(
       "noise", "final E against the noise from ordered and disordered starts: noise.tsv (Fig. 6)");
-  add_common(noise_cmd, noise_args);
+  add_common(noise_cmd, noise_args, false);
+  noise_cmd->get_option("scene")->description("scene file (default: floc's scenes/fig6-noise-ordered.toml)");
   noise_cmd->get_option("-o")->description("output directory (default: out/<scene>-noise)");
   noise_cmd->add_option("--noise", noise_opts.noise, "the xi values, e.g. --noise 0,50,100")
       ->delimiter(',');
@@ -199,7 +209,8 @@ int floc_main(int argc, char** argv) {
   DelayOptions delay_opts;
   CLI::App* delay_cmd = experiment->add_subcommand(
       "delay", "mean E(t) for each delay from ordered and disordered starts: delay.tsv (Fig. 7)");
-  add_common(delay_cmd, delay_args);
+  add_common(delay_cmd, delay_args, false);
+  delay_cmd->get_option("scene")->description("scene file (default: floc's scenes/fig7-delay.toml)");
   delay_cmd->get_option("-o")->description("output directory (default: out/<scene>-delay)");
   delay_cmd->add_option("--delays", delay_opts.delays, "the t_d values (s), e.g. --delays 0,0.02")
       ->delimiter(',');
@@ -212,7 +223,8 @@ int floc_main(int argc, char** argv) {
       "encounter",
       "the symmetric two-agent encounter on a grid of d and phi: encounter.tsv of Delta I, "
       "threshold.tsv (Fig. 3)");
-  add_common(encounter_cmd, encounter_args);
+  add_common(encounter_cmd, encounter_args, false);
+  encounter_cmd->get_option("scene")->description("scene file (default: floc's scenes/fig3-encounter.toml)");
   encounter_cmd->get_option("-o")->description(
       "output directory (default: out/<scene>-encounter)");
   encounter_cmd->add_option("--d", encounter_opts.d, "plane distances (m), e.g. --d 0.5,1,2")
@@ -230,7 +242,8 @@ int floc_main(int argc, char** argv) {
       "structure",
       "the flock's order, shape, spacing and bond order over time: structure.tsv, gr.tsv, "
       "structure.json and figures");
-  add_common(structure_cmd, structure_args);
+  add_common(structure_cmd, structure_args, false);
+  structure_cmd->get_option("scene")->description("scene file (default: floc's scenes/structure-ordered.toml)");
   structure_cmd->get_option("-o")->description(
       "output directory (default: out/<scene>-structure)");
   structure_cmd->add_flag("--quick", structure_opts.quick,
@@ -254,31 +267,31 @@ int floc_main(int argc, char** argv) {
     if (run->parsed() || render->parsed() || snapshot->parsed() || serve->parsed()) simd_target();
     if (ensemble->parsed()) {
       ensemble_opts.job = ensemble_args.job;
-      ensemble_opts.scene_path = ensemble_args.scene_path;
+      ensemble_opts.scene_path = experiment_scene(ensemble_args.scene_path, "fig4-ordering.toml");
       ensemble_opts.sets = ensemble_args.sets;
       return finish_cluster(ensemble_command(ensemble_opts));
     }
     if (noise_cmd->parsed()) {
       noise_opts.job = noise_args.job;
-      noise_opts.scene_path = noise_args.scene_path;
+      noise_opts.scene_path = experiment_scene(noise_args.scene_path, "fig6-noise-ordered.toml");
       noise_opts.sets = noise_args.sets;
       return finish_cluster(noise_command(noise_opts));
     }
     if (structure_cmd->parsed()) {
       structure_opts.job = structure_args.job;
-      structure_opts.scene_path = structure_args.scene_path;
+      structure_opts.scene_path = experiment_scene(structure_args.scene_path, "structure-ordered.toml");
       structure_opts.sets = structure_args.sets;
       return finish_cluster(structure_command(structure_opts));
     }
     if (encounter_cmd->parsed()) {
       encounter_opts.job = encounter_args.job;
-      encounter_opts.scene_path = encounter_args.scene_path;
+      encounter_opts.scene_path = experiment_scene(encounter_args.scene_path, "fig3-encounter.toml");
       encounter_opts.sets = encounter_args.sets;
       return finish_cluster(encounter_command(encounter_opts));
     }
     if (delay_cmd->parsed()) {
       delay_opts.job = delay_args.job;
-      delay_opts.scene_path = delay_args.scene_path;
+      delay_opts.scene_path = experiment_scene(delay_args.scene_path, "fig7-delay.toml");
       delay_opts.sets = delay_args.sets;
       return finish_cluster(delay_command(delay_opts));
     }

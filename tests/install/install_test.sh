@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # An installed floc runs from anywhere: `cmake --install` into a temporary prefix, then
 # `floc snapshot` from another directory reads the prefix's shaders, font and scenes (the
-# test breaks a shader in the prefix and expects the error to name it). Then
+# test breaks a shader in the prefix and expects the error to name it), and an experiment
+# finds its own scene and the figures' font there. Then
 # `cpack -G DEB` makes a package whose Depends lists the runtime libraries.
 # Usage: install_test.sh BUILD_DIR
 set -euo pipefail
@@ -21,6 +22,11 @@ if "$tmp/prefix/bin/floc" snapshot "$tmp/prefix/share/floc/scenes/fig2.toml" --a
 fi
 grep -q "$tmp/prefix/share/floc/shaders" "$tmp/err" || { cat "$tmp/err" >&2; exit 1; }
 mv "$tmp/line.vert" "$tmp/prefix/share/floc/shaders/line.vert"
+# An experiment without a scene takes its own from the prefix, and draws its figure in the
+# prefix's font.
+"$tmp/prefix/bin/floc" experiment encounter --quick --d 1 --phi 90 -q -o "$tmp/enc" >/dev/null
+grep -q "scene = $tmp/prefix/share/floc/scenes/fig3-encounter.toml" "$tmp/enc/encounter.spec"
+test -s "$tmp/enc/fig3-encounter.pdf"
 (cd "$build" && cpack -G DEB -B "$tmp/deb" >/dev/null)
 deb=$(ls "$tmp"/deb/*.deb)
 depends=$(dpkg-deb -f "$deb" Depends)
