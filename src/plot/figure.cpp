@@ -507,14 +507,15 @@ std::string figure_png(const Figure& f, FigureLayout* layout) {
   std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> surface(
       cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h), cairo_surface_destroy);
   check(cairo_surface_status(surface.get()), "figure PNG surface");
-  cairo_t* cr = cairo_create(surface.get());
-  draw(cr, f, f.png_scale, layout);
+  {
+    const std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo_create(surface.get()),
+                                                                 cairo_destroy);
+    draw(cr.get(), f, f.png_scale, layout);
+    check(cairo_status(cr.get()), "figure drawing");
+  }
   if (layout) {  // in pt
     for (double* v : {&layout->x0, &layout->y0, &layout->x1, &layout->y1}) *v /= f.png_scale;
   }
-  const cairo_status_t status = cairo_status(cr);
-  cairo_destroy(cr);
-  check(status, "figure drawing");
   std::string png;
   check(cairo_surface_write_to_png_stream(surface.get(), append, &png), "figure PNG");
   return png;
@@ -546,18 +547,26 @@ FigureLayout write_figure(const Figure& f, const std::string& base) {
   }
   for (const char* ext : {".svg", ".pdf"}) {
     const std::string path = base + ext, part = path + ".part";
-    cairo_surface_t* surface = ext[1] == 's'
-                                   ? cairo_svg_surface_create(part.c_str(), f.width, f.height)
-                                   : cairo_pdf_surface_create(part.c_str(), f.width, f.height);
-    if (ext[1] == 'p')
-      cairo_pdf_surface_set_metadata(surface, CAIRO_PDF_METADATA_CREATOR, "floc");
-    cairo_t* cr = cairo_create(surface);
-    draw(cr, f, 1.0, nullptr);
-    cairo_status_t status = cairo_status(cr);
-    cairo_destroy(cr);
-    cairo_surface_finish(surface);
-    if (status == CAIRO_STATUS_SUCCESS) status = cairo_surface_status(surface);
-    cairo_surface_destroy(surface);
+    cairo_status_t status = CAIRO_STATUS_SUCCESS;
+    try {
+      const std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> surface(
+          ext[1] == 's' ? cairo_svg_surface_create(part.c_str(), f.width, f.height)
+                        : cairo_pdf_surface_create(part.c_str(), f.width, f.height),
+          cairo_surface_destroy);
+      if (ext[1] == 'p')
+        cairo_pdf_surface_set_metadata(surface.get(), CAIRO_PDF_METADATA_CREATOR, "floc");
+      {
+        const std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo_create(surface.get()),
+                                                                     cairo_destroy);
+        draw(cr.get(), f, 1.0, nullptr);
+        status = cairo_status(cr.get());
+      }
+      cairo_surface_finish(surface.get());
+      if (status == CAIRO_STATUS_SUCCESS) status = cairo_surface_status(surface.get());
+    } catch (...) {  // nothing half-written left behind
+      std::remove(part.c_str());
+      throw;
+    }
     if (status != CAIRO_STATUS_SUCCESS) {
       std::remove(part.c_str());
       throw FigureError("cannot write " + path + ": " + cairo_status_to_string(status));
