@@ -154,7 +154,8 @@ RadialDistribution radial_distribution(const Vec3Array& p, double box, double dr
       if (k < shells) count[k] += 2;  // each pair seen from both ends
     }
   RadialDistribution out;
-  const double density = static_cast<double>(n) / (box * box * box);
+  // The density each agent sees of the others: (N - 1) / V, so that g -> 1 far away.
+  const double density = static_cast<double>(n - 1) / (box * box * box);
   for (std::size_t k = 0; k < shells; ++k) {
     const double r0 = static_cast<double>(k) * dr, r1 = r0 + dr;
     const double shell = 4.0 / 3.0 * kPi * (r1 * r1 * r1 - r0 * r0 * r0);

@@ -9,7 +9,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -90,10 +92,20 @@ fs::path claim_experiment_dir(const std::string& out_dir, const Scene& scene,
   fs::create_directories(dir, ec);
   if (ec) throw OutputError(dir.string() + ": cannot create the directory: " + ec.message());
   const fs::path spec_file = dir / (kind + ".spec");
-  if (fs::exists(spec_file) && read_text(spec_file) != spec)
+  if (!fs::exists(spec_file)) {
+    // Shards and ranks start together: each writes its own temporary file and links it to
+    // the spec's name, which only the first link gets; the others compare.
+    const fs::path own = dir / (kind + ".spec.part-" + std::to_string(getpid()));
+    write_file_atomic(own.string(), spec);
+    const int linked = ::link(own.c_str(), spec_file.c_str());
+    const int err = errno;
+    fs::remove(own, ec);
+    if (linked != 0 && err != EEXIST)
+      throw OutputError(spec_file.string() + ": cannot write: " + std::strerror(err));
+  }
+  if (read_text(spec_file) != spec)
     throw OutputError(dir.string() + " holds another " + kind + " experiment (" +
                       spec_file.string() + "); use another -o DIR");
-  write_file_atomic(spec_file.string(), spec);
   return dir;
 }
 
@@ -104,6 +116,14 @@ std::string spec_text(const std::string& scene_path, const std::string& varies,
   spec << "scene = " << fs::absolute(scene_path).string() << "\n" << varies << "\n";
   for (const std::string& s : sets) spec << "set = " << s << "\n";
   return spec.str();
+}
+
+// A list of values as a grid: sorted, each once.
+template <class T>
+std::vector<T> sorted_unique(std::vector<T> v) {
+  std::sort(v.begin(), v.end());
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+  return v;
 }
 
 std::string values_text(const std::vector<double>& values) {
@@ -305,7 +325,7 @@ int ensemble_command(const EnsembleOptions& options) {
   if (options.agents.empty()) {
     sizes.push_back({scene.sim.model.agents, sets, ""});
   } else {
-    for (int n : options.agents) {
+    for (int n : sorted_unique(options.agents)) {
       std::vector<std::string> with = sets;
       // To 12 digits, so that 50 (25/200)^(1/3) is 25, not cbrt's 24.999999999999996.
       char digits[32];
@@ -317,7 +337,6 @@ int ensemble_command(const EnsembleOptions& options) {
       check_fits_in_memory(load_scene(options.scene_path, with), false);
       sizes.push_back({n, with, "N-" + std::to_string(n) + "-"});
     }
-    std::sort(sizes.begin(), sizes.end(), [](const Size& a, const Size& b) { return a.agents < b.agents; });
   }
   check_fits_in_memory(scene, false);
   const int seeds = options.seeds > 0 ? options.seeds : options.quick ? 8 : 30;
@@ -361,9 +380,10 @@ int ensemble_command(const EnsembleOptions& options) {
   std::vector<BinderCurve> binder;
   for (std::size_t z = 0; z < sizes.size(); ++z) binder.push_back({sizes[z].agents, &stats[z]});
   ordering_figure(runs, stats.back(), (dir / "fig4-ordering").string(), figure_font());
-  distribution_figure(stats.back(), binder, (dir / "fig5-distribution").string(), figure_font());
   print_figure(dir / "fig4-ordering");
-  print_figure(dir / "fig5-distribution");
+  if (distribution_figure(stats.back(), binder, (dir / "fig5-distribution").string(),
+                          figure_font()))
+    print_figure(dir / "fig5-distribution");
   std::cout << (dir / "runs").string() << "/" << (sizes.size() > 1 ? "N-*-" : "") << "seed-*/\n";
   return kExitOk;
 }
@@ -373,8 +393,9 @@ int noise_command(const NoiseOptions& options) {
   if (options.quick) sets.insert(sets.end(), {"run.duration=1000.0", "start.equilibration=1000.0"});
   const Scene scene = load_scene(options.scene_path, sets);
   check_fits_in_memory(scene, false);
-  const std::vector<double> noise =
-      options.noise.empty() ? std::vector<double>{0, 25, 50, 75, 100, 150, 200} : options.noise;
+  const std::vector<double> noise = options.noise.empty()
+                                        ? std::vector<double>{0, 25, 50, 75, 100, 150, 200}
+                                        : sorted_unique(options.noise);
   for (double xi : noise)
     if (!(xi >= 0) || !std::isfinite(xi))
       throw SceneError("--noise " + shortest_float_text(xi) + ": each value must be >= 0");
@@ -457,8 +478,9 @@ int delay_command(const DelayOptions& options) {
   std::vector<std::string> sets = options.sets;
   if (options.quick) sets.push_back("run.duration=1000.0");
   const Scene scene = load_scene(options.scene_path, sets);
-  const std::vector<double> delays =
-      options.delays.empty() ? std::vector<double>{0, 0.01, 0.02, 0.05} : options.delays;
+  const std::vector<double> delays = options.delays.empty()
+                                         ? std::vector<double>{0, 0.01, 0.02, 0.05}
+                                         : sorted_unique(options.delays);
   for (double d : delays) {  // each must make a valid scene (a whole number of steps)
     std::vector<std::string> with = sets;
     with.push_back("model.delay=" + shortest_float_text(d));
@@ -537,14 +559,18 @@ std::string point_line(const EncounterPoint& p) {
 // The finished points of an earlier, interrupted run, by "d phi" text.
 std::map<std::string, EncounterPoint> read_points(const fs::path& file) {
   std::map<std::string, EncounterPoint> done;
-  std::istringstream in(read_text(file));
+  std::string text = read_text(file);
+  text.erase(text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1);  // a cut line
+  std::istringstream in(text);
   std::string line;
   while (std::getline(in, line)) {
     std::istringstream fields(line);
     EncounterPoint p;
+    std::string rest;
     if (!(fields >> p.d >> p.phi >> p.fine.delta_i >> p.coarse.delta_i >> p.fine.final_angle >>
-          p.fine.closest >> p.fine.t_end))
-      continue;  // the header, or a line cut short by the interruption
+          p.fine.closest >> p.fine.t_end) ||
+        (fields >> rest))
+      continue;  // the header, or a damaged line
     p.fine.ok = p.coarse.ok = true;
     done[shortest_float_text(p.d) + " " + shortest_float_text(p.phi)] = p;
   }
@@ -583,10 +609,10 @@ int encounter_command(const EncounterOptions& options) {
   if (options.quick) sets.push_back("integrator.dt=1e-4");
   const Scene scene = load_scene(options.scene_path, sets);
   const std::vector<double> ds =
-      !options.d.empty() ? options.d
+      !options.d.empty() ? sorted_unique(options.d)
       : options.quick    ? std::vector<double>{0.5, 1, 2}
                          : std::vector<double>{0.25, 0.5, 1, 1.5, 2, 3};
-  std::vector<double> phis = options.phi;
+  std::vector<double> phis = sorted_unique(options.phi);
   if (phis.empty())
     for (int a = options.quick ? 20 : 10; a < 180; a += options.quick ? 20 : 10)
       phis.push_back(a);

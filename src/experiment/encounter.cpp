@@ -51,9 +51,10 @@ SimConfig encounter_config(const SimConfig& base, const EncounterSetup& g) {
   const double reach = std::sqrt(std::max(g.start_distance, g.stop_distance) *
                                      std::max(g.start_distance, g.stop_distance) +
                                  g.d * g.d);
-  if (!(base.model.box > 2 * reach))
-    throw std::invalid_argument("model.box must be more than twice the encounter's largest "
-                                "distance (" + std::to_string(2 * reach) + " m)");
+  // run_encounter stops a pair 0.4 box apart: the cube must hold the whole encounter below.
+  if (!(base.model.box > 2.5 * reach))
+    throw std::invalid_argument("model.box must be more than 2.5 times the encounter's largest "
+                                "distance (" + std::to_string(2.5 * reach) + " m)");
   SimConfig c = base;
   const double centre = base.model.box / 2, half = g.start_distance / 2;
   const double a = g.phi * kPi / 360;  // half the angle
@@ -89,15 +90,17 @@ EncounterResult run_encounter(const SimConfig& config, double stop_distance,
       vmax = std::max(vmax, std::sqrt(s.velocity.x[i] * s.velocity.x[i] +
                                       s.velocity.y[i] * s.velocity.y[i] +
                                       s.velocity.z[i] * s.velocity.z[i]));
-    std::int64_t chunk = 1;
+    double steps = 1;
     if (departing) {
-      chunk = static_cast<std::int64_t>((stop_distance - last) / (4 * vmax * dt));
+      steps = (stop_distance - last) / (4 * vmax * dt);
     } else {
       // Approaching: steps of at most 1/100 of the distance, closer than 10 m one at a time,
       // so that the closest distance is seen.
-      chunk = last > 10 ? static_cast<std::int64_t>(last / (200 * vmax * dt)) : 1;
+      steps = last > 10 ? last / (200 * vmax * dt) : 1;
     }
-    chunk = std::clamp<std::int64_t>(chunk, 1, 1000000);
+    // Clamped as a double (vmax = 0 gives infinity, a NaN nothing): then a whole number.
+    const auto chunk =
+        static_cast<std::int64_t>(std::clamp(std::isfinite(steps) ? steps : 1e6, 1.0, 1e6));
     const StepStatus status = sim.advance(chunk);
     r.steps += chunk;
     if (!status.ok) {

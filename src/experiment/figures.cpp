@@ -96,7 +96,7 @@ void ordering_figure(const std::vector<EfficiencySeries>& runs, const EnsembleSt
   write_figure(f, base);
 }
 
-void distribution_figure(const EnsembleStats& stats, const std::vector<BinderCurve>& binder,
+bool distribution_figure(const EnsembleStats& stats, const std::vector<BinderCurve>& binder,
                          const std::string& base, const std::string& font) {
   Figure f = base_figure(font);
   f.main.x = {"t (s)", true, NAN, NAN};
@@ -111,7 +111,7 @@ void distribution_figure(const EnsembleStats& stats, const std::vector<BinderCur
       t.push_back(stats.t[k]);
       rows.push_back(k);
     }
-  if (t.empty()) return;
+  if (t.empty()) return false;
   PlotHeatMap h;
   h.x_edges = edges_of(t, true);
   for (int b = 0; b <= kHistogramBins; ++b) h.y_edges.push_back(b / double(kHistogramBins));
@@ -145,6 +145,7 @@ void distribution_figure(const EnsembleStats& stats, const std::vector<BinderCur
   f.inset = inset;
   f.inset_box = {0.04, 0.06, 0.42, 0.42};
   write_figure(f, base);
+  return true;
 }
 
 void noise_figure(const std::vector<LabelledSeries>& starts, const std::string& base,

@@ -27,8 +27,8 @@ struct BinderCurve {
 
 /// Fig. 5: the distribution of E over log time as a heat map (fraction of runs per bin of
 /// 0.01), with the Binder cumulant per agent, B/N, against time as an inset, one curve per
-/// system size in `binder`.
-void distribution_figure(const EnsembleStats& stats, const std::vector<BinderCurve>& binder,
+/// system size in `binder`. Returns false (and writes nothing) without a logged time > 0.
+bool distribution_figure(const EnsembleStats& stats, const std::vector<BinderCurve>& binder,
                          const std::string& base, const std::string& font);
 
 /// One curve or set of points of a figure with a legend.

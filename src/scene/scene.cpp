@@ -729,6 +729,9 @@ Scene build(toml::table table, const std::string& origin, const std::vector<std:
     const std::string what = e.what();
     fail(what.substr(0, what.find(' ')), what);
   }
+  if (s.output.structure && s.sim.model.agents < 2)
+    fail("output.structure", "output.structure = true needs model.agents >= 2 (the structure is "
+                             "of pairs and neighbours)");
   if (s.render.width % 2 || s.render.height % 2)
     fail(s.render.width % 2 ? "render.width" : "render.height",
          "render.width x render.height = " + std::to_string(s.render.width) + "x" +

@@ -57,6 +57,30 @@ TEST(Shards, ShardedThenMergedIsTheWholeEnsemble) {
   }
 }
 
+TEST(Shards, ManyShardsStartingTogetherClaimTheDirectoryOnce) {
+  // A job array starts its tasks at the same moment: each writes the spec under its own
+  // name and links it; none may fail or see another's half-written spec.
+  const auto parts = test::scratch("shards-together");
+  const std::string eight = "experiment ensemble " + test::scene_path("paper-n200.toml") +
+                            " --seeds 8 --set run.duration=10 -q";
+  std::string cmd = "cd " + parts.parent_path().string() + " && ( ";
+  for (int k = 1; k <= 8; ++k)
+    cmd += std::string(FLOC_EXE) + " " + eight + " --shard " + std::to_string(k) +
+           "/8 -o " + parts.string() + " > " + parts.string() + "-" + std::to_string(k) +
+           ".log 2>&1 || echo failed " + std::to_string(k) + " & ";
+  cmd += "wait )";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[256];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  pclose(p);
+  EXPECT_EQ(out.find("failed"), std::string::npos) << out;
+  const auto merged = test::floc(eight + " --merge -o " + parts.string());
+  EXPECT_EQ(merged.code, 0) << merged.out;
+  for (const auto& e : fs::directory_iterator(parts))
+    EXPECT_EQ(e.path().filename().string().find(".part"), std::string::npos) << e.path();
+}
+
 TEST(Shards, TheEncounterAndTheNoiseExperimentShardToo) {
   const std::string encounter = "experiment encounter " +
                                 test::scene_path("fig3-encounter.toml") +

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -161,6 +162,20 @@ TEST(EncounterCommand, FinishedPointsAreKeptAndBadGridsRefused) {
                               " --phi 0,90 -q -o " + test::scratch("encounter-bad").string());
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.out.find("phi must be between 0 and 180"), std::string::npos) << bad.out;
+  // A cube the run's own limit (0.4 of it) would stop: refused before anything runs.
+  const auto small = test::floc(kEncounter + " --set model.box=2300 -o " +
+                                test::scratch("encounter-small").string());
+  EXPECT_EQ(small.code, 2);
+  EXPECT_NE(small.out.find("2.5 times"), std::string::npos) << small.out;
+  // Unsorted, repeated angles: the grid sorted, each once.
+  const auto messy = test::scratch("encounter-messy");
+  ASSERT_EQ(test::floc("experiment encounter " + test::scene_path("fig3-encounter.toml") +
+                       " --set integrator.dt=1e-3 --d 1 --phi 120,30,120 -q -o " + messy.string())
+                .code,
+            0);
+  const std::string table = test::read_text(messy / "encounter.tsv");
+  EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 3);  // header, phi 30, phi 120
+  EXPECT_LT(table.find("\n1.0\t30.0\t"), table.find("\n1.0\t120.0\t"));
   const auto many = test::floc("experiment encounter " + test::scene_path("paper-n200.toml") +
                                " -q -o " + test::scratch("encounter-n200").string());
   EXPECT_EQ(many.code, 2);

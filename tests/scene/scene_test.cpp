@@ -69,6 +69,9 @@ TEST(Scene, AgentsPlacedByHandReadBackAndAreCheckedAgainstTheCount) {
   EXPECT_EQ(error("[model]\nagents = 1\n[start]\nvelocities = [[1e300, 0, 0]]\n"),
             "a.toml:4: start.velocities of agent 1 has 1e+300 (allowed: finite, |value| <= "
             "1e100)");
+  EXPECT_EQ(error("[model]\nagents = 1\n[output]\nstructure = true\n"),
+            "a.toml:4: output.structure = true needs model.agents >= 2 (the structure is of "
+            "pairs and neighbours)");
   // A long list is shortened in the message, so that it stays one readable line.
   std::string many = "[start]\npositions = [";
   for (int i = 0; i < 50; ++i) many += "[1, 2, 3], ";
