@@ -30,6 +30,18 @@ floc::SimConfig paper_density(int agents) {
   return c;
 }
 
+// Five runs of 0.5 s each, reported as median and min: this VM's speed moves by up to 40%
+// from one second to the next, and the min is what the code can do.
+void five_runs(benchmark::internal::Benchmark* b) {
+  b->MinTime(0.5)
+      ->Repetitions(5)
+      ->ReportAggregatesOnly(true)
+      ->ComputeStatistics(
+          "min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); })
+      ->UseRealTime()
+      ->Unit(benchmark::kMicrosecond);
+}
+
 void BM_MidpointStep(benchmark::State& state) {
   const int agents = static_cast<int>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
@@ -59,17 +71,7 @@ BENCHMARK(BM_MidpointStep)
     ->Args({10000, 2})
     ->Args({100000, 1})
     ->Args({100000, 2})
-    // Five runs of 0.5 s each, reported as median and min: this VM's speed moves by up to
-    // 40% from one second to the next, and the min is what the code can do.
-    ->MinTime(0.5)
-    ->Repetitions(5)
-    ->ReportAggregatesOnly(true)
-    ->ComputeStatistics("min",
-                        [](const std::vector<double>& v) {
-                          return *std::min_element(v.begin(), v.end());
-                        })
-    ->UseRealTime()
-    ->Unit(benchmark::kMicrosecond);
+    ->Apply(five_runs);
 
 // What noise and delay cost: the paper's N = 200 on one thread, without either (kind 0),
 // with noise xi = 50 (1), with a delay of 20 ms (2), with both (3). Min over five runs:
@@ -86,22 +88,9 @@ void BM_NoiseAndDelay(benchmark::State& state) {
     const auto status = sim.advance(1);
     benchmark::DoNotOptimize(status.ok);
   }
-  state.counters["us_per_step"] = benchmark::Counter(
-      static_cast<double>(state.iterations()) * 1e-6,
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-}
-
-// Five runs of 0.5 s, their median and min (as BM_MidpointStep).
-void five_runs(benchmark::internal::Benchmark* b) {
-  b->MinTime(0.5)
-      ->Repetitions(5)
-      ->ReportAggregatesOnly(true)
-      ->ComputeStatistics("min",
-                          [](const std::vector<double>& v) {
-                            return *std::min_element(v.begin(), v.end());
-                          })
-      ->UseRealTime()
-      ->Unit(benchmark::kMicrosecond);
+  state.counters["us_per_step"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * 1e-6,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 BENCHMARK(BM_NoiseAndDelay)->ArgNames({"noise_delay"})->DenseRange(0, 3)->Apply(five_runs);
@@ -113,14 +102,19 @@ void BM_NoiseKicks(benchmark::State& state) {
   std::int64_t step = 0;
   for (auto _ : state) {
     const floc::NoiseKey key{7, step++, 4};
-    floc::simd_kernels().add_noise(0, n, key, nullptr, 1e-3, floc::Xyz{x.data(), y.data(), z.data()});
+    floc::simd_kernels().add_noise(0, n, key, nullptr, 1e-3,
+                                   floc::Xyz{x.data(), y.data(), z.data()});
     benchmark::DoNotOptimize(x.data());
   }
-  state.counters["ns_per_agent"] = benchmark::Counter(
-      static_cast<double>(state.iterations()) * n * 1e-9,
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_agent"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * n * 1e-9,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_NoiseKicks)->MinTime(0.3)->Repetitions(3)->ReportAggregatesOnly(true)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_NoiseKicks)
+    ->MinTime(0.3)
+    ->Repetitions(3)
+    ->ReportAggregatesOnly(true)
+    ->Unit(benchmark::kMicrosecond);
 
 // The parts of a step, for the paper's system: one force evaluation and one list build.
 void BM_ForceEvaluation(benchmark::State& state) {

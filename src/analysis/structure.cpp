@@ -43,8 +43,8 @@ std::complex<double> harmonic(int l, int m, const Eigen::Vector3d& r) {
   double ratio = 1;  // (l - m)! / (l + m)!
   for (int k = l - m + 1; k <= l + m; ++k) ratio /= k;
   const double norm = std::sqrt((2 * l + 1) / (4 * kPi) * ratio);
-  return std::polar(norm * std::assoc_legendre(static_cast<unsigned>(l), static_cast<unsigned>(m), c),
-                    m * phi);
+  return std::polar(
+      norm * std::assoc_legendre(static_cast<unsigned>(l), static_cast<unsigned>(m), c), m * phi);
 }
 
 double bond_order_of(const Vec3Array& p, double box, int l,

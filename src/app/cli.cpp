@@ -7,12 +7,12 @@
 #include "app/commands.h"
 #include "app/compare_command.h"
 #include "app/experiment_command.h"
-#include "render/data_dir.h"
 #include "app/output.h"
 #include "app/run_info.h"
 #include "app/serve_command.h"
 #include "io/checkpoint.h"
 #include "io/trajectory.h"
+#include "render/data_dir.h"
 #include "scene/scene.h"
 #include "sim/simd.h"
 #include "sim/simulation.h"
@@ -182,23 +182,26 @@ int floc_main(int argc, char** argv) {
       "K seeds of a scene on every core: ensemble.tsv (mean, spread, Binder) and "
       "histogram.tsv of E(t) (Figs. 4, 5)");
   add_common(ensemble, ensemble_args, false);
-  ensemble->get_option("scene")->description("scene file (default: floc's scenes/fig4-ordering.toml)");
+  ensemble->get_option("scene")->description(
+      "scene file (default: floc's scenes/fig4-ordering.toml)");
   ensemble->get_option("-o")->description("output directory (default: out/<scene>-ensemble)");
   ensemble->add_option("--first-seed", ensemble_opts.first_seed, "seeds S .. S+K-1 (default 1)");
-  ensemble->add_option("--agents", ensemble_opts.agents,
-                       "one ensemble per N at the scene's density (model.box scaled as N^(1/3)), "
-                       "e.g. --agents 100,200,400: Fig. 5's Binder inset for several N")
+  ensemble
+      ->add_option("--agents", ensemble_opts.agents,
+                   "one ensemble per N at the scene's density (model.box scaled as N^(1/3)), "
+                   "e.g. --agents 100,200,400: Fig. 5's Binder inset for several N")
       ->delimiter(',')
       ->check(CLI::Range(2, 10000000));
-  add_runs_options(ensemble, ensemble_opts.seeds, ensemble_opts.jobs, ensemble_opts.quick, ensemble_opts.share,
-                   "number of runs K (default 30; 8 with --quick)",
+  add_runs_options(ensemble, ensemble_opts.seeds, ensemble_opts.jobs, ensemble_opts.quick,
+                   ensemble_opts.share, "number of runs K (default 30; 8 with --quick)",
                    "run.duration at most 2000 s (minutes here)");
   Common noise_args;
   NoiseOptions noise_opts;
   CLI::App* noise_cmd = experiment->add_subcommand(
       "noise", "final E against the noise from ordered and disordered starts: noise.tsv (Fig. 6)");
   add_common(noise_cmd, noise_args, false);
-  noise_cmd->get_option("scene")->description("scene file (default: floc's scenes/fig6-noise-ordered.toml)");
+  noise_cmd->get_option("scene")->description(
+      "scene file (default: floc's scenes/fig6-noise-ordered.toml)");
   noise_cmd->get_option("-o")->description("output directory (default: out/<scene>-noise)");
   noise_cmd->add_option("--noise", noise_opts.noise, "the xi values, e.g. --noise 0,50,100")
       ->delimiter(',');
@@ -210,7 +213,8 @@ int floc_main(int argc, char** argv) {
   CLI::App* delay_cmd = experiment->add_subcommand(
       "delay", "mean E(t) for each delay from ordered and disordered starts: delay.tsv (Fig. 7)");
   add_common(delay_cmd, delay_args, false);
-  delay_cmd->get_option("scene")->description("scene file (default: floc's scenes/fig7-delay.toml)");
+  delay_cmd->get_option("scene")->description(
+      "scene file (default: floc's scenes/fig7-delay.toml)");
   delay_cmd->get_option("-o")->description("output directory (default: out/<scene>-delay)");
   delay_cmd->add_option("--delays", delay_opts.delays, "the t_d values (s), e.g. --delays 0,0.02")
       ->delimiter(',');
@@ -224,9 +228,9 @@ int floc_main(int argc, char** argv) {
       "the symmetric two-agent encounter on a grid of d and phi: encounter.tsv of Delta I, "
       "threshold.tsv (Fig. 3)");
   add_common(encounter_cmd, encounter_args, false);
-  encounter_cmd->get_option("scene")->description("scene file (default: floc's scenes/fig3-encounter.toml)");
-  encounter_cmd->get_option("-o")->description(
-      "output directory (default: out/<scene>-encounter)");
+  encounter_cmd->get_option("scene")->description(
+      "scene file (default: floc's scenes/fig3-encounter.toml)");
+  encounter_cmd->get_option("-o")->description("output directory (default: out/<scene>-encounter)");
   encounter_cmd->add_option("--d", encounter_opts.d, "plane distances (m), e.g. --d 0.5,1,2")
       ->delimiter(',');
   encounter_cmd->add_option("--phi", encounter_opts.phi, "angles (degrees), e.g. --phi 30,60,90")
@@ -243,9 +247,9 @@ int floc_main(int argc, char** argv) {
       "the flock's order, shape, spacing and bond order over time: structure.tsv, gr.tsv, "
       "structure.json and figures");
   add_common(structure_cmd, structure_args, false);
-  structure_cmd->get_option("scene")->description("scene file (default: floc's scenes/structure-ordered.toml)");
-  structure_cmd->get_option("-o")->description(
-      "output directory (default: out/<scene>-structure)");
+  structure_cmd->get_option("scene")->description(
+      "scene file (default: floc's scenes/structure-ordered.toml)");
+  structure_cmd->get_option("-o")->description("output directory (default: out/<scene>-structure)");
   structure_cmd->add_flag("--quick", structure_opts.quick,
                           "start.equilibration and run.duration at most 2000 s");
   (void)keys;
@@ -279,13 +283,15 @@ int floc_main(int argc, char** argv) {
     }
     if (structure_cmd->parsed()) {
       structure_opts.job = structure_args.job;
-      structure_opts.scene_path = experiment_scene(structure_args.scene_path, "structure-ordered.toml");
+      structure_opts.scene_path =
+          experiment_scene(structure_args.scene_path, "structure-ordered.toml");
       structure_opts.sets = structure_args.sets;
       return finish_cluster(structure_command(structure_opts));
     }
     if (encounter_cmd->parsed()) {
       encounter_opts.job = encounter_args.job;
-      encounter_opts.scene_path = experiment_scene(encounter_args.scene_path, "fig3-encounter.toml");
+      encounter_opts.scene_path =
+          experiment_scene(encounter_args.scene_path, "fig3-encounter.toml");
       encounter_opts.sets = encounter_args.sets;
       return finish_cluster(encounter_command(encounter_opts));
     }

@@ -47,10 +47,11 @@ Share experiment_share(const std::string& shard, bool merge) {
     const std::size_t slash = shard.find('/');
     int k = 0, n = 0;
     char tail = 0;
-    if (slash == std::string::npos ||
-        std::sscanf(shard.c_str(), "%d/%d%c", &k, &n, &tail) != 2 || n < 1 || k < 1 || k > n)
+    if (slash == std::string::npos || std::sscanf(shard.c_str(), "%d/%d%c", &k, &n, &tail) != 2 ||
+        n < 1 || k < 1 || k > n)
       throw SceneError("--shard " + shard + ": expected K/N with 1 <= K <= N, e.g. --shard 3/8");
-    if (merge) throw SceneError("--shard and --merge: the merge takes every shard's runs; drop --shard");
+    if (merge)
+      throw SceneError("--shard and --merge: the merge takes every shard's runs; drop --shard");
     s.index = k - 1;
     s.count = n;
   }

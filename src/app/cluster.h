@@ -17,7 +17,9 @@ struct Share {
   int count = 1;
   bool mpi = false;         ///< the ranks of an MPI job (rank 0 merges)
   bool merge_only = false;  ///< --merge: run nothing, write the tables from complete runs
-  bool mine(std::size_t k) const { return static_cast<int>(k % static_cast<std::size_t>(count)) == index; }
+  bool mine(std::size_t k) const {
+    return static_cast<int>(k % static_cast<std::size_t>(count)) == index;
+  }
   /// Whether this process writes the tables and figures: the whole experiment, --merge, or
   /// rank 0 of an MPI job.
   bool merges() const { return mpi ? index == 0 : count == 1 || merge_only; }

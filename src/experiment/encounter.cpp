@@ -53,8 +53,10 @@ SimConfig encounter_config(const SimConfig& base, const EncounterSetup& g) {
                                  g.d * g.d);
   // run_encounter stops a pair 0.4 box apart: the cube must hold the whole encounter below.
   if (!(base.model.box > 2.5 * reach))
-    throw std::invalid_argument("model.box must be more than 2.5 times the encounter's largest "
-                                "distance (" + std::to_string(2.5 * reach) + " m)");
+    throw std::invalid_argument(
+        "model.box must be more than 2.5 times the encounter's largest "
+        "distance (" +
+        std::to_string(2.5 * reach) + " m)");
   SimConfig c = base;
   const double centre = base.model.box / 2, half = g.start_distance / 2;
   const double a = g.phi * kPi / 360;  // half the angle
@@ -87,9 +89,9 @@ EncounterResult run_encounter(const SimConfig& config, double stop_distance,
     const AgentState& s = sim.state();
     double vmax = 0;
     for (int i = 0; i < 2; ++i)
-      vmax = std::max(vmax, std::sqrt(s.velocity.x[i] * s.velocity.x[i] +
-                                      s.velocity.y[i] * s.velocity.y[i] +
-                                      s.velocity.z[i] * s.velocity.z[i]));
+      vmax = std::max(
+          vmax, std::sqrt(s.velocity.x[i] * s.velocity.x[i] + s.velocity.y[i] * s.velocity.y[i] +
+                          s.velocity.z[i] * s.velocity.z[i]));
     double steps = 1;
     if (departing) {
       steps = (stop_distance - last) / (4 * vmax * dt);

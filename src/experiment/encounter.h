@@ -27,12 +27,12 @@ struct EncounterSetup {
 SimConfig encounter_config(const SimConfig& base, const EncounterSetup& setup);
 
 struct EncounterResult {
-  bool ok = false;          ///< false: stopped, or the state became non-finite (error)
-  std::string error;        ///< why not ok
-  double delta_i = 0;       ///< m (|v1 + v2| at the end - at the start) (kg m/s)
-  double final_angle = 0;   ///< angle of the two velocities at the end (degrees)
-  double closest = 0;       ///< smallest 3D distance of the two agents (m)
-  double t_end = 0;         ///< time of the stop (s)
+  bool ok = false;         ///< false: stopped, or the state became non-finite (error)
+  std::string error;       ///< why not ok
+  double delta_i = 0;      ///< m (|v1 + v2| at the end - at the start) (kg m/s)
+  double final_angle = 0;  ///< angle of the two velocities at the end (degrees)
+  double closest = 0;      ///< smallest 3D distance of the two agents (m)
+  double t_end = 0;        ///< time of the stop (s)
   std::int64_t steps = 0;
 };
 
@@ -42,7 +42,8 @@ struct EncounterResult {
 /// space: a pair more than 0.4 model.box apart (deflected out of its planes, it can drift
 /// far along z before the in-plane distance is reached) ends with an error, before the
 /// periodic image's force could matter.
-EncounterResult run_encounter(const SimConfig& config, double stop_distance,
-                              const std::function<bool()>& keep_going = [] { return true; });
+EncounterResult run_encounter(
+    const SimConfig& config, double stop_distance,
+    const std::function<bool()>& keep_going = [] { return true; });
 
 }  // namespace floc

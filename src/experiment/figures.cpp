@@ -9,7 +9,7 @@ namespace floc {
 namespace {
 
 // Distinct colours for a handful of curves (Okabe-Ito, readable in print and to most eyes).
-const Rgb kPalette[] = {{0.0f, 0.447f, 0.698f}, {0.835f, 0.369f, 0.0f}, {0.0f, 0.620f, 0.451f},
+const Rgb kPalette[] = {{0.0f, 0.447f, 0.698f},   {0.835f, 0.369f, 0.0f}, {0.0f, 0.620f, 0.451f},
                         {0.800f, 0.475f, 0.655f}, {0.902f, 0.624f, 0.0f}, {0.337f, 0.706f, 0.914f},
                         {0.941f, 0.894f, 0.259f}, {0.1f, 0.1f, 0.1f}};
 
@@ -21,8 +21,9 @@ Rgb palette(std::size_t k) {
 // axis, geometric midpoints).
 std::vector<double> edges_of(const std::vector<double>& c, bool log) {
   std::vector<double> e;
-  if (c.size() == 1) return log ? std::vector<double>{c[0] / 1.5, c[0] * 1.5}
-                                : std::vector<double>{c[0] - 0.5, c[0] + 0.5};
+  if (c.size() == 1)
+    return log ? std::vector<double>{c[0] / 1.5, c[0] * 1.5}
+               : std::vector<double>{c[0] - 0.5, c[0] + 0.5};
   auto mid = [log](double a, double b) { return log ? std::sqrt(a * b) : (a + b) / 2; };
   auto beyond = [log](double a, double b) { return log ? a * a / b : 2 * a - b; };
   e.push_back(beyond(c[0], mid(c[0], c[1])));

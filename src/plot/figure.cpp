@@ -11,8 +11,8 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <functional>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <mutex>
 
@@ -49,7 +49,8 @@ cairo_font_face_t* font_face(const std::string& path) {
 }
 
 Rgb mix(const Rgb& a, const Rgb& b, double f) {
-  return {static_cast<float>(a[0] + (b[0] - a[0]) * f), static_cast<float>(a[1] + (b[1] - a[1]) * f),
+  return {static_cast<float>(a[0] + (b[0] - a[0]) * f),
+          static_cast<float>(a[1] + (b[1] - a[1]) * f),
           static_cast<float>(a[2] + (b[2] - a[2]) * f)};
 }
 
@@ -60,14 +61,15 @@ Rgb ramp(const std::vector<Rgb>& stops, double f) {
   return mix(stops[i], stops[i + 1], f - static_cast<double>(i));
 }
 
-const std::vector<Rgb> kViridis{{0.267f, 0.005f, 0.329f}, {0.283f, 0.141f, 0.458f},
-                                {0.254f, 0.265f, 0.530f}, {0.207f, 0.372f, 0.553f},
-                                {0.164f, 0.471f, 0.558f}, {0.128f, 0.567f, 0.551f},
-                                {0.135f, 0.659f, 0.518f}, {0.267f, 0.749f, 0.441f},
-                                {0.478f, 0.821f, 0.318f}, {0.741f, 0.873f, 0.150f},
-                                {0.993f, 0.906f, 0.144f}};
-const std::vector<Rgb> kRedBlue{{0.020f, 0.188f, 0.380f}, {0.263f, 0.576f, 0.765f},
-                                {0.969f, 0.969f, 0.969f}, {0.839f, 0.376f, 0.302f},
+const std::vector<Rgb> kViridis{
+    {0.267f, 0.005f, 0.329f}, {0.283f, 0.141f, 0.458f}, {0.254f, 0.265f, 0.530f},
+    {0.207f, 0.372f, 0.553f}, {0.164f, 0.471f, 0.558f}, {0.128f, 0.567f, 0.551f},
+    {0.135f, 0.659f, 0.518f}, {0.267f, 0.749f, 0.441f}, {0.478f, 0.821f, 0.318f},
+    {0.741f, 0.873f, 0.150f}, {0.993f, 0.906f, 0.144f}};
+const std::vector<Rgb> kRedBlue{{0.020f, 0.188f, 0.380f},
+                                {0.263f, 0.576f, 0.765f},
+                                {0.969f, 0.969f, 0.969f},
+                                {0.839f, 0.376f, 0.302f},
                                 {0.404f, 0.000f, 0.122f}};
 
 class Painter {
@@ -75,7 +77,9 @@ class Painter {
   Painter(cairo_t* cr, const std::string& font) : cr_(cr) {
     cairo_set_font_face(cr_, font_face(font));
   }
-  void color(const Rgb& c, double alpha = 1) { cairo_set_source_rgba(cr_, c[0], c[1], c[2], alpha); }
+  void color(const Rgb& c, double alpha = 1) {
+    cairo_set_source_rgba(cr_, c[0], c[1], c[2], alpha);
+  }
   double width(const std::string& s, double size) {
     cairo_set_font_size(cr_, size);
     cairo_text_extents_t e;
@@ -234,12 +238,12 @@ Area draw_panel(Painter& p, const PlotPanel& panel, Area box, double scale, Figu
     bar_room = gap * 3 + 0.9 * em + tick + gap + w + (panel.heat->label.empty() ? 0 : 2.2 * em);
   }
   const double title_room = panel.title.empty() ? 0.6 * em : 2.3 * em;
-  Area a{box.x0 + 0.4 * em + (panel.y.label.empty() ? 0 : 1.7 * label_font) + y_label_w + gap +
-             tick,
-         box.y0 + title_room,
-         box.x1 - (colorbar ? 0.9 * em : 0.5 * p.width("1e-3", tick_font) + 0.6 * em) - bar_room,
-         box.y1 - 0.4 * em - tick - gap - 1.2 * tick_font -
-             (panel.x.label.empty() ? 0 : 1.6 * label_font)};
+  Area a{
+      box.x0 + 0.4 * em + (panel.y.label.empty() ? 0 : 1.7 * label_font) + y_label_w + gap + tick,
+      box.y0 + title_room,
+      box.x1 - (colorbar ? 0.9 * em : 0.5 * p.width("1e-3", tick_font) + 0.6 * em) - bar_room,
+      box.y1 - 0.4 * em - tick - gap - 1.2 * tick_font -
+          (panel.x.label.empty() ? 0 : 1.6 * label_font)};
   if (a.w() < 4 * em || a.h() < 3 * em) throw FigureError("the figure is too small for its labels");
   auto X = [&](double v) { return a.x0 + xs.fraction(v) * a.w(); };
   auto Y = [&](double v) { return a.y1 - ys.fraction(v) * a.h(); };
@@ -401,8 +405,8 @@ Area draw_panel(Painter& p, const PlotPanel& panel, Area box, double scale, Figu
       if (y >= a.y0 && y <= a.y1) p.line(bx0, y, bx1, y, 1.4 * scale, kInk);
     }
     if (!h.label.empty())
-      p.text(h.label, bx1 + tick + gap + widest + 1.1 * label_font, 0.5 * (a.y0 + a.y1),
-             label_font, 0.5, 0, kInk, -M_PI / 2);
+      p.text(h.label, bx1 + tick + gap + widest + 1.1 * label_font, 0.5 * (a.y0 + a.y1), label_font,
+             0.5, 0, kInk, -M_PI / 2);
   }
 
   // Legend.
@@ -509,7 +513,7 @@ std::string figure_png(const Figure& f, FigureLayout* layout) {
   check(cairo_surface_status(surface.get()), "figure PNG surface");
   {
     const std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo_create(surface.get()),
-                                                                 cairo_destroy);
+                                                                cairo_destroy);
     draw(cr.get(), f, f.png_scale, layout);
     check(cairo_status(cr.get()), "figure drawing");
   }
@@ -557,7 +561,7 @@ FigureLayout write_figure(const Figure& f, const std::string& base) {
         cairo_pdf_surface_set_metadata(surface.get(), CAIRO_PDF_METADATA_CREATOR, "floc");
       {
         const std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo_create(surface.get()),
-                                                                     cairo_destroy);
+                                                                    cairo_destroy);
         draw(cr.get(), f, 1.0, nullptr);
         status = cairo_status(cr.get());
       }

@@ -50,8 +50,13 @@ struct PlotPanel {
   std::optional<PlotHeatMap> heat;
   std::string title;
   bool legend = true;
-  enum class Corner { kTopLeft, kTopRight, kBottomLeft, kBottomRight, kMiddleLeft } legend_corner =
-      Corner::kTopLeft;
+  enum class Corner {
+    kTopLeft,
+    kTopRight,
+    kBottomLeft,
+    kBottomRight,
+    kMiddleLeft
+  } legend_corner = Corner::kTopLeft;
 };
 
 struct Figure {
@@ -60,7 +65,7 @@ struct Figure {
   std::optional<PlotPanel> inset;
   /// The inset within the main plot area: left, top, width, height as fractions of it.
   std::array<double, 4> inset_box{0.56, 0.08, 0.4, 0.42};
-  double png_scale = 3;  ///< PNG pixels per pt
+  double png_scale = 3;   ///< PNG pixels per pt
   std::string font_path;  ///< a TrueType font (the overlay's: assets/DejaVuSansMono.ttf)
 };
 

@@ -39,7 +39,8 @@ Vec3Array headings(std::size_t n, const std::function<std::array<double, 3>(std:
   return v;
 }
 
-const std::vector<std::array<double, 3>> kFcc{{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
+const std::vector<std::array<double, 3>> kFcc{
+    {0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
 const std::vector<std::array<double, 3>> kBcc{{0, 0, 0}, {0.5, 0.5, 0.5}};
 const std::vector<std::array<double, 3>> kSc{{0, 0, 0}};
 
@@ -55,9 +56,11 @@ TEST(Structure, LatticesHaveTheirKnownBondOrder) {
   EXPECT_NEAR(bond_order(sc, 5.0, 4, 6), 0.76376, 1e-5);
   EXPECT_NEAR(bond_order(sc, 5.0, 6, 6), 0.35355, 1e-5);
 
-  const StructureSample s = structure_of(fcc, headings(fcc.x.size(), [](std::size_t) {
-                                           return std::array<double, 3>{0, 0, 5};
-                                         }),
+  const StructureSample s = structure_of(fcc,
+                                         headings(fcc.x.size(),
+                                                  [](std::size_t) {
+                                                    return std::array<double, 3>{0, 0, 5};
+                                                  }),
                                          8.0);
   EXPECT_NEAR(s.nn_mean, 2.0 / std::sqrt(2.0), 1e-12);  // a / sqrt(2)
   EXPECT_NEAR(s.nn_std, 0, 1e-6);
@@ -101,16 +104,23 @@ TEST(Structure, AGasHasNoOrderAndFlatPairDistribution) {
 TEST(Structure, PolarOrderAndLanesAreTold) {
   const Vec3Array p = lattice(3, 2.0, kSc);
   const std::size_t n = p.x.size();
-  const StructureSample polar =
-      structure_of(p, headings(n, [](std::size_t) { return std::array<double, 3>{3, 4, 0}; }), 6);
+  const StructureSample polar = structure_of(p,
+                                             headings(n,
+                                                      [](std::size_t) {
+                                                        return std::array<double, 3>{3, 4, 0};
+                                                      }),
+                                             6);
   EXPECT_NEAR(polar.q_eigen[0], 1, 1e-12);
   EXPECT_NEAR(polar.q_eigen[1], 0, 1e-12);
   EXPECT_NEAR(polar.polar, 1, 1e-12);
   EXPECT_NEAR(polar.nematic, 1, 1e-12);
-  const StructureSample lanes = structure_of(p, headings(n, [](std::size_t i) {
-                                               return std::array<double, 3>{i % 2 ? 1.0 : -1.0, 0, 0};
-                                             }),
-                                             6);
+  const StructureSample lanes =
+      structure_of(p,
+                   headings(n,
+                            [](std::size_t i) {
+                              return std::array<double, 3>{i % 2 ? 1.0 : -1.0, 0, 0};
+                            }),
+                   6);
   EXPECT_NEAR(lanes.q_eigen[0], 1, 1e-12);
   EXPECT_LT(lanes.polar, 0.04);  // 27 agents: one left over
   EXPECT_THROW(radial_distribution(p, 6, 0, 3), std::invalid_argument);

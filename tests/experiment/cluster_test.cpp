@@ -25,8 +25,8 @@ std::string tables(const fs::path& dir, const std::vector<std::string>& files) {
 
 const std::string kEnsemble = "experiment ensemble " + test::scene_path("paper-n200.toml") +
                               " --seeds 5 --set run.duration=20 -q";
-const std::vector<std::string> kEnsembleFiles{"ensemble.tsv", "histogram.tsv",
-                                              "fig4-ordering.svg", "fig5-distribution.svg",
+const std::vector<std::string> kEnsembleFiles{"ensemble.tsv", "histogram.tsv", "fig4-ordering.svg",
+                                              "fig5-distribution.svg",
                                               "runs/seed-4/efficiency.tsv"};
 
 TEST(Shards, ShardedThenMergedIsTheWholeEnsemble) {
@@ -50,8 +50,8 @@ TEST(Shards, ShardedThenMergedIsTheWholeEnsemble) {
   EXPECT_TRUE(tables(whole, kEnsembleFiles) == tables(parts, kEnsembleFiles));
 
   for (const char* bad : {"0/2", "3/2", "2", "1/2x", "a/b"}) {
-    const auto r = test::floc(kEnsemble + " --shard " + bad + " -o " +
-                              test::scratch("shards-bad").string());
+    const auto r =
+        test::floc(kEnsemble + " --shard " + bad + " -o " + test::scratch("shards-bad").string());
     EXPECT_EQ(r.code, 2) << bad;
     EXPECT_NE(r.out.find("expected K/N with 1 <= K <= N"), std::string::npos) << r.out;
   }
@@ -65,8 +65,8 @@ TEST(Shards, ManyShardsStartingTogetherClaimTheDirectoryOnce) {
                             " --seeds 8 --set run.duration=10 -q";
   std::string cmd = "cd " + parts.parent_path().string() + " && ( ";
   for (int k = 1; k <= 8; ++k)
-    cmd += std::string(FLOC_EXE) + " " + eight + " --shard " + std::to_string(k) +
-           "/8 -o " + parts.string() + " > " + parts.string() + "-" + std::to_string(k) +
+    cmd += std::string(FLOC_EXE) + " " + eight + " --shard " + std::to_string(k) + "/8 -o " +
+           parts.string() + " > " + parts.string() + "-" + std::to_string(k) +
            ".log 2>&1 || echo failed " + std::to_string(k) + " & ";
   cmd += "wait )";
   FILE* p = popen(cmd.c_str(), "r");
@@ -82,8 +82,7 @@ TEST(Shards, ManyShardsStartingTogetherClaimTheDirectoryOnce) {
 }
 
 TEST(Shards, TheEncounterAndTheNoiseExperimentShardToo) {
-  const std::string encounter = "experiment encounter " +
-                                test::scene_path("fig3-encounter.toml") +
+  const std::string encounter = "experiment encounter " + test::scene_path("fig3-encounter.toml") +
                                 " --set integrator.dt=1e-3 --d 1,2 --phi 60,120 -q";
   const auto whole = test::scratch("shards-enc-whole"), parts = test::scratch("shards-enc-parts");
   ASSERT_EQ(test::floc(encounter + " -o " + whole.string()).code, 0);

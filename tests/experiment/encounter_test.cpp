@@ -89,8 +89,7 @@ TEST(Encounter, LargeAnglesAlignAndSmallOnesDoNot) {
 
 TEST(Encounter, BadSetupsAreRefused) {
   EXPECT_THROW(encounter_config(encounter_base(1e-3), {1, 0, 1000, 1100}), std::invalid_argument);
-  EXPECT_THROW(encounter_config(encounter_base(1e-3), {-1, 90, 1000, 1100}),
-               std::invalid_argument);
+  EXPECT_THROW(encounter_config(encounter_base(1e-3), {-1, 90, 1000, 1100}), std::invalid_argument);
   SimConfig small = encounter_base(1e-3);
   small.model.box = 2000;  // the pair would see its periodic image
   EXPECT_THROW(encounter_config(small, {1, 90, 1000, 1100}), std::invalid_argument);
@@ -99,8 +98,7 @@ TEST(Encounter, BadSetupsAreRefused) {
   EXPECT_THROW(encounter_config(three, {1, 90, 1000, 1100}), std::invalid_argument);
 }
 
-const std::string kEncounter = "experiment encounter " +
-                               test::scene_path("fig3-encounter.toml") +
+const std::string kEncounter = "experiment encounter " + test::scene_path("fig3-encounter.toml") +
                                " --set integrator.dt=1e-3 --d 1,2 --phi 30,120 -q";
 
 TEST(EncounterCommand, WritesTheGridAndJobsDoNotMatter) {

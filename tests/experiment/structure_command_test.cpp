@@ -11,9 +11,9 @@ namespace {
 
 TEST(StructureCommand, WritesTheTablesTheFiguresAndTheNearestCrystal) {
   const auto dir = test::scratch("structure-command");
-  const auto r = test::floc("experiment structure " + test::scene_path("structure-ordered.toml") +
-                            " --set start.equilibration=20 --set run.duration=20 -q -o " +
-                            dir.string());
+  const auto r =
+      test::floc("experiment structure " + test::scene_path("structure-ordered.toml") +
+                 " --set start.equilibration=20 --set run.duration=20 -q -o " + dir.string());
   ASSERT_EQ(r.code, 0) << r.out;
   const std::string json = test::read_text(dir / "structure.json");
   EXPECT_NE(json.find("\"nearest\": \""), std::string::npos) << json;

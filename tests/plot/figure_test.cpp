@@ -35,9 +35,9 @@ struct Image {
 Image decode(const std::string& png) {
   Image img;
   int channels = 0;
-  unsigned char* p = stbi_load_from_memory(reinterpret_cast<const unsigned char*>(png.data()),
-                                           static_cast<int>(png.size()), &img.w, &img.h,
-                                           &channels, 3);
+  unsigned char* p =
+      stbi_load_from_memory(reinterpret_cast<const unsigned char*>(png.data()),
+                            static_cast<int>(png.size()), &img.w, &img.h, &channels, 3);
   if (p) {
     img.rgb.assign(p, p + static_cast<std::size_t>(img.w) * img.h * 3);
     stbi_image_free(p);
