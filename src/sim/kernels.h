@@ -7,7 +7,7 @@
 
 namespace floc {
 
-/// The key of one evaluation's noise: unit_vector(seed, step, id, purpose) of random.h.
+/// The key of one evaluation's noise: noise_direction(seed, step, id, purpose) of random.h.
 struct NoiseKey {
   std::uint64_t seed = 0;
   std::int64_t step = 0;
@@ -75,9 +75,9 @@ struct SimdKernels {
   /// x' = x + dt u, v' = v + dt a (x' wrapped); returns the largest |v'|^2, or infinity when
   /// an agent became non-finite or moved a box length or more.
   double (*full_step)(int i0, int i1, double dt, double box, ConstXyz u, ConstXyz a, Xyz x, Xyz v);
-  /// a += scale u for agents [i0, i1), u = unit_vector(key, id) of random.h bit for bit (id =
-  /// ids[i], or i without ids): the Philox blocks of the first two draws of many agents at
-  /// once, the rare agent that rejects both drawn alone.
+  /// a += scale u for agents [i0, i1), u = noise_direction(key, id) of random.h bit for bit
+  /// (id = ids[i], or i without ids): the Philox blocks of the first two draws of many agents
+  /// at once, the rare agent that rejects all four candidates drawn alone.
   void (*add_noise)(int i0, int i1, const NoiseKey& key, const int* ids, double scale, Xyz a);
 };
 

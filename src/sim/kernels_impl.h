@@ -293,16 +293,19 @@ double full_step(int i0, int i1, double dt, double box, ConstXyz u, ConstXyz a, 
   return m;
 }
 
-// Philox4x32-10 (random.cpp) of kNoiseBlock counters at once. Each 32-bit word sits in a
+// Philox4x32-10 (random.cpp) of B counters at once. Each 32-bit word sits in a
 // 64-bit lane, so that a round is the target's 32 x 32 -> 64 bit multiply, shifts, masks and
 // xors with no shuffles; integer arithmetic gives the same bits on every target.
-constexpr int kNoiseBlock = 32;
 
 // p = M * (low 32 bits of x) for lanes of 64 bits: the x86 widening multiply (pmuludq)
 // where the target has it, which the compiler does not find on its own.
 #if defined(__AVX512F__)
 using MulLane = __m512i;
-inline MulLane mul_lo32(MulLane m, MulLane x) { return _mm512_mul_epu32(m, x); }
+// The zero-masked form with every lane on: GCC 12's _mm512_mul_epu32 passes an undefined
+// vector that -Wuninitialized reports once the call is inlined deep enough.
+inline MulLane mul_lo32(MulLane m, MulLane x) {
+  return _mm512_maskz_mul_epu32(static_cast<__mmask8>(0xFF), m, x);
+}
 inline MulLane splat(std::uint64_t v) { return _mm512_set1_epi64(static_cast<long long>(v)); }
 #elif defined(__AVX2__)
 using MulLane = __m256i;
@@ -395,18 +398,20 @@ inline double small_to_double(std::uint64_t v) {
   return __builtin_bit_cast(double, v | 0x4330000000000000u) - 4503599627370496.0;
 }
 
-// Marsaglia's direction from Philox output words (uniform2 and unit_vector of random.cpp,
-// the same operations): accepted unless the point falls outside the unit disc or at 0.
+// noise_direction() of random.cpp from one call's Philox words, the same operations: the
+// candidate (r0, r1) where it falls inside the unit disc, else (r2, r3); false when neither.
 template <class S>
 inline bool direction(std::uint64_t r0, std::uint64_t r1, std::uint64_t r2, std::uint64_t r3,
                       double& x, double& y, double& z) {
-  constexpr double kTwoTo21 = 2097152.0, kTwoToMinus53 = 1.0 / 9007199254740992.0;
-  // uniform2's (r0 r1 >> 11) * 2^-53, exact: r0 * 2^21 + (r1 >> 11) < 2^53.
-  const double u0 = (small_to_double(r0) * kTwoTo21 + small_to_double(r1 >> 11)) * kTwoToMinus53;
-  const double u1 = (small_to_double(r2) * kTwoTo21 + small_to_double(r3 >> 11)) * kTwoToMinus53;
-  const double v1 = 2 * u0 - 1, v2 = 2 * u1 - 1;
-  const double sum = v1 * v1 + v2 * v2;
-  const bool good = sum < 1 && sum != 0;
+  constexpr double kHalfRange = 2147483647.5, kTwoToMinus31 = 1.0 / 2147483648.0;
+  const double a1 = (small_to_double(r0) - kHalfRange) * kTwoToMinus31;
+  const double a2 = (small_to_double(r1) - kHalfRange) * kTwoToMinus31;
+  const double b1 = (small_to_double(r2) - kHalfRange) * kTwoToMinus31;
+  const double b2 = (small_to_double(r3) - kHalfRange) * kTwoToMinus31;
+  const double sa = a1 * a1 + a2 * a2, sb = b1 * b1 + b2 * b2;
+  const bool first = sa < 1;
+  const double v1 = first ? a1 : b1, v2 = first ? a2 : b2, sum = first ? sa : sb;
+  const bool good = sum < 1;
   const double root = 2 * S::sqrt(good ? 1 - sum : 1.0);
   x = v1 * root;
   y = v2 * root;
@@ -414,56 +419,78 @@ inline bool direction(std::uint64_t r0, std::uint64_t r1, std::uint64_t r2, std:
   return good;
 }
 
-// Draw `draw` of the agents at storage indices idx[0, count): each accepted one gets its
-// kick; the others are written to idx[0, returned) for the next draw.
+// Draw `draw` for the B agents of ids id[0, B): each lane's kick direction in d*, bad[l] = 1
+// where the lane's point was rejected (else 0), and those lanes as bits of the result.
+template <class S, int B>
+inline std::uint64_t draw_block(const std::uint32_t* __restrict id, std::uint32_t draw,
+                                const NoiseKey& key, double* __restrict dx,
+                                double* __restrict dy, double* __restrict dz,
+                                std::uint64_t* __restrict bad) {
+  static_assert(B <= 64);
+  const auto step = static_cast<std::uint64_t>(key.step);
+  alignas(64) std::uint64_t x0[B], x1[B], x2[B], x3[B];
+  philox_block<B>(id, static_cast<std::uint32_t>(step), static_cast<std::uint32_t>(step >> 32),
+                  (key.purpose << 24) | draw, static_cast<std::uint32_t>(key.seed),
+                  static_cast<std::uint32_t>(key.seed >> 32), x0, x1, x2, x3);
+#pragma omp simd
+  for (int l = 0; l < B; ++l) {
+    double x, y, z;
+    bad[l] = direction<S>(x0[l], x1[l], x2[l], x3[l], x, y, z) ? 0u : 1u;
+    dx[l] = x;
+    dy[l] = y;
+    dz[l] = z;
+  }
+  std::uint64_t rejected = 0;
+  for (int l = 0; l < B; ++l) rejected |= bad[l] << l;
+  return rejected;
+}
+
+// Draw 0 for the B consecutive agents from storage index `first`: the accepted kicks added
+// in vector form, the rejected agents appended to pending[kept...]; returns the new kept.
+template <class S, int B>
+inline int first_draw_block(std::uint32_t first, const NoiseKey& key, const int* ids,
+                            double scale, Xyz a, std::uint32_t* pending, int kept) {
+  alignas(64) std::uint32_t id[B];
+  if (ids)
+    for (int l = 0; l < B; ++l) id[l] = static_cast<std::uint32_t>(ids[first + l]);
+  else
+    for (int l = 0; l < B; ++l) id[l] = first + static_cast<std::uint32_t>(l);
+  alignas(64) double dx[B], dy[B], dz[B];
+  alignas(64) std::uint64_t bad[B];
+  std::uint64_t rejected = draw_block<S, B>(id, 0, key, dx, dy, dz, bad);
+  double* __restrict ax = a.x + first;
+  double* __restrict ay = a.y + first;
+  double* __restrict az = a.z + first;
+#pragma omp simd
+  for (int l = 0; l < B; ++l) {
+    ax[l] = bad[l] ? ax[l] : ax[l] + scale * dx[l];
+    ay[l] = bad[l] ? ay[l] : ay[l] + scale * dy[l];
+    az[l] = bad[l] ? az[l] : az[l] + scale * dz[l];
+  }
+  for (; rejected != 0; rejected &= rejected - 1)
+    pending[kept++] = first + static_cast<std::uint32_t>(__builtin_ctzll(rejected));
+  return kept;
+}
+
+// Draw `draw` of the agents at storage indices idx[0, count), B at a time: each accepted one
+// gets its kick; the others are written to idx[0, returned) for the next draw.
 template <class S, int B>
 int noise_draw(std::uint32_t* idx, int count, std::uint32_t draw, const NoiseKey& key,
                const int* ids, double scale, Xyz a) {
-  const auto k0 = static_cast<std::uint32_t>(key.seed);
-  const auto k1 = static_cast<std::uint32_t>(key.seed >> 32);
-  const auto step = static_cast<std::uint64_t>(key.step);
   int kept = 0;
   for (int b = 0; b < count; b += B) {
     const int n = std::min(B, count - b);
-    alignas(64) std::uint64_t x0[B], x1[B], x2[B], x3[B];
     alignas(64) std::uint32_t id[B];
     for (int l = 0; l < B; ++l) {
       const std::uint32_t i = idx[b + (l < n ? l : 0)];
       id[l] = ids ? static_cast<std::uint32_t>(ids[i]) : i;
     }
-    philox_block<B>(id, static_cast<std::uint32_t>(step), static_cast<std::uint32_t>(step >> 32),
-                 (key.purpose << 24) | draw, k0, k1, x0, x1, x2, x3);
     alignas(64) double dx[B], dy[B], dz[B];
-    alignas(64) std::uint64_t good[B];
-#pragma omp simd
-    for (int l = 0; l < B; ++l) {
-      double x, y, z;
-      good[l] = direction<S>(x0[l], x1[l], x2[l], x3[l], x, y, z) ? 1u : 0u;
-      dx[l] = x;
-      dy[l] = y;
-      dz[l] = z;
-    }
-    if (n == B && idx[b + n - 1] == idx[b] + n - 1) {
-      // Consecutive agents (every block of the first draw): the kicks added in vector form.
-      const std::uint32_t first = idx[b];
-      double* __restrict ax = a.x + first;
-      double* __restrict ay = a.y + first;
-      double* __restrict az = a.z + first;
-#pragma omp simd
-      for (int l = 0; l < B; ++l) {
-        ax[l] = good[l] ? ax[l] + scale * dx[l] : ax[l];
-        ay[l] = good[l] ? ay[l] + scale * dy[l] : ay[l];
-        az[l] = good[l] ? az[l] + scale * dz[l] : az[l];
-      }
-      for (int l = 0; l < B; ++l) {
-        idx[kept] = first + static_cast<std::uint32_t>(l);
-        kept += good[l] ? 0 : 1;
-      }
-      continue;
-    }
+    alignas(64) std::uint64_t bad[B];
+    const std::uint64_t rejected = draw_block<S, B>(id, draw, key, dx, dy, dz, bad);
     for (int l = 0; l < n; ++l) {
       const std::uint32_t i = idx[b + l];
-      if (good[l]) {
+      if (((rejected >> l) & 1u) == 0) {
         a.x[i] += scale * dx[l];
         a.y[i] += scale * dy[l];
         a.z[i] += scale * dz[l];
@@ -475,24 +502,36 @@ int noise_draw(std::uint32_t* idx, int count, std::uint32_t draw, const NoiseKey
   return kept;
 }
 
+// Blocks of draw 0 (every agent) and of draw 1 (the 1 agent in 22 rejected by draw 0).
+constexpr int kNoiseBlock = 32, kNoiseTailBlock = 8;
+
 template <class S>
 void add_noise(int i0, int i1, const NoiseKey& key, const int* ids, double scale, Xyz a) {
   if (i1 <= i0) return;
   thread_local std::vector<std::uint32_t> pending;
   pending.resize(static_cast<std::size_t>(i1 - i0));
-  for (int i = i0; i < i1; ++i) pending[static_cast<std::size_t>(i - i0)] = static_cast<std::uint32_t>(i);
-  // Draws 0..3 many agents at a time (draw 0 is kept with probability pi/4, so 1 agent in
-  // 400 needs a fifth), then the few left one at a time from their fifth draw on.
-  int count = i1 - i0;
-  for (std::uint32_t draw = 0; draw < 4 && count > 0; ++draw)
-    count = noise_draw<S, kNoiseBlock>(pending.data(), count, draw, key, ids, scale, a);
+  std::uint32_t* const p = pending.data();
+  // Draw 0 of the agents after the last whole small block first, into pending[0, tail), so
+  // that the whole blocks append their rejected agents behind them.
+  auto i = static_cast<std::uint32_t>(i0);
+  const auto whole = static_cast<std::uint32_t>(i1 - (i1 - i0) % kNoiseTailBlock);
+  int count = 0;
+  for (auto k = whole; k < static_cast<std::uint32_t>(i1); ++k) p[count++] = k;
+  count = noise_draw<S, kNoiseTailBlock>(p, count, 0, key, ids, scale, a);
+  for (; i + kNoiseBlock <= whole; i += kNoiseBlock)
+    count = first_draw_block<S, kNoiseBlock>(i, key, ids, scale, a, p, count);
+  for (; i < whole; i += kNoiseTailBlock)
+    count = first_draw_block<S, kNoiseTailBlock>(i, key, ids, scale, a, p, count);
+  // Draw 1 of the rejected, then the few left (1 agent in 470) one at a time.
+  count = noise_draw<S, kNoiseTailBlock>(p, count, 1, key, ids, scale, a);
   for (int k = 0; k < count; ++k) {
-    const std::uint32_t i = pending[static_cast<std::size_t>(k)];
-    const std::uint32_t id = ids ? static_cast<std::uint32_t>(ids[i]) : i;
-    const auto u = unit_vector(key.seed, key.step, id, static_cast<RandomPurpose>(key.purpose));
-    a.x[i] += scale * u[0];
-    a.y[i] += scale * u[1];
-    a.z[i] += scale * u[2];
+    const std::uint32_t agent = p[k];
+    const std::uint32_t id = ids ? static_cast<std::uint32_t>(ids[agent]) : agent;
+    const auto u =
+        noise_direction(key.seed, key.step, id, static_cast<RandomPurpose>(key.purpose));
+    a.x[agent] += scale * u[0];
+    a.y[agent] += scale * u[1];
+    a.z[agent] += scale * u[2];
   }
 }
 

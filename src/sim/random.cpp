@@ -49,4 +49,27 @@ std::array<double, 3> unit_vector(std::uint64_t seed, std::int64_t step, std::ui
   }
 }
 
+std::array<double, 3> noise_direction(std::uint64_t seed, std::int64_t step,
+                                      std::uint32_t agent, RandomPurpose purpose) {
+  const auto s = static_cast<std::uint64_t>(step);
+  const std::array<std::uint32_t, 2> key{static_cast<std::uint32_t>(seed),
+                                         static_cast<std::uint32_t>(seed >> 32)};
+  constexpr double kHalfRange = 2147483647.5, kTwoToMinus31 = 1.0 / 2147483648.0;
+  for (std::uint32_t draw = 0;; ++draw) {
+    const std::array<std::uint32_t, 4> counter{
+        static_cast<std::uint32_t>(s), static_cast<std::uint32_t>(s >> 32), agent,
+        (static_cast<std::uint32_t>(purpose) << 24) | (draw & 0xFFFFFFu)};
+    const auto r = philox4x32(counter, key);
+    for (int c = 0; c < 4; c += 2) {
+      // (r + 1/2) 2^-31 - 1 in (-1, 1), never 0, so the point is never the centre.
+      const double x1 = (static_cast<double>(r[c]) - kHalfRange) * kTwoToMinus31;
+      const double x2 = (static_cast<double>(r[c + 1]) - kHalfRange) * kTwoToMinus31;
+      const double sum = x1 * x1 + x2 * x2;
+      if (sum >= 1) continue;  // accepted with probability pi/4
+      const double root = 2 * std::sqrt(1 - sum);
+      return {x1 * root, x2 * root, 1 - 2 * sum};
+    }
+  }
+}
+
 }  // namespace floc

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <vector>
 
 #include "sim/kernels.h"
@@ -26,50 +27,82 @@ TEST(Philox, KnownAnswers) {
       (C{0xd16cfe09, 0x94fdcceb, 0x5001e420, 0x24126ea1}));
 }
 
-// The noise kernel of every SIMD target adds the kicks of unit_vector bit for bit: with and
-// without agent ids, over ranges that do not start at 0 or fill whole blocks, with seeds and
-// steps whose high words are set, and for enough agents that some reject four draws.
-TEST(NoiseKernel, EveryTargetAddsUnitVectorsBitForBit) {
-  const int n = 3001;
+// Whether noise_direction's draw `draw` of an agent has neither candidate in the unit disc.
+bool both_rejected(std::uint64_t seed, std::int64_t step, std::uint32_t id, std::uint32_t draw) {
+  const auto s = static_cast<std::uint64_t>(step);
+  const auto r = philox4x32(
+      {static_cast<std::uint32_t>(s), static_cast<std::uint32_t>(s >> 32), id,
+       (static_cast<std::uint32_t>(RandomPurpose::kNoiseHalf) << 24) | draw},
+      {static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32)});
+  auto outside = [](std::uint32_t p, std::uint32_t q) {
+    const double a = (p + 0.5) / 2147483648.0 - 1, b = (q + 0.5) / 2147483648.0 - 1;
+    return a * a + b * b >= 1;
+  };
+  return outside(r[0], r[1]) && outside(r[2], r[3]);
+}
+
+// noise_direction is uniform on the sphere: the mean of each component near 0, of its
+// square near 1/3, the length 1, and about 1 call in 22 needs a second draw.
+TEST(NoiseDirection, IsUniformOnTheSphere) {
+  const int n = 200000;
+  double m[3] = {0, 0, 0}, m2[3] = {0, 0, 0};
+  int second = 0;
+  for (int i = 0; i < n; ++i) {
+    const auto u = noise_direction(99, 7, static_cast<std::uint32_t>(i), RandomPurpose::kNoiseHalf);
+    ASSERT_NEAR(u[0] * u[0] + u[1] * u[1] + u[2] * u[2], 1.0, 1e-15);
+    for (int k = 0; k < 3; ++k) {
+      m[k] += u[k] / n;
+      m2[k] += u[k] * u[k] / n;
+    }
+    second += both_rejected(99, 7, static_cast<std::uint32_t>(i), 0) ? 1 : 0;
+  }
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(m[k], 0.0, 5 * std::sqrt(1.0 / 3 / n)) << "component " << k;
+    EXPECT_NEAR(m2[k], 1.0 / 3, 5 * std::sqrt(4.0 / 45 / n)) << "component " << k;
+  }
+  const double p = (1 - M_PI / 4) * (1 - M_PI / 4);  // 0.0461
+  EXPECT_NEAR(second / double(n), p, 5 * std::sqrt(p / n));
+}
+
+// The noise kernel of every SIMD target adds the kicks of noise_direction bit for bit: with
+// and without agent ids, over ranges of many lengths that do not start at 0 or fill whole
+// blocks, with seeds and steps whose high words are set, and for enough agents that some
+// reject both candidates of two draws (the kernel's scalar path).
+TEST(NoiseKernel, EveryTargetAddsNoiseDirectionsBitForBit) {
+  const int n = 9001;
   std::vector<int> ids(n);
   for (int i = 0; i < n; ++i) ids[static_cast<std::size_t>(i)] = (i * 7919) % n;
   const SimdTarget before = simd_target();
-  int deep = 0;  // agents whose first four draws were all rejected
+  int deep = 0;  // agents whose draws 0 and 1 were both rejected
   for (SimdTarget target : runnable_simd_targets()) {
     set_simd_target(target);
     for (const bool with_ids : {false, true})
       for (const std::uint64_t seed : {std::uint64_t{1}, std::uint64_t{0x123456789abcdefULL}})
-        for (const std::int64_t step : {std::int64_t{0}, std::int64_t{-5}, std::int64_t{1} << 40}) {
-          const NoiseKey key{seed, step, static_cast<std::uint32_t>(RandomPurpose::kNoiseHalf)};
-          std::vector<double> x(n, 0.25), y(n, -0.0), z(n, 1e-3);
-          const int i0 = 3, i1 = n - 2;
-          simd_kernels().add_noise(i0, i1, key, with_ids ? ids.data() : nullptr, 0.75,
-                                   Xyz{x.data(), y.data(), z.data()});
-          for (int i = 0; i < n; ++i) {
-            const auto k = static_cast<std::size_t>(i);
-            if (i < i0 || i >= i1) {
-              ASSERT_EQ(x[k], 0.25);
-              continue;
-            }
-            const auto id = static_cast<std::uint32_t>(with_ids ? ids[k] : i);
-            const auto u = unit_vector(seed, step, id, RandomPurpose::kNoiseHalf);
-            ASSERT_EQ(x[k], 0.25 + 0.75 * u[0]) << simd_target_name(target) << " agent " << i;
-            ASSERT_EQ(y[k], -0.0 + 0.75 * u[1]) << simd_target_name(target) << " agent " << i;
-            ASSERT_EQ(z[k], 1e-3 + 0.75 * u[2]) << simd_target_name(target) << " agent " << i;
-            if (target == SimdTarget::kScalar && !with_ids) {
-              int rejected = 0;
-              for (std::uint32_t d = 0; d < 4; ++d) {
-                const auto v = uniform2(seed, step, id, RandomPurpose::kNoiseHalf, d);
-                const double a = 2 * v[0] - 1, b = 2 * v[1] - 1, s2 = a * a + b * b;
-                rejected += (s2 >= 1 || s2 == 0) ? 1 : 0;
+        for (const std::int64_t step : {std::int64_t{0}, std::int64_t{-5}, std::int64_t{1} << 40})
+          for (const int length : {1, 7, 8, 9, 31, 33, 200, n - 5}) {
+            const NoiseKey key{seed, step, static_cast<std::uint32_t>(RandomPurpose::kNoiseHalf)};
+            std::vector<double> x(n, 0.25), y(n, -0.0), z(n, 1e-3);
+            const int i0 = 3, i1 = i0 + length;
+            simd_kernels().add_noise(i0, i1, key, with_ids ? ids.data() : nullptr, 0.75,
+                                     Xyz{x.data(), y.data(), z.data()});
+            for (int i = 0; i < n; ++i) {
+              const auto k = static_cast<std::size_t>(i);
+              if (i < i0 || i >= i1) {
+                ASSERT_EQ(x[k], 0.25);
+                continue;
               }
-              deep += rejected == 4 ? 1 : 0;
+              const auto id = static_cast<std::uint32_t>(with_ids ? ids[k] : i);
+              const auto u = noise_direction(seed, step, id, RandomPurpose::kNoiseHalf);
+              ASSERT_EQ(x[k], 0.25 + 0.75 * u[0]) << simd_target_name(target) << " agent " << i;
+              ASSERT_EQ(y[k], -0.0 + 0.75 * u[1]) << simd_target_name(target) << " agent " << i;
+              ASSERT_EQ(z[k], 1e-3 + 0.75 * u[2]) << simd_target_name(target) << " agent " << i;
+              if (target == SimdTarget::kScalar && !with_ids && length == n - 5)
+                deep += both_rejected(seed, step, id, 0) && both_rejected(seed, step, id, 1);
             }
           }
-        }
   }
   set_simd_target(before);
-  EXPECT_GT(deep, 0) << "no agent took the path after four rejected draws";
+  EXPECT_GT(deep, 0) << "no agent took the path after two rejected draws";
 }
 
 }  // namespace

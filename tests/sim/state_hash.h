@@ -28,6 +28,6 @@ inline std::uint64_t state_hash(int threads) {
 }
 
 // Recorded with this code; a change of the numerics must update it knowingly.
-constexpr std::uint64_t kExpectedHash = 0x1c7a76a9f81ff2dbull;
+constexpr std::uint64_t kExpectedHash = 0x7c17b2976039f585ull;
 
 }  // namespace floc::test
