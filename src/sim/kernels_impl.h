@@ -423,9 +423,8 @@ inline bool direction(std::uint64_t r0, std::uint64_t r1, std::uint64_t r2, std:
 // where the lane's point was rejected (else 0), and those lanes as bits of the result.
 template <class S, int B>
 inline std::uint64_t draw_block(const std::uint32_t* __restrict id, std::uint32_t draw,
-                                const NoiseKey& key, double* __restrict dx,
-                                double* __restrict dy, double* __restrict dz,
-                                std::uint64_t* __restrict bad) {
+                                const NoiseKey& key, double* __restrict dx, double* __restrict dy,
+                                double* __restrict dz, std::uint64_t* __restrict bad) {
   static_assert(B <= 64);
   const auto step = static_cast<std::uint64_t>(key.step);
   alignas(64) std::uint64_t x0[B], x1[B], x2[B], x3[B];
@@ -448,8 +447,8 @@ inline std::uint64_t draw_block(const std::uint32_t* __restrict id, std::uint32_
 // Draw 0 for the B consecutive agents from storage index `first`: the accepted kicks added
 // in vector form, the rejected agents appended to pending[kept...]; returns the new kept.
 template <class S, int B>
-inline int first_draw_block(std::uint32_t first, const NoiseKey& key, const int* ids,
-                            double scale, Xyz a, std::uint32_t* pending, int kept) {
+inline int first_draw_block(std::uint32_t first, const NoiseKey& key, const int* ids, double scale,
+                            Xyz a, std::uint32_t* pending, int kept) {
   alignas(64) std::uint32_t id[B];
   if (ids)
     for (int l = 0; l < B; ++l) id[l] = static_cast<std::uint32_t>(ids[first + l]);
@@ -527,8 +526,7 @@ void add_noise(int i0, int i1, const NoiseKey& key, const int* ids, double scale
   for (int k = 0; k < count; ++k) {
     const std::uint32_t agent = p[k];
     const std::uint32_t id = ids ? static_cast<std::uint32_t>(ids[agent]) : agent;
-    const auto u =
-        noise_direction(key.seed, key.step, id, static_cast<RandomPurpose>(key.purpose));
+    const auto u = noise_direction(key.seed, key.step, id, static_cast<RandomPurpose>(key.purpose));
     a.x[agent] += scale * u[0];
     a.y[agent] += scale * u[1];
     a.z[agent] += scale * u[2];

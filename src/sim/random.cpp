@@ -49,8 +49,8 @@ std::array<double, 3> unit_vector(std::uint64_t seed, std::int64_t step, std::ui
   }
 }
 
-std::array<double, 3> noise_direction(std::uint64_t seed, std::int64_t step,
-                                      std::uint32_t agent, RandomPurpose purpose) {
+std::array<double, 3> noise_direction(std::uint64_t seed, std::int64_t step, std::uint32_t agent,
+                                      RandomPurpose purpose) {
   const auto s = static_cast<std::uint64_t>(step);
   const std::array<std::uint32_t, 2> key{static_cast<std::uint32_t>(seed),
                                          static_cast<std::uint32_t>(seed >> 32)};

@@ -33,7 +33,7 @@ std::array<double, 3> unit_vector(std::uint64_t seed, std::int64_t step, std::ui
 /// unit_vector(), with two candidate points of the disc per Philox call (words 0-1, then 2-3,
 /// each coordinate (r + 1/2) 2^-31 - 1 from one 32-bit word), so that a kick needs a second
 /// call once in 22 (unit_vector: once in 5). A different stream from unit_vector's.
-std::array<double, 3> noise_direction(std::uint64_t seed, std::int64_t step,
-                                      std::uint32_t agent, RandomPurpose purpose);
+std::array<double, 3> noise_direction(std::uint64_t seed, std::int64_t step, std::uint32_t agent,
+                                      RandomPurpose purpose);
 
 }  // namespace floc

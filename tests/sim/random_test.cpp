@@ -30,10 +30,10 @@ TEST(Philox, KnownAnswers) {
 // Whether noise_direction's draw `draw` of an agent has neither candidate in the unit disc.
 bool both_rejected(std::uint64_t seed, std::int64_t step, std::uint32_t id, std::uint32_t draw) {
   const auto s = static_cast<std::uint64_t>(step);
-  const auto r = philox4x32(
-      {static_cast<std::uint32_t>(s), static_cast<std::uint32_t>(s >> 32), id,
-       (static_cast<std::uint32_t>(RandomPurpose::kNoiseHalf) << 24) | draw},
-      {static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32)});
+  const auto r =
+      philox4x32({static_cast<std::uint32_t>(s), static_cast<std::uint32_t>(s >> 32), id,
+                  (static_cast<std::uint32_t>(RandomPurpose::kNoiseHalf) << 24) | draw},
+                 {static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32)});
   auto outside = [](std::uint32_t p, std::uint32_t q) {
     const double a = (p + 0.5) / 2147483648.0 - 1, b = (q + 0.5) / 2147483648.0 - 1;
     return a * a + b * b >= 1;
