@@ -501,7 +501,9 @@ int noise_draw(std::uint32_t* idx, int count, std::uint32_t draw, const NoiseKey
   return kept;
 }
 
-// Blocks of draw 0 (every agent) and of draw 1 (the 1 agent in 22 rejected by draw 0).
+// Draw 0 takes the agents in consecutive blocks of kNoiseBlock, then kNoiseTailBlock, then
+// the last few gathered into one block of kNoiseTailBlock; draw 1 (the 1 agent in 22
+// rejected by draw 0) gathered in blocks of kNoiseTailBlock.
 constexpr int kNoiseBlock = 32, kNoiseTailBlock = 8;
 
 template <class S>
