@@ -306,15 +306,25 @@ using MulLane = __m512i;
 inline MulLane mul_lo32(MulLane m, MulLane x) {
   return _mm512_maskz_mul_epu32(static_cast<__mmask8>(0xFF), m, x);
 }
-inline MulLane splat(std::uint64_t v) { return _mm512_set1_epi64(static_cast<long long>(v)); }
+inline MulLane splat(std::uint64_t v) {
+  return _mm512_set1_epi64(static_cast<long long>(v));
+}
 #elif defined(__AVX2__)
 using MulLane = __m256i;
-inline MulLane mul_lo32(MulLane m, MulLane x) { return _mm256_mul_epu32(m, x); }
-inline MulLane splat(std::uint64_t v) { return _mm256_set1_epi64x(static_cast<long long>(v)); }
+inline MulLane mul_lo32(MulLane m, MulLane x) {
+  return _mm256_mul_epu32(m, x);
+}
+inline MulLane splat(std::uint64_t v) {
+  return _mm256_set1_epi64x(static_cast<long long>(v));
+}
 #elif defined(__SSE2__)
 using MulLane = __m128i;
-inline MulLane mul_lo32(MulLane m, MulLane x) { return _mm_mul_epu32(m, x); }
-inline MulLane splat(std::uint64_t v) { return _mm_set1_epi64x(static_cast<long long>(v)); }
+inline MulLane mul_lo32(MulLane m, MulLane x) {
+  return _mm_mul_epu32(m, x);
+}
+inline MulLane splat(std::uint64_t v) {
+  return _mm_set1_epi64x(static_cast<long long>(v));
+}
 #endif
 
 // Counters (c0, c1, id[l], c3) of B lanes -> Philox's four output words per lane.
@@ -540,9 +550,9 @@ void add_noise(int i0, int i1, const NoiseKey& key, const int* ids, double scale
 /// The table of one target: L its lanes, S its scalar lanes.
 template <class L, class S>
 constexpr SimdKernels make_kernels() {
-  return {&pack_range<L, S>, &unpack_range<L, S>, &forces_and_reactions<L, S>, &add_rows<L>,
-          &scan_cell<L>,     &propel<S>,          &midpoint_state<S>,          &full_step<S>,
-          &add_noise<S>};
+  return {&pack_range<L, S>,  &unpack_range<L, S>, &forces_and_reactions<L, S>,
+          &add_rows<L>,       &scan_cell<L>,       &propel<S>,
+          &midpoint_state<S>, &full_step<S>,       &add_noise<S>};
 }
 
 }  // namespace floc

@@ -39,7 +39,9 @@ std::array<std::uint32_t, 4> noise_words(std::uint64_t seed, std::int64_t step, 
 }
 
 // A candidate's coordinates (p + 1/2) 2^-31 - 1, written as the documentation says it.
-double coordinate(std::uint32_t p) { return (p + 0.5) / 2147483648.0 - 1; }
+double coordinate(std::uint32_t p) {
+  return (p + 0.5) / 2147483648.0 - 1;
+}
 
 bool outside(std::uint32_t p, std::uint32_t q) {
   const double a = coordinate(p), b = coordinate(q);
@@ -115,29 +117,29 @@ TEST(NoiseKernel, EveryTargetAddsNoiseDirectionsBitForBit) {
       for (const std::uint64_t seed : {std::uint64_t{1}, std::uint64_t{0x123456789abcdefULL}})
         for (const std::int64_t step : {std::int64_t{0}, std::int64_t{-5}, std::int64_t{1} << 40})
           for (const int i0 : {0, 3})
-          for (const int length : {1, 7, 8, 9, 31, 33, 47, 200, n - 5}) {
-            const NoiseKey key{seed, step, static_cast<std::uint32_t>(RandomPurpose::kNoiseHalf)};
-            std::vector<double> x(n, 0.25), y(n, -0.0), z(n, 1e-3);
-            const int i1 = i0 + length;
-            simd_kernels().add_noise(i0, i1, key, with_ids ? ids.data() : nullptr, 0.75,
-                                     Xyz{x.data(), y.data(), z.data()});
-            for (int i = 0; i < n; ++i) {
-              const auto k = static_cast<std::size_t>(i);
-              if (i < i0 || i >= i1) {
-                ASSERT_EQ(x[k], 0.25);
-                ASSERT_EQ(y[k], -0.0);
-                ASSERT_EQ(z[k], 1e-3);
-                continue;
+            for (const int length : {1, 7, 8, 9, 31, 33, 47, 200, n - 5}) {
+              const NoiseKey key{seed, step, static_cast<std::uint32_t>(RandomPurpose::kNoiseHalf)};
+              std::vector<double> x(n, 0.25), y(n, -0.0), z(n, 1e-3);
+              const int i1 = i0 + length;
+              simd_kernels().add_noise(i0, i1, key, with_ids ? ids.data() : nullptr, 0.75,
+                                       Xyz{x.data(), y.data(), z.data()});
+              for (int i = 0; i < n; ++i) {
+                const auto k = static_cast<std::size_t>(i);
+                if (i < i0 || i >= i1) {
+                  ASSERT_EQ(x[k], 0.25);
+                  ASSERT_EQ(y[k], -0.0);
+                  ASSERT_EQ(z[k], 1e-3);
+                  continue;
+                }
+                const auto id = static_cast<std::uint32_t>(with_ids ? ids[k] : i);
+                const auto u = noise_direction(seed, step, id, RandomPurpose::kNoiseHalf);
+                ASSERT_EQ(x[k], 0.25 + 0.75 * u[0]) << simd_target_name(target) << " agent " << i;
+                ASSERT_EQ(y[k], -0.0 + 0.75 * u[1]) << simd_target_name(target) << " agent " << i;
+                ASSERT_EQ(z[k], 1e-3 + 0.75 * u[2]) << simd_target_name(target) << " agent " << i;
+                if (target == SimdTarget::kScalar && !with_ids && length == n - 5 && i0 == 3)
+                  deep += both_rejected(seed, step, id, 0) && both_rejected(seed, step, id, 1);
               }
-              const auto id = static_cast<std::uint32_t>(with_ids ? ids[k] : i);
-              const auto u = noise_direction(seed, step, id, RandomPurpose::kNoiseHalf);
-              ASSERT_EQ(x[k], 0.25 + 0.75 * u[0]) << simd_target_name(target) << " agent " << i;
-              ASSERT_EQ(y[k], -0.0 + 0.75 * u[1]) << simd_target_name(target) << " agent " << i;
-              ASSERT_EQ(z[k], 1e-3 + 0.75 * u[2]) << simd_target_name(target) << " agent " << i;
-              if (target == SimdTarget::kScalar && !with_ids && length == n - 5 && i0 == 3)
-                deep += both_rejected(seed, step, id, 0) && both_rejected(seed, step, id, 1);
             }
-          }
   }
   set_simd_target(before);
   EXPECT_GT(deep, 0) << "no agent took the path after two rejected draws";
