@@ -413,11 +413,10 @@ inline double small_to_double(std::uint64_t v) {
 template <class S>
 inline bool direction(std::uint64_t r0, std::uint64_t r1, std::uint64_t r2, std::uint64_t r3,
                       double& x, double& y, double& z) {
-  constexpr double kHalfRange = 2147483647.5, kTwoToMinus31 = 1.0 / 2147483648.0;
-  const double a1 = (small_to_double(r0) - kHalfRange) * kTwoToMinus31;
-  const double a2 = (small_to_double(r1) - kHalfRange) * kTwoToMinus31;
-  const double b1 = (small_to_double(r2) - kHalfRange) * kTwoToMinus31;
-  const double b2 = (small_to_double(r3) - kHalfRange) * kTwoToMinus31;
+  const double a1 = noise_coordinate(small_to_double(r0));
+  const double a2 = noise_coordinate(small_to_double(r1));
+  const double b1 = noise_coordinate(small_to_double(r2));
+  const double b2 = noise_coordinate(small_to_double(r3));
   const double sa = a1 * a1 + a2 * a2, sb = b1 * b1 + b2 * b2;
   const bool first = sa < 1;
   const double v1 = first ? a1 : b1, v2 = first ? a2 : b2, sum = first ? sa : sb;
@@ -429,13 +428,12 @@ inline bool direction(std::uint64_t r0, std::uint64_t r1, std::uint64_t r2, std:
   return good;
 }
 
-// Draw `draw` for the B agents of ids id[0, B): each lane's kick direction in d*, bad[l] = 1
-// where the lane's point was rejected (else 0), and those lanes as bits of the result.
+// Draw `draw` for the B agents of ids id[0, B): each lane's kick direction in d*, and
+// bad[l] = 1 where the lane's point was rejected (else 0).
 template <class S, int B>
-inline std::uint64_t draw_block(const std::uint32_t* __restrict id, std::uint32_t draw,
-                                const NoiseKey& key, double* __restrict dx, double* __restrict dy,
-                                double* __restrict dz, std::uint64_t* __restrict bad) {
-  static_assert(B <= 64);
+inline void draw_block(const std::uint32_t* __restrict id, std::uint32_t draw, const NoiseKey& key,
+                       double* __restrict dx, double* __restrict dy, double* __restrict dz,
+                       std::uint64_t* __restrict bad) {
   const auto step = static_cast<std::uint64_t>(key.step);
   alignas(64) std::uint64_t x0[B], x1[B], x2[B], x3[B];
   philox_block<B>(id, static_cast<std::uint32_t>(step), static_cast<std::uint32_t>(step >> 32),
@@ -449,9 +447,6 @@ inline std::uint64_t draw_block(const std::uint32_t* __restrict id, std::uint32_
     dy[l] = y;
     dz[l] = z;
   }
-  std::uint64_t rejected = 0;
-  for (int l = 0; l < B; ++l) rejected |= bad[l] << l;
-  return rejected;
 }
 
 // Draw 0 for the B consecutive agents from storage index `first`: the accepted kicks added
@@ -466,7 +461,7 @@ inline int first_draw_block(std::uint32_t first, const NoiseKey& key, const int*
     for (int l = 0; l < B; ++l) id[l] = first + static_cast<std::uint32_t>(l);
   alignas(64) double dx[B], dy[B], dz[B];
   alignas(64) std::uint64_t bad[B];
-  std::uint64_t rejected = draw_block<S, B>(id, 0, key, dx, dy, dz, bad);
+  draw_block<S, B>(id, 0, key, dx, dy, dz, bad);
   double* __restrict ax = a.x + first;
   double* __restrict ay = a.y + first;
   double* __restrict az = a.z + first;
@@ -476,6 +471,10 @@ inline int first_draw_block(std::uint32_t first, const NoiseKey& key, const int*
     ay[l] = bad[l] ? ay[l] : ay[l] + scale * dy[l];
     az[l] = bad[l] ? az[l] : az[l] + scale * dz[l];
   }
+  // The rejected lanes as bits, then their agents in order: about 1 lane in 5.
+  static_assert(B <= 64);
+  std::uint64_t rejected = 0;
+  for (int l = 0; l < B; ++l) rejected |= bad[l] << l;
   for (; rejected != 0; rejected &= rejected - 1)
     pending[kept++] = first + static_cast<std::uint32_t>(__builtin_ctzll(rejected));
   return kept;
@@ -496,10 +495,10 @@ int noise_draw(std::uint32_t* idx, int count, std::uint32_t draw, const NoiseKey
     }
     alignas(64) double dx[B], dy[B], dz[B];
     alignas(64) std::uint64_t bad[B];
-    const std::uint64_t rejected = draw_block<S, B>(id, draw, key, dx, dy, dz, bad);
+    draw_block<S, B>(id, draw, key, dx, dy, dz, bad);
     for (int l = 0; l < n; ++l) {
       const std::uint32_t i = idx[b + l];
-      if (((rejected >> l) & 1u) == 0) {
+      if (!bad[l]) {
         a.x[i] += scale * dx[l];
         a.y[i] += scale * dy[l];
         a.z[i] += scale * dz[l];

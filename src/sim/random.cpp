@@ -20,16 +20,24 @@ std::array<std::uint32_t, 4> philox4x32(std::array<std::uint32_t, 4> c,
   return c;
 }
 
+namespace {
+
+// The 128 bits of one draw: counter (step low, step high, agent, purpose << 24 | draw), key
+// (seed low, seed high). The draw index takes the low 24 bits beside the purpose: 16 million
+// draws per key.
+std::array<std::uint32_t, 4> draw_words(std::uint64_t seed, std::int64_t step, std::uint32_t agent,
+                                        RandomPurpose purpose, std::uint32_t draw) {
+  const auto s = static_cast<std::uint64_t>(step);
+  return philox4x32({static_cast<std::uint32_t>(s), static_cast<std::uint32_t>(s >> 32), agent,
+                     (static_cast<std::uint32_t>(purpose) << 24) | (draw & 0xFFFFFFu)},
+                    {static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32)});
+}
+
+}  // namespace
+
 std::array<double, 2> uniform2(std::uint64_t seed, std::int64_t step, std::uint32_t agent,
                                RandomPurpose purpose, std::uint32_t draw) {
-  const auto s = static_cast<std::uint64_t>(step);
-  // The draw index takes the low 24 bits beside the purpose: 16 million draws per key.
-  const std::array<std::uint32_t, 4> counter{
-      static_cast<std::uint32_t>(s), static_cast<std::uint32_t>(s >> 32), agent,
-      (static_cast<std::uint32_t>(purpose) << 24) | (draw & 0xFFFFFFu)};
-  const std::array<std::uint32_t, 2> key{static_cast<std::uint32_t>(seed),
-                                         static_cast<std::uint32_t>(seed >> 32)};
-  const auto r = philox4x32(counter, key);
+  const auto r = draw_words(seed, step, agent, purpose, draw);
   const std::uint64_t a = (std::uint64_t{r[0]} << 32) | r[1];
   const std::uint64_t b = (std::uint64_t{r[2]} << 32) | r[3];
   constexpr double kTwoToMinus53 = 1.0 / 9007199254740992.0;
@@ -51,19 +59,10 @@ std::array<double, 3> unit_vector(std::uint64_t seed, std::int64_t step, std::ui
 
 std::array<double, 3> noise_direction(std::uint64_t seed, std::int64_t step, std::uint32_t agent,
                                       RandomPurpose purpose) {
-  const auto s = static_cast<std::uint64_t>(step);
-  const std::array<std::uint32_t, 2> key{static_cast<std::uint32_t>(seed),
-                                         static_cast<std::uint32_t>(seed >> 32)};
-  constexpr double kHalfRange = 2147483647.5, kTwoToMinus31 = 1.0 / 2147483648.0;
   for (std::uint32_t draw = 0;; ++draw) {
-    const std::array<std::uint32_t, 4> counter{
-        static_cast<std::uint32_t>(s), static_cast<std::uint32_t>(s >> 32), agent,
-        (static_cast<std::uint32_t>(purpose) << 24) | (draw & 0xFFFFFFu)};
-    const auto r = philox4x32(counter, key);
+    const auto r = draw_words(seed, step, agent, purpose, draw);
     for (int c = 0; c < 4; c += 2) {
-      // (r + 1/2) 2^-31 - 1 in (-1, 1), never 0, so the point is never the centre.
-      const double x1 = (static_cast<double>(r[c]) - kHalfRange) * kTwoToMinus31;
-      const double x2 = (static_cast<double>(r[c + 1]) - kHalfRange) * kTwoToMinus31;
+      const double x1 = noise_coordinate(r[c]), x2 = noise_coordinate(r[c + 1]);
       const double sum = x1 * x1 + x2 * x2;
       if (sum >= 1) continue;  // accepted with probability pi/4
       const double root = 2 * std::sqrt(1 - sum);

@@ -36,4 +36,11 @@ std::array<double, 3> unit_vector(std::uint64_t seed, std::int64_t step, std::ui
 std::array<double, 3> noise_direction(std::uint64_t seed, std::int64_t step, std::uint32_t agent,
                                       RandomPurpose purpose);
 
+/// A coordinate of noise_direction()'s candidates from one 32-bit word r (given as a double,
+/// which holds it exactly): (r + 1/2) 2^-31 - 1, exact, in (-1, 1) and never 0, so a
+/// candidate is never the centre of the disc. The SIMD noise kernels call it too.
+inline double noise_coordinate(double word) {
+  return (word - 2147483647.5) * (1.0 / 2147483648.0);
+}
+
 }  // namespace floc
