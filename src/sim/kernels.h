@@ -62,6 +62,15 @@ struct SimdKernels {
   /// sum in s, in pair order. `many_rows`: too many rows for the branch predictor.
   void (*add_rows)(const int* first, int a0, int a1, int q0, const double* g, double* s,
                    bool many_rows);
+  /// The forces of forces_and_reactions without the reactions.
+  void (*pair_forces)(const int* pi, const int* pj, int q0, int q1, const PairLaw& law,
+                      const double* p, double* g);
+  /// Agents [a0, a1), with the forces of pairs 0 .. from pair_forces (pair q at g + 4 q): each
+  /// subtracts the forces of the pairs it is second in (incoming, from first_incoming), then
+  /// adds those of its own pairs (from first), in pair order: the terms of
+  /// forces_and_reactions and add_rows in their order, gathered instead of scattered.
+  void (*gather_rows)(const int* first, const int* first_incoming, const int* incoming, int a0,
+                      int a1, const double* g, double* s);
   /// The rows of the members of `cell`; returns the longest (may exceed the capacity).
   int (*scan_cell)(const CellScan& scan, int cell);
 

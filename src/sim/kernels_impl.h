@@ -101,8 +101,9 @@ void unpack_range(const double* in, int a0, int a1, double* x, double* y, double
 
 // Pairs [q, q1) in groups of L::kWidth, as far as whole groups go; returns where it stopped.
 // Each group: the pairs' differences in lanes, minimum image, |r|^2, the law, the forces
-// stored as records, then each reaction subtracted from its partner, one pair after another.
-template <class L>
+// stored as records; then, with `react`, each reaction subtracted from its partner, one pair
+// after another.
+template <class L, bool react>
 int forces_in_groups(const int* pi, const int* pj, int q, int q0, int q1, int limit, int sink,
                      const PairLaw& law, const double* p, double* g, double* s) {
   using V = typename L::V;
@@ -118,11 +119,12 @@ int forces_in_groups(const int* pi, const int* pj, int q, int q0, int q1, int li
     const V f = repulsion_over_r3<L>(r2, L::lt(r2, cutoff2), strength);
     double* gq = record(g, q - q0);
     L::store_records(L::mul(f, dx), L::mul(f, dy), L::mul(f, dz), gq);
-    for (int l = 0; l < L::kWidth; ++l) {
-      const int j = pj[q + l];
-      double* sj = record(s, j < limit ? j : sink + l);
-      L::rec_store(sj, L::rec_sub(L::rec_load(sj), L::rec_load(record(gq, l))));
-    }
+    if constexpr (react)
+      for (int l = 0; l < L::kWidth; ++l) {
+        const int j = pj[q + l];
+        double* sj = record(s, j < limit ? j : sink + l);
+        L::rec_store(sj, L::rec_sub(L::rec_load(sj), L::rec_load(record(gq, l))));
+      }
   }
   return q;
 }
@@ -130,8 +132,17 @@ int forces_in_groups(const int* pi, const int* pj, int q, int q0, int q1, int li
 template <class L, class S>
 void forces_and_reactions(const int* pi, const int* pj, int q0, int q1, int limit, int sink,
                           const PairLaw& law, const double* p, double* g, double* s) {
-  const int q = forces_in_groups<L>(pi, pj, q0, q0, q1, limit, sink, law, p, g, s);
-  forces_in_groups<S>(pi, pj, q, q0, q1, limit, sink, law, p, g, s);
+  const int q = forces_in_groups<L, true>(pi, pj, q0, q0, q1, limit, sink, law, p, g, s);
+  forces_in_groups<S, true>(pi, pj, q, q0, q1, limit, sink, law, p, g, s);
+}
+
+// The forces alone: without the reactions' stores in the way, the out-of-order core overlaps
+// the square roots and divisions of several groups.
+template <class L, class S>
+void pair_forces(const int* pi, const int* pj, int q0, int q1, const PairLaw& law, const double* p,
+                 double* g) {
+  const int q = forces_in_groups<L, false>(pi, pj, q0, q0, q1, 0, 0, law, p, g, nullptr);
+  forces_in_groups<S, false>(pi, pj, q, q0, q1, 0, 0, law, p, g, nullptr);
 }
 
 template <class L>
@@ -160,6 +171,21 @@ void add_rows(const int* first, int a0, int a1, int q0, const double* g, double*
     typename L::Rec sum = L::rec_load(record(s, a));
     for (int k = first[a]; k < first[a + 1]; ++k)
       sum = L::rec_add(sum, L::rec_load(record(g, k - q0)));
+    L::rec_store(record(s, a), sum);
+  }
+}
+
+// Each agent's sum from the stored forces of every pair: first those of the pairs it is
+// second in (subtracted), then those of its own (added), each in pair order. Each sum is
+// written once, so no agent's update waits for another's.
+template <class L>
+void gather_rows(const int* first, const int* first_incoming, const int* incoming, int a0, int a1,
+                 const double* g, double* s) {
+  for (int a = a0; a < a1; ++a) {
+    typename L::Rec sum = L::rec_load(record(s, a));
+    for (int e = first_incoming[a]; e < first_incoming[a + 1]; ++e)
+      sum = L::rec_sub(sum, L::rec_load(record(g, incoming[e])));
+    for (int k = first[a]; k < first[a + 1]; ++k) sum = L::rec_add(sum, L::rec_load(record(g, k)));
     L::rec_store(record(s, a), sum);
   }
 }
@@ -549,9 +575,10 @@ void add_noise(int i0, int i1, const NoiseKey& key, const int* ids, double scale
 /// The table of one target: L its lanes, S its scalar lanes.
 template <class L, class S>
 constexpr SimdKernels make_kernels() {
-  return {&pack_range<L, S>,  &unpack_range<L, S>, &forces_and_reactions<L, S>,
-          &add_rows<L>,       &scan_cell<L>,       &propel<S>,
-          &midpoint_state<S>, &full_step<S>,       &add_noise<S>};
+  return {&pack_range<L, S>, &unpack_range<L, S>, &forces_and_reactions<L, S>,
+          &add_rows<L>,      &pair_forces<L, S>,  &gather_rows<L>,
+          &scan_cell<L>,     &propel<S>,          &midpoint_state<S>,
+          &full_step<S>,     &add_noise<S>};
 }
 
 }  // namespace floc

@@ -168,6 +168,20 @@ void NeighborList::build(const Vec3Array& p, bool threaded) {
     std::copy(row, row + row_count_[idx], pair_j_.begin() + static_cast<std::ptrdiff_t>(at));
     std::fill_n(pair_i_.begin() + static_cast<std::ptrdiff_t>(at), row_count_[idx], i);
   }
+  // The same pairs by second member: agent j's are incoming()[first_incoming()[j] ..
+  // first_incoming()[j + 1]), in pair order (a stable counting sort).
+  first_incoming_.assign(static_cast<std::size_t>(agents_) + 1, 0);
+  for (const int j : pair_j_) ++first_incoming_[static_cast<std::size_t>(j) + 1];
+  for (std::size_t a = 0; a < static_cast<std::size_t>(agents_); ++a)
+    first_incoming_[a + 1] += first_incoming_[a];
+  incoming_.resize(pair_j_.size());
+  {
+    std::vector<int>& at = incoming_fill_;
+    at.assign(first_incoming_.begin(), first_incoming_.end() - 1);
+    for (std::size_t q = 0; q < pair_j_.size(); ++q)
+      incoming_[static_cast<std::size_t>(at[static_cast<std::size_t>(pair_j_[q])]++)] =
+          static_cast<int>(q);
+  }
   // In slot space (agents in cell order) a pair reaching more than half the agents ahead
   // wraps around the box; the first agent such pairs reach.
   wrap_from_ = agents_;

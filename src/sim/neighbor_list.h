@@ -5,12 +5,13 @@
 // grid of side >= R + skin. It stays valid until some agent may have moved by skin/2 since
 // the build; the simulation keeps a cheap upper bound on that displacement and asks for a
 // rebuild. Each pair's force is computed once (Newton's third law) and then added to both
-// agents in increasing pair order (pair_kernel.cpp: each reaction as its force is computed,
-// then each agent's own pairs); on several threads, when the caller stores its agents in
-// slot order (relabel_agents_as_slots, as Simulation does from kParallelAgents on), by each
-// thread over its own range of agents (forces.cpp); otherwise serially. All give the same
-// bits. The order of each row
-// (stencil cells in order, then increasing index) is part of the results.
+// agents in increasing pair order (pair_kernel.cpp: each agent's sum gathered from the stored
+// forces of its pairs by second member, then of its own, for lists that fit in L2; otherwise
+// each reaction as its force is computed, then each agent's own pairs); on several threads, when
+// the caller stores its agents in slot order (relabel_agents_as_slots, as Simulation does from
+// kParallelAgents on), by each thread over its own range of agents (forces.cpp); otherwise
+// serially. All give the same bits. The order of each row (stencil cells in order, then increasing
+// index) is part of the results.
 
 #include <vector>
 
@@ -54,6 +55,10 @@ class NeighborList {
   const int* pair_j() const { return pair_j_.data(); }
   /// Pairs are grouped by first agent: agent i's are [first_pair()[i], first_pair()[i+1]).
   const int* first_pair() const { return first_pair_.data(); }
+  /// The pairs by second member: agent j's are incoming()[first_incoming()[j] ..
+  /// first_incoming()[j + 1]), pair numbers in increasing order.
+  const int* first_incoming() const { return first_incoming_.data(); }
+  const int* incoming() const { return incoming_.data(); }
   /// Slot lists: the first slot that a pair wrapping around the box reaches from more than
   /// half the agents back (the last layer of cells pairs with the first); the number of
   /// agents if none, and always for agent-space lists.
@@ -78,6 +83,9 @@ class NeighborList {
   std::vector<int> row_count_;        // agents
   std::vector<int> pair_i_, pair_j_;  // pairs
   std::vector<int> first_pair_;       // agents + 1
+  std::vector<int> first_incoming_;   // agents + 1
+  std::vector<int> incoming_;         // pairs, by second member
+  std::vector<int> incoming_fill_;    // agents, build scratch
   bool slots_ = false;
   bool identity_order_ = false;
   Vec3Array sorted_;                 // build positions in cell (slot) order (+ 8 spare)

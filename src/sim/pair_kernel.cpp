@@ -45,6 +45,23 @@ void add_listed_pair_forces(const ListedPairs& pairs, int a0, int a1, int limit,
   // the same as packing everything up front.)
   constexpr int kBlock = 256;
   int packed = std::max(a0, packed_to);  // agents [a0, packed) are packed
+  const SimdKernels& kernels = simd_kernels();
+  // One thread with every agent, few enough pairs for their forces to stay in L2: every
+  // pair's force first, then every agent's sum gathered from them. Each sum is then written
+  // once, where scattering the reactions makes an update wait for the one before whenever
+  // two pairs share a partner. (Out of cache the gathers cost more than that: blocks below.)
+  const int count = first[a1] - first[a0];
+  if (pairs.incoming != nullptr && a0 == 0 && a1 == pairs.agents && limit >= pairs.agents &&
+      count <= kGatheredPairs) {
+    pack(position, packed, a1, packed_position);
+    pack(out, packed, a1, packed_sum);
+    force.reserve_slots(count);
+    kernels.pair_forces(pairs.pi, pj, 0, count, pairs.law, packed_position.data(), force.data());
+    kernels.gather_rows(first, pairs.first_incoming, pairs.incoming, a0, a1, force.data(),
+                        packed_sum.data());
+    unpack(packed_sum, a0, a1, out);
+    return;
+  }
   // The agents that pairs wrapping around the box reach from the first blocks: packed first,
   // so that the window does not have to stretch to them.
   const int tail = pairs.wrap_from < pairs.agents ? std::max(packed, pairs.wrap_from)
@@ -54,7 +71,6 @@ void add_listed_pair_forces(const ListedPairs& pairs, int a0, int a1, int limit,
     pack(out, tail, std::min(pairs.agents, limit), packed_sum);
   }
   const bool many_rows = a1 - a0 >= kManyRows;
-  const SimdKernels& kernels = simd_kernels();
   for (int b0 = a0; b0 < a1; b0 += kBlock) {
     const int b1 = std::min(a1, b0 + kBlock);
     int reach = b1;

@@ -47,6 +47,10 @@ struct ListedPairs {
   const int* first = nullptr;
   const int* pi = nullptr;
   const int* pj = nullptr;
+  /// The same pairs by second member (NeighborList::first_incoming, incoming); without them
+  /// (null) the sums are built by scattering each reaction.
+  const int* first_incoming = nullptr;
+  const int* incoming = nullptr;
   PairLaw law;
   /// Agents [wrap_from, agents) are reached by pairs that wrap around the box from far
   /// earlier agents (agents sorted by cell: the last layer of cells pairs with the first);
@@ -54,6 +58,10 @@ struct ListedPairs {
   int wrap_from = 0;
   int agents = 0;
 };
+
+/// The most pairs whose sums add_listed_pair_forces gathers (when it has the pairs by second
+/// member and one thread does every agent): 256 KiB of forces, which stay in L2.
+inline constexpr int kGatheredPairs = 8192;
 
 /// For the pairs of agents [a0, a1), in pair order: adds f_q to out[a] and subtracts it from
 /// out[pj[q]], or from the scratch slots [sink, sink + 8) when pj[q] >= limit (an agent

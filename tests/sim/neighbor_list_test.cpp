@@ -263,5 +263,34 @@ TEST(NeighborList, RowsListPartnersInStencilThenIndexOrder) {
   }
 }
 
+// The pairs by second member: every pair once, under its second member, in pair order,
+// for lists in agent space and in slot space.
+TEST(NeighborList, IncomingListsEachPairUnderItsSecondMemberInPairOrder) {
+  const int n = 600;
+  const double box = 50 * std::cbrt(n / 200.0);
+  AgentState s = test::empty_state(n);
+  for (int i = 0; i < n; ++i) {
+    const auto u = uniform2(9, 1, static_cast<std::uint32_t>(i), RandomPurpose::kPlacement, 0);
+    const auto w = uniform2(9, 1, static_cast<std::uint32_t>(i), RandomPurpose::kPlacement, 1);
+    test::set_agent(s, i, u[0] * box, u[1] * box, w[0] * box, 0, 0, 0);
+  }
+  for (bool threaded : {false, true}) {
+    NeighborList list;
+    list.configure(n, box, 10, 1);
+    list.build(s.position, threaded);
+    ASSERT_GT(list.pair_count(), n);
+    EXPECT_EQ(list.first_incoming()[0], 0);
+    EXPECT_EQ(list.first_incoming()[n], list.pair_count());
+    for (int j = 0; j < n; ++j) {
+      std::vector<int> want;
+      for (int q = 0; q < list.pair_count(); ++q)
+        if (list.pair_j()[q] == j) want.push_back(q);
+      const std::vector<int> got(list.incoming() + list.first_incoming()[j],
+                                 list.incoming() + list.first_incoming()[j + 1]);
+      ASSERT_EQ(got, want) << "agent " << j << (threaded ? " (slots)" : "");
+    }
+  }
+}
+
 }  // namespace
 }  // namespace floc

@@ -1,6 +1,7 @@
 // The packed pair loop (eight pairs at a time with AVX-512) gives the bits of the plain
 // one-pair-at-a-time loop it replaces: pair order, minimum image, zero beyond R, reactions
-// past `limit` dropped, any number of pairs (vector body and scalar tail), several blocks.
+// past `limit` dropped, any number of pairs (vector body and scalar tail), several blocks,
+// sums gathered from the stored forces or reactions scattered.
 
 #include "sim/pair_kernel.h"
 
@@ -20,7 +21,33 @@ namespace {
 
 struct Pairs {
   std::vector<int> first, pi, pj;
+  std::vector<int> first_incoming, incoming;  // by second member, in pair order
 };
+
+// The pairs by second member (NeighborList's first_incoming and incoming), the slow way.
+void add_incoming(int n, Pairs& l) {
+  l.first_incoming.assign(1, 0);
+  l.incoming.clear();
+  for (int j = 0; j < n; ++j) {
+    for (std::size_t q = 0; q < l.pj.size(); ++q)
+      if (l.pj[q] == j) l.incoming.push_back(static_cast<int>(q));
+    l.first_incoming.push_back(static_cast<int>(l.incoming.size()));
+  }
+}
+
+ListedPairs listed_pairs(const Pairs& l, const PairLaw& law, bool gathered) {
+  ListedPairs listed;
+  listed.first = l.first.data();
+  listed.pi = l.pi.data();
+  listed.pj = l.pj.data();
+  if (gathered) {
+    listed.first_incoming = l.first_incoming.data();
+    listed.incoming = l.incoming.data();
+  }
+  listed.law = law;
+  listed.agents = static_cast<int>(l.first.size()) - 1;
+  return listed;
+}
 
 // Every pair i < j closer than `reach` (minimum image), grouped by i, j in a shuffled order
 // within each row (the kernel must not care how a row is ordered, only follow it).
@@ -105,28 +132,34 @@ TEST(PairKernel, EqualsOnePairAtATimeBitwise) {
       p.y[1] = p.y[0];
       p.z[1] = p.z[0];
     }
-    const Pairs l = all_pairs_within(p, box, reach, rng);
-    ListedPairs listed{l.first.data(), l.pi.data(), l.pj.data(), {box, cutoff * cutoff, 1.7}};
-    // The whole range, then one thread's share (reactions on agents past it dropped).
-    for (int limit : {n, n / 2 + 1}) {
-      const int a1 = limit;
-      Vec3Array want = start, got = start;
-      reference(l, 0, a1, limit, p, box, cutoff * cutoff, 1.7, want);
-      Packed3 packed_position, packed_sum, force;
-      packed_position.reserve_slots(n + 8);  // and 8 sink slots
-      packed_sum.reserve_slots(n + 8);
-      add_listed_pair_forces(listed, 0, a1, limit, n, 0, p, got, packed_position, packed_sum,
-                             force);
-      SCOPED_TRACE("n = " + std::to_string(n) + ", limit = " + std::to_string(limit) +
-                   ", pairs = " + std::to_string(l.pi.size()));
-      EXPECT_TRUE(same_bits(want.x, got.x));
-      EXPECT_TRUE(same_bits(want.y, got.y));
-      EXPECT_TRUE(same_bits(want.z, got.z));
-      // A pair across the face pushes its members apart through it.
-      if (n == 2) {
-        EXPECT_GT(got.x[0] - start.x[0], 0.0);
+    Pairs l = all_pairs_within(p, box, reach, rng);
+    add_incoming(n, l);
+    // The whole range, then one thread's share (reactions on agents past it dropped); the
+    // whole range both with reactions scattered and with sums gathered.
+    ASSERT_LE(l.pi.size(), static_cast<std::size_t>(kGatheredPairs));
+    for (int limit : {n, n / 2 + 1})
+      for (bool gathered : {false, true}) {
+        if (gathered && limit != n) continue;
+        const ListedPairs listed = listed_pairs(l, {box, cutoff * cutoff, 1.7}, gathered);
+        const int a1 = limit;
+        Vec3Array want = start, got = start;
+        reference(l, 0, a1, limit, p, box, cutoff * cutoff, 1.7, want);
+        Packed3 packed_position, packed_sum, force;
+        packed_position.reserve_slots(n + 8);  // and 8 sink slots
+        packed_sum.reserve_slots(n + 8);
+        add_listed_pair_forces(listed, 0, a1, limit, n, 0, p, got, packed_position, packed_sum,
+                               force);
+        SCOPED_TRACE("n = " + std::to_string(n) + ", limit = " + std::to_string(limit) +
+                     ", pairs = " + std::to_string(l.pi.size()) +
+                     (gathered ? ", gathered" : ", scattered"));
+        EXPECT_TRUE(same_bits(want.x, got.x));
+        EXPECT_TRUE(same_bits(want.y, got.y));
+        EXPECT_TRUE(same_bits(want.z, got.z));
+        // A pair across the face pushes its members apart through it.
+        if (n == 2) {
+          EXPECT_GT(got.x[0] - start.x[0], 0.0);
+        }
       }
-    }
   }
 }
 
@@ -148,9 +181,12 @@ TEST(PairKernel, ManyRowsEqualOnePairAtATimeBitwise) {
   l.pj.assign(list.pair_j(), list.pair_j() + list.pair_count());
   Vec3Array want = start, got = start;
   reference(l, 0, n, n, p, box, cutoff * cutoff, 1.0, want);
-  ListedPairs listed{l.first.data(), l.pi.data(), l.pj.data(), {box, cutoff * cutoff, 1.0}};
+  // Pairs by second member given, but too many to gather: the blocks all the same.
+  l.first_incoming.assign(list.first_incoming(), list.first_incoming() + n + 1);
+  l.incoming.assign(list.incoming(), list.incoming() + list.pair_count());
+  ASSERT_GT(list.pair_count(), kGatheredPairs);
+  ListedPairs listed = listed_pairs(l, {box, cutoff * cutoff, 1.0}, true);
   listed.wrap_from = n / 2;  // the second half packed first: the sums must not change
-  listed.agents = n;
   Packed3 packed_position, packed_sum, force;
   packed_position.reserve_slots(n + 8);
   packed_sum.reserve_slots(n + 8);
