@@ -172,11 +172,7 @@ void thread_accelerations(const ModelParams& model, const NeighborList& list,
   const auto k = static_cast<std::size_t>(t);
   const int a0 = scratch.range[k], a1 = scratch.range[k + 1];
   propel(model, velocity, heading, noise, out, a0, a1);
-  ListedPairs listed;
-  listed.first = list.first_pair();
-  listed.pi = list.pair_i();
-  listed.pj = list.pair_j();
-  listed.law = pair_law(model);
+  const ListedPairs listed{list.first_pair(), list.pair_i(), list.pair_j(), pair_law(model)};
   Packed3& packed_position = scratch.packed_position[k];
   pack(position, a0, a1, packed_position);
   pack(out, a0, a1, scratch.packed_sum);
@@ -221,15 +217,11 @@ void compute_accelerations(const ModelParams& model, const NeighborList* list,
   // Each pair once, then added to both agents in increasing pair order (see neighbor_list.h),
   // serially: a list built for the serial path (N < kParallelAgents), or a slot-space list
   // whose slots are the stored agents, on one thread.
-  ListedPairs listed;
-  listed.first = list->first_pair();
-  listed.pi = list->pair_i();
-  listed.pj = list->pair_j();
-  listed.first_incoming = list->first_incoming();
-  listed.incoming = list->incoming();
-  listed.law = pair_law(model);
+  ListedPairs listed{list->first_pair(), list->pair_i(), list->pair_j(), pair_law(model)};
   listed.wrap_from = list->wrap_from();  // agents sorted by cell: the wrap-around partners
   listed.agents = n;
+  listed.first_incoming = list->first_incoming();  // gathered sums for small lists
+  listed.incoming = list->incoming();
   if (scratch.pair_force.empty()) scratch.pair_force.resize(1);
   if (scratch.packed_position.empty()) scratch.packed_position.resize(1);
   scratch.packed_position[0].reserve_slots(n + 8);

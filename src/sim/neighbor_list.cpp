@@ -66,24 +66,34 @@ void NeighborList::configure(int agents, double box, double cutoff, double skin)
   rows_.assign(static_cast<std::size_t>(agents) * static_cast<std::size_t>(capacity_ + kSpill), 0);
 }
 
+namespace {
+
+// A stable counting sort of the indices 0 .. count - 1 by key[i] in [0, buckets): start
+// (buckets + 1 entries) gets where each bucket begins, out[start[b] ..] the indices with key b
+// in increasing order. `fill` is scratch.
+void counting_sort(const int* key, int count, int buckets, std::vector<int>& start,
+                   std::vector<int>& fill, int* out) {
+  start.assign(static_cast<std::size_t>(buckets) + 1, 0);
+  for (int i = 0; i < count; ++i) ++start[static_cast<std::size_t>(key[i]) + 1];
+  for (std::size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
+  fill.assign(start.begin(), start.end() - 1);
+  for (int i = 0; i < count; ++i) out[fill[static_cast<std::size_t>(key[i])]++] = i;
+}
+
+}  // namespace
+
 void NeighborList::bin(const Vec3Array& p) {
   const int side = cells_per_side_;
   const double scale = side / box_;
-  std::fill(cell_start_.begin(), cell_start_.end(), 0);
   for (int i = 0; i < agents_; ++i) {
     const auto idx = static_cast<std::size_t>(i);
     const int cx = std::min(side - 1, static_cast<int>(p.x[idx] * scale));
     const int cy = std::min(side - 1, static_cast<int>(p.y[idx] * scale));
     const int cz = std::min(side - 1, static_cast<int>(p.z[idx] * scale));
-    const int cell = (cz * side + cy) * side + cx;
-    cell_of_[idx] = cell;
-    ++cell_start_[static_cast<std::size_t>(cell) + 1];
+    cell_of_[idx] = (cz * side + cy) * side + cx;
   }
-  for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
-  std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
-  for (int i = 0; i < agents_; ++i)
-    cell_agents_[static_cast<std::size_t>(
-        fill[static_cast<std::size_t>(cell_of_[static_cast<std::size_t>(i)])]++)] = i;
+  counting_sort(cell_of_.data(), agents_, side * side * side, cell_start_, sort_fill_,
+                cell_agents_.data());
 }
 
 void NeighborList::relabel_agents_as_slots() {
@@ -169,19 +179,10 @@ void NeighborList::build(const Vec3Array& p, bool threaded) {
     std::fill_n(pair_i_.begin() + static_cast<std::ptrdiff_t>(at), row_count_[idx], i);
   }
   // The same pairs by second member: agent j's are incoming()[first_incoming()[j] ..
-  // first_incoming()[j + 1]), in pair order (a stable counting sort).
-  first_incoming_.assign(static_cast<std::size_t>(agents_) + 1, 0);
-  for (const int j : pair_j_) ++first_incoming_[static_cast<std::size_t>(j) + 1];
-  for (std::size_t a = 0; a < static_cast<std::size_t>(agents_); ++a)
-    first_incoming_[a + 1] += first_incoming_[a];
+  // first_incoming()[j + 1]), in pair order (the sort is stable).
   incoming_.resize(pair_j_.size());
-  {
-    std::vector<int>& at = incoming_fill_;
-    at.assign(first_incoming_.begin(), first_incoming_.end() - 1);
-    for (std::size_t q = 0; q < pair_j_.size(); ++q)
-      incoming_[static_cast<std::size_t>(at[static_cast<std::size_t>(pair_j_[q])]++)] =
-          static_cast<int>(q);
-  }
+  counting_sort(pair_j_.data(), static_cast<int>(pair_j_.size()), agents_, first_incoming_,
+                sort_fill_, incoming_.data());
   // In slot space (agents in cell order) a pair reaching more than half the agents ahead
   // wraps around the box; the first agent such pairs reach.
   wrap_from_ = agents_;

@@ -85,12 +85,12 @@ class NeighborList {
   std::vector<int> first_pair_;       // agents + 1
   std::vector<int> first_incoming_;   // agents + 1
   std::vector<int> incoming_;         // pairs, by second member
-  std::vector<int> incoming_fill_;    // agents, build scratch
   bool slots_ = false;
   bool identity_order_ = false;
   Vec3Array sorted_;                 // build positions in cell (slot) order (+ 8 spare)
   std::vector<int> cell_of_;         // agents
   std::vector<int> cell_start_;      // cells + 1, counting sort offsets
+  std::vector<int> sort_fill_;       // counting sort scratch
   std::vector<int> cell_agents_;     // agents (+ 8 spare), sorted by cell then index
   std::vector<int> neighbor_cells_;  // cells x stencil_, each cell's distinct neighbours
   // One cell's stencil members, in stencil order: positions and agent (or slot) numbers.

@@ -47,16 +47,16 @@ struct ListedPairs {
   const int* first = nullptr;
   const int* pi = nullptr;
   const int* pj = nullptr;
-  /// The same pairs by second member (NeighborList::first_incoming, incoming); without them
-  /// (null) the sums are built by scattering each reaction.
-  const int* first_incoming = nullptr;
-  const int* incoming = nullptr;
   PairLaw law;
   /// Agents [wrap_from, agents) are reached by pairs that wrap around the box from far
   /// earlier agents (agents sorted by cell: the last layer of cells pairs with the first);
   /// the pair loop packs them first. Unused unless wrap_from < agents.
   int wrap_from = 0;
   int agents = 0;
+  /// The same pairs by second member (NeighborList::first_incoming, incoming); without them
+  /// (null) the sums are built by scattering each reaction.
+  const int* first_incoming = nullptr;
+  const int* incoming = nullptr;
 };
 
 /// The most pairs whose sums add_listed_pair_forces gathers (when it has the pairs by second
