@@ -29,6 +29,7 @@ struct ScalarKernelLanes : BasicScalarLanes<Tag> {
     double x, y, z;
   };
   static constexpr bool kMaskedRows = false;
+  static constexpr bool kRecordForces = false;
   static V loadu(const double* p) { return *p; }
   static void storeu(double* p, V v) { *p = v; }
   static void gather_differences(const double* rec, const int* i, const int* j, V& dx, V& dy,
@@ -110,15 +111,23 @@ int forces_in_groups(const int* pi, const int* pj, int q, int q0, int q1, int li
   const V box = L::set(law.box), half = L::set(law.box / 2), cutoff2 = L::set(law.cutoff2),
           strength = L::set(law.strength);
   for (; q + L::kWidth <= q1; q += L::kWidth) {
-    V dx, dy, dz;
-    L::gather_differences(p, pi + q, pj + q, dx, dy, dz);
-    dx = minimum_image<L>(dx, box, half);
-    dy = minimum_image<L>(dy, box, half);
-    dz = minimum_image<L>(dz, box, half);
-    const V r2 = norm2<L>(dx, dy, dz);
-    const V f = repulsion_over_r3<L>(r2, L::lt(r2, cutoff2), strength);
     double* gq = record(g, q - q0);
-    L::store_records(L::mul(f, dx), L::mul(f, dy), L::mul(f, dz), gq);
+    if constexpr (L::kRecordForces) {
+      V d[4];
+      L::difference_records(p, pi + q, pj + q, d);
+      for (V& r : d) r = minimum_image<L>(r, box, half);  // w = 0 stays 0
+      const V r2 = L::record_norms(d);
+      L::store_scaled_records(d, repulsion_over_r3<L>(r2, L::lt(r2, cutoff2), strength), gq);
+    } else {
+      V dx, dy, dz;
+      L::gather_differences(p, pi + q, pj + q, dx, dy, dz);
+      dx = minimum_image<L>(dx, box, half);
+      dy = minimum_image<L>(dy, box, half);
+      dz = minimum_image<L>(dz, box, half);
+      const V r2 = norm2<L>(dx, dy, dz);
+      const V f = repulsion_over_r3<L>(r2, L::lt(r2, cutoff2), strength);
+      L::store_records(L::mul(f, dx), L::mul(f, dy), L::mul(f, dz), gq);
+    }
     if constexpr (react)
       for (int l = 0; l < L::kWidth; ++l) {
         const int j = pj[q + l];

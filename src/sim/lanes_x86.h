@@ -9,6 +9,11 @@
 //   store_records       kWidth lanes of x, y, z -> kWidth records
 //   load_records        kWidth records -> lanes of x, y, z
 //   Rec, rec_*          one record (one agent's sum)
+// and the pair forces computed on the records themselves (kRecordForces), which saves the
+// transposes back: difference_records (the records rec[i[l]] - rec[j[l]], kWidth / 4
+// vectors of four records' worth), record_norms (their |r|^2 in lanes, each lane the sum
+// (x^2 + y^2) + z^2 of norm2) and store_scaled_records (each record times its lane's
+// factor, w kept 0, stored in pair order);
 // and the neighbour list's candidates: mask_bits, greater_bits, compress_ids, copy_*.
 
 #include <immintrin.h>
@@ -66,6 +71,31 @@ struct BasicAvx2Lanes {
     const __m256d r[4] = {_mm256_loadu_pd(in), _mm256_loadu_pd(in + 4), _mm256_loadu_pd(in + 8),
                           _mm256_loadu_pd(in + 12)};
     to_lanes(r, x, y, z);
+  }
+  // Pair l's record in d[l]; lane l of the norms is pair l's.
+  static constexpr bool kRecordForces = true;
+  static void difference_records(const double* rec, const int* i, const int* j, V d[4]) {
+    for (int l = 0; l < 4; ++l)
+      d[l] = _mm256_sub_pd(_mm256_loadu_pd(rec + 4 * static_cast<std::ptrdiff_t>(i[l])),
+                           _mm256_loadu_pd(rec + 4 * static_cast<std::ptrdiff_t>(j[l])));
+  }
+  static V record_norms(const V d[4]) {
+    // (x^2 + y^2, z^2 + 0) of two records side by side; w = 0 makes z^2 + w^2 = z^2 exactly.
+    const __m256d q0 = _mm256_mul_pd(d[0], d[0]), q1 = _mm256_mul_pd(d[1], d[1]);
+    const __m256d q2 = _mm256_mul_pd(d[2], d[2]), q3 = _mm256_mul_pd(d[3], d[3]);
+    const __m256d s01 = _mm256_add_pd(_mm256_unpacklo_pd(q0, q1), _mm256_unpackhi_pd(q0, q1));
+    const __m256d s23 = _mm256_add_pd(_mm256_unpacklo_pd(q2, q3), _mm256_unpackhi_pd(q2, q3));
+    return _mm256_add_pd(_mm256_permute2f128_pd(s01, s23, 0x20),
+                         _mm256_permute2f128_pd(s01, s23, 0x31));
+  }
+  static void store_scaled_records(const V d[4], V f, double* out) {
+    const __m256d zero = _mm256_setzero_pd();
+    const __m256d f0 = _mm256_permute4x64_pd(f, 0x00), f1 = _mm256_permute4x64_pd(f, 0x55);
+    const __m256d f2 = _mm256_permute4x64_pd(f, 0xaa), f3 = _mm256_permute4x64_pd(f, 0xff);
+    _mm256_storeu_pd(out, _mm256_blend_pd(_mm256_mul_pd(d[0], f0), zero, 0x8));
+    _mm256_storeu_pd(out + 4, _mm256_blend_pd(_mm256_mul_pd(d[1], f1), zero, 0x8));
+    _mm256_storeu_pd(out + 8, _mm256_blend_pd(_mm256_mul_pd(d[2], f2), zero, 0x8));
+    _mm256_storeu_pd(out + 12, _mm256_blend_pd(_mm256_mul_pd(d[3], f3), zero, 0x8));
   }
   static Rec rec_load(const double* p) { return _mm256_loadu_pd(p); }
   static void rec_store(double* p, Rec r) { _mm256_storeu_pd(p, r); }
@@ -176,6 +206,31 @@ struct BasicAvx512Lanes {
     for (int l = 0; l < 4; ++l)
       r[l] = pair(_mm256_loadu_pd(in + 4 * l), _mm256_loadu_pd(in + 4 * (l + 4)));
     to_lanes(r, x, y, z);
+  }
+  // Pairs 2m and 2m + 1 side by side in d[m]; their norms in lanes m and m + 4.
+  static constexpr bool kRecordForces = true;
+  static void difference_records(const double* rec, const int* i, const int* j, V d[4]) {
+    auto at = [rec](int k) { return _mm256_loadu_pd(rec + 4 * static_cast<std::ptrdiff_t>(k)); };
+    for (int m = 0; m < 4; ++m)
+      d[m] = pair(_mm256_sub_pd(at(i[2 * m]), at(j[2 * m])),
+                  _mm256_sub_pd(at(i[2 * m + 1]), at(j[2 * m + 1])));
+  }
+  static V record_norms(const V d[4]) {
+    // (x^2 + y^2, z^2 + 0) of pairs (0, 2 | 1, 3) and (4, 6 | 5, 7); w = 0 makes z^2 + w^2 =
+    // z^2 exactly.
+    const __m512d q0 = _mm512_mul_pd(d[0], d[0]), q1 = _mm512_mul_pd(d[1], d[1]);
+    const __m512d q2 = _mm512_mul_pd(d[2], d[2]), q3 = _mm512_mul_pd(d[3], d[3]);
+    const __m512d s01 = _mm512_add_pd(_mm512_unpacklo_pd(q0, q1), _mm512_unpackhi_pd(q0, q1));
+    const __m512d s23 = _mm512_add_pd(_mm512_unpacklo_pd(q2, q3), _mm512_unpackhi_pd(q2, q3));
+    return _mm512_add_pd(_mm512_permutex2var_pd(s01, lo(), s23),
+                         _mm512_permutex2var_pd(s01, hi(), s23));
+  }
+  static void store_scaled_records(const V d[4], V f, double* out) {
+    for (int m = 0; m < 4; ++m) {
+      const __m512i lanes = _mm512_setr_epi64(m, m, m, m, m + 4, m + 4, m + 4, m + 4);
+      _mm512_storeu_pd(out + 8 * m,
+                       _mm512_maskz_mul_pd(0x77, d[m], _mm512_permutexvar_pd(lanes, f)));
+    }
   }
   static Rec rec_load(const double* p) { return _mm256_loadu_pd(p); }
   static void rec_store(double* p, Rec r) { _mm256_storeu_pd(p, r); }
