@@ -94,7 +94,7 @@ StructureSample structure_of(const Vec3Array& p, const Vec3Array& v, double box,
   // The gyration tensor about the periodic centroid (each axis's circular mean).
   Eigen::Vector3d centre;
   for (int a = 0; a < 3; ++a) {
-    const std::vector<double>& x = a == 0 ? p.x : a == 1 ? p.y : p.z;
+    const AlignedDoubles& x = a == 0 ? p.x : a == 1 ? p.y : p.z;
     double c = 0, sn = 0;
     for (double xi : x) {
       c += std::cos(2 * kPi * xi / box);

@@ -53,8 +53,8 @@ double binder_cumulant(const std::vector<double>& e) {
 
 std::uint64_t state_fingerprint(const AgentState& state) {
   std::uint64_t h = 0xcbf29ce484222325ull;
-  for (const std::vector<double>* v : {&state.position.x, &state.position.y, &state.position.z,
-                                       &state.velocity.x, &state.velocity.y, &state.velocity.z})
+  for (const AlignedDoubles* v : {&state.position.x, &state.position.y, &state.position.z,
+                                  &state.velocity.x, &state.velocity.y, &state.velocity.z})
     for (double d : *v) {
       unsigned char bytes[sizeof d];
       std::memcpy(bytes, &d, sizeof d);

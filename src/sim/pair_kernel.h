@@ -27,7 +27,7 @@ inline Xyz xyz(Vec3Array& v) {
 
 /// N agents' three-vectors packed as (x, y, z, 0), 32 bytes each, plus `extra` spare slots.
 struct Packed3 {
-  std::vector<double> v;
+  AlignedDoubles v;
   double* data() { return v.data(); }
   const double* data() const { return v.data(); }
   void reserve_slots(int slots) {

@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <memory>
 #include <vector>
 
 namespace floc {
@@ -20,8 +21,8 @@ class ByteWriter {
     static_assert(std::is_trivially_copyable_v<T>);
     out_.append(reinterpret_cast<const char*>(&v), sizeof v);
   }
-  template <class T>
-  void put_vector(const std::vector<T>& v) {
+  template <class T, class A>
+  void put_vector(const std::vector<T, A>& v) {
     put<std::uint64_t>(v.size());
     if (!v.empty()) out_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
   }
@@ -49,11 +50,11 @@ class ByteReader {
     p_ += sizeof v;
     return v;
   }
-  template <class T>
-  std::vector<T> get_vector() {
+  template <class T, class A = std::allocator<T>>
+  std::vector<T, A> get_vector() {
     const auto n = get<std::uint64_t>();
     if (n > static_cast<std::uint64_t>(end_ - p_) / sizeof(T)) fail();
-    std::vector<T> v(static_cast<std::size_t>(n));
+    std::vector<T, A> v(static_cast<std::size_t>(n));
     if (n) std::memcpy(v.data(), p_, static_cast<std::size_t>(n) * sizeof(T));
     p_ += n * sizeof(T);
     return v;

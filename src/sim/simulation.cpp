@@ -252,9 +252,9 @@ void put_vec3(ByteWriter& w, const Vec3Array& v) {
 
 Vec3Array get_vec3(ByteReader& r, std::size_t n) {
   Vec3Array v;
-  v.x = r.get_vector<double>();
-  v.y = r.get_vector<double>();
-  v.z = r.get_vector<double>();
+  v.x = r.get_vector<double, CacheLineAllocator<double>>();
+  v.y = r.get_vector<double, CacheLineAllocator<double>>();
+  v.z = r.get_vector<double, CacheLineAllocator<double>>();
   if (v.x.size() != n || v.y.size() != n || v.z.size() != n)
     throw std::invalid_argument("checkpoint holds another number of agents than the scene");
   return v;
@@ -340,9 +340,9 @@ void Simulation::restore_state(const std::string& bytes) {
   id_ = r.get_vector<int>();
   if (!id_.empty() && id_.size() != n) throw std::invalid_argument("checkpoint is damaged");
   Vec3Array list_position;
-  list_position.x = r.get_vector<double>();
-  list_position.y = r.get_vector<double>();
-  list_position.z = r.get_vector<double>();
+  list_position.x = r.get_vector<double, CacheLineAllocator<double>>();
+  list_position.y = r.get_vector<double, CacheLineAllocator<double>>();
+  list_position.z = r.get_vector<double, CacheLineAllocator<double>>();
   if (!list_position.x.empty() && list_position.x.size() != n)
     throw std::invalid_argument("checkpoint is damaged");
   for (DelayHistory* h : {&history_start_, &history_mid_}) {

@@ -2,6 +2,8 @@
 // Per-agent arrays, stored as structure of arrays so the force loops vectorise.
 
 #include <cmath>
+#include <cstddef>
+#include <new>
 #include <utility>
 #include <vector>
 
@@ -9,9 +11,31 @@
 
 namespace floc {
 
+/// Allocates on 64-byte boundaries, so that vector loops over the arrays never load across
+/// two cache lines (malloc aligns to 16 bytes: every other 32-byte record, and most 64-byte
+/// vectors, would straddle two).
+template <class T>
+struct CacheLineAllocator {
+  using value_type = T;
+  CacheLineAllocator() = default;
+  template <class U>
+  CacheLineAllocator(const CacheLineAllocator<U>&) {}
+  T* allocate(std::size_t n) {
+    return static_cast<T*>(::operator new (n * sizeof(T), std::align_val_t{64}));
+  }
+  void deallocate(T* p, std::size_t) { ::operator delete (p, std::align_val_t{64}); }
+  template <class U>
+  bool operator==(const CacheLineAllocator<U>&) const {
+    return true;
+  }
+};
+
+/// An array of doubles on cache-line boundaries.
+using AlignedDoubles = std::vector<double, CacheLineAllocator<double>>;
+
 /// N three-vectors as three arrays (x, y, z each of length N).
 struct Vec3Array {
-  std::vector<double> x, y, z;
+  AlignedDoubles x, y, z;
 
   void resize(int n) {
     x.assign(static_cast<std::size_t>(n), 0.0);

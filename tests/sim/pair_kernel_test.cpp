@@ -116,7 +116,7 @@ void random_agents(int n, double box, std::mt19937& rng, Vec3Array& p, Vec3Array
   }
 }
 
-bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+bool same_bits(const AlignedDoubles& a, const AlignedDoubles& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 
