@@ -9,11 +9,11 @@
 //   store_records       kWidth lanes of x, y, z -> kWidth records
 //   load_records        kWidth records -> lanes of x, y, z
 //   Rec, rec_*          one record (one agent's sum)
-// and the pair forces computed on the records themselves (kRecordForces), which saves the
-// transposes back: difference_records (the records rec[i[l]] - rec[j[l]], kWidth / 4
-// vectors of four records' worth), record_norms (their |r|^2 in lanes, each lane the sum
-// (x^2 + y^2) + z^2 of norm2) and store_scaled_records (each record times its lane's
-// factor, w kept 0, stored in pair order);
+// and, with AVX-512, the pair forces computed on the records themselves (kRecordForces),
+// which saves the transposes back: difference_records (eight pairs' rec[i] - rec[j], two
+// records to a vector), record_norms (their |r|^2 in lanes, each lane norm2's
+// (x^2 + y^2) + z^2) and store_scaled_records (each record times its lane's factor, w kept
+// 0, stored in pair order);
 // and the neighbour list's candidates: mask_bits, greater_bits, compress_ids, copy_*.
 
 #include <immintrin.h>
@@ -72,31 +72,8 @@ struct BasicAvx2Lanes {
                           _mm256_loadu_pd(in + 12)};
     to_lanes(r, x, y, z);
   }
-  // Pair l's record in d[l]; lane l of the norms is pair l's.
-  static constexpr bool kRecordForces = true;
-  static void difference_records(const double* rec, const int* i, const int* j, V d[4]) {
-    for (int l = 0; l < 4; ++l)
-      d[l] = _mm256_sub_pd(_mm256_loadu_pd(rec + 4 * static_cast<std::ptrdiff_t>(i[l])),
-                           _mm256_loadu_pd(rec + 4 * static_cast<std::ptrdiff_t>(j[l])));
-  }
-  static V record_norms(const V d[4]) {
-    // (x^2 + y^2, z^2 + 0) of two records side by side; w = 0 makes z^2 + w^2 = z^2 exactly.
-    const __m256d q0 = _mm256_mul_pd(d[0], d[0]), q1 = _mm256_mul_pd(d[1], d[1]);
-    const __m256d q2 = _mm256_mul_pd(d[2], d[2]), q3 = _mm256_mul_pd(d[3], d[3]);
-    const __m256d s01 = _mm256_add_pd(_mm256_unpacklo_pd(q0, q1), _mm256_unpackhi_pd(q0, q1));
-    const __m256d s23 = _mm256_add_pd(_mm256_unpacklo_pd(q2, q3), _mm256_unpackhi_pd(q2, q3));
-    return _mm256_add_pd(_mm256_permute2f128_pd(s01, s23, 0x20),
-                         _mm256_permute2f128_pd(s01, s23, 0x31));
-  }
-  static void store_scaled_records(const V d[4], V f, double* out) {
-    const __m256d zero = _mm256_setzero_pd();
-    const __m256d f0 = _mm256_permute4x64_pd(f, 0x00), f1 = _mm256_permute4x64_pd(f, 0x55);
-    const __m256d f2 = _mm256_permute4x64_pd(f, 0xaa), f3 = _mm256_permute4x64_pd(f, 0xff);
-    _mm256_storeu_pd(out, _mm256_blend_pd(_mm256_mul_pd(d[0], f0), zero, 0x8));
-    _mm256_storeu_pd(out + 4, _mm256_blend_pd(_mm256_mul_pd(d[1], f1), zero, 0x8));
-    _mm256_storeu_pd(out + 8, _mm256_blend_pd(_mm256_mul_pd(d[2], f2), zero, 0x8));
-    _mm256_storeu_pd(out + 12, _mm256_blend_pd(_mm256_mul_pd(d[3], f3), zero, 0x8));
-  }
+  // The x, y, z lanes and back measured faster here than forces on the records (0.96x).
+  static constexpr bool kRecordForces = false;
   static Rec rec_load(const double* p) { return _mm256_loadu_pd(p); }
   static void rec_store(double* p, Rec r) { _mm256_storeu_pd(p, r); }
   static Rec rec_add(Rec a, Rec b) { return _mm256_add_pd(a, b); }
