@@ -82,8 +82,44 @@ void print_figure(const fs::path& base) {
   for (const char* ext : {".png", ".svg", ".pdf"}) std::cout << base.string() << ext << "\n";
 }
 
+// The first and last seed of a spec's "seeds = K" (1 .. K) or "seeds = A .. B" line, and the
+// spec without that line; false if it has none.
+bool split_seeds(const std::string& spec, std::uint64_t& first, std::uint64_t& last,
+                 std::string& rest) {
+  std::istringstream in(spec);
+  std::string line;
+  bool found = false;
+  rest.clear();
+  while (std::getline(in, line)) {
+    unsigned long long a = 0, b = 0;
+    char tail = 0;
+    if (!found && std::sscanf(line.c_str(), "seeds = %llu .. %llu%c", &a, &b, &tail) == 2) {
+      first = a;
+      last = b;
+      found = true;
+    } else if (!found && std::sscanf(line.c_str(), "seeds = %llu%c", &a, &tail) == 1) {
+      first = 1;
+      last = a;
+      found = true;
+    } else {
+      rest += line + "\n";
+    }
+  }
+  return found;
+}
+
+// True if `wanted` is `stored` with more seeds: the same experiment, its seeds starting at the
+// same seed and reaching further (the runs there are runs of the larger experiment).
+bool more_seeds_of(const std::string& stored, const std::string& wanted) {
+  std::uint64_t a0 = 0, b0 = 0, a1 = 0, b1 = 0;
+  std::string rest0, rest1;
+  return split_seeds(stored, a0, b0, rest0) && split_seeds(wanted, a1, b1, rest1) &&
+         rest0 == rest1 && a0 == a1 && b1 > b0;
+}
+
 // The experiment's directory (default out/<scene name>-<kind>), claimed by its spec: the
-// same command goes on in it, another experiment is refused.
+// same command goes on in it, and so does the same experiment with more seeds (the spec then
+// grows); another experiment is refused.
 fs::path claim_experiment_dir(const std::string& out_dir, const Scene& scene,
                               const std::string& kind, const std::string& spec) {
   const fs::path dir =
@@ -103,7 +139,12 @@ fs::path claim_experiment_dir(const std::string& out_dir, const Scene& scene,
     if (linked != 0 && err != EEXIST)
       throw OutputError(spec_file.string() + ": cannot write: " + std::strerror(err));
   }
-  if (read_text(spec_file) != spec)
+  const std::string stored = read_text(spec_file);
+  if (stored != spec && more_seeds_of(stored, spec)) {
+    write_file_atomic(spec_file.string(), spec);
+    return dir;
+  }
+  if (stored != spec)
     throw OutputError(dir.string() + " holds another " + kind + " experiment (" +
                       spec_file.string() + "); use another -o DIR");
   return dir;

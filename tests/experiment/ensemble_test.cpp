@@ -91,6 +91,31 @@ TEST(EnsembleCommand, EachRunIsTheRunAloneAndJobsDoNotMatter) {
   EXPECT_NE(other.out.find("holds another ensemble"), std::string::npos) << other.out;
 }
 
+TEST(EnsembleCommand, MoreSeedsGoOnFromTheRunsThere) {
+  // Seeds 3 and 4 first, then 3 .. 6 in the same directory: the two runs there are kept and
+  // the files are those of running 3 .. 6 at once.
+  const auto grown = test::scratch("ensemble-grown"), whole = test::scratch("ensemble-whole4");
+  const std::string base = "experiment ensemble " + test::scene_path("paper-n200.toml") +
+                           " --first-seed 3 --set run.duration=30 -q --set model.noise=10";
+  ASSERT_EQ(test::floc(base + " --seeds 2 -o " + grown.string()).code, 0);
+  const std::string kept = test::read_text(grown / "runs" / "seed-3" / "run.json");
+  const auto more = test::floc(base + " --seeds 4 -o " + grown.string());
+  ASSERT_EQ(more.code, 0) << more.out;
+  // Its wall time is in run.json: the same text is the same run, not a second one.
+  EXPECT_EQ(test::read_text(grown / "runs" / "seed-3" / "run.json"), kept);
+  ASSERT_EQ(test::floc(base + " --seeds 4 -o " + whole.string()).code, 0);
+  EXPECT_TRUE(files_of(grown) == files_of(whole));
+  EXPECT_EQ(test::read_text(grown / "ensemble.spec"), test::read_text(whole / "ensemble.spec"));
+  // Fewer seeds, or seeds from elsewhere, are another experiment.
+  for (const char* seeds : {" --seeds 3 --first-seed 3", " --seeds 4 --first-seed 4"}) {
+    const auto r = test::floc("experiment ensemble " + test::scene_path("paper-n200.toml") +
+                              " --set run.duration=30 -q --set model.noise=10" + seeds + " -o " +
+                              grown.string());
+    EXPECT_EQ(r.code, 2) << seeds;
+    EXPECT_NE(r.out.find("holds another ensemble"), std::string::npos) << r.out;
+  }
+}
+
 TEST(EnsembleCommand, SeveralSizesAtTheSceneDensity) {
   const auto dir = test::scratch("ensemble-sizes");
   const auto r = test::floc("experiment ensemble " + test::scene_path("paper-n200.toml") +
