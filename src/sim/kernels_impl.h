@@ -101,9 +101,10 @@ void unpack_range(const double* in, int a0, int a1, double* x, double* y, double
 }
 
 // Pairs [q, q1) in groups of L::kWidth, as far as whole groups go; returns where it stopped.
-// Each group: the pairs' differences in lanes, minimum image, |r|^2, the law, the forces
-// stored as records; then, with `react`, each reaction subtracted from its partner, one pair
-// after another.
+// Each group: the pairs' differences (as records where the lanes have kRecordForces, else
+// in x, y, z lanes), minimum image, |r|^2, the law, the forces stored as records; then, with
+// `react`, each reaction subtracted from its partner, one pair after another. Both forms do
+// each pair's IEEE operations of norm2 and repulsion_over_r3, so they give the same bits.
 template <class L, bool react>
 int forces_in_groups(const int* pi, const int* pj, int q, int q0, int q1, int limit, int sink,
                      const PairLaw& law, const double* p, double* g, double* s) {
