@@ -6,10 +6,10 @@
 
 #include <cstdint>
 #include <cstring>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
-#include <memory>
 #include <vector>
 
 namespace floc {

@@ -250,11 +250,15 @@ void put_vec3(ByteWriter& w, const Vec3Array& v) {
   w.put_vector(v.z);
 }
 
+AlignedDoubles get_doubles(ByteReader& r) {
+  return r.get_vector<double, AlignedDoubles::allocator_type>();
+}
+
 Vec3Array get_vec3(ByteReader& r, std::size_t n) {
   Vec3Array v;
-  v.x = r.get_vector<double, CacheLineAllocator<double>>();
-  v.y = r.get_vector<double, CacheLineAllocator<double>>();
-  v.z = r.get_vector<double, CacheLineAllocator<double>>();
+  v.x = get_doubles(r);
+  v.y = get_doubles(r);
+  v.z = get_doubles(r);
   if (v.x.size() != n || v.y.size() != n || v.z.size() != n)
     throw std::invalid_argument("checkpoint holds another number of agents than the scene");
   return v;
@@ -340,9 +344,9 @@ void Simulation::restore_state(const std::string& bytes) {
   id_ = r.get_vector<int>();
   if (!id_.empty() && id_.size() != n) throw std::invalid_argument("checkpoint is damaged");
   Vec3Array list_position;
-  list_position.x = r.get_vector<double, CacheLineAllocator<double>>();
-  list_position.y = r.get_vector<double, CacheLineAllocator<double>>();
-  list_position.z = r.get_vector<double, CacheLineAllocator<double>>();
+  list_position.x = get_doubles(r);
+  list_position.y = get_doubles(r);
+  list_position.z = get_doubles(r);
   if (!list_position.x.empty() && list_position.x.size() != n)
     throw std::invalid_argument("checkpoint is damaged");
   for (DelayHistory* h : {&history_start_, &history_mid_}) {
