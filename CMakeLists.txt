@@ -148,12 +148,6 @@ add_library(floc_io STATIC ${FLOC_IO_SOURCES})
 target_include_directories(floc_io PUBLIC src PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(floc_io PUBLIC floc_sim floc_flags PRIVATE ${HDF5_C_LIBRARIES})
 
-# --- floc_serve: the live session (simulation + renderer on a thread), its HTTP/JSON API
-# and the Beast server. The API knows no sockets (tests and the fuzz target call it).
-file(GLOB FLOC_SERVE_SOURCES CONFIGURE_DEPENDS src/serve/*.cpp)
-add_library(floc_serve STATIC ${FLOC_SERVE_SOURCES})
-target_link_libraries(floc_serve PUBLIC floc_scene floc_sim floc_render floc_record Threads::Threads
-                      PRIVATE nlohmann_json::nlohmann_json Boost::headers PkgConfig::TURBOJPEG)
 
 # --- floc_analysis: observables beyond E (order tensor, gyration tensor, g(r), bond order),
 # with Eigen; reads states, never changes them.
@@ -161,6 +155,26 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 file(GLOB FLOC_ANALYSIS_SOURCES CONFIGURE_DEPENDS src/analysis/*.cpp)
 add_library(floc_analysis STATIC ${FLOC_ANALYSIS_SOURCES})
 target_link_libraries(floc_analysis PUBLIC floc_sim floc_flags PRIVATE Eigen3::Eigen)
+
+# --- floc_pipeline: sources of states (a live Simulation, a trajectory file), the sinks that
+# observe them (logs, trajectory writers, the frame maker, the recorder), the job that runs one
+# into the others, run.json and progress. Below every command: app/ and serve/ use it, it knows
+# neither.
+file(GLOB FLOC_PIPELINE_SOURCES CONFIGURE_DEPENDS src/pipeline/*.cpp)
+add_library(floc_pipeline STATIC ${FLOC_PIPELINE_SOURCES})
+target_link_libraries(floc_pipeline PUBLIC floc_scene floc_sim floc_io floc_render floc_record
+                      floc_analysis Threads::Threads OpenMP::OpenMP_CXX
+                      PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(floc_pipeline PRIVATE FLOC_VERSION="${PROJECT_VERSION}"
+                           FLOC_GIT_REVISION="${FLOC_GIT_REVISION}")
+
+# --- floc_serve: the live session (simulation + renderer on a thread), its HTTP/JSON API
+# and the Beast server. The API knows no sockets (tests and the fuzz target call it).
+file(GLOB FLOC_SERVE_SOURCES CONFIGURE_DEPENDS src/serve/*.cpp)
+add_library(floc_serve STATIC ${FLOC_SERVE_SOURCES})
+target_link_libraries(floc_serve PUBLIC floc_pipeline floc_scene floc_sim floc_render floc_record
+                      Threads::Threads
+                      PRIVATE nlohmann_json::nlohmann_json Boost::headers PkgConfig::TURBOJPEG)
 
 # --- floc_experiment: the paper's experiments: ensemble statistics, the encounter, the
 # figures.
@@ -176,7 +190,7 @@ if(FLOC_MPI)
   find_package(MPI COMPONENTS C QUIET)
 endif()
 
-# --- the floc command.
+# --- the floc command: the command line and each command's configuration (app/).
 file(GLOB FLOC_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cpp)
 list(FILTER FLOC_APP_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
 add_library(floc_app STATIC ${FLOC_APP_SOURCES})
@@ -188,11 +202,9 @@ if(MPI_C_FOUND)
                               "FLOC_HAVE_MPI;OMPI_SKIP_MPICXX=1;MPICH_SKIP_MPICXX=1")
   message(STATUS "floc: with MPI (${MPI_C_LIBRARY_VERSION_STRING})")
 endif()
-target_link_libraries(floc_app PUBLIC floc_scene floc_sim floc_io floc_render floc_record floc_serve floc_experiment floc_analysis CLI11::CLI11
+target_link_libraries(floc_app PUBLIC floc_pipeline floc_scene floc_sim floc_io floc_render floc_record floc_serve floc_experiment floc_analysis CLI11::CLI11
                       Threads::Threads OpenMP::OpenMP_CXX)
 target_compile_definitions(floc_app PRIVATE FLOC_SCENE_DIR="${CMAKE_SOURCE_DIR}/scenes")
-target_compile_definitions(floc_app PRIVATE FLOC_VERSION="${PROJECT_VERSION}"
-                           FLOC_GIT_REVISION="${FLOC_GIT_REVISION}")
 add_executable(floc src/app/main.cpp)
 target_link_libraries(floc PRIVATE floc_app)
 

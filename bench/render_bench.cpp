@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "app/frame_sink.h"
-#include "app/live_source.h"
+#include "pipeline/frame_sink.h"
+#include "pipeline/live_source.h"
 #include "record/mp4_encoder.h"
 #include "render/egl_context.h"
 #include "render/renderer.h"
@@ -54,8 +54,9 @@ int main(int argc, char** argv) {
     std::vector<floc::FrameData> frames;
     void consume(floc::FrameData&& f) override { frames.push_back(std::move(f)); }
   } collect;
-  floc::LiveSource source(sim, scene, true);
-  floc::FrameSink frame_sink(scene, collect);
+  const floc::SceneTimeline timeline(scene, scene.sim.integrator.dt);
+  floc::LiveSource source(sim, scene, timeline, true);
+  floc::FrameSink frame_sink(scene, timeline, collect);
   std::vector<floc::Sink*> sinks{&frame_sink};
 
   auto t0 = std::chrono::steady_clock::now();

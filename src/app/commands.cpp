@@ -7,16 +7,17 @@
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
-#include "app/file_source.h"
-#include "app/job.h"
-#include "app/live_source.h"
-#include "app/output.h"
-#include "app/recorder.h"
-#include "app/signals.h"
 #include "app/start_state.h"
-#include "app/trajectory_sink.h"
 #include "io/checkpoint.h"
+#include "pipeline/file_source.h"
+#include "pipeline/job.h"
+#include "pipeline/live_source.h"
+#include "pipeline/output.h"
+#include "pipeline/recorder.h"
+#include "pipeline/signals.h"
+#include "pipeline/trajectory_sink.h"
 #include "record/mp4_encoder.h"
 #include "sim/serialize.h"
 
@@ -77,7 +78,8 @@ int run_job_of(const Scene& scene, const JobOptions& options, const std::string&
   install_stop_handlers();
   Simulation sim(start_config(scene));
   if (!scene.start_from.path.empty() && !resume) sim.set_state(load_start_state(scene));
-  LiveSource source(sim, scene, options.quiet);
+  const SceneTimeline timeline(scene, scene.sim.integrator.dt);
+  LiveSource source(sim, scene, timeline, options.quiet);
   std::vector<std::unique_ptr<Sink>> sinks;
   add_common_sinks(scene, dir, source.info(), sinks, resume);
   JobCheckpoints checkpoints;
@@ -164,10 +166,10 @@ int render_job_of(Scene scene, const RenderOptions& options, const CheckpointSec
   check_fits_in_memory(scene, true);
   std::unique_ptr<Simulation> sim;
   std::unique_ptr<Source> source;
+  std::optional<SceneTimeline> timeline;
   if (options.from.empty()) {
     sim = std::make_unique<Simulation>(start_config(scene));
     if (!scene.start_from.path.empty() && !resume) sim->set_state(load_start_state(scene));
-    source = std::make_unique<LiveSource>(*sim, scene, job.quiet);
   } else {
     check_film_only(scene);
     auto file = std::make_unique<FileSource>(options.from, options.from_dt);
@@ -187,14 +189,17 @@ int render_job_of(Scene scene, const RenderOptions& options, const CheckpointSec
     source = std::move(file);
   }
   if (scene.render.overlay.plot_t_max <= 0) scene.render.overlay.plot_t_max = scene.run.duration;
-  auto recorder = std::make_unique<Recorder>(scene, options.egl_device, job.quiet);
+  // The scene is final: its events resolved once, for the source and the sinks.
+  timeline.emplace(scene, scene.sim.integrator.dt);
+  if (sim) source = std::make_unique<LiveSource>(*sim, scene, *timeline, job.quiet);
+  auto recorder = std::make_unique<Recorder>(scene, *timeline, options.egl_device, job.quiet);
   if (!job.quiet) std::cerr << "floc render: " << recorder->gl_description() << "\n";
   const std::string dir = resume ? job.out_dir : output_dir(scene, job);
   if (!resume) prepare_output_dir(dir, job.force);
   recorder->open(dir, saved_position(resume, dir, "recorder", "movie"));
   std::vector<std::unique_ptr<Sink>> sinks;
   add_common_sinks(scene, dir, source->info(), sinks, resume);
-  sinks.push_back(std::make_unique<FrameSink>(scene, *recorder));
+  sinks.push_back(std::make_unique<FrameSink>(scene, *timeline, *recorder));
   sinks.push_back(std::move(recorder));  // after the frame sink: finished after its last frame
   JobCheckpoints checkpoints;
   if (options.from.empty() && (scene.run.checkpoint_minutes > 0 || resume)) {
@@ -221,13 +226,13 @@ int snapshot_command(const Scene& scene_in, const SnapshotOptions& o) {
   check_fits_in_memory(scene, true);
   std::unique_ptr<Simulation> sim;
   std::unique_ptr<Source> source;
+  std::optional<SceneTimeline> timeline;
   if (options.from.empty()) {
     // The plot's time axis as in the scene's movie; the run only as long as the frame needs.
     if (scene.render.overlay.plot_t_max <= 0) scene.render.overlay.plot_t_max = scene.run.duration;
     scene.run.duration = o.at;
     sim = std::make_unique<Simulation>(start_config(scene));
     if (!scene.start_from.path.empty()) sim->set_state(load_start_state(scene));
-    source = std::make_unique<LiveSource>(*sim, scene, options.job.quiet);
   } else {
     check_film_only(scene);
     auto file = std::make_unique<FileSource>(options.from, options.from_dt);
@@ -247,7 +252,9 @@ int snapshot_command(const Scene& scene_in, const SnapshotOptions& o) {
   scene.output.movie.clear();
   scene.output.png = scene.output.still = false;
   scene.output.trajectory.clear();
-  Recorder recorder(scene, options.egl_device, true);
+  timeline.emplace(scene, scene.sim.integrator.dt);
+  if (sim) source = std::make_unique<LiveSource>(*sim, scene, *timeline, options.job.quiet);
+  Recorder recorder(scene, *timeline, options.egl_device, true);
   const std::filesystem::path parent = std::filesystem::path(o.out).parent_path();
   std::error_code ec;
   if (!parent.empty()) std::filesystem::create_directories(parent, ec);
@@ -255,7 +262,7 @@ int snapshot_command(const Scene& scene_in, const SnapshotOptions& o) {
   if (access(parent.empty() ? "." : parent.c_str(), W_OK) != 0)
     throw OutputError("cannot write " + o.out + ": " + std::strerror(errno));
   recorder.open_snapshot(o.out);
-  FrameSink frames(scene, recorder);
+  FrameSink frames(scene, *timeline, recorder);
   std::vector<Sink*> sinks{&frames, &recorder};
   for (Sink* s : sinks) s->start(source->info());
   const JobEnd end = source->run(

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "app/pipeline.h"
+#include "pipeline/pipeline.h"
 #include "scene/scene.h"
 
 namespace floc {

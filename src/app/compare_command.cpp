@@ -7,7 +7,7 @@
 #include <iostream>
 #include <set>
 
-#include "app/output.h"
+#include "pipeline/output.h"
 #include "record/image_compare.h"
 #include "record/png_writer.h"
 

@@ -21,8 +21,8 @@
 #include <sstream>
 #include <thread>
 
-#include "app/output.h"
-#include "app/signals.h"
+#include "pipeline/output.h"
+#include "pipeline/signals.h"
 #include "experiment/encounter.h"
 #include "experiment/ensemble.h"
 #include "experiment/figures.h"

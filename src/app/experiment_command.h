@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "app/cluster.h"
-#include "app/pipeline.h"
+#include "pipeline/pipeline.h"
 
 namespace floc {
 

@@ -6,8 +6,8 @@
 #include <iostream>
 #include <thread>
 
-#include "app/output.h"
-#include "app/signals.h"
+#include "pipeline/output.h"
+#include "pipeline/signals.h"
 #include "record/mp4_encoder.h"
 #include "render/data_dir.h"
 #include "serve/api.h"

@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "app/pipeline.h"
+#include "pipeline/pipeline.h"
 #include "scene/scene.h"
 
 namespace floc {

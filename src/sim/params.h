@@ -19,7 +19,7 @@ enum class NoiseConvention {
 enum class Method { kMidpoint, kEuler };
 enum class StartState { kDisordered, kOrdered };
 
-/// Parameters of the equation of motion (MODEL.md, "Parameters and scene keys").
+/// Parameters of the equation of motion (docs/model.md, "Model keys").
 struct ModelParams {
   int agents = 200;            ///< N
   double box = 50;             ///< L, side of the periodic cube (m)

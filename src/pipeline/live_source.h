@@ -2,14 +2,16 @@
 // The live source: a Simulation, equilibrated (ordered starts) and then advanced straight
 // to each step some sink needs, up to run.duration.
 
-#include "app/pipeline.h"
+#include "pipeline/pipeline.h"
+#include "pipeline/scene_timeline.h"
 
 namespace floc {
 
 class LiveSource : public Source {
  public:
-  /// `sim` stays owned by the caller; `quiet` silences the equilibration progress line.
-  LiveSource(Simulation& sim, const Scene& scene, bool quiet);
+  /// `sim` and `timeline` (the scene's events) stay owned by the caller; `quiet` silences
+  /// the equilibration progress line.
+  LiveSource(Simulation& sim, const Scene& scene, const SceneTimeline& timeline, bool quiet);
 
   const SourceInfo& info() const override { return info_; }
   JobEnd run(std::vector<Sink*>& sinks, const std::function<bool()>& keep_going,
@@ -23,17 +25,11 @@ class LiveSource : public Source {
   std::string summary() const override;
 
  private:
-  // The scene's events: those due at the current step change the model (in order, each at
-  // most once), and the next one bounds how far a step run may go.
+  // The events due at the current step change the model (each once, in order); the next
+  // one bounds how far a step run may go.
   void apply_due_events();
-  std::int64_t next_event_step() const;
-  struct Event {
-    std::int64_t step;
-    SceneEvent event;
-  };
-  std::vector<Event> events_;
+  const SceneTimeline& timeline_;
   std::size_t events_applied_ = 0;
-  Scene now_;  // the scene with the events applied so far
   Simulation& sim_;
   const Scene& scene_;
   bool quiet_;

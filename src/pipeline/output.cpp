@@ -1,4 +1,4 @@
-#include "app/output.h"
+#include "pipeline/output.h"
 
 #include <unistd.h>
 

@@ -1,10 +1,10 @@
-#include "app/file_source.h"
+#include "pipeline/file_source.h"
 
 #include <cmath>
 #include <cstdio>
 
-#include "app/live_source.h"
-#include "app/run_info.h"
+#include "pipeline/live_source.h"
+#include "pipeline/run_info.h"
 
 namespace floc {
 

@@ -6,8 +6,8 @@
 
 #include <memory>
 
-#include "app/pipeline.h"
 #include "io/trajectory.h"
+#include "pipeline/pipeline.h"
 
 namespace floc {
 

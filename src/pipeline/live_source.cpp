@@ -1,12 +1,12 @@
-#include "app/live_source.h"
+#include "pipeline/live_source.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 
-#include "app/progress.h"
-#include "app/run_info.h"
+#include "pipeline/progress.h"
+#include "pipeline/run_info.h"
 #include "sim/serialize.h"
 
 namespace floc {
@@ -42,8 +42,9 @@ StepStatus equilibrate_with_progress(Simulation& sim, bool quiet, std::int64_t& 
 
 }  // namespace
 
-LiveSource::LiveSource(Simulation& sim, const Scene& scene, bool quiet)
-    : sim_(sim), scene_(scene), quiet_(quiet) {
+LiveSource::LiveSource(Simulation& sim, const Scene& scene, const SceneTimeline& timeline,
+                       bool quiet)
+    : timeline_(timeline), sim_(sim), scene_(scene), quiet_(quiet) {
   const double dt = scene.sim.integrator.dt;
   total_steps_ = static_cast<std::int64_t>(std::llround(scene.run.duration / dt));
   info_.live = true;
@@ -55,23 +56,13 @@ LiveSource::LiveSource(Simulation& sim, const Scene& scene, bool quiet)
   info_.end_time = scene.run.duration;
   info_.parameters = parameter_text(scene.sim);
   info_.description = "simulation";
-  for (const SceneEvent& e : scene.events) events_.push_back({event_step(e.time, dt), e});
-  now_ = scene;
-  now_.events.clear();
 }
 
 void LiveSource::apply_due_events() {
-  bool model_changed = false;
-  while (events_applied_ < events_.size() && events_[events_applied_].step <= sim_.step()) {
-    now_ = apply_changes(now_, events_[events_applied_].event.set, scene_.file);
-    model_changed = true;
-    ++events_applied_;
-  }
-  if (model_changed) sim_.set_model(now_.sim.model);
-}
-
-std::int64_t LiveSource::next_event_step() const {
-  return events_applied_ < events_.size() ? events_[events_applied_].step : kNoStep;
+  const std::size_t due = timeline_.applied_at_step(sim_.step());
+  if (due <= events_applied_) return;
+  events_applied_ = due;
+  sim_.set_model(timeline_.after(due).sim.model);
 }
 
 JobEnd LiveSource::run(std::vector<Sink*>& sinks, const std::function<bool()>& keep_going,
@@ -106,7 +97,7 @@ JobEnd LiveSource::run(std::vector<Sink*>& sinks, const std::function<bool()>& k
     std::int64_t want = total_steps_;
     for (Sink* s : sinks) want = std::min(want, s->next_step(from));
     while (sim_.step() < want) {
-      const std::int64_t to = std::min(want, next_event_step());
+      const std::int64_t to = std::min(want, timeline_.next_event_step(events_applied_));
       status_ = sim_.advance(std::min(kChunk, to - sim_.step()));
       apply_due_events();
       if (!status_.ok) return JobEnd::kNonFinite;
@@ -145,11 +136,10 @@ void LiveSource::restore(const std::string& saved) {
   const std::string state = r.get_string();
   // The model as it was when the state was saved: the events applied by then.
   const auto applied = r.done() ? 0 : r.get<std::uint64_t>();
-  if (applied > events_.size())
+  if (applied > timeline_.size())
     throw std::invalid_argument("checkpoint holds more events than the scene");
-  while (events_applied_ < applied)
-    now_ = apply_changes(now_, events_[events_applied_++].event.set, scene_.file);
-  if (applied) sim_.set_model(now_.sim.model);
+  events_applied_ = static_cast<std::size_t>(applied);
+  if (applied) sim_.set_model(timeline_.after(events_applied_).sim.model);
   sim_.restore_state(state);
   restored_ = true;
 }

@@ -14,8 +14,9 @@
 #include <memory>
 #include <string>
 
-#include "app/frame_sink.h"
-#include "app/pipeline.h"
+#include "pipeline/frame_sink.h"
+#include "pipeline/pipeline.h"
+#include "pipeline/scene_timeline.h"
 
 namespace floc {
 
@@ -23,7 +24,10 @@ class Recorder : public Sink, public FrameConsumer {
  public:
   /// Starts the render thread and waits until its EGL context and renderer exist; throws
   /// (the EGL or GL error) if they cannot be made. Nothing is written yet.
-  Recorder(const Scene& scene, const std::string& egl_device, bool quiet);
+  /// `timeline`: the scene's events (camera, overlay and render keys change at the first
+  /// frame at or after their time); it must outlive the recorder.
+  Recorder(const Scene& scene, const SceneTimeline& timeline, const std::string& egl_device,
+           bool quiet);
   ~Recorder() override;
 
   /// Opens the outputs in `dir` (the movie, frames/) and starts the encode stage. `resume`:

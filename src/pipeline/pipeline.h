@@ -1,5 +1,5 @@
 #pragma once
-// The pipeline: one source of flock states feeding any set of sinks (ARCHITECTURE.md,
+// The pipeline: one source of flock states feeding any set of sinks (docs/architecture.md,
 // "The pipeline"). A source is a live Simulation or a trajectory file; sinks are the
 // efficiency log, trajectory writers, the frame maker in front of the recorder, and so on.
 // Sinks only observe: nothing a sink does changes the states it is shown.
@@ -19,14 +19,12 @@
 #include <utility>
 #include <vector>
 
+#include "pipeline/step_schedule.h"
 #include "scene/scene.h"
 #include "sim/observables.h"
 #include "sim/simulation.h"
 
 namespace floc {
-
-/// Steps are int64; "never" is this.
-inline constexpr std::int64_t kNoStep = std::numeric_limits<std::int64_t>::max();
 
 /// One state of the flock as the sinks see it. Arrays are in agent order (agent i at i).
 struct Snapshot {

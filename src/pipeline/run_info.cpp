@@ -1,4 +1,4 @@
-#include "app/run_info.h"
+#include "pipeline/run_info.h"
 
 #include <cmath>
 

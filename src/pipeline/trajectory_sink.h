@@ -8,7 +8,7 @@
 #include <memory>
 #include <string>
 
-#include "app/pipeline.h"
+#include "pipeline/pipeline.h"
 
 namespace floc {
 

@@ -1,4 +1,4 @@
-#include "app/trajectory_sink.h"
+#include "pipeline/trajectory_sink.h"
 
 #include <algorithm>
 #include <atomic>
@@ -8,10 +8,10 @@
 #include <mutex>
 #include <thread>
 
-#include "app/bounded_queue.h"
-#include "app/frame_sink.h"
-#include "app/run_info.h"
 #include "io/trajectory.h"
+#include "pipeline/bounded_queue.h"
+#include "pipeline/frame_sink.h"
+#include "pipeline/run_info.h"
 #include "sim/serialize.h"
 
 namespace floc {

@@ -10,10 +10,13 @@
 // output.trajectory_every = "render" gives the very FrameData of the live run.
 
 #include <deque>
-#include <set>
+#include <optional>
 #include <vector>
 
-#include "app/pipeline.h"
+#include "pipeline/frame_builder.h"
+#include "pipeline/pipeline.h"
+#include "pipeline/scene_timeline.h"
+#include "pipeline/step_schedule.h"
 #include "render/frame_data.h"
 
 namespace floc {
@@ -31,8 +34,9 @@ std::vector<std::int64_t> render_steps(const Scene& scene, double dt);
 
 class FrameSink : public Sink {
  public:
-  /// `out` stays owned by the caller and must outlive the sink.
-  FrameSink(const Scene& scene, FrameConsumer& out);
+  /// `timeline` (the scene's events, resolved) and `out` stay owned by the caller and must
+  /// outlive the sink.
+  FrameSink(const Scene& scene, const SceneTimeline& timeline, FrameConsumer& out);
 
   void start(const SourceInfo& info) override;
   std::int64_t next_step(std::int64_t step) const override;
@@ -51,47 +55,35 @@ class FrameSink : public Sink {
 
  private:
   friend std::vector<std::int64_t> render_steps(const Scene& scene, double dt);
-  struct Sample {
-    std::int64_t step;
-    double time;
-    std::vector<float> position;  // N x 3
-  };
-  // The steps of frame `frame`'s trail samples, oldest first (live sources and exact files).
-  std::vector<std::int64_t> sample_steps(int frame) const;
+  // The steps of a trail of length `trail` ending at `frame_step`, oldest first.
   std::vector<std::int64_t> sample_steps(std::int64_t frame_step, double trail) const;
-  double trail_of(int frame) const;  // render.trail at frame `frame` (events may change it)
-  void queue_samples_up_to(std::int64_t step) const;
-  void emit(const Snapshot& now, const std::vector<const Sample*>& trail,
-            const std::vector<float>& age);
+  std::vector<std::int64_t> sample_steps(int frame) const;
+  double trail_of(int frame) const;  // render.trail in force at frame `frame`
+  void emit(const Snapshot& now, std::vector<const TrailSample*> trail, std::vector<float> age);
   void emit_live(const Snapshot& now);
   void emit_from_file(const Snapshot& now);
-  void add_history(double t, double e);
-  static Sample sample_of(const Snapshot& s);
 
   const Scene& scene_;
+  const SceneTimeline& timeline_;
   FrameConsumer& out_;
   SourceInfo info_;
+  std::optional<FrameBuilder> builder_;
   double dt_ = 0;
   std::vector<double> frame_time_;
-  std::vector<std::int64_t> frame_step_;  // live and exact files
-  std::vector<std::int64_t> log_step_;    // live sources with the plot on
-  std::size_t next_log_ = 0;
+  std::vector<std::int64_t> frame_step_;  // live sources and files with exact steps
+  // Live sources: the frames' steps, their trail samples' steps, the plot's log steps.
+  StepSchedule frames_, samples_, logs_;
   std::size_t next_efficiency_ = 0;  // into info_.efficiency_log (file sources)
   int next_frame_ = 0;
-  mutable int frames_queued_ = 0;           // frames whose sample steps are in pending_
-  mutable std::set<std::int64_t> pending_;  // sample steps still to record
-  std::deque<Sample> samples_;              // recorded, oldest first
+  std::deque<TrailSample> trail_;  // recorded, oldest first
   // File sources: the latest state shown (the frame's "now").
-  Sample latest_;
+  TrailSample latest_;
   std::vector<float> latest_velocity_;
   Efficiency latest_efficiency_;
   bool have_latest_ = false;
-  std::vector<double> history_t_, history_e_;
+  EfficiencyHistory history_;
   int coarse_frames_ = 0;
-  // With events: each frame's render.trail and (live sources) text-block parameters.
-  std::vector<double> frame_trail_;
-  double max_trail_ = 0;
-  std::vector<std::vector<std::pair<std::string, std::string>>> frame_parameters_;
+  double max_trail_ = 0;  // the longest render.trail of any frame
   bool warned_coarse_ = false;
 };
 

@@ -1,4 +1,4 @@
-#include "app/job.h"
+#include "pipeline/job.h"
 
 #include <omp.h>
 #include <sys/resource.h>
@@ -11,12 +11,12 @@
 #include <cstring>
 #include <iostream>
 
-#include "app/output.h"
-#include "app/progress.h"
-#include "app/run_info.h"
-#include "app/signals.h"
 #include "analysis/structure.h"
 #include "io/checkpoint.h"
+#include "pipeline/output.h"
+#include "pipeline/progress.h"
+#include "pipeline/run_info.h"
+#include "pipeline/signals.h"
 #include "sim/serialize.h"
 
 namespace floc {

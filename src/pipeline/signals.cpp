@@ -1,4 +1,4 @@
-#include "app/signals.h"
+#include "pipeline/signals.h"
 
 #include <unistd.h>
 

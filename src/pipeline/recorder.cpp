@@ -1,4 +1,4 @@
-#include "app/recorder.h"
+#include "pipeline/recorder.h"
 
 #include <condition_variable>
 #include <cstdlib>
@@ -9,10 +9,11 @@
 #include <mutex>
 #include <optional>
 #include <thread>
+#include <variant>
 
-#include "app/bounded_queue.h"
-#include "app/run_info.h"
 #include "io/checkpoint.h"
+#include "pipeline/bounded_queue.h"
+#include "pipeline/run_info.h"
 #include "record/mp4_encoder.h"
 #include "record/png_writer.h"
 #include "render/egl_context.h"
@@ -24,6 +25,13 @@ namespace floc {
 namespace {
 
 using Pixels = std::vector<std::uint8_t>;
+
+// A checkpoint travelling down the stages behind the frames before it: the render stage
+// passes it on once those frames are read back, the encode stage takes it once they are in
+// the movie and the PNG files.
+struct CheckpointMark {};
+using FrameMessage = std::variant<FrameData, CheckpointMark>;
+using PixelMessage = std::variant<Pixels, CheckpointMark>;
 
 // Reuses frame buffers between the stages, so a long movie allocates only a handful.
 class BufferPool {
@@ -86,15 +94,15 @@ std::string partial_name(const std::string& movie) {
 
 struct Recorder::Impl {
   const Scene& scene;
+  const SceneTimeline& timeline;
   RenderSettings settings;
   bool quiet;
   std::string dir;
   int width, height;
 
-  // Render stage. A FrameData with agents < 0 is a checkpoint marker: the frames before it
-  // are read back and passed on, then an empty Pixels marker follows them.
-  BoundedQueue<FrameData> frames{3};
-  BoundedQueue<Pixels> pixels{3};
+  // Render stage, then the encode stage; a checkpoint follows the frames before it.
+  BoundedQueue<FrameMessage> frames{3};
+  BoundedQueue<PixelMessage> pixels{3};
   BufferPool pool;
   FirstError error;
   std::thread render_thread;
@@ -135,8 +143,13 @@ struct Recorder::Impl {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
 
-  Impl(const Scene& s, bool q)
-      : scene(s), settings(s.render), quiet(q), width(s.render.width), height(s.render.height) {}
+  Impl(const Scene& s, const SceneTimeline& events, bool q)
+      : scene(s),
+        timeline(events),
+        settings(s.render),
+        quiet(q),
+        width(s.render.width),
+        height(s.render.height) {}
 
   std::string movie_path() const { return dir + "/" + scene.output.movie; }
   std::string segment(int k) const { return movie_path() + ".seg" + std::to_string(k); }
@@ -161,15 +174,11 @@ struct Recorder::Impl {
   // at or after their time.
   std::size_t events_applied = 0;
   void apply_events_up_to(double t) {
-    std::size_t due = events_applied;
-    while (due < scene.events.size() && scene.events[due].time <= t) ++due;
+    const std::size_t due = timeline.applied_at_time(t);
     if (due == events_applied) return;
     events_applied = due;
-    Scene now = scene;
-    now.events.resize(due);
-    const RenderSettings r = scene_at(now, t).render;
     const int keep_samples = settings.samples;
-    settings = r;
+    settings = timeline.after(due).render;
     settings.samples = keep_samples;
   }
 
@@ -198,15 +207,16 @@ struct Recorder::Impl {
       pixels.push(std::move(p));
     };
     try {
-      while (auto frame = frames.pop()) {
-        if (frame->agents < 0) {  // checkpoint: everything before it goes on now
-          while (renderer->pending() > 0) hand_over();
-          pixels.push(Pixels{});
+      while (auto message = frames.pop()) {
+        if (std::holds_alternative<CheckpointMark>(*message)) {
+          while (renderer->pending() > 0) hand_over();  // every frame before it goes on now
+          pixels.push(CheckpointMark{});
           continue;
         }
+        const FrameData& frame = std::get<FrameData>(*message);
         if (renderer->pending() >= Renderer::kReadbackRing - 1) hand_over();
-        apply_events_up_to(frame->time);
-        renderer->render(*frame, settings, static_cast<double>(rendered) / scene.frames.fps);
+        apply_events_up_to(frame.time);
+        renderer->render(frame, settings, static_cast<double>(rendered) / scene.frames.fps);
         ++rendered;
       }
       while (renderer->pending() > 0) hand_over();
@@ -268,11 +278,12 @@ struct Recorder::Impl {
     const char* fail_env = std::getenv("FLOC_TEST_ENCODER_FAILS_AT");
     const long fail_at = fail_env != nullptr ? std::atol(fail_env) : -1;
     try {
-      while (auto p = pixels.pop()) {
-        if (p->empty()) {
+      while (auto message = pixels.pop()) {
+        if (std::holds_alternative<CheckpointMark>(*message)) {
           checkpoint_here();
           continue;
         }
+        Pixels* p = &std::get<Pixels>(*message);
         if (encoder && encoded == fail_at)
           throw std::runtime_error("mp4 " + movie_path() + ": the encoder failed at frame " +
                                    std::to_string(encoded) + " (FLOC_TEST_ENCODER_FAILS_AT)");
@@ -331,8 +342,9 @@ struct Recorder::Impl {
   }
 };
 
-Recorder::Recorder(const Scene& scene, const std::string& egl_device, bool quiet)
-    : impl_(std::make_unique<Impl>(scene, quiet)) {
+Recorder::Recorder(const Scene& scene, const SceneTimeline& timeline, const std::string& egl_device,
+                   bool quiet)
+    : impl_(std::make_unique<Impl>(scene, timeline, quiet)) {
   std::promise<void> ready;
   std::future<void> done = ready.get_future();
   impl_->render_thread =
@@ -419,9 +431,7 @@ std::string Recorder::save() {
     std::lock_guard lock(m.token_mutex);
     m.checkpoint_token = token;
   }
-  FrameData marker;
-  marker.agents = -1;
-  if (!m.frames.push(std::move(marker))) {
+  if (!m.frames.push(CheckpointMark{})) {
     if (std::exception_ptr e = m.error.get()) std::rethrow_exception(e);
     throw std::runtime_error("the recorder stopped");
   }

@@ -1,4 +1,4 @@
-#include "app/progress.h"
+#include "pipeline/progress.h"
 
 #include <unistd.h>
 

@@ -1,0 +1,66 @@
+#pragma once
+// The one producer of FrameData: a state of the flock, the trail samples before it and the
+// E(t) history become everything one frame draws. `floc render`, `render --from`,
+// `floc snapshot` and `floc serve` all make their frames here, so the same state, trail and
+// history give the same FrameData, and the renderer the same pixels, in every command.
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "pipeline/pipeline.h"
+#include "render/frame_data.h"
+
+namespace floc {
+
+/// One state's positions as a trail keeps them: N interleaved (x, y, z) floats.
+struct TrailSample {
+  std::int64_t step = 0;
+  double time = 0;
+  std::vector<float> position;  ///< N x 3
+  static TrailSample of(const Snapshot& state);
+};
+
+/// The plot's E(t) curve: points logged at chosen states (log-spaced steps, a file's stored
+/// series) plus, optionally, the frames drawn so far, thinned so the curve stays small.
+class EfficiencyHistory {
+ public:
+  /// A logged point; ignored unless later than the last point.
+  void log(double t, double e);
+  /// A drawn frame's point, kept when it is at least 0.2% later than the last point or a
+  /// thousandth of `span` after it.
+  void add_frame(double t, double e, double span);
+  void clear();
+  const std::vector<double>& t() const { return t_; }
+  const std::vector<double>& e() const { return e_; }
+  /// Checkpoints.
+  void assign(std::vector<double> t, std::vector<double> e);
+
+ private:
+  std::vector<double> t_, e_;
+};
+
+/// What one frame is made of, besides the history.
+struct FrameInputs {
+  double time = 0;                               ///< the state's time (s)
+  Efficiency efficiency;                         ///< E and heading at that state
+  std::vector<const TrailSample*> trail;         ///< oldest first, the last one "now"
+  std::vector<float> age;                        ///< per trail sample, seconds before `time`
+  const std::vector<float>* velocity = nullptr;  ///< N x 3 interleaved, the state's
+  std::vector<std::pair<std::string, std::string>> parameters;  ///< the text block
+};
+
+class FrameBuilder {
+ public:
+  /// `agents` and `box` of the source.
+  FrameBuilder(int agents, double box) : agents_(agents), box_(box) {}
+  /// The frame of `in` whose plot curve is `history` plus this frame's own point.
+  FrameData build(const FrameInputs& in, const EfficiencyHistory& history) const;
+
+ private:
+  int agents_;
+  double box_;
+};
+
+}  // namespace floc
