@@ -12,8 +12,8 @@
 #include "app/start_state.h"
 #include "io/checkpoint.h"
 #include "pipeline/file_source.h"
-#include "pipeline/job.h"
 #include "pipeline/live_source.h"
+#include "pipeline/log_sinks.h"
 #include "pipeline/output.h"
 #include "pipeline/recorder.h"
 #include "pipeline/signals.h"
@@ -80,8 +80,8 @@ int run_job_of(const Scene& scene, const JobOptions& options, const std::string&
   if (!scene.start_from.path.empty() && !resume) sim.set_state(load_start_state(scene));
   const SceneTimeline timeline(scene, scene.sim.integrator.dt);
   LiveSource source(sim, scene, timeline, options.quiet);
-  std::vector<std::unique_ptr<Sink>> sinks;
-  add_common_sinks(scene, dir, source.info(), sinks, resume);
+  JobOutputs outputs;
+  add_common_sinks(scene, dir, source.info(), outputs.sinks, resume);
   JobCheckpoints checkpoints;
   if (scene.run.checkpoint_minutes > 0 || resume) {
     checkpoints.path = dir + "/" + kCheckpointFile;
@@ -89,8 +89,8 @@ int run_job_of(const Scene& scene, const JobOptions& options, const std::string&
   }
   checkpoints.job = job_section("run", scene);
   checkpoints.resume = resume;
-  return run_job("run", scene, source, sinks, dir, options, {{"threads", std::to_string(threads)}},
-                 checkpoints);
+  return run_job("run", scene, source, outputs, dir, options,
+                 {{"threads", std::to_string(threads)}}, checkpoints);
 }
 
 // With --from the trajectory fixes the motion: keys that would change it are refused.
@@ -197,10 +197,10 @@ int render_job_of(Scene scene, const RenderOptions& options, const CheckpointSec
   const std::string dir = resume ? job.out_dir : output_dir(scene, job);
   if (!resume) prepare_output_dir(dir, job.force);
   recorder->open(dir, saved_position(resume, dir, "recorder", "movie"));
-  std::vector<std::unique_ptr<Sink>> sinks;
-  add_common_sinks(scene, dir, source->info(), sinks, resume);
-  sinks.push_back(std::make_unique<FrameSink>(scene, *timeline, *recorder));
-  sinks.push_back(std::move(recorder));  // after the frame sink: finished after its last frame
+  JobOutputs outputs;
+  add_common_sinks(scene, dir, source->info(), outputs.sinks, resume);
+  outputs.sinks.push_back(std::make_unique<FrameSink>(scene, *timeline, *recorder));
+  outputs.parts.push_back(std::move(recorder));
   JobCheckpoints checkpoints;
   if (options.from.empty() && (scene.run.checkpoint_minutes > 0 || resume)) {
     checkpoints.path = dir + "/" + kCheckpointFile;
@@ -208,8 +208,8 @@ int render_job_of(Scene scene, const RenderOptions& options, const CheckpointSec
   }
   checkpoints.job = job_section("render", scene);
   checkpoints.resume = resume;
-  return run_job("render", scene, *source, sinks, dir, job, {{"threads", std::to_string(threads)}},
-                 checkpoints);
+  return run_job("render", scene, *source, outputs, dir, job,
+                 {{"threads", std::to_string(threads)}}, checkpoints);
 }
 
 }  // namespace
@@ -263,11 +263,12 @@ int snapshot_command(const Scene& scene_in, const SnapshotOptions& o) {
     throw OutputError("cannot write " + o.out + ": " + std::strerror(errno));
   recorder.open_snapshot(o.out);
   FrameSink frames(scene, *timeline, recorder);
-  std::vector<Sink*> sinks{&frames, &recorder};
-  for (Sink* s : sinks) s->start(source->info());
+  std::vector<Sink*> sinks{&frames};
+  frames.start(source->info());
   const JobEnd end = source->run(
       sinks, [&] { return !stop_requested() && !recorder.failed(); }, [](double, double) {}, [] {});
-  for (Sink* s : sinks) s->finish(end);
+  frames.finish(end);  // the frame sink's last frame reaches the recorder first
+  recorder.finish(end);
   if (end != JobEnd::kComplete) {
     std::cerr << "floc snapshot: " << source->end_message() << "\n";
     return end == JobEnd::kInterrupted ? kExitInterrupted : kExitNonFinite;

@@ -1,173 +1,23 @@
-#include "pipeline/job.h"
+// The job: one source into its sinks and parts, with progress, stop signals, checkpoints and
+// run.json (pipeline.h, run_job).
 
 #include <omp.h>
 #include <sys/resource.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <chrono>
-#include <cmath>
-#include <cstring>
+#include <cstdio>
 #include <iostream>
 
-#include "analysis/structure.h"
 #include "io/checkpoint.h"
 #include "pipeline/output.h"
+#include "pipeline/pipeline.h"
 #include "pipeline/progress.h"
 #include "pipeline/run_info.h"
 #include "pipeline/signals.h"
 #include "sim/serialize.h"
 
 namespace floc {
-
-TsvLog::TsvLog(const std::string& dir, const std::string& name, const std::string& header,
-               bool resume)
-    : path_(dir + "/" + name) {
-  file_ = std::fopen((path_ + ".part").c_str(), resume ? "r+" : "w");
-  if (!file_) throw std::runtime_error("cannot write " + path_ + ".part: " + std::strerror(errno));
-  if (!resume) std::fprintf(file_, "%s\n", header.c_str());
-}
-
-long TsvLog::sync() {
-  if (std::fflush(file_) != 0)
-    throw std::runtime_error("cannot write " + path_ + ".part: " + std::strerror(errno));
-  sync_file(fileno(file_), path_ + ".part");
-  return std::ftell(file_);
-}
-
-void TsvLog::truncate_to(long length) {
-  std::fflush(file_);
-  if (::ftruncate(fileno(file_), length) != 0 || std::fseek(file_, 0, SEEK_END) != 0)
-    throw std::runtime_error("cannot resume " + path_ + ".part: " + std::strerror(errno));
-}
-
-TsvLog::~TsvLog() {
-  if (file_) std::fclose(file_);
-}
-
-void TsvLog::write(const std::string& line) {
-  std::fputs(line.c_str(), file_);
-  std::fputc('\n', file_);
-  if (std::fflush(file_) != 0)
-    throw std::runtime_error("cannot write " + path_ + ".part: " + std::strerror(errno));
-}
-
-void TsvLog::close(bool complete) {
-  if (!file_) return;
-  const bool closed = std::fclose(file_) == 0;
-  file_ = nullptr;
-  if (!closed) throw std::runtime_error("cannot write " + path_ + ": " + std::strerror(errno));
-  if (complete && std::rename((path_ + ".part").c_str(), path_.c_str()) != 0)
-    throw std::runtime_error("cannot write " + path_ + ": " + std::strerror(errno));
-}
-
-LogSink::LogSink(const Scene& scene, const std::string& dir, const std::string& name,
-                 const std::string& header, bool resume)
-    : scene_(scene), log_(dir, name, header, resume) {}
-
-std::string LogSink::save() {
-  ByteWriter w;
-  w.put<std::int64_t>(log_.sync());
-  return w.take();
-}
-
-void LogSink::restore(const std::string& saved) {
-  ByteReader r(saved);
-  log_.truncate_to(static_cast<long>(r.get<std::int64_t>()));
-}
-
-void LogSink::start(const SourceInfo& info) {
-  info_ = info;
-  if (!info.live) return;
-  const double dt = info.dt;
-  const auto total = static_cast<std::int64_t>(std::llround(scene_.run.duration / dt));
-  steps_ = log_steps(dt, total, scene_.run.log_per_decade);
-}
-
-std::int64_t LogSink::next_step(std::int64_t step) const {
-  const auto it =
-      std::lower_bound(steps_.begin() + static_cast<std::ptrdiff_t>(next_), steps_.end(), step);
-  return it == steps_.end() ? kNoStep : *it;
-}
-
-void LogSink::observe(const Snapshot& s) {
-  if (!info_.live) {
-    log_.write(line(s));
-    return;
-  }
-  while (next_ < steps_.size() && steps_[next_] < s.step) ++next_;
-  if (next_ < steps_.size() && steps_[next_] == s.step) {
-    log_.write(line(s));
-    ++next_;
-  }
-}
-
-void LogSink::finish(JobEnd end) {
-  complete_ = end == JobEnd::kComplete;
-  log_.close(complete_);  // an incomplete run keeps NAME.part
-}
-
-SinkReport LogSink::report() const {
-  return {{}, {complete_ ? log_.path() : log_.path() + ".part"}};
-}
-
-EfficiencySink::EfficiencySink(const Scene& scene, const std::string& dir, bool resume)
-    : LogSink(scene, dir, "efficiency.tsv", "t\tE\tdir_x\tdir_y\tdir_z", resume) {}
-
-std::string EfficiencySink::line(const Snapshot& s) {
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "%.10g\t%.17g\t%.17g\t%.17g\t%.17g", s.time, s.efficiency.value,
-                s.efficiency.heading[0], s.efficiency.heading[1], s.efficiency.heading[2]);
-  return buf;
-}
-
-StructureSink::StructureSink(const Scene& scene, const std::string& dir, bool resume)
-    : LogSink(scene, dir, "structure.tsv",
-              "t\tE\tq_1\tq_2\tq_3\tpolar\tnematic\tradius_1\tradius_2\tradius_3\taxis_angle"
-              "\tnn_mean\tnn_std\tq4\tq6",
-              resume),
-      dir_(dir) {}
-
-std::string StructureSink::line(const Snapshot& s) {
-  const StructureSample q = structure_of(*s.position, *s.velocity, scene_.sim.model.box);
-  char buf[512];
-  std::snprintf(buf, sizeof buf,
-                "%.10g\t%.9g\t%.9g\t%.9g\t%.9g\t%.9g\t%.9g\t%.9g\t%.9g\t%.9g\t%.6g\t%.9g\t%.9g"
-                "\t%.9g\t%.9g",
-                s.time, s.efficiency.value, q.q_eigen[0], q.q_eigen[1], q.q_eigen[2], q.polar,
-                q.nematic, q.radii[0], q.radii[1], q.radii[2], q.axis_angle, q.nn_mean, q.nn_std,
-                q.q4, q.q6);
-  return buf;
-}
-
-void StructureSink::observe(const Snapshot& s) {
-  LogSink::observe(s);
-  last_ = *s.position;  // the newest state, for g(r) at the end
-  have_last_ = true;
-}
-
-void StructureSink::finish(JobEnd end) {
-  LogSink::finish(end);
-  if (!complete_ || !have_last_) return;
-  const double box = scene_.sim.model.box;
-  // Shells of 1/50 of the mean spacing, out to half the cube.
-  const double spacing = box / std::cbrt(static_cast<double>(last_.x.size()));
-  const RadialDistribution g = radial_distribution(last_, box, spacing / 50, box / 2);
-  std::string text = "r\tg\n";
-  char buf[64];
-  for (std::size_t k = 0; k < g.r.size(); ++k) {
-    std::snprintf(buf, sizeof buf, "%.9g\t%.9g\n", g.r[k], g.g[k]);
-    text += buf;
-  }
-  write_file_atomic(dir_ + "/gr.tsv", text);
-}
-
-SinkReport StructureSink::report() const {
-  SinkReport r = LogSink::report();
-  if (complete_ && have_last_) r.files.push_back(dir_ + "/gr.tsv");
-  return r;
-}
 
 std::string output_dir(const Scene& scene, const JobOptions& options) {
   return options.out_dir.empty() ? "out/" + scene.name : options.out_dir;
@@ -200,156 +50,215 @@ const char* status_text(JobEnd end) {
   return "failed";
 }
 
-}  // namespace
-
-int run_job(const std::string& command, const Scene& scene, Source& source,
-            std::vector<std::unique_ptr<Sink>>& sinks, const std::string& dir,
-            const JobOptions& options, std::vector<std::pair<std::string, std::string>> fields,
-            const JobCheckpoints& checkpoints) {
-  const auto wall_start = std::chrono::steady_clock::now();
-  auto wall = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  };
-  std::vector<Sink*> list;
-  for (auto& s : sinks) list.push_back(s.get());
-  Progress progress(command, options.quiet);
-  auto keep_going = [&] {
-    if (stop_requested()) return false;
-    return std::none_of(list.begin(), list.end(), [](Sink* s) { return s->failed(); });
-  };
-  double first_progress_time = -1, first_progress_wall = 0;
-  auto on_progress = [&](double fraction, double time) {
-    std::string detail;
-    for (Sink* s : list)
-      if (std::string d = s->progress_detail(); !d.empty()) detail += d + ", ";
-    char t[64];
-    std::snprintf(t, sizeof t, "t = %.6g s", time);
-    // The rate in simulated seconds per second of wall clock, since the first report.
-    if (first_progress_time < 0) {
-      first_progress_time = time;
-      first_progress_wall = wall();
-    }
-    progress.update(fraction, detail + t,
-                    (time - first_progress_time) / std::max(wall() - first_progress_wall, 1e-9),
-                    "sim s/s");
-  };
-
-  // Checkpoints: the job, the source and every sink, in one file written atomically.
-  const bool checkpointing = !checkpoints.path.empty() && source.can_checkpoint();
-  int checkpoints_written = 0;
-  auto write_checkpoint_now = [&](const char* status) {
-    CheckpointSections sections;
-    ByteWriter job;
-    job.put_string(status);
-    job.put_string(checkpoints.job);
-    sections["job"] = job.take();
-    sections["source"] = source.save();
-    // A complete job is not resumed (its checkpoint starts other runs): no sink positions.
-    if (std::string(status) != "complete")
-      for (Sink* s : list) sections["sink:" + s->name()] = s->save();
-    // What the sinks wrote (PNG frames, movie and trajectory segments) is on disk before the
-    // checkpoint that points into it: a power cut cannot leave it pointing at nothing.
-    sync_filesystem(dir);
-    write_checkpoint(checkpoints.path, sections);
-    ++checkpoints_written;
-  };
-  auto last_checkpoint = std::chrono::steady_clock::now();
-  auto safe_point = [&] {
-    if (!checkpointing || checkpoints.minutes <= 0) return;
-    const auto now = std::chrono::steady_clock::now();
-    if (std::chrono::duration<double>(now - last_checkpoint).count() < 60 * checkpoints.minutes)
-      return;
-    write_checkpoint_now("running");
-    last_checkpoint = std::chrono::steady_clock::now();
-  };
-
-  JobEnd end = JobEnd::kFailed;
-  std::exception_ptr error;
+std::string message_of(const std::exception_ptr& error) {
   try {
-    for (Sink* s : list) s->start(source.info());
-    if (checkpoints.resume) {
-      const auto& saved = *checkpoints.resume;
-      source.restore(saved.at("source"));
-      for (Sink* s : list) {
-        const auto it = saved.find("sink:" + s->name());
+    std::rethrow_exception(error);
+  } catch (const std::exception& e) {
+    return e.what();
+  } catch (...) {
+    return "unknown error";
+  }
+}
+
+using Clock = std::chrono::steady_clock;
+
+class Job {
+ public:
+  Job(const std::string& command, Source& source, JobOutputs& outputs, const std::string& dir,
+      const JobOptions& options, const JobCheckpoints& checkpoints)
+      : command_(command),
+        source_(source),
+        dir_(dir),
+        checkpoints_(checkpoints),
+        checkpointing_(!checkpoints.path.empty() && source.can_checkpoint()),
+        progress_(command, options.quiet) {
+    for (auto& s : outputs.sinks) {
+      sinks_.push_back(s.get());
+      parts_.push_back(s.get());
+    }
+    // After the sinks: finished once every sink has handed on what it had.
+    for (auto& p : outputs.parts) parts_.push_back(p.get());
+  }
+
+  /// Starts the parts, goes on from the checkpoint being resumed, runs the source. Returns
+  /// how it ended; an exception from any part is kept in error().
+  JobEnd run();
+  /// Finishes every part (even after an error, so each closes its files as incomplete), then
+  /// for a complete job takes the last checkpoint and commits.
+  JobEnd finish(JobEnd end);
+  /// run.json's fields after the caller's, and the files written.
+  void add_report(JobEnd end, std::vector<std::pair<std::string, std::string>>& fields,
+                  std::vector<std::string>& files) const;
+  const std::exception_ptr& error() const { return error_; }
+  std::string message(JobEnd end) const {
+    return error_ ? message_of(error_) : end != JobEnd::kComplete ? source_.end_message() : "";
+  }
+  double wall() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+
+ private:
+  bool keep_going() const {
+    if (stop_requested()) return false;
+    return std::none_of(parts_.begin(), parts_.end(), [](JobPart* p) { return p->failed(); });
+  }
+  void on_progress(double fraction, double time);
+  void safe_point();
+  void write_checkpoint_now(const char* status);
+
+  const std::string command_;
+  Source& source_;
+  const std::string dir_;
+  const JobCheckpoints& checkpoints_;
+  const bool checkpointing_;
+  std::vector<Sink*> sinks_;
+  std::vector<JobPart*> parts_;  // the sinks, then the other parts
+  Progress progress_;
+  Clock::time_point start_ = Clock::now();
+  Clock::time_point last_checkpoint_ = Clock::now();
+  int checkpoints_written_ = 0;
+  double first_progress_time_ = -1, first_progress_wall_ = 0;
+  std::exception_ptr error_;
+};
+
+void Job::on_progress(double fraction, double time) {
+  std::string detail;
+  for (JobPart* p : parts_)
+    if (std::string d = p->progress_detail(); !d.empty()) detail += d + ", ";
+  char t[64];
+  std::snprintf(t, sizeof t, "t = %.6g s", time);
+  // The rate in simulated seconds per second of wall clock, since the first report.
+  if (first_progress_time_ < 0) {
+    first_progress_time_ = time;
+    first_progress_wall_ = wall();
+  }
+  progress_.update(fraction, detail + t,
+                   (time - first_progress_time_) / std::max(wall() - first_progress_wall_, 1e-9),
+                   "sim s/s");
+}
+
+// Checkpoints: the job, the source and every part, in one file written atomically.
+void Job::write_checkpoint_now(const char* status) {
+  CheckpointSections sections;
+  ByteWriter job;
+  job.put_string(status);
+  job.put_string(checkpoints_.job);
+  sections["job"] = job.take();
+  sections["source"] = source_.save();
+  // A complete job is not resumed (its checkpoint starts other runs): no part positions.
+  if (std::string(status) != "complete")
+    for (JobPart* p : parts_) sections["sink:" + p->name()] = p->save();
+  // What the parts wrote (PNG frames, movie and trajectory segments) is on disk before the
+  // checkpoint that points into it: a power cut cannot leave it pointing at nothing.
+  sync_filesystem(dir_);
+  write_checkpoint(checkpoints_.path, sections);
+  ++checkpoints_written_;
+}
+
+void Job::safe_point() {
+  if (!checkpointing_ || checkpoints_.minutes <= 0) return;
+  if (std::chrono::duration<double>(Clock::now() - last_checkpoint_).count() <
+      60 * checkpoints_.minutes)
+    return;
+  write_checkpoint_now("running");
+  last_checkpoint_ = Clock::now();
+}
+
+JobEnd Job::run() {
+  try {
+    for (Sink* s : sinks_) s->start(source_.info());
+    if (checkpoints_.resume) {
+      const auto& saved = *checkpoints_.resume;
+      source_.restore(saved.at("source"));
+      for (JobPart* p : parts_) {
+        const auto it = saved.find("sink:" + p->name());
         if (it == saved.end())
-          throw CheckpointError(checkpoints.path + ": no section for the " + s->name() +
+          throw CheckpointError(checkpoints_.path + ": no section for the " + p->name() +
                                 " output (the checkpoint is of another job)");
-        s->restore(it->second);
+        p->restore(it->second);
       }
     }
-    end = source.run(list, keep_going, on_progress, safe_point);
-    if (end == JobEnd::kInterrupted && !stop_requested()) end = JobEnd::kFailed;  // a sink failed
+    JobEnd end = source_.run(
+        sinks_, [this] { return keep_going(); },
+        [this](double fraction, double time) { on_progress(fraction, time); },
+        [this] { safe_point(); });
+    if (end == JobEnd::kInterrupted && !stop_requested()) end = JobEnd::kFailed;  // a part failed
     // One at a stop signal, to resume from (one at the end follows, once every file is
     // complete: a crash before it resumes from the last periodic one).
-    if (checkpointing && end == JobEnd::kInterrupted) write_checkpoint_now("interrupted");
+    if (checkpointing_ && end == JobEnd::kInterrupted) write_checkpoint_now("interrupted");
+    return end;
   } catch (...) {
-    error = std::current_exception();
-    end = JobEnd::kFailed;
+    error_ = std::current_exception();
+    return JobEnd::kFailed;
   }
-  progress.done();
-  // Every sink is finished, even after an error, so each closes its files as incomplete.
-  for (Sink* s : list) {
+}
+
+JobEnd Job::finish(JobEnd end) {
+  progress_.done();
+  for (JobPart* p : parts_) {
     try {
-      s->finish(end);
+      p->finish(end);
     } catch (...) {
-      if (!error) error = std::current_exception();
+      if (!error_) error_ = std::current_exception();
       if (end == JobEnd::kComplete) end = JobEnd::kFailed;
     }
   }
-  if (!error && end == JobEnd::kComplete) {
-    try {
-      if (checkpointing) write_checkpoint_now("complete");
-      for (Sink* s : list) s->commit();
-    } catch (...) {
-      error = std::current_exception();
-      end = JobEnd::kFailed;
-    }
+  if (error_ || end != JobEnd::kComplete) return end;
+  try {
+    if (checkpointing_) write_checkpoint_now("complete");
+    for (JobPart* p : parts_) p->commit();
+  } catch (...) {
+    error_ = std::current_exception();
+    end = JobEnd::kFailed;
   }
-  std::string message;
-  if (error) {
-    try {
-      std::rethrow_exception(error);
-    } catch (const std::exception& e) {
-      message = e.what();
-    }
-  } else if (end != JobEnd::kComplete) {
-    message = source.end_message();
-  }
+  return end;
+}
 
-  fields.insert(fields.begin(), {{"command", json_string(command)},
+void Job::add_report(JobEnd end, std::vector<std::pair<std::string, std::string>>& fields,
+                     std::vector<std::string>& files) const {
+  fields.insert(fields.begin(), {{"command", json_string(command_)},
                                  {"status", json_string(status_text(end))},
-                                 {"message", json_string(message)},
-                                 {"source", json_string(source.info().description)}});
-  for (auto& f : source.report()) fields.push_back(std::move(f));
-  std::vector<std::string> files;
-  for (Sink* s : list) {
-    SinkReport r = s->report();
+                                 {"message", json_string(message(end))},
+                                 {"source", json_string(source_.info().description)}});
+  for (auto& f : source_.report()) fields.push_back(std::move(f));
+  for (JobPart* p : parts_) {
+    SinkReport r = p->report();
     for (auto& f : r.fields) fields.push_back(std::move(f));
     for (auto& f : r.files) files.push_back(std::move(f));
   }
-  if (checkpointing) {
-    fields.push_back({"checkpoints_written", std::to_string(checkpoints_written)});
-    if (checkpoints_written > 0) files.push_back(checkpoints.path);
+  if (checkpointing_) {
+    fields.push_back({"checkpoints_written", std::to_string(checkpoints_written_)});
+    if (checkpoints_written_ > 0) files.push_back(checkpoints_.path);
   }
-  if (checkpoints.resume) fields.push_back({"resumed", "true"});
+  if (checkpoints_.resume) fields.push_back({"resumed", "true"});
   fields.push_back({"wall_seconds", json_number(wall())});
   fields.push_back({"peak_rss_mib", json_number(peak_rss_mib())});
+}
+
+}  // namespace
+
+int run_job(const std::string& command, const Scene& scene, Source& source, JobOutputs& outputs,
+            const std::string& dir, const JobOptions& options,
+            std::vector<std::pair<std::string, std::string>> fields,
+            const JobCheckpoints& checkpoints) {
+  Job job(command, source, outputs, dir, options, checkpoints);
+  const JobEnd end = job.finish(job.run());
+  std::vector<std::string> files;
+  job.add_report(end, fields, files);
   try {
     write_file_atomic(dir + "/run.json", run_json(scene, fields));
   } catch (...) {
     // The directory is gone or unwritable: the first failure is the one to report.
-    if (!error) throw;
+    if (!job.error()) throw;
   }
-  if (error) std::rethrow_exception(error);  // the caller prints it and picks the exit code
+  if (job.error()) std::rethrow_exception(job.error());  // the caller prints it, picks the code
 
   if (end != JobEnd::kComplete) {
-    std::cerr << "floc " << command << ": " << message << "; partial results in " << dir << "\n";
+    std::cerr << "floc " << command << ": " << job.message(end) << "; partial results in " << dir
+              << "\n";
     return end == JobEnd::kInterrupted ? kExitInterrupted : kExitNonFinite;
   }
   if (!options.quiet)
-    std::cerr << "floc " << command << ": " << source.summary() << ", " << format_duration(wall())
-              << "\n";
+    std::cerr << "floc " << command << ": " << source.summary() << ", "
+              << format_duration(job.wall()) << "\n";
   for (const std::string& f : files) std::cout << f << "\n";
   std::cout << dir << "/run.json\n";
   return kExitOk;

@@ -60,38 +60,54 @@ struct SinkReport {
   std::vector<std::string> files;
 };
 
-class Sink {
+/// A part of a job's lifecycle: finished, reported, checkpointed and committed by the job.
+/// Parts that only take what a sink hands them (the recorder takes the frame sink's frames)
+/// are JobParts; parts that observe the source's states are Sinks.
+class JobPart {
  public:
-  virtual ~Sink() = default;
-  /// Called once before any state, with what is known of the source.
-  virtual void start(const SourceInfo& info) = 0;
-  /// Live sources: the first step >= `step` at which this sink needs the state; kNoStep for
-  /// none. Must not decrease as the run goes on.
-  virtual std::int64_t next_step(std::int64_t step) const = 0;
-  /// A state. Live sources show the steps some sink asked for, in order; file sources
-  /// every stored state, in order.
-  virtual void observe(const Snapshot& state) = 0;
-  /// The source is done (or stopped). A complete job's sink writes its final files; an
+  virtual ~JobPart() = default;
+  /// The source is done (or stopped). A complete job's part writes its final files; an
   /// incomplete one leaves what it has in a form that says so. Throws on write errors.
   virtual void finish(JobEnd end) = 0;
   /// run.json fields and files written; called after finish().
   virtual SinkReport report() const { return {}; }
   /// A short progress detail ("frame 12/300"), empty for none.
   virtual std::string progress_detail() const { return {}; }
-  /// True when the sink failed in a thread of its own and the job should stop (the sink's
+  /// True when the part failed in a thread of its own and the job should stop (its
   /// finish() then throws the error).
   virtual bool failed() const { return false; }
 
-  /// Checkpoints. name() keys the sink's section; save() makes what the sink wrote durable
+  /// Checkpoints. name() keys the part's section; save() makes what the part wrote durable
   /// and returns where it stands (called between states: every state before the source's
   /// resume point was shown); restore(), after start(), goes on from a saved position (the
-  /// sink was constructed for resuming). Sinks without files keep the defaults.
+  /// part was constructed for resuming). Parts without files keep the defaults.
   virtual std::string name() const = 0;
   virtual std::string save() { return {}; }
   virtual void restore(const std::string& /*saved*/) {}
   /// After a complete job's final checkpoint: what was kept only for a resume (segments of
   /// the movie or trajectory) can go.
   virtual void commit() {}
+};
+
+/// A part that observes the source's states. Sinks only observe: nothing a sink does changes
+/// the states it is shown.
+class Sink : public JobPart {
+ public:
+  /// Called once before any state, with what is known of the source.
+  virtual void start(const SourceInfo& info) = 0;
+  /// Live sources: the first step >= `step` at which this sink needs the state (from its
+  /// StepSchedule); kNoStep for none. Must not decrease as the run goes on.
+  virtual std::int64_t next_step(std::int64_t step) const = 0;
+  /// A state. Live sources show the steps some sink asked for, in order; file sources
+  /// every stored state, in order.
+  virtual void observe(const Snapshot& state) = 0;
+};
+
+/// What a job writes: the sinks, then the parts fed by them. The job finishes every sink
+/// before any part, so the last frames a sink hands on reach the parts first.
+struct JobOutputs {
+  std::vector<std::unique_ptr<Sink>> sinks;
+  std::vector<std::unique_ptr<JobPart>> parts;
 };
 
 /// Options of a job, from the command line.
@@ -146,9 +162,9 @@ struct JobCheckpoints {
 /// signals, and run.json in `dir` (always written once the sinks are started, whatever the
 /// end). Prints the files written on stdout. Returns an ExitCode. Exceptions from sinks
 /// propagate after run.json records "failed".
-int run_job(const std::string& command, const Scene& scene, Source& source,
-            std::vector<std::unique_ptr<Sink>>& sinks, const std::string& dir,
-            const JobOptions& options, std::vector<std::pair<std::string, std::string>> fields,
+int run_job(const std::string& command, const Scene& scene, Source& source, JobOutputs& outputs,
+            const std::string& dir, const JobOptions& options,
+            std::vector<std::pair<std::string, std::string>> fields,
             const JobCheckpoints& checkpoints = {});
 
 /// The output directory a job uses.

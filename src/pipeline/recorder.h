@@ -20,7 +20,7 @@
 
 namespace floc {
 
-class Recorder : public Sink, public FrameConsumer {
+class Recorder : public JobPart, public FrameConsumer {
  public:
   /// Starts the render thread and waits until its EGL context and renderer exist; throws
   /// (the EGL or GL error) if they cannot be made. Nothing is written yet.
@@ -38,9 +38,6 @@ class Recorder : public Sink, public FrameConsumer {
 
   void consume(FrameData&& frame) override;
 
-  void start(const SourceInfo&) override {}
-  std::int64_t next_step(std::int64_t) const override { return kNoStep; }
-  void observe(const Snapshot&) override {}
   void finish(JobEnd end) override;
   SinkReport report() const override;
   bool failed() const override;

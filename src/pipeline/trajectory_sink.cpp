@@ -22,9 +22,8 @@ struct TrajectorySink::Impl {
   std::unique_ptr<TrajectoryWriter> writer;
   bool live = true;
   double dt = 0;
-  std::vector<std::int64_t> steps;      // live: the steps to write
-  std::vector<std::int64_t> log_steps;  // live: the efficiency series
-  std::size_t next = 0, next_log = 0;
+  StepSchedule steps;    // live: the steps to write
+  StepSchedule logs;     // live: the efficiency series
   double next_time = 0;  // file sources with a period
   struct Item {
     int kind;  // kState, kEfficiency (a point of the efficiency series) or kCheckpoint
@@ -170,40 +169,26 @@ void TrajectorySink::start(const SourceInfo& info) {
   const auto total = static_cast<std::int64_t>(std::llround(m.scene.run.duration / m.dt));
   if (every > 0) {
     const auto period = std::max<std::int64_t>(1, std::llround(every / m.dt));
-    for (std::int64_t s = 0; s <= total; s += period) m.steps.push_back(s);
-    if (m.steps.back() != total) m.steps.push_back(total);
+    std::vector<std::int64_t> steps;
+    for (std::int64_t s = 0; s <= total; s += period) steps.push_back(s);
+    steps.push_back(total);
+    m.steps = StepSchedule(std::move(steps));
   } else {
-    m.steps = render_steps(m.scene, m.dt);
+    m.steps = StepSchedule(render_steps(m.scene, m.dt));
   }
-  m.log_steps = log_steps(m.dt, total, m.scene.run.log_per_decade);
+  m.logs = StepSchedule(log_steps(m.dt, total, m.scene.run.log_per_decade));
 }
 
 std::int64_t TrajectorySink::next_step(std::int64_t step) const {
-  const Impl& m = *impl_;
-  std::int64_t r = kNoStep;
-  auto first_at = [&](const std::vector<std::int64_t>& v, std::size_t from) {
-    const auto it = std::lower_bound(v.begin() + static_cast<std::ptrdiff_t>(from), v.end(), step);
-    if (it != v.end()) r = std::min(r, *it);
-  };
-  first_at(m.steps, m.next);
-  first_at(m.log_steps, m.next_log);
-  return r;
+  return std::min(impl_->steps.next(step), impl_->logs.next(step));
 }
 
 void TrajectorySink::observe(const Snapshot& s) {
   Impl& m = *impl_;
   bool write = false;
   if (m.live) {
-    while (m.next < m.steps.size() && m.steps[m.next] < s.step) ++m.next;
-    if (m.next < m.steps.size() && m.steps[m.next] == s.step) {
-      write = true;
-      ++m.next;
-    }
-    while (m.next_log < m.log_steps.size() && m.log_steps[m.next_log] < s.step) ++m.next_log;
-    if (m.next_log < m.log_steps.size() && m.log_steps[m.next_log] == s.step) {
-      ++m.next_log;
-      m.add_efficiency(s);
-    }
+    write = m.steps.take(s.step);
+    if (m.logs.take(s.step)) m.add_efficiency(s);
   } else {
     const double every = m.scene.output.trajectory_every;
     if (every <= 0 || s.time >= m.next_time) {

@@ -62,8 +62,7 @@ class LogSink : public Sink {
 
  private:
   TsvLog log_;
-  std::vector<std::int64_t> steps_;
-  std::size_t next_ = 0;
+  StepSchedule steps_;
 };
 
 /// efficiency.tsv: "t E dir_x dir_y dir_z".
