@@ -18,7 +18,7 @@ function(floc_add_test_program name)
                        PROPERTIES LABELS ${name})
 endfunction()
 
-foreach(module sim scene io analysis plot render record app serve experiment)
+foreach(module sim scene io analysis plot render record pipeline app serve experiment)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()
