@@ -7,27 +7,29 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
-#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <atomic>
 #include <map>
 #include <mutex>
 #include <sstream>
 #include <thread>
 
-#include "pipeline/output.h"
-#include "pipeline/signals.h"
 #include "experiment/encounter.h"
 #include "experiment/ensemble.h"
 #include "experiment/figures.h"
+#include "pipeline/output.h"
+#include "pipeline/signals.h"
 #include "render/data_dir.h"
 #include "scene/scene.h"
+
+#include <nlohmann/json.hpp>
 
 namespace floc {
 
@@ -42,9 +44,11 @@ std::string read_text(const fs::path& p) {
   return s.str();
 }
 
+// A run is complete when its run.json says so (and its log is there).
 bool complete(const fs::path& run) {
-  return fs::exists(run / "efficiency.tsv") &&
-         read_text(run / "run.json").find("\"status\": \"complete\"") != std::string::npos;
+  if (!fs::exists(run / "efficiency.tsv")) return false;
+  const nlohmann::json j = nlohmann::json::parse(read_text(run / "run.json"), nullptr, false);
+  return j.is_object() && j.value("status", "") == "complete";
 }
 
 // Starts `args` with stdout and stderr into `log`; returns the child's pid.
@@ -176,12 +180,19 @@ std::string values_text(const std::vector<double>& values) {
   return out;
 }
 
-// `floc run` arguments of the scene with its --set values.
-std::vector<std::string> scene_args(const std::string& scene_path,
-                                    const std::vector<std::string>& sets) {
-  std::vector<std::string> args{scene_path};
-  for (const std::string& s : sets) args.insert(args.end(), {"--set", s});
-  return args;
+// "key=value" (--set's form) as a change.
+std::pair<std::string, std::string> change_of(const std::string& set) {
+  const auto eq = set.find('=');
+  if (eq == std::string::npos) return {set, ""};
+  return {set.substr(0, eq), set.substr(eq + 1)};
+}
+
+// The scene with the experiment's --set values, as the base of its runs.
+RunSpec base_run(const std::string& scene_path, const std::vector<std::string>& sets) {
+  RunSpec r;
+  r.scene_path = scene_path;
+  for (const std::string& s : sets) r.changes.push_back(change_of(s));
+  return r;
 }
 
 // E(t) of each run of `specs[first, first + count)`, from RUNS/NAME/efficiency.tsv.
@@ -196,8 +207,8 @@ std::vector<EfficiencySeries> series_of(const fs::path& runs, const std::vector<
 // Runs this process's share of `specs` (all of them for a whole experiment, none with
 // --merge) and waits for the other ranks of an MPI job. Returns an exit code; `merge_here`
 // tells whether this process goes on to write the tables: then every run is complete.
-int run_share(const fs::path& runs, const std::vector<RunSpec>& specs, const Share& share,
-              int jobs, bool quiet, const std::string& what, bool& merge_here);
+int run_share(const fs::path& runs, const std::vector<RunSpec>& specs, const Share& share, int jobs,
+              bool quiet, const std::string& what, bool& merge_here);
 
 // Holds an exclusive lock on FILE (flock) while it lives: shards of one experiment take turns
 // at the step they share (the noise experiment's equilibration).
@@ -217,6 +228,20 @@ class FileLock {
 };
 
 }  // namespace
+
+RunSpec RunSpec::with(std::string run_name,
+                      const std::vector<std::pair<std::string, std::string>>& more) const {
+  RunSpec r = *this;
+  r.name = std::move(run_name);
+  r.changes.insert(r.changes.end(), more.begin(), more.end());
+  return r;
+}
+
+std::vector<std::string> RunSpec::args() const {
+  std::vector<std::string> out{scene_path};
+  for (const auto& [key, value] : changes) out.insert(out.end(), {"--set", key + "=" + value});
+  return out;
+}
 
 int run_pool(const fs::path& runs, const std::vector<RunSpec>& specs, int jobs_wanted, bool quiet,
              const std::string& what) {
@@ -260,7 +285,8 @@ int run_pool(const fs::path& runs, const std::vector<RunSpec>& specs, int jobs_w
         args.insert(args.end(), {"--resume", dir.string()});
       } else {
         fs::remove_all(dir);
-        args.insert(args.end(), r.args.begin(), r.args.end());
+        const std::vector<std::string> run_args = r.args();
+        args.insert(args.end(), run_args.begin(), run_args.end());
         args.insert(args.end(), {"-o", dir.string(), "--threads", "1"});
       }
       args.push_back("-q");
@@ -311,8 +337,8 @@ int run_pool(const fs::path& runs, const std::vector<RunSpec>& specs, int jobs_w
 
 namespace {
 
-int run_share(const fs::path& runs, const std::vector<RunSpec>& specs, const Share& share,
-              int jobs, bool quiet, const std::string& what, bool& merge_here) {
+int run_share(const fs::path& runs, const std::vector<RunSpec>& specs, const Share& share, int jobs,
+              bool quiet, const std::string& what, bool& merge_here) {
   merge_here = false;
   std::vector<RunSpec> mine;
   for (std::size_t k = 0; k < specs.size(); ++k)
@@ -370,11 +396,12 @@ int ensemble_command(const EnsembleOptions& options) {
       std::vector<std::string> with = sets;
       // To 12 digits, so that 50 (25/200)^(1/3) is 25, not cbrt's 24.999999999999996.
       char digits[32];
-      std::snprintf(digits, sizeof digits, "%.12g",
-                    scene.sim.model.box * std::cbrt(static_cast<double>(n) / scene.sim.model.agents));
+      std::snprintf(
+          digits, sizeof digits, "%.12g",
+          scene.sim.model.box * std::cbrt(static_cast<double>(n) / scene.sim.model.agents));
       const double box = std::strtod(digits, nullptr);
-      with.insert(with.end(), {"model.agents=" + std::to_string(n),
-                               "model.box=" + shortest_float_text(box)});
+      with.insert(with.end(),
+                  {"model.agents=" + std::to_string(n), "model.box=" + shortest_float_text(box)});
       check_fits_in_memory(load_scene(options.scene_path, with), false);
       sizes.push_back({n, with, "N-" + std::to_string(n) + "-"});
     }
@@ -393,9 +420,9 @@ int ensemble_command(const EnsembleOptions& options) {
   for (const Size& z : sizes)
     for (int k = 0; k < seeds; ++k) {
       const std::uint64_t seed = options.first_seed + static_cast<std::uint64_t>(k);
-      std::vector<std::string> args = scene_args(options.scene_path, z.sets);
-      args.insert(args.end(), {"--set", "start.seed=" + std::to_string(seed)});
-      specs.push_back({z.prefix + "seed-" + std::to_string(seed), args});
+      specs.push_back(base_run(options.scene_path, z.sets)
+                          .with(z.prefix + "seed-" + std::to_string(seed),
+                                {{"start.seed", std::to_string(seed)}}));
     }
   const Share share = experiment_share(options.share.shard, options.share.merge);
   bool merge_here = false;
@@ -429,84 +456,144 @@ int ensemble_command(const EnsembleOptions& options) {
   return kExitOk;
 }
 
+namespace {
+
+// `--quick`: each of run.duration and start.equilibration at most `cap` seconds; a smaller
+// value the scene or a --set gives stands. Returns the scene with the caps applied.
+Scene load_quick(const std::string& scene_path, std::vector<std::string>& sets, bool quick,
+                 double duration_cap, double equilibration_cap) {
+  Scene scene = load_scene(scene_path, sets);
+  if (!quick) return scene;
+  const std::size_t given = sets.size();
+  if (duration_cap > 0 && scene.run.duration > duration_cap)
+    sets.push_back("run.duration=" + shortest_float_text(duration_cap));
+  if (equilibration_cap > 0 && scene.sim.start.equilibration > equilibration_cap)
+    sets.push_back("start.equilibration=" + shortest_float_text(equilibration_cap));
+  return sets.size() == given ? scene : load_scene(scene_path, sets);
+}
+
+// One model key swept over values: for each value, `seeds` runs from ordered starts and as
+// many from disordered ones, named PREFIX-VALUE-START-K (K = 1 .. seeds).
+struct Sweep {
+  std::string key;     // "model.noise"
+  std::string prefix;  // "xi"
+  std::vector<double> values;
+  int seeds = 0;
+  // What makes an ordered start: the scene's own equilibration (start.state = "ordered") or
+  // a state equilibrated once (start.from).
+  std::vector<std::pair<std::string, std::string>> ordered;
+};
+
+constexpr const char* kStarts[] = {"ordered", "disordered"};
+
+std::vector<RunSpec> sweep_runs(const Sweep& sweep, const RunSpec& base) {
+  std::vector<RunSpec> specs;
+  for (double v : sweep.values)
+    for (const std::string start : kStarts)
+      for (int k = 1; k <= sweep.seeds; ++k) {
+        std::vector<std::pair<std::string, std::string>> changes{
+            {sweep.key, shortest_float_text(v)}};
+        if (start == "ordered")
+          changes.insert(changes.end(), sweep.ordered.begin(), sweep.ordered.end());
+        else
+          changes.push_back({"start.state", "disordered"});
+        changes.push_back({"start.seed", std::to_string(k)});
+        specs.push_back(base.with(
+            sweep.prefix + "-" + shortest_float_text(v) + "-" + start + "-" + std::to_string(k),
+            changes));
+      }
+  return specs;
+}
+
+// Runs the sweep (this process's share of it) in DIR/runs; then, where this process writes
+// the tables, calls `group(value, start, series)` for each value and start in sweep order
+// with the E(t) of its runs. Returns an exit code.
+template <class Group>
+int run_sweep(const Sweep& sweep, const RunSpec& base, const fs::path& dir, const Share& share,
+              int jobs, bool quiet, const std::string& what, Group group) {
+  const std::vector<RunSpec> specs = sweep_runs(sweep, base);
+  bool merge_here = false;
+  if (const int code = run_share(dir / "runs", specs, share, jobs, quiet, what, merge_here);
+      code != kExitOk || !merge_here)
+    return code;
+  std::size_t at = 0;
+  for (double v : sweep.values)
+    for (const char* start : kStarts) {
+      group(v, start, series_of(dir / "runs", specs, at, static_cast<std::size_t>(sweep.seeds)));
+      at += static_cast<std::size_t>(sweep.seeds);
+    }
+  return kExitOk;
+}
+
+// The values of a sweep: sorted, each once; `fallback` when none are given.
+std::vector<double> sweep_values(const std::vector<double>& given, std::vector<double> fallback) {
+  return given.empty() ? fallback : sorted_unique(given);
+}
+
+}  // namespace
+
 int noise_command(const NoiseOptions& options) {
   std::vector<std::string> sets = options.sets;
-  if (options.quick) sets.insert(sets.end(), {"run.duration=1000.0", "start.equilibration=1000.0"});
-  const Scene scene = load_scene(options.scene_path, sets);
+  const Scene scene = load_quick(options.scene_path, sets, options.quick, 1000, 1000);
   check_fits_in_memory(scene, false);
-  const std::vector<double> noise = options.noise.empty()
-                                        ? std::vector<double>{0, 25, 50, 75, 100, 150, 200}
-                                        : sorted_unique(options.noise);
-  for (double xi : noise)
+  Sweep sweep{"model.noise",
+              "xi",
+              sweep_values(options.noise, {0, 25, 50, 75, 100, 150, 200}),
+              options.seeds > 0 ? options.seeds
+              : options.quick   ? 4
+                                : 30,
+              {}};
+  for (double xi : sweep.values)
     if (!(xi >= 0) || !std::isfinite(xi))
       throw SceneError("--noise " + shortest_float_text(xi) + ": each value must be >= 0");
-  const int seeds = options.seeds > 0 ? options.seeds : options.quick ? 4 : 30;
   const fs::path dir = claim_experiment_dir(
       options.job.out_dir, scene, "noise",
       spec_text(options.scene_path,
-                "seeds = " + std::to_string(seeds) + "\nnoise =" + values_text(noise), sets));
+                "seeds = " + std::to_string(sweep.seeds) + "\nnoise =" + values_text(sweep.values),
+                sets));
 
   // The ordered flock, equilibrated once without noise (a run of one step after the
   // equilibration); every ordered start begins from its checkpoint.
-  const std::string dt = shortest_float_text(scene.sim.integrator.dt);
-  const std::vector<std::string> base = scene_args(options.scene_path, sets);
-  std::vector<std::string> equilibrate = base;
-  equilibrate.insert(equilibrate.end(), {"--set", "start.state=ordered", "--set", "model.noise=0",
-                                         "--set", "run.duration=" + dt});
+  const RunSpec base = base_run(options.scene_path, sets);
+  const RunSpec equilibrate =
+      base.with("equilibrated", {{"start.state", "ordered"},
+                                 {"model.noise", "0"},
+                                 {"run.duration", shortest_float_text(scene.sim.integrator.dt)}});
   const Share share = experiment_share(options.share.shard, options.share.merge);
   if (!share.merge_only) {  // one shard equilibrates; the others wait for it, then use it
     const FileLock lock(dir / "equilibrated.lock");
-    if (const int code =
-            run_pool(dir, {{"equilibrated", equilibrate}}, 1, options.job.quiet, "equilibration");
+    if (const int code = run_pool(dir, {equilibrate}, 1, options.job.quiet, "equilibration");
         code != kExitOk)
       return code;
   }
   const std::string from = fs::absolute(dir / "equilibrated" / "checkpoint.floc").string();
-  std::vector<RunSpec> specs;
-  for (double xi : noise)
-    for (const char* start : {"ordered", "disordered"})
-      for (int k = 1; k <= seeds; ++k) {
-        std::vector<std::string> args = base;
-        args.insert(args.end(), {"--set", "model.noise=" + shortest_float_text(xi), "--set",
-                                 "start.seed=" + std::to_string(k)});
-        if (std::string(start) == "ordered")
-          args.insert(args.end(), {"--set", "start.from=\"" + from + "\""});
-        else
-          args.insert(args.end(), {"--set", "start.state=disordered"});
-        specs.push_back(
-            {"xi-" + shortest_float_text(xi) + "-" + start + "-" + std::to_string(k), args});
-      }
-  bool merge_here = false;
-  if (const int code = run_share(dir / "runs", specs, share, jobs_or_default(options.jobs),
-                                 options.job.quiet, "noise experiment on " + scene.name,
-                                 merge_here);
-      code != kExitOk || !merge_here)
-    return code;
+  sweep.ordered = {{"start.from", nlohmann::json(from).dump()}};
+
   std::ostringstream table, finals;
   table << "xi\tstart\truns\tmean_E\tstd_E\n";
   finals << "xi\tstart\tseed\tE\n";
-  std::size_t at = 0;
   std::vector<LabelledSeries> curves{{"ordered starts", {}, {}, {}, false},
                                      {"disordered starts", {}, {}, {}, true}};
-  for (double xi : noise)
-    for (const char* start : {"ordered", "disordered"}) {
-      // The final E of each run, as one-time series: their statistics at that time.
-      std::vector<EfficiencySeries> last;
-      for (const EfficiencySeries& e :
-           series_of(dir / "runs", specs, at, static_cast<std::size_t>(seeds))) {
-        last.push_back({{e.t.empty() ? 0.0 : e.t.back()}, {e.e.empty() ? 0.0 : e.e.back()}});
-        finals << shortest_float_text(xi) << '\t' << start << '\t' << last.size() << '\t'
-               << shortest_float_text(last.back().e[0]) << '\n';
-      }
-      at += static_cast<std::size_t>(seeds);
-      const EnsembleStats s = ensemble_stats(last);
-      table << shortest_float_text(xi) << '\t' << start << '\t' << seeds << '\t'
-            << shortest_float_text(s.mean[0]) << '\t' << shortest_float_text(s.stddev[0]) << '\n';
-      LabelledSeries& c = curves[std::string(start) == "ordered" ? 0 : 1];
-      c.x.push_back(xi);
-      c.y.push_back(s.mean[0]);
-      c.spread.push_back(s.stddev[0]);
-    }
+  const int code = run_sweep(
+      sweep, base, dir, share, jobs_or_default(options.jobs), options.job.quiet,
+      "noise experiment on " + scene.name,
+      [&](double xi, const std::string& start, const std::vector<EfficiencySeries>& series) {
+        // The final E of each run, as one-time series: their statistics at that time.
+        std::vector<EfficiencySeries> last;
+        for (const EfficiencySeries& e : series) {
+          last.push_back({{e.t.empty() ? 0.0 : e.t.back()}, {e.e.empty() ? 0.0 : e.e.back()}});
+          finals << shortest_float_text(xi) << '\t' << start << '\t' << last.size() << '\t'
+                 << shortest_float_text(last.back().e[0]) << '\n';
+        }
+        const EnsembleStats s = ensemble_stats(last);
+        table << shortest_float_text(xi) << '\t' << start << '\t' << sweep.seeds << '\t'
+              << shortest_float_text(s.mean[0]) << '\t' << shortest_float_text(s.stddev[0]) << '\n';
+        LabelledSeries& c = curves[start == "ordered" ? 0 : 1];
+        c.x.push_back(xi);
+        c.y.push_back(s.mean[0]);
+        c.spread.push_back(s.stddev[0]);
+      });
+  if (code != kExitOk || curves[0].x.empty()) return code;  // a shard's part only
   write_file_atomic((dir / "noise.tsv").string(), table.str());
   write_file_atomic((dir / "final.tsv").string(), finals.str());
   noise_figure(curves, (dir / "fig6-noise").string(), figure_font());
@@ -517,57 +604,42 @@ int noise_command(const NoiseOptions& options) {
 
 int delay_command(const DelayOptions& options) {
   std::vector<std::string> sets = options.sets;
-  if (options.quick) sets.push_back("run.duration=1000.0");
-  const Scene scene = load_scene(options.scene_path, sets);
-  const std::vector<double> delays = options.delays.empty()
-                                         ? std::vector<double>{0, 0.01, 0.02, 0.05}
-                                         : sorted_unique(options.delays);
-  for (double d : delays) {  // each must make a valid scene (a whole number of steps)
+  const Scene scene = load_quick(options.scene_path, sets, options.quick, 1000, 0);
+  const Sweep sweep{"model.delay",
+                    "td",
+                    sweep_values(options.delays, {0, 0.01, 0.02, 0.05}),
+                    options.seeds > 0 ? options.seeds
+                    : options.quick   ? 4
+                                      : 30,
+                    {{"start.state", "ordered"}}};
+  for (double d : sweep.values) {  // each must make a valid scene (a whole number of steps)
     std::vector<std::string> with = sets;
     with.push_back("model.delay=" + shortest_float_text(d));
     check_fits_in_memory(load_scene(options.scene_path, with), false);
   }
-  const int seeds = options.seeds > 0 ? options.seeds : options.quick ? 4 : 30;
   const fs::path dir = claim_experiment_dir(
       options.job.out_dir, scene, "delay",
       spec_text(options.scene_path,
-                "seeds = " + std::to_string(seeds) + "\ndelays =" + values_text(delays), sets));
-
-  std::vector<RunSpec> specs;
-  for (double d : delays)
-    for (const char* start : {"ordered", "disordered"})
-      for (int k = 1; k <= seeds; ++k) {
-        std::vector<std::string> args = scene_args(options.scene_path, sets);
-        args.insert(args.end(), {"--set", "model.delay=" + shortest_float_text(d), "--set",
-                                 std::string("start.state=") + start, "--set",
-                                 "start.seed=" + std::to_string(k)});
-        specs.push_back(
-            {"td-" + shortest_float_text(d) + "-" + start + "-" + std::to_string(k), args});
-      }
-  const Share share = experiment_share(options.share.shard, options.share.merge);
-  bool merge_here = false;
-  if (const int code = run_share(dir / "runs", specs, share, jobs_or_default(options.jobs),
-                                 options.job.quiet, "delay experiment on " + scene.name,
-                                 merge_here);
-      code != kExitOk || !merge_here)
-    return code;
+                "seeds = " + std::to_string(sweep.seeds) + "\ndelays =" + values_text(sweep.values),
+                sets));
   std::ostringstream table;
   table << "t_d\tstart\tt\truns\tmean_E\tstd_E\n";
   std::vector<LabelledSeries> curves;
-  std::size_t at = 0;
-  for (double d : delays)
-    for (const char* start : {"ordered", "disordered"}) {
-      const EnsembleStats s =
-          ensemble_stats(series_of(dir / "runs", specs, at, static_cast<std::size_t>(seeds)));
-      at += static_cast<std::size_t>(seeds);
-      for (std::size_t i = 0; i < s.t.size(); ++i)
-        table << shortest_float_text(d) << '\t' << start << '\t' << shortest_float_text(s.t[i])
-              << '\t' << s.runs << '\t' << shortest_float_text(s.mean[i]) << '\t'
-              << shortest_float_text(s.stddev[i]) << '\n';
-      char label[64];
-      std::snprintf(label, sizeof label, "t_d = %g ms, %s", d * 1000, start);
-      curves.push_back({label, s.t, s.mean, s.stddev, std::string(start) == "disordered"});
-    }
+  const int code = run_sweep(
+      sweep, base_run(options.scene_path, sets), dir,
+      experiment_share(options.share.shard, options.share.merge), jobs_or_default(options.jobs),
+      options.job.quiet, "delay experiment on " + scene.name,
+      [&](double d, const std::string& start, const std::vector<EfficiencySeries>& series) {
+        const EnsembleStats s = ensemble_stats(series);
+        for (std::size_t i = 0; i < s.t.size(); ++i)
+          table << shortest_float_text(d) << '\t' << start << '\t' << shortest_float_text(s.t[i])
+                << '\t' << s.runs << '\t' << shortest_float_text(s.mean[i]) << '\t'
+                << shortest_float_text(s.stddev[i]) << '\n';
+        char label[64];
+        std::snprintf(label, sizeof label, "t_d = %g ms, %s", d * 1000, start.c_str());
+        curves.push_back({label, s.t, s.mean, s.stddev, start == "disordered"});
+      });
+  if (code != kExitOk || curves.empty()) return code;  // a shard's part only
   write_file_atomic((dir / "delay.tsv").string(), table.str());
   delay_figure(curves, (dir / "fig7-delay").string(), figure_font());
   std::cout << (dir / "delay.tsv").string() << "\n";
@@ -588,8 +660,8 @@ constexpr const char* kPointsHeader =
 
 std::string point_line(const EncounterPoint& p) {
   std::string line;
-  for (double v : {p.d, p.phi, p.fine.delta_i, p.coarse.delta_i, p.fine.final_angle,
-                   p.fine.closest, p.fine.t_end}) {
+  for (double v : {p.d, p.phi, p.fine.delta_i, p.coarse.delta_i, p.fine.final_angle, p.fine.closest,
+                   p.fine.t_end}) {
     if (!line.empty()) line.push_back('\t');
     line += shortest_float_text(v);
   }
@@ -649,14 +721,12 @@ int encounter_command(const EncounterOptions& options) {
   std::vector<std::string> sets = options.sets;
   if (options.quick) sets.push_back("integrator.dt=1e-4");
   const Scene scene = load_scene(options.scene_path, sets);
-  const std::vector<double> ds =
-      !options.d.empty() ? sorted_unique(options.d)
-      : options.quick    ? std::vector<double>{0.5, 1, 2}
-                         : std::vector<double>{0.25, 0.5, 1, 1.5, 2, 3};
+  const std::vector<double> ds = !options.d.empty() ? sorted_unique(options.d)
+                                 : options.quick    ? std::vector<double>{0.5, 1, 2}
+                                                    : std::vector<double>{0.25, 0.5, 1, 1.5, 2, 3};
   std::vector<double> phis = sorted_unique(options.phi);
   if (phis.empty())
-    for (int a = options.quick ? 20 : 10; a < 180; a += options.quick ? 20 : 10)
-      phis.push_back(a);
+    for (int a = options.quick ? 20 : 10; a < 180; a += options.quick ? 20 : 10) phis.push_back(a);
   const EncounterSetup shape;
   SimConfig coarse_base = scene.sim;
   coarse_base.integrator.dt *= 10;
@@ -675,8 +745,7 @@ int encounter_command(const EncounterOptions& options) {
     }
   const fs::path dir = claim_experiment_dir(
       options.job.out_dir, scene, "encounter",
-      spec_text(options.scene_path, "d =" + values_text(ds) + "\nphi =" + values_text(phis),
-                sets));
+      spec_text(options.scene_path, "d =" + values_text(ds) + "\nphi =" + values_text(phis), sets));
 
   // Each process keeps its finished points in its own file: points.tsv, or
   // points-K-of-N.tsv for a share; all of them count as done.
@@ -716,8 +785,9 @@ int encounter_command(const EncounterOptions& options) {
   const int jobs = jobs_or_default(options.jobs);
   if (!options.job.quiet && !share.merge_only)
     std::cerr << "encounter" << share.label() << ": " << todo.size() << " of " << grid.size()
-              << " points to run, " << jobs << " at a time, dt = "
-              << shortest_float_text(scene.sim.integrator.dt) << " and 10 dt\n";
+              << " points to run, " << jobs
+              << " at a time, dt = " << shortest_float_text(scene.sim.integrator.dt)
+              << " and 10 dt\n";
   std::atomic<std::size_t> next{0};
   std::mutex mutex;  // the points file, the count, the first error
   std::size_t finished = 0;
@@ -754,12 +824,11 @@ int encounter_command(const EncounterOptions& options) {
       }
       ++finished;
       if (!options.job.quiet)
-        std::cerr << "encounter" << share.label() << ": " << finished << "/" << todo.size()
-                  << " points ("
-                  << static_cast<int>(std::chrono::duration<double>(
-                                          std::chrono::steady_clock::now() - begin)
-                                          .count())
-                  << " s)\n";
+        std::cerr
+            << "encounter" << share.label() << ": " << finished << "/" << todo.size() << " points ("
+            << static_cast<int>(
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count())
+            << " s)\n";
     }
   };
   std::vector<std::thread> workers;
@@ -811,16 +880,15 @@ int encounter_command(const EncounterOptions& options) {
     }
     smallest = std::min(smallest, std::abs(p.fine.delta_i));
   }
-  std::ostringstream summary;
-  summary << "{\n  \"dt\": " << shortest_float_text(scene.sim.integrator.dt)
-          << ",\n  \"points\": " << grid.size()
-          << ",\n  \"max_abs_delta_I_difference_dt_vs_10dt\": " << shortest_float_text(worst)
-          << ",\n  \"at\": {\"d\": " << shortest_float_text(worst_d)
-          << ", \"phi\": " << shortest_float_text(worst_phi) << "}"
-          << ",\n  \"min_abs_delta_I\": " << shortest_float_text(smallest) << "\n}\n";
+  nlohmann::ordered_json summary;
+  summary["dt"] = scene.sim.integrator.dt;
+  summary["points"] = grid.size();
+  summary["max_abs_delta_I_difference_dt_vs_10dt"] = worst;
+  summary["at"] = {{"d", worst_d}, {"phi", worst_phi}};
+  summary["min_abs_delta_I"] = smallest;
   write_file_atomic((dir / "encounter.tsv").string(), table.str());
   write_file_atomic((dir / "threshold.tsv").string(), threshold_tsv(ds, phis, grid));
-  write_file_atomic((dir / "encounter.json").string(), summary.str());
+  write_file_atomic((dir / "encounter.json").string(), summary.dump(2) + "\n");
   std::vector<double> delta_i;
   for (const EncounterPoint& p : grid) delta_i.push_back(p.fine.delta_i);
   encounter_figure(ds, phis, delta_i, (dir / "fig3-encounter").string(), figure_font());
@@ -870,11 +938,11 @@ int structure_command(const StructureOptions& options) {
   check_fits_in_memory(scene, false);
   const fs::path dir = claim_experiment_dir(options.job.out_dir, scene, "structure",
                                             spec_text(options.scene_path, "", sets));
-  std::vector<std::string> args = scene_args(options.scene_path, sets);
-  args.insert(args.end(), {"--set", "output.structure=true"});
+  const RunSpec run =
+      base_run(options.scene_path, sets).with("run", {{"output.structure", "true"}});
   const Share share = experiment_share(options.share.shard, options.share.merge);
   bool merge_here = false;
-  if (const int code = run_share(dir, {{"run", args}}, share, 1, options.job.quiet,
+  if (const int code = run_share(dir, {run}, share, 1, options.job.quiet,
                                  "structure of " + scene.name, merge_here);
       code != kExitOk || !merge_here)
     return code;
@@ -883,11 +951,10 @@ int structure_command(const StructureOptions& options) {
   auto gr = read_columns(dir / "run" / "gr.tsv");
   if (t["t"].empty() || gr["r"].empty())
     throw OutputError((dir / "run").string() + ": structure.tsv or gr.tsv is empty");
-  const std::vector<LabelledSeries> curves{
-      {"E (polar order)", t["t"], t["E"], {}, false},
-      {"S (nematic order)", t["t"], t["nematic"], {}, true},
-      {"q6 (bond order)", t["t"], t["q6"], {}, false},
-      {"q4 (bond order)", t["t"], t["q4"], {}, true}};
+  const std::vector<LabelledSeries> curves{{"E (polar order)", t["t"], t["E"], {}, false},
+                                           {"S (nematic order)", t["t"], t["nematic"], {}, true},
+                                           {"q6 (bond order)", t["t"], t["q6"], {}, false},
+                                           {"q4 (bond order)", t["t"], t["q4"], {}, true}};
   structure_figure(curves, "Structure of the flock: " + scene.name,
                    (dir / "fig-structure").string(), figure_font());
   pair_distribution_figure(gr["r"], gr["g"], "Pair distribution at the end: " + scene.name,
@@ -898,29 +965,29 @@ int structure_command(const StructureOptions& options) {
     const char* name;
     double q4, q6;
   };
-  const Reference refs[] = {{"fcc", 0.19094, 0.57452},
-                            {"hcp", 0.09722, 0.48476},
-                            {"icosahedral", 0.0, 0.66332}};
+  const Reference refs[] = {
+      {"fcc", 0.19094, 0.57452}, {"hcp", 0.09722, 0.48476}, {"icosahedral", 0.0, 0.66332}};
   const double q4 = t["q4"].back(), q6 = t["q6"].back();
-  std::ostringstream json;
-  json << "{\n  \"t\": " << shortest_float_text(t["t"].back())
-       << ",\n  \"E\": " << shortest_float_text(t["E"].back())
-       << ",\n  \"q4\": " << shortest_float_text(q4) << ",\n  \"q6\": " << shortest_float_text(q6)
-       << ",\n  \"nn_mean\": " << shortest_float_text(t["nn_mean"].back())
-       << ",\n  \"nn_std\": " << shortest_float_text(t["nn_std"].back())
-       << ",\n  \"references\": {";
+  nlohmann::ordered_json json;
+  json["t"] = t["t"].back();
+  json["E"] = t["E"].back();
+  json["q4"] = q4;
+  json["q6"] = q6;
+  json["nn_mean"] = t["nn_mean"].back();
+  json["nn_std"] = t["nn_std"].back();
+  json["references"] = nlohmann::ordered_json::object();
   const Reference* nearest = &refs[0];
   for (const Reference& r : refs) {
-    json << (&r == refs ? "" : ", ") << "\"" << r.name << "\": [" << r.q4 << ", " << r.q6 << "]";
+    json["references"][r.name] = {r.q4, r.q6};
     if (std::hypot(q4 - r.q4, q6 - r.q6) < std::hypot(q4 - nearest->q4, q6 - nearest->q6))
       nearest = &r;
   }
   // A crystal's q4, q6 are sharp; thermal ones stay within a few hundredths of them.
   const double distance = std::hypot(q4 - nearest->q4, q6 - nearest->q6);
-  json << "},\n  \"nearest\": \"" << nearest->name << "\",\n  \"distance\": "
-       << shortest_float_text(distance) << ",\n  \"crystal\": \""
-       << (distance <= 0.05 ? nearest->name : "none") << "\"\n}\n";
-  write_file_atomic((dir / "structure.json").string(), json.str());
+  json["nearest"] = nearest->name;
+  json["distance"] = distance;
+  json["crystal"] = distance <= 0.05 ? nearest->name : "none";
+  write_file_atomic((dir / "structure.json").string(), json.dump(2) + "\n");
   std::cout << (dir / "run" / "structure.tsv").string() << "\n"
             << (dir / "run" / "gr.tsv").string() << "\n"
             << (dir / "structure.json").string() << "\n";

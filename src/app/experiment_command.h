@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "app/cluster.h"
@@ -35,15 +36,22 @@ struct EnsembleOptions {
   std::vector<int> agents;
 };
 
-/// One `floc run` of an experiment: its directory name and its arguments (scene and --set).
+/// One `floc run` of an experiment: its directory name, the scene and the changes made to it
+/// (key, value as TOML text), applied in order as --set applies them.
 struct RunSpec {
   std::string name;
-  std::vector<std::string> args;
+  std::string scene_path;
+  std::vector<std::pair<std::string, std::string>> changes;
+  /// The spec with more changes after its own.
+  RunSpec with(std::string run_name,
+               const std::vector<std::pair<std::string, std::string>>& more) const;
+  /// `floc run` arguments: the scene and one --set per change.
+  std::vector<std::string> args() const;
 };
 
-/// Runs `specs` as `floc run ARGS -o RUNS/NAME --threads 1 -q`, `jobs` at a time (0: one per
-/// core), each logging to RUNS/NAME.log. Complete runs are kept, runs with a checkpoint are
-/// resumed; a stop signal is passed on. Returns kExitOk once every run is complete, else the
+/// Runs `specs` as `floc run SCENE --set ... -o RUNS/NAME --threads 1 -q`, `jobs` at a time
+/// (0: one per core), each logging to RUNS/NAME.log. Complete runs are kept, runs with a checkpoint
+/// are resumed; a stop signal is passed on. Returns kExitOk once every run is complete, else the
 /// exit code (130 after a stop, with a line saying how many are complete).
 int run_pool(const std::filesystem::path& runs, const std::vector<RunSpec>& specs, int jobs,
              bool quiet, const std::string& what);

@@ -250,3 +250,26 @@ TEST(DelayCommand, MeanEOfEachDelayAndStartAndBadDelaysRefused) {
 
 }  // namespace
 }  // namespace floc
+
+namespace floc {
+namespace {
+
+// --quick caps run.duration and start.equilibration; a smaller value the user gives stands.
+TEST(QuickOption, CapsButKeepsSmallerValues) {
+  const auto dir = test::scratch("quick-keeps-smaller");
+  const auto r = test::floc("experiment noise " + test::scene_path("paper-n200.toml") +
+                            " --quick --noise 0 --seeds 1 --set run.duration=2"
+                            " --set start.equilibration=3 -q -o " +
+                            dir.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string ordered = test::read_text(dir / "runs" / "xi-0.0-ordered-1" / "run.json");
+  EXPECT_NE(ordered.find("\"simulated_time\": 2.0"), std::string::npos) << ordered;
+  const std::string equilibrated = test::read_text(dir / "equilibrated" / "run.json");
+  EXPECT_NE(equilibrated.find("\"equilibration_steps\": 3000,"), std::string::npos)
+      << equilibrated;
+  const std::string spec = test::read_text(dir / "noise.spec");
+  EXPECT_EQ(spec.find("run.duration=1000"), std::string::npos) << spec;
+}
+
+}  // namespace
+}  // namespace floc
