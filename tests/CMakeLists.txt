@@ -82,3 +82,8 @@ add_test(NAME FaultGLTest.WriteFailuresStopCleanlyAndKeepTheCheckpoint
                  ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-scratch/faults)
 set_tests_properties(FaultGLTest.WriteFailuresStopCleanlyAndKeepTheCheckpoint PROPERTIES
                      LABELS gl TIMEOUT 300)
+
+# The layers of src/: no include crosses into a layer above (docs/architecture.md).
+add_test(NAME Layers.NoIncludeGoesUp
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layers/layers_test.sh ${CMAKE_SOURCE_DIR})
+set_tests_properties(Layers.NoIncludeGoesUp PROPERTIES PASS_REGULAR_EXPRESSION "layers: PASS")

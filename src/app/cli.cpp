@@ -2,16 +2,20 @@
 
 #include <CLI/CLI.hpp>
 
+#include <functional>
 #include <iostream>
+#include <memory>
+#include <utility>
+#include <vector>
 
 #include "app/commands.h"
 #include "app/compare_command.h"
 #include "app/experiment_command.h"
-#include "pipeline/output.h"
-#include "pipeline/run_info.h"
 #include "app/serve_command.h"
 #include "io/checkpoint.h"
 #include "io/trajectory.h"
+#include "pipeline/output.h"
+#include "pipeline/run_info.h"
 #include "render/data_dir.h"
 #include "scene/scene.h"
 #include "sim/simd.h"
@@ -80,294 +84,308 @@ int report(const std::exception& e, int code) {
   return code;
 }
 
-}  // namespace
+// A subcommand: what its options parse into, and what it does once they are parsed.
+struct Command {
+  CLI::App* app = nullptr;
+  std::function<int()> action;
+  bool simulates = false;  // checks FLOC_SIMD before anything starts
+};
 
-int floc_main(int argc, char** argv) {
-  CLI::App app{"floc: the Farkas-Wang 3D flocking model, simulated and recorded headlessly"};
-  app.require_subcommand(0, 1);
-  app.set_version_flag("--version",
-                       std::string("floc ") + floc_version() + " (" + floc_git_revision() + ")");
-  Common run_args;
-  CLI::App* run = app.add_subcommand("run", "simulate a scene: efficiency.tsv and run.json");
-  add_common(run, run_args, false);
-  std::string run_resume;
-  run->add_option("--resume", run_resume,
+// Each register_* adds one subcommand to `parent` and returns it with its action; the options
+// it parses live in a shared state that the action holds.
+
+Command register_run(CLI::App& parent) {
+  struct State {
+    Common args;
+    std::string resume;
+  };
+  auto st = std::make_shared<State>();
+  CLI::App* cmd = parent.add_subcommand("run", "simulate a scene: efficiency.tsv and run.json");
+  add_common(cmd, st->args, false);
+  cmd->add_option("--resume", st->resume,
                   "go on with the stopped job in DIR from its checkpoint.floc (no scene then)")
       ->type_name("DIR");
-  Common render_args;
-  std::string egl_device;
-  CLI::App* render = app.add_subcommand(
+  return {
+      cmd,
+      [st] {
+        const Common& a = st->args;
+        if (!st->resume.empty()) {
+          if (!a.scene_path.empty() || !a.sets.empty() || !a.job.out_dir.empty())
+            throw SceneError(
+                "--resume DIR takes no scene, --set or -o: the job goes on as it was "
+                "started, in DIR");
+          return resume_command("run", st->resume, a.job, "");
+        }
+        if (a.scene_path.empty())
+          throw SceneError("floc run needs a scene file, or --resume DIR (see floc run --help)");
+        return run_command(load_scene(a.scene_path, a.sets), a.job);
+      },
+      true};
+}
+
+Command register_render(CLI::App& parent) {
+  struct State {
+    Common args;
+    std::string egl_device, from, resume;
+    double from_dt = 0;
+  };
+  auto st = std::make_shared<State>();
+  CLI::App* cmd = parent.add_subcommand(
       "render", "simulate and record a scene: MP4 movie, PNG frames, still, efficiency.tsv");
-  add_common(render, render_args, false);
-  std::string from, render_resume;
-  double from_dt = 0;
-  render
-      ->add_option("--resume", render_resume,
-                   "go on with the stopped render in DIR from its checkpoint.floc (no scene "
-                   "then): the movie keeps the frames already encoded")
+  add_common(cmd, st->args, false);
+  cmd->add_option("--resume", st->resume,
+                  "go on with the stopped render in DIR from its checkpoint.floc (no scene "
+                  "then): the movie keeps the frames already encoded")
       ->type_name("DIR");
-  render
-      ->add_option("--from", from,
-                   "film this trajectory (H5MD .h5, extended XYZ, LAMMPS dump) instead of "
-                   "simulating; the scene then gives only camera, render, overlay and output keys")
+  cmd->add_option("--from", st->from,
+                  "film this trajectory (H5MD .h5, extended XYZ, LAMMPS dump) instead of "
+                  "simulating; the scene then gives only camera, render, overlay and output keys")
       ->type_name("TRAJ");
-  render
-      ->add_option("--dt", from_dt,
-                   "with --from: seconds per step, for files that store steps but no times "
-                   "(LAMMPS dumps; default 1)")
+  cmd->add_option("--dt", st->from_dt,
+                  "with --from: seconds per step, for files that store steps but no times "
+                  "(LAMMPS dumps; default 1)")
       ->check(CLI::PositiveNumber);
-  render->add_option("--egl-device", egl_device,
-                     "EGL device: auto, software, surfaceless, default, or an index "
-                     "(default: $FLOC_EGL_DEVICE or auto)");
-  CLI::App* keys = app.add_subcommand("keys", "list every scene key with its default and range");
-  Common snap_args;
-  SnapshotOptions snap;
-  std::string snap_size;
-  CLI::App* snapshot = app.add_subcommand(
+  cmd->add_option("--egl-device", st->egl_device,
+                  "EGL device: auto, software, surfaceless, default, or an index "
+                  "(default: $FLOC_EGL_DEVICE or auto)");
+  return {cmd,
+          [st] {
+            const Common& a = st->args;
+            if (!st->resume.empty()) {
+              if (!a.scene_path.empty() || !a.sets.empty() || !a.job.out_dir.empty() ||
+                  !st->from.empty())
+                throw SceneError(
+                    "--resume DIR takes no scene, --set, -o or --from: the job goes on as "
+                    "it was started, in DIR");
+              return resume_command("render", st->resume, a.job, st->egl_device);
+            }
+            if (a.scene_path.empty() && st->from.empty())
+              throw SceneError(
+                  "floc render needs a scene file, or --from TRAJ (see floc render --help)");
+            if (st->from_dt > 0 && st->from.empty())
+              throw SceneError("--dt applies only with --from TRAJ");
+            const Scene scene = a.scene_path.empty() ? parse_scene("", st->from, a.sets)
+                                                     : load_scene(a.scene_path, a.sets);
+            return render_command(scene, RenderOptions{a.job, st->egl_device, st->from, st->from_dt,
+                                                       a.scene_path, a.sets});
+          },
+          true};
+}
+
+Command register_snapshot(CLI::App& parent) {
+  struct State {
+    Common args;
+    SnapshotOptions snap;
+    std::string size;
+  };
+  auto st = std::make_shared<State>();
+  CLI::App* cmd = parent.add_subcommand(
       "snapshot", "render the one frame at simulated time T to a PNG (for snapshot tests)");
-  add_common(snapshot, snap_args, false);
-  snapshot->get_option("-o")->description("the PNG to write (default: snapshot.png)");
-  snapshot->add_option("--at", snap.at, "simulated time of the frame (s)")
+  add_common(cmd, st->args, false);
+  cmd->get_option("-o")->description("the PNG to write (default: snapshot.png)");
+  cmd->add_option("--at", st->snap.at, "simulated time of the frame (s)")
       ->required()
       ->check(CLI::Range(0.0, 1e12));
-  snapshot
-      ->add_option("--size", snap_size,
-                   "frame size, e.g. 640x360 (sets render.width, render.height)")
+  cmd->add_option("--size", st->size, "frame size, e.g. 640x360 (sets render.width, render.height)")
       ->type_name("WxH");
-  snapshot->add_option("--from", snap.render.from, "render the frame from this trajectory")
+  cmd->add_option("--from", st->snap.render.from, "render the frame from this trajectory")
       ->type_name("TRAJ");
-  snapshot->add_option("--dt", snap.render.from_dt, "with --from: seconds per step (LAMMPS)")
+  cmd->add_option("--dt", st->snap.render.from_dt, "with --from: seconds per step (LAMMPS)")
       ->check(CLI::PositiveNumber);
-  snapshot->add_option("--egl-device", snap.render.egl_device, "EGL device (see floc render)");
-  std::string cmp_expected, cmp_actual;
-  CompareOptions cmp;
-  CLI::App* compare = app.add_subcommand(
+  cmd->add_option("--egl-device", st->snap.render.egl_device, "EGL device (see floc render)");
+  return {cmd,
+          [st] {
+            Common& a = st->args;
+            SnapshotOptions& snap = st->snap;
+            if (a.scene_path.empty() && snap.render.from.empty())
+              throw SceneError("floc snapshot needs a scene file, or --from TRAJ");
+            if (!st->size.empty()) {
+              const auto x = st->size.find('x');
+              if (x == std::string::npos ||
+                  st->size.find_first_not_of("0123456789x") != std::string::npos)
+                throw SceneError("--size " + st->size + ": expected WIDTHxHEIGHT, e.g. 640x360");
+              a.sets.push_back("render.width=" + st->size.substr(0, x));
+              a.sets.push_back("render.height=" + st->size.substr(x + 1));
+            }
+            snap.out = a.job.out_dir.empty() ? "snapshot.png" : a.job.out_dir;
+            snap.render.job = a.job;
+            snap.render.scene_path = a.scene_path;
+            snap.render.sets = a.sets;
+            const Scene scene = a.scene_path.empty() ? parse_scene("", snap.render.from, a.sets)
+                                                     : load_scene(a.scene_path, a.sets);
+            return snapshot_command(scene, snap);
+          },
+          true};
+}
+
+Command register_compare(CLI::App& parent) {
+  struct State {
+    std::string expected, actual;
+    CompareOptions options;
+  };
+  auto st = std::make_shared<State>();
+  CLI::App* cmd = parent.add_subcommand(
       "compare", "compare PNG images (two files, or two directories of them) within tolerances");
-  compare->add_option("expected", cmp_expected, "the expected (golden) image or directory")
-      ->required();
-  compare->add_option("actual", cmp_actual, "the image or directory to check")->required();
-  compare->add_option("--max-diff", cmp.max_diff, "largest channel difference allowed (0-255)")
+  cmd->add_option("expected", st->expected, "the expected (golden) image or directory")->required();
+  cmd->add_option("actual", st->actual, "the image or directory to check")->required();
+  cmd->add_option("--max-diff", st->options.max_diff, "largest channel difference allowed (0-255)")
       ->check(CLI::Range(0, 255));
-  compare->add_option("--rms", cmp.rms, "largest RMS channel difference allowed")
+  cmd->add_option("--rms", st->options.rms, "largest RMS channel difference allowed")
       ->check(CLI::Range(0.0, 255.0));
-  compare->add_option("--diff", cmp.diff, "files: write the difference image here");
-  compare->add_option("--report", cmp.report,
-                      "directories: where report.html and the diff images go "
-                      "(default: ACTUAL/compare-report)");
-  Common scene_args;
-  CLI::App* scene_cmd = app.add_subcommand(
+  cmd->add_option("--diff", st->options.diff, "files: write the difference image here");
+  cmd->add_option("--report", st->options.report,
+                  "directories: where report.html and the diff images go "
+                  "(default: ACTUAL/compare-report)");
+  return {cmd, [st] { return compare_command(st->expected, st->actual, st->options); }};
+}
+
+Command register_scene(CLI::App& parent) {
+  auto st = std::make_shared<Common>();
+  CLI::App* cmd = parent.add_subcommand(
       "scene", "print the resolved scene (every key with its value) as TOML that floc reads");
-  scene_cmd->add_option("scene", scene_args.scene_path, "scene file (TOML)")->required();
-  scene_cmd->add_option("--set", scene_args.sets, "override a scene key, e.g. --set model.noise=50")
+  cmd->add_option("scene", st->scene_path, "scene file (TOML)")->required();
+  cmd->add_option("--set", st->sets, "override a scene key, e.g. --set model.noise=50")
       ->type_name("KEY=VALUE")
       ->allow_extra_args(false);
-  Common serve_args;
-  ServeOptions serve_opts;
-  CLI::App* serve = app.add_subcommand(
+  return {cmd, [st] {
+            std::cout << resolved_toml(load_scene(st->scene_path, st->sets)) << "\n";
+            return int{kExitOk};
+          }};
+}
+
+Command register_keys(CLI::App& parent) {
+  CLI::App* cmd = parent.add_subcommand("keys", "list every scene key with its default and range");
+  return {cmd, [] {
+            std::cout << describe_keys();
+            return int{kExitOk};
+          }};
+}
+
+Command register_serve(CLI::App& parent) {
+  struct State {
+    Common args;
+    ServeOptions options;
+  };
+  auto st = std::make_shared<State>();
+  CLI::App* cmd = parent.add_subcommand(
       "serve", "the scene live in a browser: steer noise, delay, speed, camera as it runs");
-  add_common(serve, serve_args);
-  serve->get_option("-o")->description("where recordings go (default: out/<scene name>)");
-  serve->add_option("--port", serve_opts.port, "TCP port (default 8080; 0: any free one)")
+  add_common(cmd, st->args);
+  cmd->get_option("-o")->description("where recordings go (default: out/<scene name>)");
+  cmd->add_option("--port", st->options.port, "TCP port (default 8080; 0: any free one)")
       ->check(CLI::Range(0, 65535));
-  serve->add_option("--bind", serve_opts.bind,
-                    "address to listen on (default 127.0.0.1: this machine only)");
-  serve->add_option("--egl-device", serve_opts.egl_device, "EGL device (see floc render)");
-  serve->add_option("--url-file", serve_opts.url_file, "also write the URL (with its token) here");
-  CLI::App* experiment = app.add_subcommand("experiment", "the paper's experiments (see README)");
+  cmd->add_option("--bind", st->options.bind,
+                  "address to listen on (default 127.0.0.1: this machine only)");
+  cmd->add_option("--egl-device", st->options.egl_device, "EGL device (see floc render)");
+  cmd->add_option("--url-file", st->options.url_file, "also write the URL (with its token) here");
+  return {cmd,
+          [st] {
+            st->options.job = st->args.job;
+            st->options.job.force = true;  // recordings are added beside what is there
+            const Scene scene = load_scene(st->args.scene_path, st->args.sets);
+            if (st->args.job.threads > 0) apply_threads(st->args.job.threads);
+            return serve_command(scene, st->options);
+          },
+          true};
+}
+
+// The experiments: each with its own scene from floc's scenes/ when none is given.
+template <class Options>
+Command experiment_command(CLI::App* cmd, const char* own_scene, const char* default_out,
+                           std::shared_ptr<std::pair<Common, Options>> st,
+                           int (*run)(const Options&)) {
+  add_common(cmd, st->first, false);
+  cmd->get_option("scene")->description(std::string("scene file (default: floc's scenes/") +
+                                        own_scene + ")");
+  cmd->get_option("-o")->description(std::string("output directory (default: ") + default_out +
+                                     ")");
+  return {cmd, [st, own_scene, run] {
+            Options& o = st->second;
+            o.job = st->first.job;
+            o.scene_path = experiment_scene(st->first.scene_path, own_scene);
+            o.sets = st->first.sets;
+            return finish_cluster(run(o));
+          }};
+}
+
+std::vector<Command> register_experiments(CLI::App& parent) {
+  CLI::App* experiment =
+      parent.add_subcommand("experiment", "the paper's experiments (see docs/experiments.md)");
   experiment->require_subcommand(1);
-  Common ensemble_args;
-  EnsembleOptions ensemble_opts;
-  CLI::App* ensemble = experiment->add_subcommand(
+  std::vector<Command> out;
+
+  auto ensemble = std::make_shared<std::pair<Common, EnsembleOptions>>();
+  CLI::App* cmd = experiment->add_subcommand(
       "ensemble",
       "K seeds of a scene on every core: ensemble.tsv (mean, spread, Binder) and "
       "histogram.tsv of E(t) (Figs. 4, 5)");
-  add_common(ensemble, ensemble_args, false);
-  ensemble->get_option("scene")->description(
-      "scene file (default: floc's scenes/fig4-ordering.toml)");
-  ensemble->get_option("-o")->description("output directory (default: out/<scene>-ensemble)");
-  ensemble->add_option("--first-seed", ensemble_opts.first_seed, "seeds S .. S+K-1 (default 1)");
-  ensemble
-      ->add_option("--agents", ensemble_opts.agents,
-                   "one ensemble per N at the scene's density (model.box scaled as N^(1/3)), "
-                   "e.g. --agents 100,200,400: Fig. 5's Binder inset for several N")
+  out.push_back(experiment_command(cmd, "fig4-ordering.toml", "out/<scene>-ensemble", ensemble,
+                                   &ensemble_command));
+  EnsembleOptions& e = ensemble->second;
+  cmd->add_option("--first-seed", e.first_seed, "seeds S .. S+K-1 (default 1)");
+  cmd->add_option("--agents", e.agents,
+                  "one ensemble per N at the scene's density (model.box scaled as N^(1/3)), "
+                  "e.g. --agents 100,200,400: Fig. 5's Binder inset for several N")
       ->delimiter(',')
       ->check(CLI::Range(2, 10000000));
-  add_runs_options(ensemble, ensemble_opts.seeds, ensemble_opts.jobs, ensemble_opts.quick,
-                   ensemble_opts.share, "number of runs K (default 30; 8 with --quick)",
+  add_runs_options(cmd, e.seeds, e.jobs, e.quick, e.share,
+                   "number of runs K (default 30; 8 with --quick)",
                    "run.duration at most 2000 s (minutes here)");
-  Common noise_args;
-  NoiseOptions noise_opts;
-  CLI::App* noise_cmd = experiment->add_subcommand(
+
+  auto noise = std::make_shared<std::pair<Common, NoiseOptions>>();
+  cmd = experiment->add_subcommand(
       "noise", "final E against the noise from ordered and disordered starts: noise.tsv (Fig. 6)");
-  add_common(noise_cmd, noise_args, false);
-  noise_cmd->get_option("scene")->description(
-      "scene file (default: floc's scenes/fig6-noise-ordered.toml)");
-  noise_cmd->get_option("-o")->description("output directory (default: out/<scene>-noise)");
-  noise_cmd->add_option("--noise", noise_opts.noise, "the xi values, e.g. --noise 0,50,100")
-      ->delimiter(',');
-  add_runs_options(noise_cmd, noise_opts.seeds, noise_opts.jobs, noise_opts.quick, noise_opts.share,
+  out.push_back(experiment_command(cmd, "fig6-noise-ordered.toml", "out/<scene>-noise", noise,
+                                   &noise_command));
+  NoiseOptions& n = noise->second;
+  cmd->add_option("--noise", n.noise, "the xi values, e.g. --noise 0,50,100")->delimiter(',');
+  add_runs_options(cmd, n.seeds, n.jobs, n.quick, n.share,
                    "runs per xi and start (default 30; 4 with --quick)",
                    "run.duration and start.equilibration at most 1000 s");
-  Common delay_args;
-  DelayOptions delay_opts;
-  CLI::App* delay_cmd = experiment->add_subcommand(
+
+  auto delay = std::make_shared<std::pair<Common, DelayOptions>>();
+  cmd = experiment->add_subcommand(
       "delay", "mean E(t) for each delay from ordered and disordered starts: delay.tsv (Fig. 7)");
-  add_common(delay_cmd, delay_args, false);
-  delay_cmd->get_option("scene")->description(
-      "scene file (default: floc's scenes/fig7-delay.toml)");
-  delay_cmd->get_option("-o")->description("output directory (default: out/<scene>-delay)");
-  delay_cmd->add_option("--delays", delay_opts.delays, "the t_d values (s), e.g. --delays 0,0.02")
-      ->delimiter(',');
-  add_runs_options(delay_cmd, delay_opts.seeds, delay_opts.jobs, delay_opts.quick, delay_opts.share,
+  out.push_back(
+      experiment_command(cmd, "fig7-delay.toml", "out/<scene>-delay", delay, &delay_command));
+  DelayOptions& d = delay->second;
+  cmd->add_option("--delays", d.delays, "the t_d values (s), e.g. --delays 0,0.02")->delimiter(',');
+  add_runs_options(cmd, d.seeds, d.jobs, d.quick, d.share,
                    "runs per delay and start (default 30; 4 with --quick)",
                    "run.duration at most 1000 s");
-  Common encounter_args;
-  EncounterOptions encounter_opts;
-  CLI::App* encounter_cmd = experiment->add_subcommand(
+
+  auto encounter = std::make_shared<std::pair<Common, EncounterOptions>>();
+  cmd = experiment->add_subcommand(
       "encounter",
       "the symmetric two-agent encounter on a grid of d and phi: encounter.tsv of Delta I, "
       "threshold.tsv (Fig. 3)");
-  add_common(encounter_cmd, encounter_args, false);
-  encounter_cmd->get_option("scene")->description(
-      "scene file (default: floc's scenes/fig3-encounter.toml)");
-  encounter_cmd->get_option("-o")->description("output directory (default: out/<scene>-encounter)");
-  encounter_cmd->add_option("--d", encounter_opts.d, "plane distances (m), e.g. --d 0.5,1,2")
-      ->delimiter(',');
-  encounter_cmd->add_option("--phi", encounter_opts.phi, "angles (degrees), e.g. --phi 30,60,90")
-      ->delimiter(',');
-  encounter_cmd->add_option("--jobs", encounter_opts.jobs, "points at once (default: one per core)")
+  out.push_back(experiment_command(cmd, "fig3-encounter.toml", "out/<scene>-encounter", encounter,
+                                   &encounter_command));
+  EncounterOptions& g = encounter->second;
+  cmd->add_option("--d", g.d, "plane distances (m), e.g. --d 0.5,1,2")->delimiter(',');
+  cmd->add_option("--phi", g.phi, "angles (degrees), e.g. --phi 30,60,90")->delimiter(',');
+  cmd->add_option("--jobs", g.jobs, "points at once (default: one per core)")
       ->check(CLI::Range(1, 1024));
-  encounter_cmd->add_flag("--quick", encounter_opts.quick,
-                          "integrator.dt = 1e-4 and a coarser grid (minutes here)");
-  add_share_options(encounter_cmd, encounter_opts.share);
-  Common structure_args;
-  StructureOptions structure_opts;
-  CLI::App* structure_cmd = experiment->add_subcommand(
+  cmd->add_flag("--quick", g.quick, "integrator.dt = 1e-4 and a coarser grid (minutes here)");
+  add_share_options(cmd, g.share);
+
+  auto structure = std::make_shared<std::pair<Common, StructureOptions>>();
+  cmd = experiment->add_subcommand(
       "structure",
       "the flock's order, shape, spacing and bond order over time: structure.tsv, gr.tsv, "
       "structure.json and figures");
-  add_common(structure_cmd, structure_args, false);
-  structure_cmd->get_option("scene")->description(
-      "scene file (default: floc's scenes/structure-ordered.toml)");
-  structure_cmd->get_option("-o")->description("output directory (default: out/<scene>-structure)");
-  structure_cmd->add_flag("--quick", structure_opts.quick,
-                          "start.equilibration and run.duration at most 2000 s");
-  (void)keys;
+  out.push_back(experiment_command(cmd, "structure-ordered.toml", "out/<scene>-structure",
+                                   structure, &structure_command));
+  cmd->add_flag("--quick", structure->second.quick,
+                "start.equilibration and run.duration at most 2000 s");
+  return out;
+}
 
-  if (argc < 2) {  // no subcommand: the usage, not only an error
-    std::cout << app.help();
-    return kExitBadInput;
-  }
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    std::cerr << "floc: " << e.what() << " (see floc --help)\n";
-    return kExitBadInput;
-  }
-
+// The command's action, with every error as one line and its exit code.
+int run_action(const Command& command) {
   try {
     // FLOC_SIMD (src/sim/simd.h) is checked before anything starts.
-    if (run->parsed() || render->parsed() || snapshot->parsed() || serve->parsed()) simd_target();
-    if (ensemble->parsed()) {
-      ensemble_opts.job = ensemble_args.job;
-      ensemble_opts.scene_path = experiment_scene(ensemble_args.scene_path, "fig4-ordering.toml");
-      ensemble_opts.sets = ensemble_args.sets;
-      return finish_cluster(ensemble_command(ensemble_opts));
-    }
-    if (noise_cmd->parsed()) {
-      noise_opts.job = noise_args.job;
-      noise_opts.scene_path = experiment_scene(noise_args.scene_path, "fig6-noise-ordered.toml");
-      noise_opts.sets = noise_args.sets;
-      return finish_cluster(noise_command(noise_opts));
-    }
-    if (structure_cmd->parsed()) {
-      structure_opts.job = structure_args.job;
-      structure_opts.scene_path =
-          experiment_scene(structure_args.scene_path, "structure-ordered.toml");
-      structure_opts.sets = structure_args.sets;
-      return finish_cluster(structure_command(structure_opts));
-    }
-    if (encounter_cmd->parsed()) {
-      encounter_opts.job = encounter_args.job;
-      encounter_opts.scene_path =
-          experiment_scene(encounter_args.scene_path, "fig3-encounter.toml");
-      encounter_opts.sets = encounter_args.sets;
-      return finish_cluster(encounter_command(encounter_opts));
-    }
-    if (delay_cmd->parsed()) {
-      delay_opts.job = delay_args.job;
-      delay_opts.scene_path = experiment_scene(delay_args.scene_path, "fig7-delay.toml");
-      delay_opts.sets = delay_args.sets;
-      return finish_cluster(delay_command(delay_opts));
-    }
-    if (serve->parsed()) {
-      serve_opts.job = serve_args.job;
-      serve_opts.job.force = true;  // recordings are added beside what is there
-      const Scene scene = load_scene(serve_args.scene_path, serve_args.sets);
-      if (serve_args.job.threads > 0) apply_threads(serve_args.job.threads);
-      return serve_command(scene, serve_opts);
-    }
-    if (compare->parsed()) return compare_command(cmp_expected, cmp_actual, cmp);
-    if (snapshot->parsed()) {
-      if (snap_args.scene_path.empty() && snap.render.from.empty())
-        throw SceneError("floc snapshot needs a scene file, or --from TRAJ");
-      if (!snap_size.empty()) {
-        const auto x = snap_size.find('x');
-        if (x == std::string::npos ||
-            snap_size.find_first_not_of("0123456789x") != std::string::npos)
-          throw SceneError("--size " + snap_size + ": expected WIDTHxHEIGHT, e.g. 640x360");
-        snap_args.sets.push_back("render.width=" + snap_size.substr(0, x));
-        snap_args.sets.push_back("render.height=" + snap_size.substr(x + 1));
-      }
-      snap.out = snap_args.job.out_dir.empty() ? "snapshot.png" : snap_args.job.out_dir;
-      snap.render.job = snap_args.job;
-      snap.render.scene_path = snap_args.scene_path;
-      snap.render.sets = snap_args.sets;
-      const Scene scene = snap_args.scene_path.empty()
-                              ? parse_scene("", snap.render.from, snap_args.sets)
-                              : load_scene(snap_args.scene_path, snap_args.sets);
-      return snapshot_command(scene, snap);
-    }
-    if (scene_cmd->parsed()) {
-      std::cout << resolved_toml(load_scene(scene_args.scene_path, scene_args.sets)) << "\n";
-      return kExitOk;
-    }
-    if (keys->parsed()) {
-      std::cout << describe_keys();
-      return kExitOk;
-    }
-    if (render->parsed()) {
-      if (!render_resume.empty()) {
-        if (!render_args.scene_path.empty() || !render_args.sets.empty() ||
-            !render_args.job.out_dir.empty() || !from.empty())
-          throw SceneError(
-              "--resume DIR takes no scene, --set, -o or --from: the job goes on as "
-              "it was started, in DIR");
-        return resume_command("render", render_resume, render_args.job, egl_device);
-      }
-      if (render_args.scene_path.empty() && from.empty())
-        throw SceneError("floc render needs a scene file, or --from TRAJ (see floc render --help)");
-      if (from_dt > 0 && from.empty()) throw SceneError("--dt applies only with --from TRAJ");
-      const Scene scene = render_args.scene_path.empty()
-                              ? parse_scene("", from, render_args.sets)
-                              : load_scene(render_args.scene_path, render_args.sets);
-      return render_command(scene, RenderOptions{render_args.job, egl_device, from, from_dt,
-                                                 render_args.scene_path, render_args.sets});
-    }
-    if (run->parsed()) {
-      if (!run_resume.empty()) {
-        if (!run_args.scene_path.empty() || !run_args.sets.empty() || !run_args.job.out_dir.empty())
-          throw SceneError(
-              "--resume DIR takes no scene, --set or -o: the job goes on as it was "
-              "started, in DIR");
-        return resume_command("run", run_resume, run_args.job, "");
-      }
-      if (run_args.scene_path.empty())
-        throw SceneError("floc run needs a scene file, or --resume DIR (see floc run --help)");
-      const Scene scene = load_scene(run_args.scene_path, run_args.sets);
-      return run_command(scene, run_args.job);
-    }
+    if (command.simulates) simd_target();
+    return command.action();
   } catch (const SceneError& e) {
     return report(e, kExitBadInput);
   } catch (const CheckpointError& e) {
@@ -383,6 +401,33 @@ int floc_main(int argc, char** argv) {
   } catch (const std::exception& e) {  // EGL, GL, FFmpeg, files: the environment failed
     return report(e, kExitFailure);
   }
+}
+
+}  // namespace
+
+int floc_main(int argc, char** argv) {
+  CLI::App app{"floc: the Farkas-Wang 3D flocking model, simulated and recorded headlessly"};
+  app.require_subcommand(0, 1);
+  app.set_version_flag("--version",
+                       std::string("floc ") + floc_version() + " (" + floc_git_revision() + ")");
+  std::vector<Command> commands{register_run(app),      register_render(app),  register_keys(app),
+                                register_snapshot(app), register_compare(app), register_scene(app),
+                                register_serve(app)};
+  for (Command& c : register_experiments(app)) commands.push_back(std::move(c));
+
+  if (argc < 2) {  // no subcommand: the usage, not only an error
+    std::cout << app.help();
+    return kExitBadInput;
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::cerr << "floc: " << e.what() << " (see floc --help)\n";
+    return kExitBadInput;
+  }
+  for (const Command& c : commands)
+    if (c.app->parsed()) return run_action(c);
   return kExitOk;
 }
 

@@ -5,13 +5,17 @@ extern "C" {
 #include <libavformat/avformat.h>
 }
 
+#include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 
 namespace floc::test {
 
@@ -56,6 +60,30 @@ inline std::filesystem::path scratch(const std::string& name) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir.parent_path());
   return dir;
+}
+
+/// floc ARGS in the background (stdout and stderr to `log`): once `ready` exists (waiting at
+/// most a minute for it) and `after` more has passed, it gets `sig`. Returns its exit code,
+/// 128 + the signal when the signal killed it. The runs this interrupts are long (they
+/// would take minutes), so a busy machine only delays the signal.
+inline int floc_interrupted(const std::string& args, const std::filesystem::path& ready,
+                            int sig = SIGINT,
+                            std::chrono::milliseconds after = std::chrono::milliseconds(300),
+                            const std::filesystem::path& log = "/dev/null") {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string cmd =
+        "exec " + std::string(FLOC_EXE) + " " + args + " >" + log.string() + " 2>&1";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
+    _exit(127);
+  }
+  for (int i = 0; i < 12000 && !std::filesystem::exists(ready); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  std::this_thread::sleep_for(after);
+  kill(pid, sig);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
 inline std::string scene_path(const std::string& name) {

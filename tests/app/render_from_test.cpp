@@ -180,24 +180,13 @@ TEST(RunCommand, TrajectoryPeriodAndFormats) {
 
 TEST(RenderGLTest, InterruptKeepsAPlayableMovieOfTheFramesSoFar) {
   const auto dir = test::scratch("render-interrupt-playable");
-  const std::string cmd = std::string(FLOC_EXE) + " render " + test::scene_path("fig2.toml") +
-                          " -o " + dir.string() +
-                          " --set render.width=320 --set render.height=240 -q"
-                          " --set run.duration=100000 --set render.frames=100000"
-                          " --set render.schedule=linear --set render.start=0";
-  const pid_t pid = fork();
-  if (pid == 0) {
-    execl("/bin/sh", "sh", "-c", ("exec " + cmd + " >/dev/null 2>&1").c_str(), nullptr);
-    _exit(127);
-  }
-  for (int i = 0; i < 400 && !fs::exists(dir / "fig2.mp4.part"); ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(25));
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  kill(pid, SIGINT);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_EQ(test::floc_interrupted("render " + test::scene_path("fig2.toml") + " -o " +
+                                       dir.string() +
+                                       " --set render.width=320 --set render.height=240 -q"
+                                       " --set run.duration=100000 --set render.frames=100000"
+                                       " --set render.schedule=linear --set render.start=0",
+                                   dir / "fig2.mp4.part", SIGINT, std::chrono::milliseconds(1500)),
+            130);
   EXPECT_FALSE(fs::exists(dir / "fig2.mp4"));  // not the name of a complete movie
   EXPECT_FALSE(fs::exists(dir / "fig2.mp4.part"));
   ASSERT_TRUE(fs::exists(dir / "fig2.partial.mp4"));

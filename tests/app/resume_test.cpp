@@ -22,19 +22,7 @@ using test::floc;
 
 // Starts `args` in the background, waits until `ready` exists, then sends `sig`.
 int run_and_signal(const std::string& args, const fs::path& ready, int sig) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const std::string cmd = "exec " + std::string(FLOC_EXE) + " " + args + " >/dev/null 2>&1";
-    execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
-    _exit(127);
-  }
-  for (int i = 0; i < 2000 && !fs::exists(ready); ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  kill(pid, sig);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return test::floc_interrupted(args, ready, sig, std::chrono::milliseconds(200));
 }
 
 void expect_same_outputs(const fs::path& a, const fs::path& b, const std::string& trajectory) {

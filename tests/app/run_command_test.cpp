@@ -155,22 +155,11 @@ TEST(RunCommand, UnwritableOutputDirectory) {
 
 TEST(RunCommand, InterruptLeavesPartialFilesMarked) {
   const auto dir = test::scratch("run-interrupt");
-  const std::string cmd = std::string(FLOC_EXE) + " run " + test::scene_path("paper-n200.toml") +
-                          " -o " + dir.string() + " --set run.duration=100000 -q";
-  const pid_t pid = fork();
-  if (pid == 0) {
-    execl("/bin/sh", "sh", "-c", ("exec " + cmd + " >/dev/null 2>&1").c_str(), nullptr);
-    _exit(127);
-  }
-  // Wait until the run has started writing, then interrupt it.
-  for (int i = 0; i < 200 && !fs::exists(dir / "efficiency.tsv.part"); ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(25));
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  kill(pid, SIGINT);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 130);
+  // Once the run has started writing, it is interrupted.
+  EXPECT_EQ(test::floc_interrupted("run " + test::scene_path("paper-n200.toml") + " -o " +
+                                       dir.string() + " --set run.duration=100000 -q",
+                                   dir / "efficiency.tsv.part"),
+            130);
   EXPECT_FALSE(fs::exists(dir / "efficiency.tsv"));
   EXPECT_TRUE(fs::exists(dir / "efficiency.tsv.part"));
   EXPECT_NE(test::read_text(dir / "run.json").find("\"status\": \"interrupted\""),

@@ -147,22 +147,10 @@ TEST(EnsembleCommand, AnInterruptedEnsembleGoesOnToTheSameFiles) {
   const std::string longer =
       kEnsemble + " --set run.duration=150 --set run.checkpoint_minutes=0.002";
   ASSERT_EQ(test::floc(longer + " -o " + whole.string()).code, 0);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const std::string cmd = "exec " + std::string(FLOC_EXE) + " " + longer + " -o " +
-                            stopped.string() + " >/dev/null 2>&1";
-    execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
-    _exit(127);
-  }
-  const auto cp = stopped / "runs" / "seed-3" / "checkpoint.floc";
-  for (int i = 0; i < 4000 && !fs::exists(cp); ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  kill(pid, SIGINT);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status));
-  ASSERT_EQ(WEXITSTATUS(status), 130) << "the ensemble ended before it was stopped";
+  ASSERT_EQ(test::floc_interrupted(longer + " -o " + stopped.string(),
+                                   stopped / "runs" / "seed-3" / "checkpoint.floc"),
+            130)
+      << "the ensemble ended before it was stopped";
   EXPECT_FALSE(fs::exists(stopped / "ensemble.tsv"));
   const auto r = test::floc(longer + " -o " + stopped.string());
   ASSERT_EQ(r.code, 0) << r.out;

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cctype>
+
 #include <filesystem>
 
 namespace floc {
@@ -111,6 +113,10 @@ struct Broken {
   const char* error;
 };
 
+void PrintTo(const Broken& b, std::ostream* os) {
+  *os << b.error;
+}
+
 class BrokenScene : public ::testing::TestWithParam<Broken> {};
 
 TEST_P(BrokenScene, GivesExactError) {
@@ -192,7 +198,22 @@ INSTANTIATE_TEST_SUITE_P(
                "bad.toml:3: render.start = 0 must be > 0 for render.schedule = \"log\""},
         Broken{"model = 3\n",
                {},
-               "bad.toml:1: unknown key 'model' (`floc keys` lists the allowed keys)"}));
+               "bad.toml:1: unknown key 'model' (`floc keys` lists the allowed keys)"}),
+    // "03_model_agents_0_is_out_of_range": the case's number and the start of its error.
+    [](const ::testing::TestParamInfo<Broken>& p) {
+      std::string error = p.param.error;
+      if (error.rfind("bad.toml:", 0) == 0) error = error.substr(error.find(' ') + 1);
+      std::string name = (p.index < 10 ? "0" : "") + std::to_string(p.index);
+      for (char c : error) {
+        if (name.size() >= 40) break;
+        if (std::isalnum(static_cast<unsigned char>(c)) != 0)
+          name.push_back(c);
+        else if (name.back() != '_')
+          name.push_back('_');
+      }
+      while (name.back() == '_') name.pop_back();
+      return name;
+    });
 
 }  // namespace
 }  // namespace floc

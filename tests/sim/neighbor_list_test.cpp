@@ -44,6 +44,10 @@ struct Geometry {
   int agents;
 };
 
+void PrintTo(const Geometry& g, std::ostream* os) {
+  *os << "L/R = " << g.box_over_cutoff << ", N = " << g.agents;
+}
+
 class NeighborSearch : public ::testing::TestWithParam<Geometry> {};
 
 TEST_P(NeighborSearch, ForcesEqualAllPairs) {
@@ -90,7 +94,21 @@ TEST_P(NeighborSearch, ForcesEqualAllPairs) {
 // and 0 meaning no cutoff; 3000 agents take the slot-space list of the threaded path.
 INSTANTIATE_TEST_SUITE_P(BoxOverCutoff, NeighborSearch,
                          ::testing::Values(Geometry{5, 300}, Geometry{3.2, 200}, Geometry{2.5, 150},
-                                           Geometry{1.5, 80}, Geometry{0, 120}, Geometry{5, 3000}));
+                                           Geometry{1.5, 80}, Geometry{0, 120}, Geometry{5, 3000}),
+                         [](const ::testing::TestParamInfo<Geometry>& p) {
+                           // "L_over_R_3p2_N200"; "no_cutoff_N120"
+                           const Geometry& g = p.param;
+                           std::string r = g.box_over_cutoff > 0
+                                               ? "L_over_R_" + std::to_string(g.box_over_cutoff)
+                                               : std::string("no_cutoff");
+                           if (g.box_over_cutoff > 0) {
+                             r.erase(r.find_last_not_of('0') + 1);
+                             if (r.back() == '.') r.pop_back();
+                           }
+                           for (char& c : r)
+                             if (c == '.') c = 'p';
+                           return r + "_N" + std::to_string(g.agents);
+                         });
 
 // Agents at uniform random positions, all moving at v0 along x (so no self-propulsion).
 AgentState random_gas(const ModelParams& m, std::uint64_t seed) {
