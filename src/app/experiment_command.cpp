@@ -717,6 +717,140 @@ std::string threshold_tsv(const std::vector<double>& ds, const std::vector<doubl
 
 }  // namespace
 
+namespace {
+
+// Every finished point in DIR's points files (another rank's or shard's are in theirs), by
+// "d phi" text.
+std::map<std::string, EncounterPoint> finished_points(const fs::path& dir) {
+  std::map<std::string, EncounterPoint> done;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("points", 0) == 0 && e.path().extension() == ".tsv")
+      for (auto& [key, p] : read_points(e.path())) done.emplace(key, p);
+  }
+  return done;
+}
+
+std::string point_key(double d, double phi) {
+  return shortest_float_text(d) + " " + shortest_float_text(phi);
+}
+
+// The points to run on this process's threads, each appended to `points_file` once done.
+struct EncounterRun {
+  SimConfig fine, coarse;  // the scene's integrator.dt, and 10 dt
+  EncounterSetup shape;
+  std::vector<EncounterPoint>& grid;
+  std::vector<std::size_t> todo;  // into grid
+  fs::path points_file;
+  int jobs = 1;
+  bool quiet = false;
+  std::string label;  // the share's, for messages
+};
+
+// Runs `run.todo`, `run.jobs` points at a time; returns an exit code (130 after a stop, with a
+// line saying how many are complete).
+int run_encounter_points(EncounterRun& run) {
+  std::atomic<std::size_t> next{0};
+  std::mutex mutex;  // the points file, the count, the first error
+  std::size_t finished = 0;
+  std::string error;
+  int error_code = kExitNonFinite;
+  const auto begin = std::chrono::steady_clock::now();
+  auto keep_going = [&] { return !stop_requested(); };
+  auto work = [&] {
+    for (std::size_t k; (k = next++) < run.todo.size();) {
+      EncounterPoint& p = run.grid[run.todo[k]];
+      EncounterSetup g = run.shape;
+      g.d = p.d;
+      g.phi = p.phi;
+      p.fine = run_encounter(encounter_config(run.fine, g), g.stop_distance, keep_going);
+      if (p.fine.ok)
+        p.coarse = run_encounter(encounter_config(run.coarse, g), g.stop_distance, keep_going);
+      const std::lock_guard<std::mutex> lock(mutex);
+      const EncounterResult& bad = p.fine.ok ? p.coarse : p.fine;
+      if (!bad.ok) {
+        if (bad.error != "stopped" && error.empty())
+          error = "d = " + shortest_float_text(p.d) + " m, phi = " + shortest_float_text(p.phi) +
+                  (p.fine.ok ? " at 10 dt: " : ": ") + bad.error;
+        return;
+      }
+      std::ofstream out(run.points_file, std::ios::app);
+      out << point_line(p);
+      out.flush();
+      if (!out) {
+        if (error.empty()) {
+          error = run.points_file.string() + ": cannot write";
+          error_code = kExitFailure;
+        }
+        return;
+      }
+      ++finished;
+      if (!run.quiet)
+        std::cerr
+            << "encounter" << run.label << ": " << finished << "/" << run.todo.size() << " points ("
+            << static_cast<int>(
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count())
+            << " s)\n";
+    }
+  };
+  std::vector<std::thread> workers;
+  for (int j = 0; j < std::min<int>(run.jobs, static_cast<int>(run.todo.size())); ++j)
+    workers.emplace_back(work);
+  for (std::thread& t : workers) t.join();
+  if (!error.empty()) {
+    std::cerr << "floc: the encounter stopped" << run.label << ": " << error << "\n";
+    return error_code;
+  }
+  if (finished < run.todo.size()) {
+    std::cerr << "floc: the encounter stopped" << run.label << " with " << finished << " of "
+              << run.todo.size() << " points complete; the same command goes on from there\n";
+    return kExitInterrupted;
+  }
+  return kExitOk;
+}
+
+// encounter.tsv, threshold.tsv, encounter.json and the figure of a complete grid.
+void write_encounter(const fs::path& dir, const Scene& scene, const std::vector<double>& ds,
+                     const std::vector<double>& phis, const std::vector<EncounterPoint>& grid,
+                     bool quiet) {
+  std::ostringstream table;
+  table << kPointsHeader;
+  double worst = -1, worst_d = 0, worst_phi = 0, smallest = HUGE_VAL;
+  for (const EncounterPoint& p : grid) {
+    table << point_line(p);
+    const double diff = std::abs(p.fine.delta_i - p.coarse.delta_i);
+    if (diff > worst) {
+      worst = diff;
+      worst_d = p.d;
+      worst_phi = p.phi;
+    }
+    smallest = std::min(smallest, std::abs(p.fine.delta_i));
+  }
+  nlohmann::ordered_json summary;
+  summary["dt"] = scene.sim.integrator.dt;
+  summary["points"] = grid.size();
+  summary["max_abs_delta_I_difference_dt_vs_10dt"] = worst;
+  summary["at"] = {{"d", worst_d}, {"phi", worst_phi}};
+  summary["min_abs_delta_I"] = smallest;
+  write_file_atomic((dir / "encounter.tsv").string(), table.str());
+  write_file_atomic((dir / "threshold.tsv").string(), threshold_tsv(ds, phis, grid));
+  write_file_atomic((dir / "encounter.json").string(), summary.dump(2) + "\n");
+  std::vector<double> delta_i;
+  for (const EncounterPoint& p : grid) delta_i.push_back(p.fine.delta_i);
+  encounter_figure(ds, phis, delta_i, (dir / "fig3-encounter").string(), figure_font());
+  std::cout << (dir / "encounter.tsv").string() << "\n"
+            << (dir / "threshold.tsv").string() << "\n"
+            << (dir / "encounter.json").string() << "\n";
+  print_figure(dir / "fig3-encounter");
+  if (!quiet)
+    std::cerr << "encounter: largest |Delta I(dt) - Delta I(10 dt)| = "
+              << shortest_float_text(worst) << " (d = " << shortest_float_text(worst_d)
+              << " m, phi = " << shortest_float_text(worst_phi)
+              << "); smallest |Delta I| = " << shortest_float_text(smallest) << "\n";
+}
+
+}  // namespace
+
 int encounter_command(const EncounterOptions& options) {
   std::vector<std::string> sets = options.sets;
   if (options.quick) sets.push_back("integrator.dt=1e-4");
@@ -750,99 +884,33 @@ int encounter_command(const EncounterOptions& options) {
   // Each process keeps its finished points in its own file: points.tsv, or
   // points-K-of-N.tsv for a share; all of them count as done.
   const Share share = experiment_share(options.share.shard, options.share.merge);
-  const fs::path points_file =
-      dir / (share.count == 1 ? std::string("points.tsv")
-                              : "points-" + std::to_string(share.index + 1) + "-of-" +
-                                    std::to_string(share.count) + ".tsv");
-  auto all_done = [&] {
-    std::map<std::string, EncounterPoint> done;
-    for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
-      const std::string name = e.path().filename().string();
-      if (name.rfind("points", 0) == 0 && e.path().extension() == ".tsv")
-        for (auto& [key, p] : read_points(e.path())) done.emplace(key, p);
-    }
-    return done;
-  };
-  auto key_of = [](double d, double phi) {
-    return shortest_float_text(d) + " " + shortest_float_text(phi);
-  };
-  std::map<std::string, EncounterPoint> done = all_done();
   std::vector<EncounterPoint> grid;
-  std::vector<std::size_t> todo;
+  EncounterRun run{
+      scene.sim,         coarse_base,  shape, grid, {}, {}, jobs_or_default(options.jobs),
+      options.job.quiet, share.label()};
+  run.points_file = dir / (share.count == 1 ? std::string("points.tsv")
+                                            : "points-" + std::to_string(share.index + 1) + "-of-" +
+                                                  std::to_string(share.count) + ".tsv");
+  std::map<std::string, EncounterPoint> done = finished_points(dir);
   for (double d : ds)
     for (double phi : phis) {
-      const auto it = done.find(key_of(d, phi));
+      const auto it = done.find(point_key(d, phi));
       if (it == done.end() && share.mine(grid.size()) && !share.merge_only)
-        todo.push_back(grid.size());
+        run.todo.push_back(grid.size());
       grid.push_back(it != done.end() ? it->second : EncounterPoint{d, phi, {}, {}});
     }
+  int code = kExitOk;
   if (!share.merge_only) {  // the header and this file's points (not a line cut short)
     std::string kept = kPointsHeader;
-    for (const auto& [key, p] : read_points(points_file)) kept += point_line(p);
-    write_file_atomic(points_file.string(), kept);
-  }
-  install_stop_handlers();
-  const int jobs = jobs_or_default(options.jobs);
-  if (!options.job.quiet && !share.merge_only)
-    std::cerr << "encounter" << share.label() << ": " << todo.size() << " of " << grid.size()
-              << " points to run, " << jobs
-              << " at a time, dt = " << shortest_float_text(scene.sim.integrator.dt)
-              << " and 10 dt\n";
-  std::atomic<std::size_t> next{0};
-  std::mutex mutex;  // the points file, the count, the first error
-  std::size_t finished = 0;
-  std::string error;
-  int error_code = kExitNonFinite;
-  const auto begin = std::chrono::steady_clock::now();
-  auto keep_going = [&] { return !stop_requested(); };
-  auto work = [&] {
-    for (std::size_t k; (k = next++) < todo.size();) {
-      EncounterPoint& p = grid[todo[k]];
-      EncounterSetup g = shape;
-      g.d = p.d;
-      g.phi = p.phi;
-      p.fine = run_encounter(encounter_config(scene.sim, g), g.stop_distance, keep_going);
-      if (p.fine.ok)
-        p.coarse = run_encounter(encounter_config(coarse_base, g), g.stop_distance, keep_going);
-      const std::lock_guard<std::mutex> lock(mutex);
-      const EncounterResult& bad = p.fine.ok ? p.coarse : p.fine;
-      if (!bad.ok) {
-        if (bad.error != "stopped" && error.empty())
-          error = "d = " + shortest_float_text(p.d) + " m, phi = " + shortest_float_text(p.phi) +
-                  (p.fine.ok ? " at 10 dt: " : ": ") + bad.error;
-        return;
-      }
-      std::ofstream out(points_file, std::ios::app);
-      out << point_line(p);
-      out.flush();
-      if (!out) {
-        if (error.empty()) {
-          error = points_file.string() + ": cannot write";
-          error_code = kExitFailure;
-        }
-        return;
-      }
-      ++finished;
-      if (!options.job.quiet)
-        std::cerr
-            << "encounter" << share.label() << ": " << finished << "/" << todo.size() << " points ("
-            << static_cast<int>(
-                   std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count())
-            << " s)\n";
-    }
-  };
-  std::vector<std::thread> workers;
-  for (int j = 0; j < std::min<int>(jobs, static_cast<int>(todo.size())); ++j)
-    workers.emplace_back(work);
-  for (std::thread& t : workers) t.join();
-  int code = kExitOk;
-  if (!error.empty()) {
-    std::cerr << "floc: the encounter stopped" << share.label() << ": " << error << "\n";
-    code = error_code;
-  } else if (finished < todo.size()) {
-    std::cerr << "floc: the encounter stopped" << share.label() << " with " << finished << " of "
-              << todo.size() << " points complete; the same command goes on from there\n";
-    code = kExitInterrupted;
+    for (const auto& [key, p] : read_points(run.points_file)) kept += point_line(p);
+    write_file_atomic(run.points_file.string(), kept);
+    install_stop_handlers();
+    if (!options.job.quiet)
+      std::cerr << "encounter" << share.label() << ": " << run.todo.size() << " of " << grid.size()
+                << " points to run, " << run.jobs
+                << " at a time, dt = " << shortest_float_text(scene.sim.integrator.dt)
+                << " and 10 dt\n";
+    code = run_encounter_points(run);
   }
   code = all_ranks_done(code);
   if (code != kExitOk) return code;
@@ -852,11 +920,10 @@ int encounter_command(const EncounterOptions& options) {
                 << "shard's are: the same command with --merge (without --shard)\n";
     return kExitOk;
   }
-  // Every process's points (another rank's or shard's are in their files).
-  done = all_done();
+  done = finished_points(dir);
   std::size_t missing = 0;
   for (EncounterPoint& p : grid) {
-    const auto it = done.find(key_of(p.d, p.phi));
+    const auto it = done.find(point_key(p.d, p.phi));
     if (it == done.end())
       ++missing;
     else
@@ -866,41 +933,7 @@ int encounter_command(const EncounterOptions& options) {
     throw OutputError(std::to_string(missing) + " of " + std::to_string(grid.size()) +
                       " encounter points in " + dir.string() +
                       " are not complete: run every shard (or the whole grid) before --merge");
-
-  std::ostringstream table;
-  table << kPointsHeader;
-  double worst = -1, worst_d = 0, worst_phi = 0, smallest = HUGE_VAL;
-  for (const EncounterPoint& p : grid) {
-    table << point_line(p);
-    const double diff = std::abs(p.fine.delta_i - p.coarse.delta_i);
-    if (diff > worst) {
-      worst = diff;
-      worst_d = p.d;
-      worst_phi = p.phi;
-    }
-    smallest = std::min(smallest, std::abs(p.fine.delta_i));
-  }
-  nlohmann::ordered_json summary;
-  summary["dt"] = scene.sim.integrator.dt;
-  summary["points"] = grid.size();
-  summary["max_abs_delta_I_difference_dt_vs_10dt"] = worst;
-  summary["at"] = {{"d", worst_d}, {"phi", worst_phi}};
-  summary["min_abs_delta_I"] = smallest;
-  write_file_atomic((dir / "encounter.tsv").string(), table.str());
-  write_file_atomic((dir / "threshold.tsv").string(), threshold_tsv(ds, phis, grid));
-  write_file_atomic((dir / "encounter.json").string(), summary.dump(2) + "\n");
-  std::vector<double> delta_i;
-  for (const EncounterPoint& p : grid) delta_i.push_back(p.fine.delta_i);
-  encounter_figure(ds, phis, delta_i, (dir / "fig3-encounter").string(), figure_font());
-  std::cout << (dir / "encounter.tsv").string() << "\n"
-            << (dir / "threshold.tsv").string() << "\n"
-            << (dir / "encounter.json").string() << "\n";
-  print_figure(dir / "fig3-encounter");
-  if (!options.job.quiet)
-    std::cerr << "encounter: largest |Delta I(dt) - Delta I(10 dt)| = "
-              << shortest_float_text(worst) << " (d = " << shortest_float_text(worst_d)
-              << " m, phi = " << shortest_float_text(worst_phi)
-              << "); smallest |Delta I| = " << shortest_float_text(smallest) << "\n";
+  write_encounter(dir, scene, ds, phis, grid, options.job.quiet);
   return kExitOk;
 }
 
