@@ -89,8 +89,8 @@ int run_job_of(const Scene& scene, const JobOptions& options, const std::string&
   }
   checkpoints.job = job_section("run", scene);
   checkpoints.resume = resume;
-  return run_job("run", scene, source, outputs, dir, options,
-                 {{"threads", std::to_string(threads)}}, checkpoints);
+  return run_job("run", scene, source, outputs, dir, options, {{"threads", std::int64_t{threads}}},
+                 checkpoints);
 }
 
 // With --from the trajectory fixes the motion: keys that would change it are refused.
@@ -208,8 +208,8 @@ int render_job_of(Scene scene, const RenderOptions& options, const CheckpointSec
   }
   checkpoints.job = job_section("render", scene);
   checkpoints.resume = resume;
-  return run_job("render", scene, *source, outputs, dir, job,
-                 {{"threads", std::to_string(threads)}}, checkpoints);
+  return run_job("render", scene, *source, outputs, dir, job, {{"threads", std::int64_t{threads}}},
+                 checkpoints);
 }
 
 }  // namespace

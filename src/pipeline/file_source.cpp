@@ -81,12 +81,12 @@ JobEnd FileSource::run(std::vector<Sink*>& sinks, const std::function<bool()>& k
   return JobEnd::kComplete;
 }
 
-std::vector<std::pair<std::string, std::string>> FileSource::report() const {
-  return {{"trajectory", json_string(path_)},
-          {"trajectory_format", json_string(format_)},
-          {"trajectory_frames", std::to_string(frames_)},
-          {"simulated_time", json_number(last_time_)},
-          {"final_efficiency", json_number(last_e_)}};
+RunFields FileSource::report() const {
+  return {{"trajectory", path_},
+          {"trajectory_format", format_},
+          {"trajectory_frames", static_cast<std::int64_t>(frames_)},
+          {"simulated_time", last_time_},
+          {"final_efficiency", last_e_}};
 }
 
 std::string FileSource::summary() const {

@@ -22,7 +22,7 @@ class FileSource : public Source {
              const std::function<void(double, double)>& on_progress,
              const std::function<void()>& safe_point) override;
   std::string end_message() const override { return message_; }
-  std::vector<std::pair<std::string, std::string>> report() const override;
+  RunFields report() const override;
   std::string summary() const override;
   /// The resolved scene of the floc run that wrote the file, "" if it has none.
   const std::string& scene_toml() const { return scene_toml_; }

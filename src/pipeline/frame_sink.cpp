@@ -267,7 +267,7 @@ void FrameSink::restore(const std::string& saved) {
 
 SinkReport FrameSink::report() const {
   SinkReport r;
-  if (!info_.live) r.fields.push_back({"coarse_trail_frames", std::to_string(coarse_frames_)});
+  if (!info_.live) r.fields.push_back({"coarse_trail_frames", std::int64_t{coarse_frames_}});
   return r;
 }
 

@@ -87,8 +87,7 @@ class Job {
   /// for a complete job takes the last checkpoint and commits.
   JobEnd finish(JobEnd end);
   /// run.json's fields after the caller's, and the files written.
-  void add_report(JobEnd end, std::vector<std::pair<std::string, std::string>>& fields,
-                  std::vector<std::string>& files) const;
+  void add_report(JobEnd end, RunFields& fields, std::vector<std::string>& files) const;
   const std::exception_ptr& error() const { return error_; }
   std::string message(JobEnd end) const {
     return error_ ? message_of(error_) : end != JobEnd::kComplete ? source_.end_message() : "";
@@ -212,12 +211,11 @@ JobEnd Job::finish(JobEnd end) {
   return end;
 }
 
-void Job::add_report(JobEnd end, std::vector<std::pair<std::string, std::string>>& fields,
-                     std::vector<std::string>& files) const {
-  fields.insert(fields.begin(), {{"command", json_string(command_)},
-                                 {"status", json_string(status_text(end))},
-                                 {"message", json_string(message(end))},
-                                 {"source", json_string(source_.info().description)}});
+void Job::add_report(JobEnd end, RunFields& fields, std::vector<std::string>& files) const {
+  fields.insert(fields.begin(), {{"command", command_},
+                                 {"status", std::string(status_text(end))},
+                                 {"message", message(end)},
+                                 {"source", source_.info().description}});
   for (auto& f : source_.report()) fields.push_back(std::move(f));
   for (JobPart* p : parts_) {
     SinkReport r = p->report();
@@ -225,19 +223,18 @@ void Job::add_report(JobEnd end, std::vector<std::pair<std::string, std::string>
     for (auto& f : r.files) files.push_back(std::move(f));
   }
   if (checkpointing_) {
-    fields.push_back({"checkpoints_written", std::to_string(checkpoints_written_)});
+    fields.push_back({"checkpoints_written", std::int64_t{checkpoints_written_}});
     if (checkpoints_written_ > 0) files.push_back(checkpoints_.path);
   }
-  if (checkpoints_.resume) fields.push_back({"resumed", "true"});
-  fields.push_back({"wall_seconds", json_number(wall())});
-  fields.push_back({"peak_rss_mib", json_number(peak_rss_mib())});
+  if (checkpoints_.resume) fields.push_back({"resumed", true});
+  fields.push_back({"wall_seconds", wall()});
+  fields.push_back({"peak_rss_mib", peak_rss_mib()});
 }
 
 }  // namespace
 
 int run_job(const std::string& command, const Scene& scene, Source& source, JobOutputs& outputs,
-            const std::string& dir, const JobOptions& options,
-            std::vector<std::pair<std::string, std::string>> fields,
+            const std::string& dir, const JobOptions& options, RunFields fields,
             const JobCheckpoints& checkpoints) {
   Job job(command, source, outputs, dir, options, checkpoints);
   const JobEnd end = job.finish(job.run());

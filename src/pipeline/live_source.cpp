@@ -144,29 +144,17 @@ void LiveSource::restore(const std::string& saved) {
   restored_ = true;
 }
 
-namespace {
-
-// GCC 12 warns (-Wrestrict, falsely) on "\"" + s + "\"" here.
-std::string quoted(std::string s) {
-  s.insert(s.begin(), '"');
-  s.push_back('"');
-  return s;
-}
-
-}  // namespace
-
-std::vector<std::pair<std::string, std::string>> LiveSource::report() const {
-  return {{"equilibration_steps", std::to_string(equilibration_steps_)},
-          {"events_applied", std::to_string(events_applied_)},
-          {"steps", std::to_string(sim_.step())},
-          {"simulated_time", json_number(sim_.time())},
-          {"final_efficiency", json_number(sim_.efficiency().value)},
-          {"final_state_fingerprint", quoted(fingerprint_text(sim_.state()))},
-          {"neighbor_list_builds", std::to_string(sim_.neighbor_builds())},
-          {"steps_per_second",
-           json_number(static_cast<double>(run_steps_) / std::max(run_seconds_, 1e-9))},
+RunFields LiveSource::report() const {
+  return {{"equilibration_steps", equilibration_steps_},
+          {"events_applied", static_cast<std::int64_t>(events_applied_)},
+          {"steps", sim_.step()},
+          {"simulated_time", sim_.time()},
+          {"final_efficiency", sim_.efficiency().value},
+          {"final_state_fingerprint", fingerprint_text(sim_.state())},
+          {"neighbor_list_builds", static_cast<std::int64_t>(sim_.neighbor_builds())},
+          {"steps_per_second", static_cast<double>(run_steps_) / std::max(run_seconds_, 1e-9)},
           {"microseconds_per_step",
-           json_number(run_steps_ > 0 ? 1e6 * run_seconds_ / static_cast<double>(run_steps_) : 0)}};
+           run_steps_ > 0 ? 1e6 * run_seconds_ / static_cast<double>(run_steps_) : 0.0}};
 }
 
 std::string LiveSource::summary() const {

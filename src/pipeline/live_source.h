@@ -21,7 +21,7 @@ class LiveSource : public Source {
   std::string save() const override;
   void restore(const std::string& saved) override;
   std::string end_message() const override { return status_.message(); }
-  std::vector<std::pair<std::string, std::string>> report() const override;
+  RunFields report() const override;
   std::string summary() const override;
 
  private:

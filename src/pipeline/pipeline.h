@@ -19,6 +19,7 @@
 #include <utility>
 #include <vector>
 
+#include "pipeline/run_info.h"
 #include "pipeline/step_schedule.h"
 #include "scene/scene.h"
 #include "sim/observables.h"
@@ -54,9 +55,9 @@ struct SourceInfo {
 /// How a job ended, as sinks are told in finish().
 enum class JobEnd { kComplete, kInterrupted, kNonFinite, kFailed };
 
-/// run.json fields (name, raw JSON value) and the files a sink wrote, for the summary.
+/// run.json fields and the files a part wrote, for the summary.
 struct SinkReport {
-  std::vector<std::pair<std::string, std::string>> fields;
+  RunFields fields;
   std::vector<std::string> files;
 };
 
@@ -145,7 +146,7 @@ class Source {
   /// One line on why the run is not complete ("stopped at t = ...", "non-finite ...").
   virtual std::string end_message() const = 0;
   /// run.json fields of the source (steps, final E, ...).
-  virtual std::vector<std::pair<std::string, std::string>> report() const = 0;
+  virtual RunFields report() const = 0;
   /// "t = 12.5 s, E = 0.98" for the closing line.
   virtual std::string summary() const = 0;
 };
@@ -163,8 +164,7 @@ struct JobCheckpoints {
 /// end). Prints the files written on stdout. Returns an ExitCode. Exceptions from sinks
 /// propagate after run.json records "failed".
 int run_job(const std::string& command, const Scene& scene, Source& source, JobOutputs& outputs,
-            const std::string& dir, const JobOptions& options,
-            std::vector<std::pair<std::string, std::string>> fields,
+            const std::string& dir, const JobOptions& options, RunFields fields,
             const JobCheckpoints& checkpoints = {});
 
 /// The output directory a job uses.

@@ -490,19 +490,18 @@ SinkReport Recorder::report() const {
   const Impl& m = *impl_;
   SinkReport r;
   const double seconds = m.seconds();
-  r.fields = {{"gl_vendor", json_string(m.gl_vendor)},
-              {"gl_renderer", json_string(m.gl_renderer)},
-              {"gl_version", json_string(m.gl_version)},
-              {"egl_platform", json_string(m.egl_platform)},
-              {"msaa_samples", std::to_string(m.samples)},
-              {"encoder", json_string(m.encoder_name)},
-              {"movie", json_string(m.movie_file.empty()
-                                        ? ""
-                                        : std::filesystem::path(m.movie_file).filename().string())},
-              {"frames", std::to_string(m.encoded)},
-              {"png_frames", std::to_string(m.pngs_written.load())},
-              {"frames_per_second",
-               json_number((m.encoded - m.frames_at_start) / std::max(seconds, 1e-9))}};
+  r.fields = {
+      {"gl_vendor", m.gl_vendor},
+      {"gl_renderer", m.gl_renderer},
+      {"gl_version", m.gl_version},
+      {"egl_platform", m.egl_platform},
+      {"msaa_samples", std::int64_t{m.samples}},
+      {"encoder", m.encoder_name},
+      {"movie", m.movie_file.empty() ? std::string()
+                                     : std::filesystem::path(m.movie_file).filename().string()},
+      {"frames", std::int64_t{m.encoded}},
+      {"png_frames", std::int64_t{m.pngs_written.load()}},
+      {"frames_per_second", (m.encoded - m.frames_at_start) / std::max(seconds, 1e-9)}};
   if (!m.movie_file.empty()) r.files.push_back(m.movie_file);
   if (m.scene.output.png) r.files.push_back(m.dir + "/frames/");
   if (m.complete && m.scene.output.still && m.encoded > 0) r.files.push_back(m.dir + "/still.png");

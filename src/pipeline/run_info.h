@@ -1,23 +1,26 @@
 #pragma once
 // run.json: what was run, with what, and how it went.
 
+#include <cstddef>
+#include <cstdint>
 #include <string>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "scene/scene.h"
 
 namespace floc {
 
-/// Builds run.json: version, git revision, scene file, the resolved scene, then `fields`
-/// (name, raw JSON value) in order.
-std::string run_json(const Scene& scene,
-                     const std::vector<std::pair<std::string, std::string>>& fields);
+/// A value of run.json: null, a boolean, an integer, a number (written in the shortest form
+/// that reads back exactly; a non-finite one as null) or a string.
+using RunValue = std::variant<std::nullptr_t, bool, std::int64_t, double, std::string>;
+/// run.json's fields in order: (name, value).
+using RunFields = std::vector<std::pair<std::string, RunValue>>;
 
-/// A JSON string literal.
-std::string json_string(const std::string& s);
-/// A JSON number (the shortest form that reads back exactly; non-finite values become null).
-std::string json_number(double v);
+/// Builds run.json: version, git revision, scene file, seed, then `fields` in order, then
+/// the resolved scene.
+std::string run_json(const Scene& scene, const RunFields& fields);
 
 /// floc's version and git revision.
 const char* floc_version();

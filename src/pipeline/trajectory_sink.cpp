@@ -218,7 +218,7 @@ void TrajectorySink::finish(JobEnd end) {
 
 SinkReport TrajectorySink::report() const {
   const Impl& m = *impl_;
-  return {{{"trajectory_states", std::to_string(m.written)}},
+  return {{{"trajectory_states", static_cast<std::int64_t>(m.written)}},
           {m.complete ? m.path : m.path + ".part"}};
 }
 

@@ -122,7 +122,7 @@ class FakeSource : public Source {
   std::string save() const override { return std::to_string(start_); }
   void restore(const std::string& saved) override { start_ = std::stoll(saved); }
   std::string end_message() const override { return "stopped"; }
-  std::vector<std::pair<std::string, std::string>> report() const override { return {}; }
+  RunFields report() const override { return {}; }
   std::string summary() const override { return "done"; }
 
   std::vector<std::int64_t> shown;
