@@ -16,6 +16,7 @@
 #include "pipeline/frame_sink.h"
 #include "pipeline/live_source.h"
 #include "pipeline/pipeline.h"
+#include "pipeline/rolling_trail.h"
 #include "pipeline/scene_timeline.h"
 #include "pipeline/step_schedule.h"
 #include "test_scratch.h"
@@ -386,6 +387,45 @@ TEST(FrameSink, AsksForFramesAndTrailSamplesAndHandsOnEachFrame) {
   EXPECT_EQ(f.trail[6], 75);
   EXPECT_NEAR(f.trail_age[0], 0.2, 1e-6);
   EXPECT_EQ(f.trail_age[2], 0);
+}
+
+// A live view's trail: the frame sink's sample steps, exactly when the frame falls on the
+// sample grid, else the kept states just before them.
+TEST(RollingTrail, PicksTheFrameSinksSampleSteps) {
+  RollingTrail trail(0.01, 0.2, 3);
+  ASSERT_EQ(trail.every(), 10);
+  EXPECT_EQ(trail.next_sample(0), 10);
+  EXPECT_EQ(trail.next_sample(15), 20);
+  Vec3Array p, v;
+  p.x = {0};
+  p.y = {0};
+  p.z = {0};
+  v = p;
+  for (std::int64_t step = 0; step <= 80; ++step) {
+    p.x[0] = static_cast<double>(step);
+    trail.observe({step, static_cast<double>(step) * 0.01, &p, &v, {}});
+  }
+  std::vector<const TrailSample*> samples;
+  std::vector<float> age;
+  TrailSample now{80, 0.8, {80, 0, 0}};
+  trail.frame_trail(now, samples, age);
+  ASSERT_EQ(samples.size(), 3u);
+  EXPECT_EQ(samples[0]->step, 60);  // as FrameSink's frame at step 80: 60, 70, 80
+  EXPECT_EQ(samples[1]->step, 70);
+  EXPECT_EQ(samples[2], &now);
+  EXPECT_NEAR(age[0], 0.2, 1e-6);
+  TrailSample between{75, 0.75, {75, 0, 0}};
+  trail.frame_trail(between, samples, age);
+  EXPECT_EQ(samples[0]->step, 50);  // 55 and 65 wanted: the kept states before them
+  EXPECT_EQ(samples[1]->step, 60);
+  EXPECT_EQ(samples[2], &between);
+  TrailSample early{4, 0.04, {4, 0, 0}};
+  trail.reset(0.2);
+  p.x[0] = 0;
+  trail.observe({0, 0.0, &p, &v, {}});
+  trail.frame_trail(early, samples, age);
+  EXPECT_EQ(samples[0]->step, 0);  // clamped at the start, as trail_times is
+  EXPECT_EQ(samples[1]->step, 0);
 }
 
 }  // namespace

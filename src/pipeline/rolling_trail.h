@@ -1,0 +1,43 @@
+#pragma once
+// The trail of a live view that is not told its frames in advance (`floc serve`): a state is
+// kept every `every` steps, the spacing of the trail's samples, for as long as a trail
+// reaches back, and a frame's samples are picked at the very steps the frame sink uses for a
+// frame at that step (trail_times). When the frame's step is a multiple of `every` and
+// render.trail spans a whole number of steps per sample, those are exactly the kept states:
+// the frame is the one `floc snapshot` draws at that step.
+
+#include <cstdint>
+#include <deque>
+#include <vector>
+
+#include "pipeline/frame_builder.h"
+
+namespace floc {
+
+class RollingTrail {
+ public:
+  /// `trail`: render.trail (s); `samples`: render.trail_samples.
+  RollingTrail(double dt, double trail, int samples);
+
+  /// Steps between kept states (>= 1).
+  std::int64_t every() const { return every_; }
+  /// The first step > `step` at which a state is due.
+  std::int64_t next_sample(std::int64_t step) const { return (step / every_ + 1) * every_; }
+  /// Keeps the state when it is due (its step a multiple of every()); drops the states no
+  /// trail reaches any more.
+  void observe(const Snapshot& state);
+  /// The samples of a frame of state `now` (its own TrailSample), oldest first, `now` last,
+  /// with their ages (s).
+  void frame_trail(const TrailSample& now, std::vector<const TrailSample*>& trail,
+                   std::vector<float>& age) const;
+  /// A new start, or a new render.trail: nothing kept.
+  void reset(double trail);
+
+ private:
+  double dt_, trail_;
+  int samples_;
+  std::int64_t every_ = 1;
+  std::deque<TrailSample> kept_;  // oldest first
+};
+
+}  // namespace floc
