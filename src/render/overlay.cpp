@@ -411,38 +411,28 @@ void simplify_polyline(std::vector<Point>& pts, float tolerance) {
   pts.swap(kept);
 }
 
-void draw_plot(Painter& p, CornerLayout& layout, const FrameData& frame,
-               const RenderSettings& settings, float unit) {
-  const OverlaySettings& s = settings.overlay;
-  const float em = p.em();
-  const Box panel = layout.place(s.plot_corner, static_cast<float>(s.plot_width * settings.width),
-                                 static_cast<float>(s.plot_height * settings.height));
-  if (panel.width() <= 0 || panel.height() <= 0) return;
-  draw_panel(p, panel, settings);
-
-  const AxisScale axis = time_axis(frame, s);
-  const float pad = 0.6f * em, tick = 0.3f * em, gap = 0.25f * em;
-  const float line_w = unit;
-  const float dot_radius = std::max(2.0f, 0.2f * em);
-  const std::string x_label = "t (s)", y_label = "E";
-  const std::string y_tick_label = "0.5";  // widest y tick label
-  // Plot area: room on the left for "E" and the y tick labels, below for the x tick labels
-  // and "t (s)", on the right for the current value, which sits right of the curve's end
-  // where it can never cover the curve (and which covers half of the last x tick label).
-  Box area{
-      panel.x0 + pad + p.text_width(y_label) + 3 * gap + p.text_width(y_tick_label) + gap + tick,
-      panel.y0 + pad + 0.5f * p.ascent(),
-      panel.x1 - pad - p.text_width("0.000") - dot_radius - 2 * gap,
-      panel.y1 - pad - tick - gap - 2 * (p.ascent() + p.descent()) - gap};
-  if (area.width() < 2 * em || area.height() < em) return;
-  auto x_at = [&](double t) {
+// The plot's frame: where its axes go and how values map to pixels.
+struct PlotFrame {
+  Box panel, area;
+  AxisScale axis;
+  float em = 0, pad = 0, tick = 0, gap = 0, line_w = 0, dot_radius = 0;
+  float x_at(double t) const {
     return area.x0 + static_cast<float>(std::clamp(axis.fraction(t), 0.0, 1.0)) * area.width();
-  };
-  auto y_at = [&](double e) {
+  }
+  float y_at(double e) const {
     return area.y1 - static_cast<float>(std::clamp(e, 0.0, 1.0)) * area.height();
-  };
+  }
+};
 
-  // Grid and ticks first, so the curve is drawn over them.
+// Grid, ticks, tick labels and axis labels, drawn before the curve so it lies over them.
+void draw_plot_axes(Painter& p, const PlotFrame& f) {
+  const Box& area = f.area;
+  const Box& panel = f.panel;
+  const AxisScale& axis = f.axis;
+  const float em = f.em, pad = f.pad, tick = f.tick, gap = f.gap, line_w = f.line_w;
+  const std::string x_label = "t (s)", y_label = "E";
+  auto x_at = [&](double t) { return f.x_at(t); };
+  auto y_at = [&](double e) { return f.y_at(e); };
   // As many x ticks as fit with at least 1.5 em between neighbouring labels.
   const std::vector<Tick> x_ticks = fitted_ticks(
       axis, area.width(), em, [&](const std::string& label) { return p.text_width(label); });
@@ -471,8 +461,14 @@ void draw_plot(Painter& p, CornerLayout& layout, const FrameData& frame,
          label_baseline + p.descent() + gap + p.ascent(), kText);
   p.text(y_label, panel.x0 + pad, 0.5f * (area.y0 + area.y1) + 0.5f * (p.ascent() - p.descent()),
          kText);
+}
 
-  // The history curve, clipped to the axis: it starts on the left edge (where t <= 0 on a log
+// The history curve, clipped to the axis.
+void draw_history_curve(Painter& p, const PlotFrame& plot, const FrameData& frame, float unit) {
+  const Box& area = plot.area;
+  const AxisScale& axis = plot.axis;
+  auto y_at = [&](double e) { return plot.y_at(e); };
+  // it starts on the left edge (where t <= 0 on a log
   // axis is put, too) and ends where it leaves on the right. Points closer than half a pixel
   // to the last one add nothing but triangles.
   std::vector<Point> pts;
@@ -516,11 +512,15 @@ void draw_plot(Painter& p, CornerLayout& layout, const FrameData& frame,
             pts.end());
   simplify_polyline(pts, 0.25f);
   p.polyline(pts, 2.0f * unit, kCurve);
+}
 
-  // The current value: a dot on the curve and its number beside it.
-  const double now_f = axis.fraction(frame.time);
+// The current value: a dot on the curve and its number beside it.
+void draw_current_value(Painter& p, const PlotFrame& f, const FrameData& frame) {
+  const Box& panel = f.panel;
+  const float pad = f.pad, gap = f.gap, dot_radius = f.dot_radius;
+  const double now_f = f.axis.fraction(frame.time);
   if (std::isfinite(frame.efficiency) && !std::isnan(now_f) && now_f <= 1 + 1e-9) {
-    const Point dot{x_at(frame.time), y_at(frame.efficiency)};
+    const Point dot{f.x_at(frame.time), f.y_at(frame.efficiency)};
     p.disc(dot, dot_radius, kCurve);
     char buf[16];
     std::snprintf(buf, sizeof buf, "%.3f", std::clamp(frame.efficiency, 0.0, 1.0));
@@ -530,6 +530,41 @@ void draw_plot(Painter& p, CornerLayout& layout, const FrameData& frame,
                  panel.y0 + pad + p.ascent());
     p.text(buf, dot.x + dot_radius + gap, baseline, kText);
   }
+}
+
+void draw_plot(Painter& p, CornerLayout& layout, const FrameData& frame,
+               const RenderSettings& settings, float unit) {
+  const OverlaySettings& s = settings.overlay;
+  const float em = p.em();
+  const Box panel = layout.place(s.plot_corner, static_cast<float>(s.plot_width * settings.width),
+                                 static_cast<float>(s.plot_height * settings.height));
+  if (panel.width() <= 0 || panel.height() <= 0) return;
+  draw_panel(p, panel, settings);
+
+  PlotFrame f;
+  f.panel = panel;
+  f.axis = time_axis(frame, s);
+  f.em = em;
+  f.pad = 0.6f * em;
+  f.tick = 0.3f * em;
+  f.gap = 0.25f * em;
+  f.line_w = unit;
+  f.dot_radius = std::max(2.0f, 0.2f * em);
+  const float pad = f.pad, tick = f.tick, gap = f.gap, dot_radius = f.dot_radius;
+  const std::string y_label = "E";
+  const std::string y_tick_label = "0.5";  // widest y tick label
+  // Plot area: room on the left for "E" and the y tick labels, below for the x tick labels
+  // and "t (s)", on the right for the current value, which sits right of the curve's end
+  // where it can never cover the curve (and which covers half of the last x tick label).
+  f.area = Box{
+      panel.x0 + pad + p.text_width(y_label) + 3 * gap + p.text_width(y_tick_label) + gap + tick,
+      panel.y0 + pad + 0.5f * p.ascent(),
+      panel.x1 - pad - p.text_width("0.000") - dot_radius - 2 * gap,
+      panel.y1 - pad - tick - gap - 2 * (p.ascent() + p.descent()) - gap};
+  if (f.area.width() < 2 * em || f.area.height() < em) return;
+  draw_plot_axes(p, f);
+  draw_history_curve(p, f, frame, unit);
+  draw_current_value(p, f, frame);
 }
 
 void draw_text_block(Painter& p, CornerLayout& layout, const FrameData& frame,
