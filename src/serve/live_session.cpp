@@ -1,16 +1,13 @@
 #include "serve/live_session.h"
 
 #include <turbojpeg.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <future>
-#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -552,16 +549,7 @@ std::string LiveSession::frame_png() const {
     h = impl_->latest_h;
   }
   if (rgba.empty()) return {};
-  const auto path =
-      std::filesystem::temp_directory_path() /
-      ("floc-serve-" + std::to_string(::getpid()) + "-" +
-       std::to_string(std::hash<std::thread::id>{}(std::this_thread::get_id())) + ".png");
-  write_png(path.string(), w, h, rgba.data(), false);
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream bytes;
-  bytes << in.rdbuf();
-  std::filesystem::remove(path);
-  return bytes.str();
+  return encode_png(w, h, rgba.data(), false);  // in memory: no file anywhere
 }
 
 std::string LiveSession::record_start() {

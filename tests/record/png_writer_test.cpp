@@ -9,6 +9,8 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -101,6 +103,23 @@ TEST(PngWriter, BadSizeThrows) {
   EXPECT_THROW(write_png(path, 0, kHeight, rgba.data(), false), std::runtime_error);
   EXPECT_FALSE(fs::exists(path));
   EXPECT_FALSE(fs::exists(path + ".part"));
+}
+
+TEST(PngWriter, InMemoryBytesAreTheFilesBytes) {
+  // Rows of a few hundred pixels, so that the deflated data spans more than one IDAT write.
+  constexpr int kW = 400, kH = 300;
+  std::vector<std::uint8_t> rgba(static_cast<std::size_t>(kW) * kH * 4);
+  std::uint32_t x = 12345;  // noise deflates badly: several IDAT chunks
+  for (auto& b : rgba) b = static_cast<std::uint8_t>((x = x * 1664525u + 1013904223u) >> 24);
+  for (const bool flip : {false, true}) {
+    const fs::path path = scratch_dir() / "file.png";
+    write_png(path.string(), kW, kH, rgba.data(), flip);
+    std::ifstream in(path, std::ios::binary);
+    const std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(encode_png(kW, kH, rgba.data(), flip), file) << "flip_rows " << flip;
+  }
+  EXPECT_THROW(encode_png(0, kH, rgba.data(), false), std::runtime_error);
+  EXPECT_THROW(encode_png(kW, kH, nullptr, false), std::runtime_error);
 }
 
 TEST(PngWriter, FrameNamesHaveSixDigits) {

@@ -15,6 +15,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -281,6 +282,32 @@ TEST_F(ServeGLTest, ReportsFramesPerSecondAndTheLiveKeys) {
   EXPECT_TRUE(state["keys"].contains("model.noise"));
   EXPECT_TRUE(state["keys"].contains("camera.azimuth"));
   EXPECT_EQ(state["N"].get<int>(), 200);
+}
+
+TEST_F(ServeGLTest, TheFramePngIsEncodedInMemoryWithNoTemporaryFile) {
+  // Where a temporary file would go is not a directory: a PNG that passed through a file
+  // there could not be served.
+  const auto not_a_directory = *dir_ / "not-a-directory";
+  std::ofstream(not_a_directory) << "a file\n";
+  const char* tmpdir = std::getenv("TMPDIR");
+  const std::string saved = tmpdir ? tmpdir : "";
+  ::setenv("TMPDIR", not_a_directory.c_str(), 1);
+  const Reply png = get("/api/frame.png");
+  if (tmpdir)
+    ::setenv("TMPDIR", saved.c_str(), 1);
+  else
+    ::unsetenv("TMPDIR");
+  ASSERT_EQ(png.status, 200) << png.body;
+  ASSERT_GE(png.body.size(), 24u);
+  EXPECT_EQ(png.body.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  const auto be32 = [&](std::size_t at) {
+    return (static_cast<unsigned>(static_cast<unsigned char>(png.body[at])) << 24) |
+           (static_cast<unsigned>(static_cast<unsigned char>(png.body[at + 1])) << 16) |
+           (static_cast<unsigned>(static_cast<unsigned char>(png.body[at + 2])) << 8) |
+           static_cast<unsigned>(static_cast<unsigned char>(png.body[at + 3]));
+  };
+  EXPECT_EQ(be32(16), 640u);  // IHDR: the frame at full resolution
+  EXPECT_EQ(be32(20), 360u);
 }
 
 }  // namespace
