@@ -171,21 +171,23 @@ bool ApiHandler::lease_held(std::chrono::steady_clock::time_point now) const {
 
 bool ApiHandler::may_control(const std::string& client) {
   std::lock_guard lock(control_mutex_);
-  const auto now = std::chrono::steady_clock::now();
-  if (lease_held(now) && client != controller_) return false;
-  controller_ = client;
-  controlled_ = true;
-  controller_seen_ = now;
-  return true;
+  return !lease_held(std::chrono::steady_clock::now()) || client == controller_;
 }
 
-HttpResponse ApiHandler::handle(const HttpRequest& request) {
-  int status = 0;
-  const std::string why = refuse(request, &status);
-  if (!why.empty()) return error(status, why);
-  std::string path = request.target.substr(0, request.target.find('?'));
+void ApiHandler::take_control(const std::string& client) {
+  std::lock_guard lock(control_mutex_);
+  controller_ = client;
+  controlled_ = true;
+  controller_seen_ = std::chrono::steady_clock::now();
+}
+
+namespace {
+
+// The answer of `f`, or the error its exception stands for.
+template <class F>
+HttpResponse answer(F&& f) {
   try {
-    return route(request, path);
+    return f();
   } catch (const SceneError& e) {
     return error(400, e.what());
   } catch (const ConflictError& e) {
@@ -193,6 +195,16 @@ HttpResponse ApiHandler::handle(const HttpRequest& request) {
   } catch (const std::exception& e) {
     return error(500, e.what());
   }
+}
+
+}  // namespace
+
+HttpResponse ApiHandler::handle(const HttpRequest& request) {
+  int status = 0;
+  const std::string why = refuse(request, &status);
+  if (!why.empty()) return error(status, why);
+  std::string path = request.target.substr(0, request.target.find('?'));
+  return answer([&] { return route(request, path); });
 }
 
 HttpResponse ApiHandler::route(const HttpRequest& r, const std::string& path) {
@@ -270,11 +282,19 @@ HttpResponse ApiHandler::route(const HttpRequest& r, const std::string& path) {
   if (path == "/api/recordings")
     return json_response(200, Json{{"recordings", control_.recordings()}});
 
-  // State-changing requests: one viewer controls at a time.
+  // State-changing requests: one viewer controls at a time, and only an accepted change
+  // takes control (a refused one must not lock the others out).
+  std::lock_guard one_change(change_mutex_);
   if (!may_control(r.client))
     return error(409, "another viewer controls this session (it is free again after " +
                           std::to_string(static_cast<int>(kControlLeaseSeconds)) +
                           " s without requests from it)");
+  HttpResponse out = answer([&] { return change(r, path); });
+  if (out.status >= 200 && out.status < 300) take_control(r.client);
+  return out;
+}
+
+HttpResponse ApiHandler::change(const HttpRequest& r, const std::string& path) {
   if (path == "/api/control") return json_response(200, Json{{"control", "you"}});
   if (path == "/api/pause") {
     control_.pause();

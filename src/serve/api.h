@@ -9,7 +9,8 @@
 // those: another web page in the same browser cannot steer the session or read from it, by
 // a cross-site request or by DNS rebinding. State-changing requests are POSTs; one viewer
 // (X-Floc-Client id) controls at a time, the others get 409 until it has been silent for
-// kControlLeaseSeconds.
+// kControlLeaseSeconds. Only an accepted change (a 2xx answer) takes or renews control: a
+// refused one (4xx, 5xx) leaves it where it was.
 
 #include <chrono>
 #include <cstdint>
@@ -58,7 +59,12 @@ class ApiHandler {
 
  private:
   HttpResponse route(const HttpRequest& request, const std::string& path);
+  // The state-changing POSTs, after the control check.
+  HttpResponse change(const HttpRequest& request, const std::string& path);
+  // No other viewer holds control (control_mutex_ not held).
   bool may_control(const std::string& client);
+  // `client` holds control from now (after an accepted change).
+  void take_control(const std::string& client);
   // A viewer holds control and was heard from within kControlLeaseSeconds (control_mutex_).
   bool lease_held(std::chrono::steady_clock::time_point now) const;
 
@@ -66,6 +72,7 @@ class ApiHandler {
   std::string token_;
   std::vector<std::string> hosts_;
   std::string assets_;
+  std::mutex change_mutex_;  // one change at a time: control check, change, lease
   std::mutex control_mutex_;
   std::string controller_;
   bool controlled_ = false;

@@ -123,6 +123,27 @@ TEST_F(Api, OneViewerControlsAtATime) {
   EXPECT_EQ(call("POST", "/api/resume", "", "a").status, 200);
 }
 
+TEST_F(Api, ARefusedRequestDoesNotTakeControl) {
+  // Each refused change by viewer "a" (a bad body, bad values, a conflict) leaves control
+  // free: viewer "b" may steer right after.
+  for (const auto& [path, body] :
+       std::vector<std::pair<std::string, std::string>>{{"/api/set", "{"},
+                                                        {"/api/set", R"({"model.noise": -1})"},
+                                                        {"/api/set", R"({"model.nois": 1})"},
+                                                        {"/api/step", R"({"steps": 0})"},
+                                                        {"/api/record/stop", ""}}) {
+    const HttpResponse refused = call("POST", path, body, "a");
+    EXPECT_GE(refused.status, 400) << path << " " << body;
+    EXPECT_NE(call("GET", "/api/state", "", "b").body.find(R"("control":"free")"),
+              std::string::npos)
+        << path << " " << body;
+  }
+  // An accepted change does take it.
+  EXPECT_EQ(call("POST", "/api/resume", "", "b").status, 200);
+  EXPECT_EQ(call("POST", "/api/pause", "", "a").status, 409);
+  EXPECT_EQ(call("POST", "/api/pause", "", "b").status, 200);
+}
+
 TEST(ApiValues, JsonBecomesTheTomlOfASceneValue) {
   EXPECT_EQ(toml_text_of_json("20"), "20");
   EXPECT_EQ(toml_text_of_json("0.1"), "0.1");
