@@ -318,9 +318,11 @@ HttpResponse ApiHandler::change(const HttpRequest& r, const std::string& path) {
     std::int64_t steps = 0;
     if (body.contains("steps")) {
       const Json& s = body["steps"];
-      if (!s.is_number_integer() || s.get<std::int64_t>() < 1 || s.get<std::int64_t>() > 100000000)
+      if (!s.is_number_integer() || s.get<std::int64_t>() < 1 ||
+          s.get<std::int64_t>() > kMaxStepsPerRequest)
         return error(400, "POST /api/step: steps = " + s.dump() +
-                              " is out of range (allowed: an integer 1 <= steps <= 1e8)");
+                              " is out of range (allowed: an integer 1 <= steps <= " +
+                              std::to_string(kMaxStepsPerRequest) + ")");
       steps = s.get<std::int64_t>();
     }
     return json_response(200, Json{{"seq", control_.step(steps)}});

@@ -68,6 +68,7 @@ struct LiveSession::Impl {
   int latest_w = 0, latest_h = 0;
   std::string recording;  // the file being recorded, "" for none
   std::vector<std::string> finished;
+  std::int64_t steps_pending = 0;  // steps of /api/step not taken yet
   std::string gl;
 
   std::thread thread;
@@ -159,9 +160,13 @@ void LiveSession::Impl::run() {
   };
   std::deque<Sample> trail;
   std::vector<double> history_t, history_e;
+  // Steps asked for by /api/step and not taken yet: they carry over from frame to frame
+  // (each frame steps for at most kStepBudget) until all are taken. step_seq: the sequence
+  // number of the oldest step request not done; frames show at most the number before it.
   std::int64_t pending_steps = 0;
-  double carry = 0;  // fractional steps of run speed not taken yet
-  std::uint64_t shown_seq = 0;
+  std::uint64_t step_seq = 0;
+  double carry = 0;             // fractional steps of run speed not taken yet
+  std::uint64_t shown_seq = 0;  // the last command applied
   std::uint64_t frame_id = 0;
   bool is_paused = false, dirty = true;
   double speed = kDefaultRunSpeed;
@@ -222,8 +227,10 @@ void LiveSession::Impl::run() {
             if (!scene_changes.empty()) {
               const ModelParams before = now.sim.model;
               now = apply_changes(now, scene_changes, "POST /api/set", false);
-              if (restart) {
+              if (restart) {  // a new start: the steps asked for on the old one are void
                 new_simulation();
+                pending_steps = 0;
+                step_seq = 0;
                 trail.clear();
                 history_t.clear();
                 history_e.clear();
@@ -252,6 +259,7 @@ void LiveSession::Impl::run() {
             carry = 0;
             break;
           case Command::kStep:
+            if (pending_steps == 0) step_seq = c.seq;
             pending_steps += c.steps > 0
                                  ? c.steps
                                  : std::max<std::int64_t>(
@@ -295,12 +303,12 @@ void LiveSession::Impl::run() {
         dirty = true;
       }
 
-      // Steps: run speed x wall time, within the step budget of a frame.
+      // Steps: run speed x wall time and the steps asked for, within the step budget of a
+      // frame; what is left of the steps asked for carries over to the next frames.
       const auto t_now = Clock::now();
       const double wall = std::min(0.1, std::chrono::duration<double>(t_now - last).count());
       last = t_now;
       std::int64_t want = pending_steps;
-      pending_steps = 0;
       if (!is_paused) {
         carry += speed * wall / now.sim.integrator.dt;
         want += static_cast<std::int64_t>(carry);
@@ -314,12 +322,14 @@ void LiveSession::Impl::run() {
         const StepStatus st = sim->advance(k);
         if (!st.ok) throw std::runtime_error(st.message());
         want -= k;
+        pending_steps -= std::min(pending_steps, k);  // the steps asked for go first
         if (sim->step() % every == 0) take_sample();
         if (std::chrono::duration<double>(Clock::now() - t_now).count() > kStepBudget) {
           carry = 0;  // the machine cannot keep up: the run speed falls behind
           break;
         }
       }
+      if (pending_steps == 0) step_seq = 0;
       const bool stepped = sim->step() != first;
       if (!stepped && !dirty && is_paused) {
         std::this_thread::sleep_for(std::chrono::milliseconds(15));
@@ -401,6 +411,9 @@ void LiveSession::Impl::run() {
       const double seconds = std::chrono::duration<double>(Clock::now() - frame_start).count();
       const double interval = std::max(seconds, 1.0 / kMaxFps);
       fps_estimate = fps_estimate == 0 ? 1 / interval : 0.9 * fps_estimate + 0.1 / interval;
+      // A frame shows every command applied, except a step request whose steps are not all
+      // taken yet (and what came after it).
+      const std::uint64_t seq = step_seq != 0 ? std::min(shown_seq, step_seq - 1) : shown_seq;
       {
         std::lock_guard lock(m);
         ++frame_id;
@@ -409,7 +422,7 @@ void LiveSession::Impl::run() {
         nlohmann::json meta{{"frame", frame_id},
                             {"t", frame.time},
                             {"E", e.value},
-                            {"seq", shown_seq},
+                            {"seq", seq},
                             {"step", sim->step()}};
         latest.meta = meta.dump();
         latest_rgba = rgba;
@@ -421,6 +434,7 @@ void LiveSession::Impl::run() {
         fps = fps_estimate;
         run_speed = speed;
         paused = is_paused;
+        steps_pending = pending_steps;
         applied = now;
         fingerprint = fingerprint_text(st);
         dt = now.sim.integrator.dt;
@@ -508,6 +522,7 @@ std::string LiveSession::state_json() const {
   j["run_speed"] = d.run_speed;
   j["recording"] = d.recording;
   j["recordings"] = d.finished;
+  j["steps_pending"] = d.steps_pending;
   j["state_fingerprint"] = d.fingerprint;
   j["events"] = d.events.size();
   const nlohmann::json resolved = nlohmann::json::parse(resolved_json(d.applied));

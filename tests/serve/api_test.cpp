@@ -144,6 +144,17 @@ TEST_F(Api, ARefusedRequestDoesNotTakeControl) {
   EXPECT_EQ(call("POST", "/api/pause", "", "b").status, 200);
 }
 
+TEST_F(Api, StepsAboveTheMaximumAreRefusedNamingTheRange) {
+  EXPECT_EQ(call("POST", "/api/step", R"({"steps": 10000000})").status, 200);
+  const HttpResponse over = call("POST", "/api/step", R"({"steps": 10000001})");
+  EXPECT_EQ(over.status, 400);
+  EXPECT_EQ(
+      over.body,
+      R"j({"error":"POST /api/step: steps = 10000001 is out of range (allowed: an integer 1 <= steps <= 10000000)"})j");
+  EXPECT_EQ(call("POST", "/api/step", R"({"steps": 100000000})").status, 400);
+  EXPECT_EQ(control.stepped(), 10000000);
+}
+
 TEST(ApiValues, JsonBecomesTheTomlOfASceneValue) {
   EXPECT_EQ(toml_text_of_json("20"), "20");
   EXPECT_EQ(toml_text_of_json("0.1"), "0.1");

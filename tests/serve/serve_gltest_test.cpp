@@ -284,6 +284,17 @@ TEST_F(ServeGLTest, ReportsFramesPerSecondAndTheLiveKeys) {
   EXPECT_EQ(state["N"].get<int>(), 200);
 }
 
+// Polls `test` every 50 ms until it holds or `seconds` pass; whether it held.
+template <class Test>
+bool eventually(double seconds, Test test) {
+  const auto end = Clock::now() + std::chrono::duration<double>(seconds);
+  for (;;) {
+    if (test()) return true;
+    if (Clock::now() > end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+}
+
 TEST_F(ServeGLTest, TheFramePngIsEncodedInMemoryWithNoTemporaryFile) {
   // Where a temporary file would go is not a directory: a PNG that passed through a file
   // there could not be served.
@@ -308,6 +319,34 @@ TEST_F(ServeGLTest, TheFramePngIsEncodedInMemoryWithNoTemporaryFile) {
   };
   EXPECT_EQ(be32(16), 640u);  // IHDR: the frame at full resolution
   EXPECT_EQ(be32(20), 360u);
+}
+
+TEST_F(ServeGLTest, StepsBeyondOneFramesBudgetCarryOverUntilAllAreTaken) {
+  ASSERT_EQ(post("/api/pause").status, 200);
+  Json state;
+  ASSERT_TRUE(eventually(20, [&] {
+    state = Json::parse(get("/api/state").body);
+    return state["paused"].get<bool>();
+  }));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  state = Json::parse(get("/api/state").body);
+  const auto before = state["step"].get<std::int64_t>();
+  // Many frames' worth: each frame steps for at most 30 ms (N = 200 takes microseconds a step).
+  constexpr std::int64_t kSteps = 300000;
+  const Reply r = post("/api/step", "{\"steps\": " + std::to_string(kSteps) + "}");
+  ASSERT_EQ(r.status, 200) << r.body;
+  const auto seq = Json::parse(r.body)["seq"].get<std::uint64_t>();
+  Viewer v(port_);
+  Json meta;
+  ASSERT_TRUE(eventually(300, [&] {
+    meta = v.frame().first;
+    return meta["seq"].get<std::uint64_t>() >= seq;
+  })) << "no frame showed the steps";
+  EXPECT_EQ(meta["step"].get<std::int64_t>(), before + kSteps);  // all of them, none dropped
+  state = Json::parse(get("/api/state").body);
+  EXPECT_EQ(state["step"].get<std::int64_t>(), before + kSteps);
+  EXPECT_EQ(state["steps_pending"].get<std::int64_t>(), 0);
+  EXPECT_EQ(post("/api/resume").status, 200);
 }
 
 }  // namespace
