@@ -101,11 +101,21 @@ function showState(s) {
   $("parameters").textContent = s.parameters;
   readonly = s.control === "another viewer";
   document.body.classList.toggle("readonly", readonly);
-  for (const id of ["pause", "record"]) $(id).disabled = readonly;
+  for (const id of ["pause", "record", "restart"]) $(id).disabled = readonly;
+  // A failed session (a change made the state non-finite) takes only a restart.
+  $("restart").classList.toggle("on", !!s.failed);
+  $("failure").hidden = !s.failed;
+  $("failure").textContent = s.failed ? "the session failed: " + s.failure +
+                                        " - restart starts again from the scene" : "";
   $("control-text").textContent = readonly ? "read-only: another viewer controls this session"
                                            : s.control === "you" ? "you control this session" : "";
   $("take").hidden = !readonly;
   $("recordings").innerHTML = "";
+  if (s.recording_note) {  // a recording that ended by itself (a cap, a failure)
+    const note = document.createElement("span");
+    note.className = "note"; note.textContent = s.recording_note;
+    $("recordings").append(note);
+  }
   for (const name of s.recordings) {
     const a = document.createElement("a");
     a.href = q("/recordings/" + name); a.textContent = name; a.download = name;
@@ -208,6 +218,7 @@ function wireView() {
   $("step").onclick = () => api("POST", "/api/step", {}).catch(showError);
   $("record").onclick = () => api("POST", state && state.recording ? "/api/record/stop" : "/api/record/start").catch(showError);
   $("take").onclick = () => api("POST", "/api/control").catch(showError);
+  $("restart").onclick = () => api("POST", "/api/restart").then(() => showError(null)).catch(showError);
   $("snapshot").href = q("/api/frame.png");
   $("scene").href = q("/api/scene.toml");
 }

@@ -192,6 +192,8 @@ HttpResponse answer(F&& f) {
     return error(400, e.what());
   } catch (const ConflictError& e) {
     return error(409, e.what());
+  } catch (const UnavailableError& e) {
+    return error(503, e.what());
   } catch (const std::exception& e) {
     return error(500, e.what());
   }
@@ -228,7 +230,8 @@ HttpResponse ApiHandler::route(const HttpRequest& r, const std::string& path) {
       {"/api/state", false},       {"/api/scene.toml", false}, {"/api/frame.png", false},
       {"/api/frame.jpg", false},   {"/api/recordings", false}, {"/api/set", true},
       {"/api/pause", true},        {"/api/resume", true},      {"/api/step", true},
-      {"/api/record/start", true}, {"/api/record/stop", true}, {"/api/control", true}};
+      {"/api/record/start", true}, {"/api/record/stop", true}, {"/api/control", true},
+      {"/api/restart", true}};
   const Route* found = nullptr;
   for (const Route& rt : routes)
     if (path == rt.path) found = &rt;
@@ -304,6 +307,7 @@ HttpResponse ApiHandler::change(const HttpRequest& r, const std::string& path) {
     control_.resume();
     return json_response(200, Json{{"paused", false}});
   }
+  if (path == "/api/restart") return json_response(200, Json{{"seq", control_.restart()}});
   if (path == "/api/record/start")
     return json_response(200, Json{{"recording", control_.record_start()}});
   if (path == "/api/record/stop") {

@@ -40,6 +40,8 @@ struct HttpResponse {
 
 /// Bodies larger than this are refused (413) before they are read.
 inline constexpr std::size_t kMaxBodyBytes = 64 * 1024;
+/// Request headers (request line and fields) larger than this are refused (431).
+inline constexpr std::size_t kMaxHeaderBytes = 16 * 1024;
 inline constexpr double kControlLeaseSeconds = 10;
 /// The most steps one POST /api/step may ask for (more: 400).
 inline constexpr std::int64_t kMaxStepsPerRequest = 10'000'000;

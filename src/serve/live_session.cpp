@@ -1,11 +1,15 @@
 #include "serve/live_session.h"
 
+#include <fcntl.h>
 #include <turbojpeg.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <future>
 
@@ -32,7 +36,7 @@ constexpr double kMaxRunSpeed = 1e6;
 constexpr double kDefaultRunSpeed = 10;  // simulated seconds per wall second at the start
 
 struct Command {
-  enum Kind { kSet, kPause, kResume, kStep, kRecordStart, kRecordStop } kind;
+  enum Kind { kSet, kPause, kResume, kStep, kRecordStart, kRecordStop, kRestart } kind;
   std::vector<std::pair<std::string, std::string>> changes;
   std::int64_t steps = 0;
   std::uint64_t seq = 0;
@@ -68,14 +72,20 @@ struct LiveSession::Impl {
   int latest_w = 0, latest_h = 0;
   std::string recording;  // the file being recorded, "" for none
   std::vector<std::string> finished;
+  std::string recording_note;      // why the last recording ended on its own ("" if it did not)
   std::int64_t steps_pending = 0;  // steps of /api/step not taken yet
+  std::uint64_t done_seq = 0;      // the last command the session thread has applied
+  bool failed = false;             // the session thread stopped stepping: only restart is taken
+  std::string failure;             // why, one line
   std::string gl;
+  Scene start;  // the scene as given: what restart() starts again from (set once)
+  const LiveLimits limits;
 
   std::thread thread;
   std::atomic<bool> stop{false};
   std::promise<void> ready;
 
-  explicit Impl(const Scene& s) : validated(s), base(s), applied(s) {
+  Impl(const Scene& s, const LiveLimits& l) : validated(s), base(s), applied(s), limits(l) {
     validated.events.clear();
     base.events.clear();
     applied.events.clear();
@@ -83,16 +93,30 @@ struct LiveSession::Impl {
   }
 
   void run();
+  // Throws UnavailableError when no change may be queued now (m held).
+  void check_accepting(bool restarting) const;
 };
 
-LiveSession::LiveSession(const Scene& scene, std::string egl_device, std::string record_dir)
-    : impl_(std::make_unique<Impl>(scene)) {
+void LiveSession::Impl::check_accepting(bool restarting) const {
+  if (failed && !restarting)
+    throw UnavailableError("the session failed: " + failure +
+                           " (allowed now: POST /api/restart, which starts again from the scene)");
+  if (commands.size() >= limits.max_queued_commands)
+    throw UnavailableError("the session is busy: " + std::to_string(commands.size()) +
+                           " changes wait to be applied (allowed: at most " +
+                           std::to_string(limits.max_queued_commands) + " waiting; try again)");
+}
+
+LiveSession::LiveSession(const Scene& scene, std::string egl_device, std::string record_dir,
+                         const LiveLimits& limits)
+    : impl_(std::make_unique<Impl>(scene, limits)) {
   impl_->device = std::move(egl_device);
   impl_->record_dir = std::move(record_dir);
   if (impl_->validated.render.overlay.plot_t_max <= 0)
     impl_->validated.render.overlay.plot_t_max = scene.run.duration;
   impl_->applied = impl_->validated;
   impl_->base = impl_->validated;
+  impl_->start = impl_->validated;
 }
 
 LiveSession::~LiveSession() {
@@ -168,7 +192,7 @@ void LiveSession::Impl::run() {
   double carry = 0;             // fractional steps of run speed not taken yet
   std::uint64_t shown_seq = 0;  // the last command applied
   std::uint64_t frame_id = 0;
-  bool is_paused = false, dirty = true;
+  bool is_paused = false, dirty = true, failed_now = false;
   double speed = kDefaultRunSpeed;
   auto last = Clock::now();
   double fps_estimate = 0;
@@ -202,105 +226,180 @@ void LiveSession::Impl::run() {
     }
     std::sort(set.begin(), set.end());
   };
+  // A new start from `now`: a new simulation, no trail or history, no events, and the steps
+  // asked for on the old start are void.
+  auto new_start = [&] {
+    new_simulation();
+    trail.clear();
+    history_t.clear();
+    history_e.clear();
+    pending_steps = 0;
+    step_seq = 0;
+    const int keep_samples = settings.samples;
+    settings = now.render;
+    settings.samples = keep_samples;
+    std::lock_guard lock(m);
+    base = now;
+    events.clear();
+  };
+  // Ends the recording that runs: the movie so far, finished and listed; `note` says why.
+  // A movie that cannot be finished (no frames yet, a full disk) goes, its name with it.
+  auto end_recording = [&](const std::string& note) {
+    if (!encoder) return;
+    std::string outcome;
+    try {
+      encoder->finish();
+      outcome = note;
+      std::lock_guard lock(m);
+      finished.push_back(encoding);
+    } catch (const std::exception& ex) {  // the session goes on without it
+      outcome = std::string("failed: ") + ex.what();
+      encoder.reset();
+    }
+    if (!outcome.empty())
+      std::fprintf(stderr, "floc serve: %s %s\n", encoding.c_str(), outcome.c_str());
+    encoder.reset();
+    std::lock_guard lock(m);
+    if (!outcome.empty()) recording_note = encoding + " " + outcome;
+    recording.clear();
+    encoding.clear();
+  };
+  // The session stops stepping (the state is non-finite, or drawing failed): it says why in
+  // state_json(), finishes its recording and takes only a restart from now on.
+  auto fail = [&](const std::string& why) {
+    failed_now = true;
+    end_recording("was finished when the session failed");
+    std::fprintf(stderr,
+                 "floc serve: the session failed: %s (POST /api/restart, or restart on the page, "
+                 "starts again from the scene)\n",
+                 why.c_str());
+    {
+      std::lock_guard lock(m);
+      failed = true;
+      failure = why;
+      steps_pending = 0;
+    }
+    pending_steps = 0;
+    step_seq = 0;
+    frame_cv.notify_all();
+  };
 
-  try {
-    while (!stop) {
-      const auto frame_start = Clock::now();
-      // Controls, in the order they came.
-      std::deque<Command> todo;
-      {
-        std::lock_guard lock(m);
-        todo.swap(commands);
-      }
-      for (Command& c : todo) {
-        switch (c.kind) {
-          case Command::kSet: {
-            std::vector<std::pair<std::string, std::string>> scene_changes;
-            bool restart = false;
-            for (const auto& kv : c.changes) {
-              if (kv.first == "run.speed")
-                speed = std::stod(kv.second);
-              else
-                scene_changes.push_back(kv);
-              restart = restart || restarts(kv.first);
-            }
-            if (!scene_changes.empty()) {
-              const ModelParams before = now.sim.model;
-              now = apply_changes(now, scene_changes, "POST /api/set", false);
-              if (restart) {  // a new start: the steps asked for on the old one are void
-                new_simulation();
-                pending_steps = 0;
-                step_seq = 0;
-                trail.clear();
-                history_t.clear();
-                history_e.clear();
-                std::lock_guard lock(m);
-                base = now;
-                events.clear();
-              } else {
-                const ModelParams& after = now.sim.model;
-                if (after.noise != before.noise || after.delay != before.delay ||
-                    after.speed != before.speed || after.cutoff != before.cutoff ||
-                    after.repulsion != before.repulsion)
-                  sim->set_model(after);
-                record_event(scene_changes);
-              }
-              const int keep_samples = settings.samples;
-              settings = now.render;
-              settings.samples = keep_samples;
-            }
-            break;
-          }
-          case Command::kPause:
-            is_paused = true;
-            break;
-          case Command::kResume:
-            is_paused = false;
-            carry = 0;
-            break;
-          case Command::kStep:
-            if (pending_steps == 0) step_seq = c.seq;
-            pending_steps += c.steps > 0
-                                 ? c.steps
-                                 : std::max<std::int64_t>(
-                                       1, std::llround(speed / kMaxFps / now.sim.integrator.dt));
-            break;
-          case Command::kRecordStart: {
-            std::filesystem::create_directories(record_dir);
-            Mp4Settings ms;
-            ms.width = settings.width;
-            ms.height = settings.height;
-            ms.fps = static_cast<int>(kMaxFps);
-            ms.crf = now.output.crf;
-            ms.preset = "veryfast";
-            ms.codec = now.output.codec;
-            try {
-              encoder.emplace(record_dir + "/" + c.name, ms);
-              encoding = c.name;
-            } catch (const std::exception& ex) {
-              std::fprintf(stderr, "floc serve: cannot record: %s\n", ex.what());
-              std::lock_guard lock(m);
-              recording.clear();
-            }
-            break;
-          }
-          case Command::kRecordStop:
-            if (encoder) {
-              try {
-                encoder->finish();
-                std::lock_guard lock(m);
-                finished.push_back(encoding);
-              } catch (const std::exception& ex) {  // the session goes on without it
-                std::fprintf(stderr, "floc serve: the recording failed: %s\n", ex.what());
-              }
-              encoder.reset();
-            }
-            frame_cv.notify_all();
-            encoding.clear();
-            break;
+  auto apply = [&](Command& c) {
+    switch (c.kind) {
+      case Command::kSet: {
+        std::vector<std::pair<std::string, std::string>> scene_changes;
+        bool restart = false;
+        for (const auto& kv : c.changes) {
+          if (kv.first == "run.speed")
+            speed = std::stod(kv.second);
+          else
+            scene_changes.push_back(kv);
+          restart = restart || restarts(kv.first);
         }
+        if (!scene_changes.empty()) {
+          const ModelParams before = now.sim.model;
+          now = apply_changes(now, scene_changes, "POST /api/set", false);
+          if (restart) {
+            new_start();
+          } else {
+            const ModelParams& after = now.sim.model;
+            if (after.noise != before.noise || after.delay != before.delay ||
+                after.speed != before.speed || after.cutoff != before.cutoff ||
+                after.repulsion != before.repulsion)
+              sim->set_model(after);
+            record_event(scene_changes);
+          }
+          const int keep_samples = settings.samples;
+          settings = now.render;
+          settings.samples = keep_samples;
+        }
+        break;
+      }
+      case Command::kPause:
+        is_paused = true;
+        break;
+      case Command::kResume:
+        is_paused = false;
+        carry = 0;
+        break;
+      case Command::kStep:
+        if (pending_steps == 0) step_seq = c.seq;
+        pending_steps +=
+            c.steps > 0
+                ? c.steps
+                : std::max<std::int64_t>(1, std::llround(speed / kMaxFps / now.sim.integrator.dt));
+        break;
+      case Command::kRestart:
+        now = start;
+        speed = kDefaultRunSpeed;
+        is_paused = false;
+        carry = 0;
+        failed_now = false;
+        {
+          std::lock_guard lock(m);
+          failed = false;
+          failure.clear();
+        }
+        new_start();
+        break;
+      case Command::kRecordStart: {
+        Mp4Settings ms;
+        ms.width = settings.width;
+        ms.height = settings.height;
+        ms.fps = static_cast<int>(kMaxFps);
+        ms.crf = now.output.crf;
+        ms.preset = "veryfast";
+        ms.codec = now.output.codec;
+        std::filesystem::create_directories(record_dir);
+        try {
+          encoder.emplace(record_dir + "/" + c.name, ms);
+          encoding = c.name;
+        } catch (const std::exception& ex) {
+          std::fprintf(stderr, "floc serve: cannot record: %s\n", ex.what());
+          std::lock_guard lock(m);
+          recording.clear();
+          recording_note = c.name + " could not start: " + ex.what();
+        }
+        break;
+      }
+      case Command::kRecordStop:
+        end_recording("");
+        break;
+    }
+    shown_seq = std::max(shown_seq, c.seq);
+    dirty = true;
+  };
+
+  while (!stop) {
+    const auto frame_start = Clock::now();
+    // Controls, in the order they came.
+    std::deque<Command> todo;
+    {
+      std::lock_guard lock(m);
+      todo.swap(commands);
+    }
+    for (Command& c : todo) {
+      // Changes accepted before the session failed are void: only a restart is taken.
+      if (failed_now && c.kind != Command::kRestart) {
         shown_seq = std::max(shown_seq, c.seq);
-        dirty = true;
+        continue;
+      }
+      try {
+        apply(c);
+      } catch (const std::exception& ex) {
+        fail(ex.what());
+      }
+    }
+    if (!todo.empty()) {  // record_stop() waits for this
+      std::lock_guard lock(m);
+      done_seq = shown_seq;
+    }
+    frame_cv.notify_all();
+    try {
+      if (failed_now) {
+        frame_cv.notify_all();
+        std::this_thread::sleep_for(std::chrono::milliseconds(15));
+        continue;
       }
 
       // Steps: run speed x wall time and the steps asked for, within the step budget of a
@@ -401,13 +500,14 @@ void LiveSession::Impl::run() {
         try {
           encoder->add_frame_rgba(rgba.data(), w * 4, false);
         } catch (const std::exception& ex) {  // e.g. the disk is full: stop recording only
-          std::fprintf(stderr, "floc serve: the recording failed: %s\n", ex.what());
           encoder.reset();
+          std::fprintf(stderr, "floc serve: %s failed: %s\n", encoding.c_str(), ex.what());
           std::lock_guard lock(m);
           recording.clear();
+          recording_note = encoding + " failed: " + ex.what();
+          encoding.clear();
         }
       }
-
       const double seconds = std::chrono::duration<double>(Clock::now() - frame_start).count();
       const double interval = std::max(seconds, 1.0 / kMaxFps);
       fps_estimate = fps_estimate == 0 ? 1 / interval : 0.9 * fps_estimate + 0.1 / interval;
@@ -442,22 +542,18 @@ void LiveSession::Impl::run() {
       frame_cv.notify_all();
       const auto next = frame_start + std::chrono::duration<double>(1.0 / kMaxFps);
       std::this_thread::sleep_until(next);
-    }
-  } catch (const std::exception& ex) {
-    std::fprintf(stderr, "floc serve: the session stopped: %s\n", ex.what());
-  }
-  if (encoder) {
-    try {
-      encoder->finish();
-    } catch (...) {
+    } catch (const std::exception& ex) {
+      fail(ex.what());
     }
   }
+  end_recording("");
   tjDestroy(jpeg);
 }
 
 std::uint64_t LiveSession::set(const std::vector<std::pair<std::string, std::string>>& changes) {
   Impl& d = *impl_;
   std::lock_guard lock(d.m);
+  d.check_accepting(false);
   std::vector<std::pair<std::string, std::string>> scene_changes;
   double speed = d.validated_speed;
   for (const auto& [key, value] : changes) {
@@ -493,18 +589,35 @@ std::uint64_t LiveSession::set(const std::vector<std::pair<std::string, std::str
 
 void LiveSession::pause() {
   std::lock_guard lock(impl_->m);
+  impl_->check_accepting(false);
   impl_->commands.push_back({Command::kPause, {}, 0, impl_->next_seq++, {}});
 }
 
 void LiveSession::resume() {
   std::lock_guard lock(impl_->m);
+  impl_->check_accepting(false);
   impl_->commands.push_back({Command::kResume, {}, 0, impl_->next_seq++, {}});
 }
 
 std::uint64_t LiveSession::step(std::int64_t steps) {
   std::lock_guard lock(impl_->m);
+  impl_->check_accepting(false);
   const std::uint64_t seq = impl_->next_seq++;
   impl_->commands.push_back({Command::kStep, {}, steps, seq, {}});
+  return seq;
+}
+
+std::uint64_t LiveSession::restart() {
+  Impl& d = *impl_;
+  std::lock_guard lock(d.m);
+  d.check_accepting(true);
+  // Later changes are checked against the scene the restart starts from.
+  d.validated = d.start;
+  d.validated_speed = kDefaultRunSpeed;
+  d.failed = false;  // taken from here on; the session thread restarts before what follows
+  d.failure.clear();
+  const std::uint64_t seq = d.next_seq++;
+  d.commands.push_back({Command::kRestart, {}, 0, seq, {}});
   return seq;
 }
 
@@ -522,7 +635,10 @@ std::string LiveSession::state_json() const {
   j["run_speed"] = d.run_speed;
   j["recording"] = d.recording;
   j["recordings"] = d.finished;
+  j["recording_note"] = d.recording_note;
   j["steps_pending"] = d.steps_pending;
+  j["failed"] = d.failed;
+  j["failure"] = d.failure;
   j["state_fingerprint"] = d.fingerprint;
   j["events"] = d.events.size();
   const nlohmann::json resolved = nlohmann::json::parse(resolved_json(d.applied));
@@ -570,27 +686,31 @@ std::string LiveSession::frame_png() const {
 std::string LiveSession::record_start() {
   Impl& d = *impl_;
   std::lock_guard lock(d.m);
+  d.check_accepting(false);
   for (const Command& c : d.commands)
     if (c.kind == Command::kRecordStart) throw ConflictError("a recording is starting already");
   if (!d.recording.empty()) throw ConflictError("a recording is running already: " + d.recording);
   const std::string name = "live-" + std::to_string(d.finished.size() + 1) + ".mp4";
   d.commands.push_back({Command::kRecordStart, {}, 0, d.next_seq++, name});
   d.recording = name;
+  d.recording_note.clear();
   return name;
 }
 
 std::string LiveSession::record_stop() {
   Impl& d = *impl_;
   std::unique_lock lock(d.m);
+  if (d.failed) d.check_accepting(false);  // at once: the failure has finished the recording
   if (d.recording.empty()) throw ConflictError("no recording is running");
+  d.check_accepting(false);
   const std::string name = d.recording;
-  d.commands.push_back({Command::kRecordStop, {}, 0, d.next_seq++, name});
+  const std::uint64_t seq = d.next_seq++;
+  d.commands.push_back({Command::kRecordStop, {}, 0, seq, name});
   d.recording.clear();
-  // The movie is listed once the session thread has finished it.
-  d.frame_cv.wait_for(lock, std::chrono::seconds(20), [&] {
-    return std::find(d.finished.begin(), d.finished.end(), name) != d.finished.end() ||
-           d.stop.load();
-  });
+  // The movie is listed once the session thread has finished it (or failed meanwhile, which
+  // finishes it too).
+  d.frame_cv.wait_for(lock, std::chrono::seconds(20),
+                      [&] { return d.done_seq >= seq || d.failed || d.stop.load(); });
   return name;
 }
 

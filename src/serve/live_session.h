@@ -8,6 +8,10 @@
 // session thread between steps. Each applied change is recorded as a scene event at the step
 // it took effect, so scene_toml() is the session as a scene that `floc run` / `floc render`
 // turn into the same trajectory, bit for bit.
+//
+// A change that makes the state non-finite (or any other error of the session thread) does
+// not end the thread: the session is "failed", says why in state_json(), refuses changes
+// (UnavailableError) and takes only restart().
 
 #include <atomic>
 #include <condition_variable>
@@ -26,10 +30,17 @@
 
 namespace floc {
 
+/// The bounds of a live session.
+struct LiveLimits {
+  /// Changes waiting for the session thread at most; beyond, UnavailableError (503).
+  std::size_t max_queued_commands = 256;
+};
+
 class LiveSession : public LiveControl {
  public:
   /// `record_dir`: where recordings go (created at the first one). Nothing starts yet.
-  LiveSession(const Scene& scene, std::string egl_device, std::string record_dir);
+  LiveSession(const Scene& scene, std::string egl_device, std::string record_dir,
+              const LiveLimits& limits = {});
   ~LiveSession() override;
   LiveSession(const LiveSession&) = delete;
   LiveSession& operator=(const LiveSession&) = delete;
@@ -47,6 +58,7 @@ class LiveSession : public LiveControl {
   void pause() override;
   void resume() override;
   std::uint64_t step(std::int64_t steps) override;
+  std::uint64_t restart() override;
   std::string state_json() const override;
   std::string scene_toml() const override;
   std::string frame_png() const override;

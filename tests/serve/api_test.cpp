@@ -138,8 +138,11 @@ TEST_F(Api, ARefusedRequestDoesNotTakeControl) {
               std::string::npos)
         << path << " " << body;
   }
+  control.make_unavailable("the session failed: non-finite state");
+  EXPECT_EQ(call("POST", "/api/pause", "", "a").status, 503);
+  EXPECT_NE(call("GET", "/api/state", "", "b").body.find(R"("control":"free")"), std::string::npos);
   // An accepted change does take it.
-  EXPECT_EQ(call("POST", "/api/resume", "", "b").status, 200);
+  EXPECT_EQ(call("POST", "/api/restart", "", "b").status, 200);
   EXPECT_EQ(call("POST", "/api/pause", "", "a").status, 409);
   EXPECT_EQ(call("POST", "/api/pause", "", "b").status, 200);
 }
@@ -153,6 +156,25 @@ TEST_F(Api, StepsAboveTheMaximumAreRefusedNamingTheRange) {
       R"j({"error":"POST /api/step: steps = 10000001 is out of range (allowed: an integer 1 <= steps <= 10000000)"})j");
   EXPECT_EQ(call("POST", "/api/step", R"({"steps": 100000000})").status, 400);
   EXPECT_EQ(control.stepped(), 10000000);
+}
+
+TEST_F(Api, AFailedSessionAnswers503WithWhyAndRestarts) {
+  control.make_unavailable(
+      "the session failed: non-finite state at t = 1 s (allowed now: POST /api/restart)");
+  for (const char* path :
+       {"/api/set", "/api/pause", "/api/resume", "/api/step", "/api/record/start"}) {
+    const HttpResponse r =
+        call("POST", path, std::string(path) == "/api/set" ? R"({"model.noise": 1})" : "");
+    EXPECT_EQ(r.status, 503) << path;
+    EXPECT_NE(r.body.find("non-finite state at t = 1 s (allowed now: POST /api/restart)"),
+              std::string::npos)
+        << r.body;
+  }
+  EXPECT_EQ(call("GET", "/api/restart").status, 405);
+  const HttpResponse restarted = call("POST", "/api/restart");
+  EXPECT_EQ(restarted.status, 200) << restarted.body;
+  EXPECT_EQ(control.restarts(), 1);
+  EXPECT_EQ(call("POST", "/api/pause").status, 200);
 }
 
 TEST(ApiValues, JsonBecomesTheTomlOfASceneValue) {

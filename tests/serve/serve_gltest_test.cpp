@@ -349,5 +349,50 @@ TEST_F(ServeGLTest, StepsBeyondOneFramesBudgetCarryOverUntilAllAreTaken) {
   EXPECT_EQ(post("/api/resume").status, 200);
 }
 
+TEST_F(ServeGLTest, AFailedSessionSaysWhyRefusesChangesAndRestarts) {
+  ASSERT_EQ(post("/api/resume").status, 200);
+  ASSERT_EQ(post("/api/record/start").status, 200);
+  {
+    Viewer v(port_);  // a few frames in the movie
+    for (int k = 0; k < 5; ++k) v.frame();
+  }
+  const Json before = Json::parse(get("/api/state").body);
+  // Accepted as scene values, and the state becomes non-finite at once.
+  const Reply r =
+      post("/api/set", R"({"model.speed": 1e100, "model.noise": 1e100, "model.repulsion": 1e100})");
+  ASSERT_EQ(r.status, 200) << r.body;
+  Json state;
+  ASSERT_TRUE(eventually(60, [&] {
+    state = Json::parse(get("/api/state").body);
+    return state["failed"].get<bool>();
+  })) << state.dump();
+  const std::string why = state["failure"].get<std::string>();
+  EXPECT_NE(why.find("non-finite"), std::string::npos) << why;
+  EXPECT_EQ(state["recording"].get<std::string>(), "");  // finished at the failure, listed
+  EXPECT_EQ(state["recordings"].size(), before["recordings"].size() + 1);
+  const Reply refused = post("/api/set", R"({"model.noise": 1})");
+  EXPECT_EQ(refused.status, 503);
+  EXPECT_NE(refused.body.find(why), std::string::npos) << refused.body;
+  EXPECT_NE(refused.body.find("POST /api/restart"), std::string::npos) << refused.body;
+  EXPECT_EQ(post("/api/pause").status, 503);
+  EXPECT_EQ(post("/api/step", "{}").status, 503);
+  const auto asked = Clock::now();
+  EXPECT_EQ(post("/api/record/stop").status, 503);  // at once, not after a wait
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - asked).count(), 10);
+
+  const Reply restarted = post("/api/restart");
+  ASSERT_EQ(restarted.status, 200) << restarted.body;
+  const auto seq = Json::parse(restarted.body)["seq"].get<std::uint64_t>();
+  Viewer v(port_);
+  ASSERT_TRUE(eventually(60, [&] { return v.frame().first["seq"].get<std::uint64_t>() >= seq; }));
+  state = Json::parse(get("/api/state").body);
+  EXPECT_FALSE(state["failed"].get<bool>());
+  EXPECT_EQ(state["failure"].get<std::string>(), "");
+  EXPECT_EQ(state["keys"]["model.speed"].get<double>(),
+            scene_->sim.model.speed);  // the scene again
+  EXPECT_EQ(state["events"].get<int>(), 0);
+  EXPECT_EQ(post("/api/set", R"({"model.noise": 30})").status, 200);
+}
+
 }  // namespace
 }  // namespace floc
