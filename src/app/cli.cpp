@@ -2,6 +2,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
+#include <cstdlib>
 #include <iostream>
 
 #include "app/commands.h"
@@ -38,6 +40,20 @@ void add_common(CLI::App* cmd, Common& c, bool scene_required = true) {
   cmd->add_flag("-q,--quiet", c.job.quiet, "no progress on stderr");
   cmd->add_option("--threads", c.job.threads, "threads for the simulation (default: all cores)")
       ->check(CLI::Range(1, 1024));
+}
+
+// A finite number > 0 of `unit`, and a message saying so otherwise (CLI11's PositiveNumber
+// would print the range of a double).
+CLI::Validator positive(const std::string& unit) {
+  return CLI::Validator(
+      [unit](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || *end != '\0' || !std::isfinite(v) || v <= 0)
+          return "got " + text + " (allowed: a number > 0 of " + unit + ")";
+        return {};
+      },
+      "POSITIVE");
 }
 
 // An experiment's scene: the one given, else its own from floc's scenes/ (the source tree's,
@@ -173,6 +189,14 @@ int floc_main(int argc, char** argv) {
                     "address to listen on (default 127.0.0.1: this machine only)");
   serve->add_option("--egl-device", serve_opts.egl_device, "EGL device (see floc render)");
   serve->add_option("--url-file", serve_opts.url_file, "also write the URL (with its token) here");
+  serve
+      ->add_option("--max-recording-minutes", serve_opts.max_recording_minutes,
+                   "a recording ends by itself once its movie is this long (default 60)")
+      ->check(positive("minutes"));
+  serve
+      ->add_option("--max-recording-mb", serve_opts.max_recording_mb,
+                   "a recording ends by itself once its file holds this many MiB (default 2048)")
+      ->check(positive("MiB"));
   CLI::App* experiment = app.add_subcommand("experiment", "the paper's experiments (see README)");
   experiment->require_subcommand(1);
   Common ensemble_args;

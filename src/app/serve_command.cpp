@@ -22,7 +22,10 @@ int serve_command(const Scene& scene, const ServeOptions& options) {
   install_stop_handlers();
   set_ffmpeg_log_verbose(false);
   std::signal(SIGPIPE, SIG_IGN);  // a viewer that left: the write fails, the server goes on
-  LiveSession session(scene, options.egl_device, dir);
+  LiveLimits limits;
+  limits.max_recording_minutes = options.max_recording_minutes;
+  limits.max_recording_mb = options.max_recording_mb;
+  LiveSession session(scene, options.egl_device, dir, limits);
   session.start();
   const bool loopback =
       options.bind == "127.0.0.1" || options.bind == "::1" || options.bind == "localhost";

@@ -15,6 +15,9 @@ struct ServeOptions {
   std::string egl_device;  ///< "" = $FLOC_EGL_DEVICE or auto
   /// Prints "serving URL" then this file gets the URL (tests and scripts wait for it).
   std::string url_file;
+  /// A recording ends by itself at this length (minutes of movie) or size (MiB).
+  double max_recording_minutes = 60;
+  double max_recording_mb = 2048;
 };
 
 /// Serves until SIGINT/SIGTERM. Returns an ExitCode.

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <future>
+#include <regex>
 
 #include <nlohmann/json.hpp>
 
@@ -45,6 +46,32 @@ struct Command {
 
 bool restarts(const std::string& key) {
   return key == "model.agents" || key == "model.box";
+}
+
+// The next recording's name in `dir`: live-N.mp4 with N above every live-N.mp4 there (so
+// recordings of earlier sessions in the same directory stay), created empty at once with
+// O_EXCL, so that no file is ever overwritten, not even one made a moment ago by another
+// floc serve. The movie is renamed onto it when it is finished.
+std::string reserve_recording(const std::string& dir) {
+  std::filesystem::create_directories(dir);
+  static const std::regex kName(R"(live-([0-9]{1,9})\.mp4)");
+  long next = 1;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    std::smatch m;
+    const std::string name = entry.path().filename().string();
+    if (std::regex_match(name, m, kName)) next = std::max(next, std::stol(m[1].str()) + 1);
+  }
+  for (;; ++next) {
+    const std::string name = "live-" + std::to_string(next) + ".mp4";
+    const std::string path = dir + "/" + name;
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    if (fd >= 0) {
+      ::close(fd);
+      return name;
+    }
+    if (errno != EEXIST)
+      throw std::runtime_error("cannot create the recording " + path + ": " + std::strerror(errno));
+  }
 }
 
 }  // namespace
@@ -255,6 +282,8 @@ void LiveSession::Impl::run() {
     } catch (const std::exception& ex) {  // the session goes on without it
       outcome = std::string("failed: ") + ex.what();
       encoder.reset();
+      std::error_code ignored;
+      std::filesystem::remove(record_dir + "/" + encoding, ignored);
     }
     if (!outcome.empty())
       std::fprintf(stderr, "floc serve: %s %s\n", encoding.c_str(), outcome.c_str());
@@ -350,12 +379,13 @@ void LiveSession::Impl::run() {
         ms.crf = now.output.crf;
         ms.preset = "veryfast";
         ms.codec = now.output.codec;
-        std::filesystem::create_directories(record_dir);
         try {
           encoder.emplace(record_dir + "/" + c.name, ms);
           encoding = c.name;
         } catch (const std::exception& ex) {
           std::fprintf(stderr, "floc serve: cannot record: %s\n", ex.what());
+          std::error_code ignored;  // the reserved name, still empty, goes
+          std::filesystem::remove(record_dir + "/" + c.name, ignored);
           std::lock_guard lock(m);
           recording.clear();
           recording_note = c.name + " could not start: " + ex.what();
@@ -381,6 +411,9 @@ void LiveSession::Impl::run() {
     for (Command& c : todo) {
       // Changes accepted before the session failed are void: only a restart is taken.
       if (failed_now && c.kind != Command::kRestart) {
+        std::error_code ignored;
+        if (c.kind == Command::kRecordStart)
+          std::filesystem::remove(record_dir + "/" + c.name, ignored);
         shown_seq = std::max(shown_seq, c.seq);
         continue;
       }
@@ -501,6 +534,8 @@ void LiveSession::Impl::run() {
           encoder->add_frame_rgba(rgba.data(), w * 4, false);
         } catch (const std::exception& ex) {  // e.g. the disk is full: stop recording only
           encoder.reset();
+          std::error_code ignored;
+          std::filesystem::remove(record_dir + "/" + encoding, ignored);
           std::fprintf(stderr, "floc serve: %s failed: %s\n", encoding.c_str(), ex.what());
           std::lock_guard lock(m);
           recording.clear();
@@ -508,6 +543,19 @@ void LiveSession::Impl::run() {
           encoding.clear();
         }
       }
+      if (encoder) {  // the caps: the movie's length at kMaxFps, the file's size so far
+        const double minutes = encoder->frames_written() / kMaxFps / 60;
+        std::error_code size_error;
+        const auto size = std::filesystem::file_size(encoder->path() + ".part", size_error);
+        const double mib = size_error ? 0 : static_cast<double>(size) / (1 << 20);
+        if (minutes >= limits.max_recording_minutes)
+          end_recording("ended at the cap of " + shortest_float_text(limits.max_recording_minutes) +
+                        " minutes (--max-recording-minutes)");
+        else if (mib >= limits.max_recording_mb)
+          end_recording("ended at the cap of " + shortest_float_text(limits.max_recording_mb) +
+                        " MiB (--max-recording-mb)");
+      }
+
       const double seconds = std::chrono::duration<double>(Clock::now() - frame_start).count();
       const double interval = std::max(seconds, 1.0 / kMaxFps);
       fps_estimate = fps_estimate == 0 ? 1 / interval : 0.9 * fps_estimate + 0.1 / interval;
@@ -547,6 +595,14 @@ void LiveSession::Impl::run() {
     }
   }
   end_recording("");
+  {  // recordings asked for that never started: their reserved names go
+    std::lock_guard lock(m);
+    for (const Command& c : commands) {
+      std::error_code ignored;
+      if (c.kind == Command::kRecordStart)
+        std::filesystem::remove(record_dir + "/" + c.name, ignored);
+    }
+  }
   tjDestroy(jpeg);
 }
 
@@ -690,7 +746,7 @@ std::string LiveSession::record_start() {
   for (const Command& c : d.commands)
     if (c.kind == Command::kRecordStart) throw ConflictError("a recording is starting already");
   if (!d.recording.empty()) throw ConflictError("a recording is running already: " + d.recording);
-  const std::string name = "live-" + std::to_string(d.finished.size() + 1) + ".mp4";
+  const std::string name = reserve_recording(d.record_dir);
   d.commands.push_back({Command::kRecordStart, {}, 0, d.next_seq++, name});
   d.recording = name;
   d.recording_note.clear();

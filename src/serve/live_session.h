@@ -11,7 +11,9 @@
 //
 // A change that makes the state non-finite (or any other error of the session thread) does
 // not end the thread: the session is "failed", says why in state_json(), refuses changes
-// (UnavailableError) and takes only restart().
+// (UnavailableError) and takes only restart(). Recordings are named live-N.mp4 with the
+// next N not in the directory (created at once, never an existing file) and end on their
+// own at LiveLimits' caps.
 
 #include <atomic>
 #include <condition_variable>
@@ -30,8 +32,12 @@
 
 namespace floc {
 
-/// The bounds of a live session.
+/// The bounds of a live session: floc serve's --max-recording-minutes / --max-recording-mb.
 struct LiveLimits {
+  /// A recording ends once its movie is this long (frames at 30 frames/s).
+  double max_recording_minutes = 60;
+  /// A recording ends once its file holds this many MiB (2^20 bytes).
+  double max_recording_mb = 2048;
   /// Changes waiting for the session thread at most; beyond, UnavailableError (503).
   std::size_t max_queued_commands = 256;
 };
