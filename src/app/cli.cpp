@@ -15,7 +15,9 @@
 #include "io/checkpoint.h"
 #include "io/trajectory.h"
 #include "render/data_dir.h"
+#include "render/egl_context.h"
 #include "scene/scene.h"
+#include "serve/addresses.h"
 #include "sim/simd.h"
 #include "sim/simulation.h"
 
@@ -53,7 +55,12 @@ CLI::Validator positive(const std::string& unit) {
           return "got " + text + " (allowed: a number > 0 of " + unit + ")";
         return {};
       },
-      "POSITIVE");
+      "");
+}
+
+// A check of an option's value by a function that says what is wrong ("" when nothing).
+CLI::Validator problem_check(std::string (*problem)(const std::string&)) {
+  return CLI::Validator([problem](std::string& text) { return problem(text); }, "");
 }
 
 // An experiment's scene: the one given, else its own from floc's scenes/ (the source tree's,
@@ -185,17 +192,36 @@ int floc_main(int argc, char** argv) {
   serve->get_option("-o")->description("where recordings go (default: out/<scene name>)");
   serve->add_option("--port", serve_opts.port, "TCP port (default 8080; 0: any free one)")
       ->check(CLI::Range(0, 65535));
-  serve->add_option("--bind", serve_opts.bind,
-                    "address to listen on (default 127.0.0.1: this machine only)");
-  serve->add_option("--egl-device", serve_opts.egl_device, "EGL device (see floc render)");
-  serve->add_option("--url-file", serve_opts.url_file, "also write the URL (with its token) here");
+  serve
+      ->add_option("--bind", serve_opts.bind,
+                   "address to listen on (default 127.0.0.1, with ::1 beside it where there is "
+                   "IPv6: this machine only; 0.0.0.0 or another address serves the network, "
+                   "unencrypted)")
+      ->type_name("ADDRESS")
+      ->check(problem_check(bind_problem));
+  serve
+      ->add_option("--host", serve_opts.host_names,
+                   "also accept requests that name this server NAME (a reverse proxy's name; "
+                   "the addresses listened on are always accepted)")
+      ->type_name("NAME")
+      ->check(problem_check(host_name_problem));
+  serve
+      ->add_option("--egl-device", serve_opts.egl_device,
+                   "EGL device: auto, software, surfaceless, default, or an index (see floc "
+                   "render)")
+      ->type_name("DEVICE")
+      ->check(problem_check(egl_device_problem));
+  serve->add_option("--url-file", serve_opts.url_file,
+                    "also write the URL (with its token) here, readable by this user only");
   serve
       ->add_option("--max-recording-minutes", serve_opts.max_recording_minutes,
                    "a recording ends by itself once its movie is this long (default 60)")
+      ->type_name("MINUTES")
       ->check(positive("minutes"));
   serve
       ->add_option("--max-recording-mb", serve_opts.max_recording_mb,
                    "a recording ends by itself once its file holds this many MiB (default 2048)")
+      ->type_name("MIB")
       ->check(positive("MiB"));
   CLI::App* experiment = app.add_subcommand("experiment", "the paper's experiments (see README)");
   experiment->require_subcommand(1);

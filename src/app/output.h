@@ -21,4 +21,11 @@ void prepare_output_dir(const std::string& dir, bool force);
 /// write failure is the environment's: exit 1).
 void write_file_atomic(const std::string& path, const std::string& text);
 
+/// Writes `text` to `path` readable and writable by this user only (mode 0600, whatever the
+/// umask), atomically: into a new file beside it (mkstemp: O_EXCL, so nothing planted there
+/// is followed), flushed to disk, then renamed onto `path` (a symlink at `path` is replaced,
+/// its target untouched). For secrets: floc serve's --url-file holds the token. Throws
+/// std::runtime_error naming the path.
+void write_private_file_atomic(const std::string& path, const std::string& text);
+
 }  // namespace floc

@@ -283,6 +283,16 @@ Attempt try_candidate(const Candidate& candidate, const char* client_extensions)
 
 }  // namespace
 
+std::string egl_device_problem(const std::string& device) {
+  const std::string choice = lower_trimmed(device);
+  if (choice.empty() || choice == "auto" || choice == "software" || choice == "surfaceless" ||
+      choice == "default" || choice == "none")
+    return {};
+  if (choice.find_first_not_of("0123456789") == std::string::npos && choice.size() <= 9) return {};
+  return "got '" + device +
+         "' (allowed: auto, software, surfaceless, default, none or a device index 0, 1, ...)";
+}
+
 EglContext::EglContext(const std::string& device) {
   std::string choice = lower_trimmed(device);
   std::string source = "device option";

@@ -25,6 +25,11 @@ namespace floc {
 /// current on the calling thread; the simplest pipeline creates the context (and the
 /// Renderer) on the render thread itself and destroys them there. To move it, call
 /// release_current() on the old thread, then make_current() on the new one.
+/// "" when `device` is a choice the constructor knows (any case, blanks around it; "" is
+/// the default), else one line saying what was given and what is allowed. No EGL call: for
+/// checking a command line before anything starts.
+std::string egl_device_problem(const std::string& device);
+
 class EglContext {
  public:
   /// Creates the context and makes it current on this thread (see the class comment).

@@ -141,12 +141,15 @@ ApiHandler::ApiHandler(LiveControl& control, std::string token, std::vector<std:
 std::string ApiHandler::refuse(const HttpRequest& r, int* status) const {
   if (std::find(hosts_.begin(), hosts_.end(), r.host) == hosts_.end()) {
     *status = 403;
+    std::string allowed;
+    for (const std::string& h : hosts_) allowed += (allowed.empty() ? "" : ", ") + h;
     return "Host '" + r.host + "' is not this server (allowed: " +
-           (hosts_.empty() ? std::string("none yet") : hosts_.front()) + ")";
+           (allowed.empty() ? std::string("none yet") : allowed) + ")";
   }
   if (!r.origin.empty()) {
-    bool ok = false;
-    for (const std::string& h : hosts_) ok = ok || r.origin == "http://" + h;
+    bool ok = false;  // this server's page, or the same names through a TLS reverse proxy
+    for (const std::string& h : hosts_)
+      ok = ok || r.origin == "http://" + h || r.origin == "https://" + h;
     if (!ok) {
       *status = 403;
       return "requests from the page at '" + r.origin +

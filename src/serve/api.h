@@ -4,10 +4,11 @@
 // carries bytes), so tests and the fuzz target call it directly.
 //
 // Every request needs the session's token: `?token=T` in the URL or `Authorization: Bearer
-// T`. Host must be one the server listens as (127.0.0.1:PORT, localhost:PORT, [::1]:PORT or
-// the --bind address), and an Origin header, when present, must be http://HOST of one of
-// those: another web page in the same browser cannot steer the session or read from it, by
-// a cross-site request or by DNS rebinding. State-changing requests are POSTs; one viewer
+// T`. Host must be one the server is reached as (set_hosts: 127.0.0.1:PORT, localhost:PORT,
+// [::1]:PORT for what it listens on, see serve/addresses.h, and --host names), and an Origin
+// header, when present, must be http://HOST or https://HOST of one of those: another web
+// page in the same browser cannot steer the session or read from it, by a cross-site
+// request or by DNS rebinding. State-changing requests are POSTs; one viewer
 // (X-Floc-Client id) controls at a time, the others get 409 until it has been silent for
 // kControlLeaseSeconds. Only an accepted change (a 2xx answer) takes or renews control: a
 // refused one (4xx, 5xx) leaves it where it was.
