@@ -242,14 +242,18 @@ HttpResponse ApiHandler::route(const HttpRequest& r, const std::string& path) {
     if (!get) return error(405, r.method + " " + path + " is not allowed (allowed: GET)");
     const std::string name = path.substr(12);
     const std::string file = control_.recording_path(name);
-    if (file.empty()) return error(404, "no recording named '" + name + "'");
+    if (file.empty())
+      return error(404,
+                   "no recording named '" + name + "' (allowed: a name GET /api/recordings lists)");
     HttpResponse out;
     out.content_type = "video/mp4";
     out.file = file;
     out.headers.emplace_back("Content-Disposition", "attachment; filename=\"" + name + "\"");
     return out;
   }
-  if (!found) return error(404, "no such path " + path + " (see the API in the README)");
+  if (!found)
+    return error(404, "no such path " + path +
+                          " (allowed: /, /api/state, /api/set, ... as the README lists them)");
   if (found->post ? !post : !get)
     return error(405, r.method + " " + path +
                           " is not allowed (allowed: " + (found->post ? "POST" : "GET") + ")");
@@ -282,7 +286,10 @@ HttpResponse ApiHandler::route(const HttpRequest& r, const std::string& path) {
       if (f.jpeg) out.body = *f.jpeg;
       out.content_type = "image/jpeg";
     }
-    if (out.body.empty()) return error(503, "no frame has been drawn yet");
+    if (out.body.empty())
+      return error(503,
+                   "no frame has been drawn yet (allowed: ask again once the "
+                   "first frame is drawn)");
     return out;
   }
   if (path == "/api/recordings")

@@ -163,6 +163,7 @@ void LiveSession::start() {
 
 void LiveSession::stop() {
   impl_->stop = true;
+  impl_->frame_cv.notify_all();  // record_stop() and wait_frame() end their waits
   if (impl_->thread.joinable()) impl_->thread.join();
 }
 
@@ -424,13 +425,14 @@ void LiveSession::Impl::run() {
       }
     }
     if (!todo.empty()) {  // record_stop() waits for this
-      std::lock_guard lock(m);
-      done_seq = shown_seq;
+      {
+        std::lock_guard lock(m);
+        done_seq = shown_seq;
+      }
+      frame_cv.notify_all();
     }
-    frame_cv.notify_all();
     try {
-      if (failed_now) {
-        frame_cv.notify_all();
+      if (failed_now) {  // nothing to step or draw until a restart
         std::this_thread::sleep_for(std::chrono::milliseconds(15));
         continue;
       }
@@ -744,8 +746,12 @@ std::string LiveSession::record_start() {
   std::lock_guard lock(d.m);
   d.check_accepting(false);
   for (const Command& c : d.commands)
-    if (c.kind == Command::kRecordStart) throw ConflictError("a recording is starting already");
-  if (!d.recording.empty()) throw ConflictError("a recording is running already: " + d.recording);
+    if (c.kind == Command::kRecordStart)
+      throw ConflictError(
+          "a recording is starting already (allowed: POST /api/record/stop once it runs)");
+  if (!d.recording.empty())
+    throw ConflictError("a recording is running already: " + d.recording +
+                        " (allowed: POST /api/record/stop first)");
   const std::string name = reserve_recording(d.record_dir);
   d.commands.push_back({Command::kRecordStart, {}, 0, d.next_seq++, name});
   d.recording = name;
@@ -757,7 +763,8 @@ std::string LiveSession::record_stop() {
   Impl& d = *impl_;
   std::unique_lock lock(d.m);
   if (d.failed) d.check_accepting(false);  // at once: the failure has finished the recording
-  if (d.recording.empty()) throw ConflictError("no recording is running");
+  if (d.recording.empty())
+    throw ConflictError("no recording is running (allowed: POST /api/record/start first)");
   d.check_accepting(false);
   const std::string name = d.recording;
   const std::uint64_t seq = d.next_seq++;

@@ -1,7 +1,8 @@
 // floc serve end to end over real sockets (Boost.Beast client): a LiveSession on llvmpipe
 // and the HttpServer on a free port. WebSocket frames, token/Host checks on the upgrade,
 // malformed and oversized requests, 20 viewers coming and going, a recording, and the
-// session replayed by `floc run` from GET /api/scene.toml to the same bits.
+// session replayed by `floc run` from GET /api/scene.toml to the same bits; the PNG frame
+// made in memory, steps carried over frame by frame, a failed session and its restart.
 
 #include <gtest/gtest.h>
 #include <unistd.h>
