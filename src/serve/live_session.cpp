@@ -291,7 +291,7 @@ void LiveSession::Impl::run() {
     encoder.reset();
     std::lock_guard lock(m);
     if (!outcome.empty()) recording_note = encoding + " " + outcome;
-    recording.clear();
+    if (recording == encoding) recording.clear();  // (record_stop() may have named the next)
     encoding.clear();
   };
   // The session stops stepping (the state is non-finite, or drawing failed): it says why in
@@ -380,6 +380,7 @@ void LiveSession::Impl::run() {
         ms.crf = now.output.crf;
         ms.preset = "veryfast";
         ms.codec = now.output.codec;
+        end_recording("");  // (none runs: record_start() refuses a second)
         try {
           encoder.emplace(record_dir + "/" + c.name, ms);
           encoding = c.name;
@@ -388,7 +389,7 @@ void LiveSession::Impl::run() {
           std::error_code ignored;  // the reserved name, still empty, goes
           std::filesystem::remove(record_dir + "/" + c.name, ignored);
           std::lock_guard lock(m);
-          recording.clear();
+          if (recording == c.name) recording.clear();
           recording_note = c.name + " could not start: " + ex.what();
         }
         break;
@@ -412,9 +413,12 @@ void LiveSession::Impl::run() {
     for (Command& c : todo) {
       // Changes accepted before the session failed are void: only a restart is taken.
       if (failed_now && c.kind != Command::kRestart) {
-        std::error_code ignored;
-        if (c.kind == Command::kRecordStart)
+        if (c.kind == Command::kRecordStart) {  // its reserved name, still empty, goes
+          std::error_code ignored;
           std::filesystem::remove(record_dir + "/" + c.name, ignored);
+          std::lock_guard lock(m);
+          if (recording == c.name) recording.clear();
+        }
         shown_seq = std::max(shown_seq, c.seq);
         continue;
       }
@@ -540,7 +544,7 @@ void LiveSession::Impl::run() {
           std::filesystem::remove(record_dir + "/" + encoding, ignored);
           std::fprintf(stderr, "floc serve: %s failed: %s\n", encoding.c_str(), ex.what());
           std::lock_guard lock(m);
-          recording.clear();
+          if (recording == encoding) recording.clear();
           recording_note = encoding + " failed: " + ex.what();
           encoding.clear();
         }

@@ -107,5 +107,30 @@ TEST(LiveSessionGLTest, ARecordingEndsAtItsCap) {
   }
 }
 
+// With EGL: a recording stopped and the next started at once are two movies, and the second
+// is the one running.
+TEST(LiveSessionGLTest, AStopAndAStartAtOnceMakeTwoRecordings) {
+  set_ffmpeg_log_verbose(false);
+  const fs::path dir = test::scratch_dir("serve");
+  LiveSession session(small_scene(), "", dir.string());
+  session.start();
+  const auto frames = [&](int n) {  // waits for n more frames
+    std::uint64_t at = session.wait_frame(0, 0).id;
+    for (int k = 0; k < n; ++k) at = session.wait_frame(at, 10000).id;
+  };
+  const std::string first = session.record_start();
+  frames(3);
+  EXPECT_EQ(session.record_stop(), first);
+  const std::string second = session.record_start();
+  EXPECT_NE(second, first);
+  frames(3);
+  EXPECT_EQ(Json::parse(session.state_json())["recording"], second);
+  EXPECT_EQ(session.record_stop(), second);
+  EXPECT_EQ(session.recordings(), (std::vector<std::string>{first, second}));
+  for (const std::string& name : {first, second})
+    EXPECT_GE(test::movie_frames(session.recording_path(name)), 1) << name;
+  session.stop();
+}
+
 }  // namespace
 }  // namespace floc
