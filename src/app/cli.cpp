@@ -2,6 +2,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
+#include <cstdlib>
 #include <functional>
 #include <iostream>
 #include <memory>
@@ -17,7 +19,9 @@
 #include "pipeline/output.h"
 #include "pipeline/run_info.h"
 #include "render/data_dir.h"
+#include "render/egl_context.h"
 #include "scene/scene.h"
+#include "serve/addresses.h"
 #include "sim/simd.h"
 #include "sim/simulation.h"
 
@@ -42,6 +46,25 @@ void add_common(CLI::App* cmd, Common& c, bool scene_required = true) {
   cmd->add_flag("-q,--quiet", c.job.quiet, "no progress on stderr");
   cmd->add_option("--threads", c.job.threads, "threads for the simulation (default: all cores)")
       ->check(CLI::Range(1, 1024));
+}
+
+// A finite number > 0 of `unit`, and a message saying so otherwise (CLI11's PositiveNumber
+// would print the range of a double).
+CLI::Validator positive(const std::string& unit) {
+  return CLI::Validator(
+      [unit](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || *end != '\0' || !std::isfinite(v) || v <= 0)
+          return "got " + text + " (allowed: a number > 0 of " + unit + ")";
+        return {};
+      },
+      "");
+}
+
+// A check of an option's value by a function that says what is wrong ("" when nothing).
+CLI::Validator problem_check(std::string (*problem)(const std::string&)) {
+  return CLI::Validator([problem](std::string& text) { return problem(text); }, "");
 }
 
 // An experiment's scene: the one given, else its own from floc's scenes/ (the source tree's,
@@ -273,10 +296,33 @@ Command register_serve(CLI::App& parent) {
   cmd->get_option("-o")->description("where recordings go (default: out/<scene name>)");
   cmd->add_option("--port", st->options.port, "TCP port (default 8080; 0: any free one)")
       ->check(CLI::Range(0, 65535));
-  cmd->add_option("--bind", st->options.bind,
-                  "address to listen on (default 127.0.0.1: this machine only)");
-  cmd->add_option("--egl-device", st->options.egl_device, "EGL device (see floc render)");
-  cmd->add_option("--url-file", st->options.url_file, "also write the URL (with its token) here");
+  ServeOptions& o = st->options;
+  cmd->add_option("--bind", o.bind,
+                  "address to listen on (default 127.0.0.1, with ::1 beside it where there is "
+                  "IPv6: this machine only; 0.0.0.0 or another address serves the network, "
+                  "unencrypted)")
+      ->type_name("ADDRESS")
+      ->check(problem_check(bind_problem));
+  cmd->add_option("--host", o.host_names,
+                  "also accept requests that name this server NAME (a reverse proxy's name; "
+                  "the addresses listened on are always accepted)")
+      ->type_name("NAME")
+      ->check(problem_check(host_name_problem));
+  cmd->add_option("--egl-device", o.egl_device,
+                  "EGL device: auto, software, surfaceless, default, or an index (see floc "
+                  "render)")
+      ->type_name("DEVICE")
+      ->check(problem_check(egl_device_problem));
+  cmd->add_option("--url-file", o.url_file,
+                  "also write the URL (with its token) here, readable by this user only");
+  cmd->add_option("--max-recording-minutes", o.max_recording_minutes,
+                  "a recording ends by itself once its movie is this long (default 60)")
+      ->type_name("MINUTES")
+      ->check(positive("minutes"));
+  cmd->add_option("--max-recording-mb", o.max_recording_mb,
+                  "a recording ends by itself once its file holds this many MiB (default 2048)")
+      ->type_name("MIB")
+      ->check(positive("MiB"));
   return {cmd,
           [st] {
             st->options.job = st->args.job;

@@ -141,12 +141,15 @@ ApiHandler::ApiHandler(LiveControl& control, std::string token, std::vector<std:
 std::string ApiHandler::refuse(const HttpRequest& r, int* status) const {
   if (std::find(hosts_.begin(), hosts_.end(), r.host) == hosts_.end()) {
     *status = 403;
+    std::string allowed;
+    for (const std::string& h : hosts_) allowed += (allowed.empty() ? "" : ", ") + h;
     return "Host '" + r.host + "' is not this server (allowed: " +
-           (hosts_.empty() ? std::string("none yet") : hosts_.front()) + ")";
+           (allowed.empty() ? std::string("none yet") : allowed) + ")";
   }
   if (!r.origin.empty()) {
-    bool ok = false;
-    for (const std::string& h : hosts_) ok = ok || r.origin == "http://" + h;
+    bool ok = false;  // this server's page, or the same names through a TLS reverse proxy
+    for (const std::string& h : hosts_)
+      ok = ok || r.origin == "http://" + h || r.origin == "https://" + h;
     if (!ok) {
       *status = 403;
       return "requests from the page at '" + r.origin +
@@ -171,28 +174,42 @@ bool ApiHandler::lease_held(std::chrono::steady_clock::time_point now) const {
 
 bool ApiHandler::may_control(const std::string& client) {
   std::lock_guard lock(control_mutex_);
-  const auto now = std::chrono::steady_clock::now();
-  if (lease_held(now) && client != controller_) return false;
+  return !lease_held(std::chrono::steady_clock::now()) || client == controller_;
+}
+
+void ApiHandler::take_control(const std::string& client) {
+  std::lock_guard lock(control_mutex_);
   controller_ = client;
   controlled_ = true;
-  controller_seen_ = now;
-  return true;
+  controller_seen_ = std::chrono::steady_clock::now();
 }
+
+namespace {
+
+// The answer of `f`, or the error its exception stands for.
+template <class F>
+HttpResponse answer(F&& f) {
+  try {
+    return f();
+  } catch (const SceneError& e) {
+    return error(400, e.what());
+  } catch (const ConflictError& e) {
+    return error(409, e.what());
+  } catch (const UnavailableError& e) {
+    return error(503, e.what());
+  } catch (const std::exception& e) {
+    return error(500, e.what());
+  }
+}
+
+}  // namespace
 
 HttpResponse ApiHandler::handle(const HttpRequest& request) {
   int status = 0;
   const std::string why = refuse(request, &status);
   if (!why.empty()) return error(status, why);
   std::string path = request.target.substr(0, request.target.find('?'));
-  try {
-    return route(request, path);
-  } catch (const SceneError& e) {
-    return error(400, e.what());
-  } catch (const ConflictError& e) {
-    return error(409, e.what());
-  } catch (const std::exception& e) {
-    return error(500, e.what());
-  }
+  return answer([&] { return route(request, path); });
 }
 
 HttpResponse ApiHandler::route(const HttpRequest& r, const std::string& path) {
@@ -216,7 +233,8 @@ HttpResponse ApiHandler::route(const HttpRequest& r, const std::string& path) {
       {"/api/state", false},       {"/api/scene.toml", false}, {"/api/frame.png", false},
       {"/api/frame.jpg", false},   {"/api/recordings", false}, {"/api/set", true},
       {"/api/pause", true},        {"/api/resume", true},      {"/api/step", true},
-      {"/api/record/start", true}, {"/api/record/stop", true}, {"/api/control", true}};
+      {"/api/record/start", true}, {"/api/record/stop", true}, {"/api/control", true},
+      {"/api/restart", true}};
   const Route* found = nullptr;
   for (const Route& rt : routes)
     if (path == rt.path) found = &rt;
@@ -224,14 +242,18 @@ HttpResponse ApiHandler::route(const HttpRequest& r, const std::string& path) {
     if (!get) return error(405, r.method + " " + path + " is not allowed (allowed: GET)");
     const std::string name = path.substr(12);
     const std::string file = control_.recording_path(name);
-    if (file.empty()) return error(404, "no recording named '" + name + "'");
+    if (file.empty())
+      return error(404,
+                   "no recording named '" + name + "' (allowed: a name GET /api/recordings lists)");
     HttpResponse out;
     out.content_type = "video/mp4";
     out.file = file;
     out.headers.emplace_back("Content-Disposition", "attachment; filename=\"" + name + "\"");
     return out;
   }
-  if (!found) return error(404, "no such path " + path + " (see the API in the README)");
+  if (!found)
+    return error(404, "no such path " + path +
+                          " (allowed: /, /api/state, /api/set, ... as the README lists them)");
   if (found->post ? !post : !get)
     return error(405, r.method + " " + path +
                           " is not allowed (allowed: " + (found->post ? "POST" : "GET") + ")");
@@ -264,17 +286,28 @@ HttpResponse ApiHandler::route(const HttpRequest& r, const std::string& path) {
       if (f.jpeg) out.body = *f.jpeg;
       out.content_type = "image/jpeg";
     }
-    if (out.body.empty()) return error(503, "no frame has been drawn yet");
+    if (out.body.empty())
+      return error(503,
+                   "no frame has been drawn yet (allowed: ask again once the "
+                   "first frame is drawn)");
     return out;
   }
   if (path == "/api/recordings")
     return json_response(200, Json{{"recordings", control_.recordings()}});
 
-  // State-changing requests: one viewer controls at a time.
+  // State-changing requests: one viewer controls at a time, and only an accepted change
+  // takes control (a refused one must not lock the others out).
+  std::lock_guard one_change(change_mutex_);
   if (!may_control(r.client))
     return error(409, "another viewer controls this session (it is free again after " +
                           std::to_string(static_cast<int>(kControlLeaseSeconds)) +
                           " s without requests from it)");
+  HttpResponse out = answer([&] { return change(r, path); });
+  if (out.status >= 200 && out.status < 300) take_control(r.client);
+  return out;
+}
+
+HttpResponse ApiHandler::change(const HttpRequest& r, const std::string& path) {
   if (path == "/api/control") return json_response(200, Json{{"control", "you"}});
   if (path == "/api/pause") {
     control_.pause();
@@ -284,6 +317,7 @@ HttpResponse ApiHandler::route(const HttpRequest& r, const std::string& path) {
     control_.resume();
     return json_response(200, Json{{"paused", false}});
   }
+  if (path == "/api/restart") return json_response(200, Json{{"seq", control_.restart()}});
   if (path == "/api/record/start")
     return json_response(200, Json{{"recording", control_.record_start()}});
   if (path == "/api/record/stop") {
@@ -298,9 +332,11 @@ HttpResponse ApiHandler::route(const HttpRequest& r, const std::string& path) {
     std::int64_t steps = 0;
     if (body.contains("steps")) {
       const Json& s = body["steps"];
-      if (!s.is_number_integer() || s.get<std::int64_t>() < 1 || s.get<std::int64_t>() > 100000000)
+      if (!s.is_number_integer() || s.get<std::int64_t>() < 1 ||
+          s.get<std::int64_t>() > kMaxStepsPerRequest)
         return error(400, "POST /api/step: steps = " + s.dump() +
-                              " is out of range (allowed: an integer 1 <= steps <= 1e8)");
+                              " is out of range (allowed: an integer 1 <= steps <= " +
+                              std::to_string(kMaxStepsPerRequest) + ")");
       steps = s.get<std::int64_t>();
     }
     return json_response(200, Json{{"seq", control_.step(steps)}});

@@ -4,12 +4,14 @@
 // carries bytes), so tests and the fuzz target call it directly.
 //
 // Every request needs the session's token: `?token=T` in the URL or `Authorization: Bearer
-// T`. Host must be one the server listens as (127.0.0.1:PORT, localhost:PORT, [::1]:PORT or
-// the --bind address), and an Origin header, when present, must be http://HOST of one of
-// those: another web page in the same browser cannot steer the session or read from it, by
-// a cross-site request or by DNS rebinding. State-changing requests are POSTs; one viewer
+// T`. Host must be one the server is reached as (set_hosts: 127.0.0.1:PORT, localhost:PORT,
+// [::1]:PORT for what it listens on, see serve/addresses.h, and --host names), and an Origin
+// header, when present, must be http://HOST or https://HOST of one of those: another web
+// page in the same browser cannot steer the session or read from it, by a cross-site
+// request or by DNS rebinding. State-changing requests are POSTs; one viewer
 // (X-Floc-Client id) controls at a time, the others get 409 until it has been silent for
-// kControlLeaseSeconds.
+// kControlLeaseSeconds. Only an accepted change (a 2xx answer) takes or renews control: a
+// refused one (4xx, 5xx) leaves it where it was.
 
 #include <chrono>
 #include <cstdint>
@@ -39,7 +41,11 @@ struct HttpResponse {
 
 /// Bodies larger than this are refused (413) before they are read.
 inline constexpr std::size_t kMaxBodyBytes = 64 * 1024;
+/// Request headers (request line and fields) larger than this are refused (431).
+inline constexpr std::size_t kMaxHeaderBytes = 16 * 1024;
 inline constexpr double kControlLeaseSeconds = 10;
+/// The most steps one POST /api/step may ask for (more: 400).
+inline constexpr std::int64_t kMaxStepsPerRequest = 10'000'000;
 
 class ApiHandler {
  public:
@@ -58,7 +64,12 @@ class ApiHandler {
 
  private:
   HttpResponse route(const HttpRequest& request, const std::string& path);
+  // The state-changing POSTs, after the control check.
+  HttpResponse change(const HttpRequest& request, const std::string& path);
+  // No other viewer holds control (control_mutex_ not held).
   bool may_control(const std::string& client);
+  // `client` holds control from now (after an accepted change).
+  void take_control(const std::string& client);
   // A viewer holds control and was heard from within kControlLeaseSeconds (control_mutex_).
   bool lease_held(std::chrono::steady_clock::time_point now) const;
 
@@ -66,6 +77,7 @@ class ApiHandler {
   std::string token_;
   std::vector<std::string> hosts_;
   std::string assets_;
+  std::mutex change_mutex_;  // one change at a time: control check, change, lease
   std::mutex control_mutex_;
   std::string controller_;
   bool controlled_ = false;

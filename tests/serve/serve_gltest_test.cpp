@@ -1,7 +1,8 @@
 // floc serve end to end over real sockets (Boost.Beast client): a LiveSession on llvmpipe
 // and the HttpServer on a free port. WebSocket frames, token/Host checks on the upgrade,
 // malformed and oversized requests, 20 viewers coming and going, a recording, and the
-// session replayed by `floc run` from GET /api/scene.toml to the same bits.
+// session replayed by `floc run` from GET /api/scene.toml to the same bits; the PNG frame
+// made in memory, steps carried over frame by frame, a failed session and its restart.
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -15,6 +16,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -281,6 +283,116 @@ TEST_F(ServeGLTest, ReportsFramesPerSecondAndTheLiveKeys) {
   EXPECT_TRUE(state["keys"].contains("model.noise"));
   EXPECT_TRUE(state["keys"].contains("camera.azimuth"));
   EXPECT_EQ(state["N"].get<int>(), 200);
+}
+
+// Polls `test` every 50 ms until it holds or `seconds` pass; whether it held.
+template <class Test>
+bool eventually(double seconds, Test test) {
+  const auto end = Clock::now() + std::chrono::duration<double>(seconds);
+  for (;;) {
+    if (test()) return true;
+    if (Clock::now() > end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+}
+
+TEST_F(ServeGLTest, TheFramePngIsEncodedInMemoryWithNoTemporaryFile) {
+  // Where a temporary file would go is not a directory: a PNG that passed through a file
+  // there could not be served.
+  const auto not_a_directory = *dir_ / "not-a-directory";
+  std::ofstream(not_a_directory) << "a file\n";
+  const char* tmpdir = std::getenv("TMPDIR");
+  const std::string saved = tmpdir ? tmpdir : "";
+  ::setenv("TMPDIR", not_a_directory.c_str(), 1);
+  const Reply png = get("/api/frame.png");
+  if (tmpdir)
+    ::setenv("TMPDIR", saved.c_str(), 1);
+  else
+    ::unsetenv("TMPDIR");
+  ASSERT_EQ(png.status, 200) << png.body;
+  ASSERT_GE(png.body.size(), 24u);
+  EXPECT_EQ(png.body.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  const auto be32 = [&](std::size_t at) {
+    return (static_cast<unsigned>(static_cast<unsigned char>(png.body[at])) << 24) |
+           (static_cast<unsigned>(static_cast<unsigned char>(png.body[at + 1])) << 16) |
+           (static_cast<unsigned>(static_cast<unsigned char>(png.body[at + 2])) << 8) |
+           static_cast<unsigned>(static_cast<unsigned char>(png.body[at + 3]));
+  };
+  EXPECT_EQ(be32(16), 640u);  // IHDR: the frame at full resolution
+  EXPECT_EQ(be32(20), 360u);
+}
+
+TEST_F(ServeGLTest, StepsBeyondOneFramesBudgetCarryOverUntilAllAreTaken) {
+  ASSERT_EQ(post("/api/pause").status, 200);
+  Json state;
+  ASSERT_TRUE(eventually(20, [&] {
+    state = Json::parse(get("/api/state").body);
+    return state["paused"].get<bool>();
+  }));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  state = Json::parse(get("/api/state").body);
+  const auto before = state["step"].get<std::int64_t>();
+  // Many frames' worth: each frame steps for at most 30 ms (N = 200 takes microseconds a step).
+  constexpr std::int64_t kSteps = 300000;
+  const Reply r = post("/api/step", "{\"steps\": " + std::to_string(kSteps) + "}");
+  ASSERT_EQ(r.status, 200) << r.body;
+  const auto seq = Json::parse(r.body)["seq"].get<std::uint64_t>();
+  Viewer v(port_);
+  Json meta;
+  ASSERT_TRUE(eventually(300, [&] {
+    meta = v.frame().first;
+    return meta["seq"].get<std::uint64_t>() >= seq;
+  })) << "no frame showed the steps";
+  EXPECT_EQ(meta["step"].get<std::int64_t>(), before + kSteps);  // all of them, none dropped
+  state = Json::parse(get("/api/state").body);
+  EXPECT_EQ(state["step"].get<std::int64_t>(), before + kSteps);
+  EXPECT_EQ(state["steps_pending"].get<std::int64_t>(), 0);
+  EXPECT_EQ(post("/api/resume").status, 200);
+}
+
+TEST_F(ServeGLTest, AFailedSessionSaysWhyRefusesChangesAndRestarts) {
+  ASSERT_EQ(post("/api/resume").status, 200);
+  ASSERT_EQ(post("/api/record/start").status, 200);
+  {
+    Viewer v(port_);  // a few frames in the movie
+    for (int k = 0; k < 5; ++k) v.frame();
+  }
+  const Json before = Json::parse(get("/api/state").body);
+  // Accepted as scene values, and the state becomes non-finite at once.
+  const Reply r =
+      post("/api/set", R"({"model.speed": 1e100, "model.noise": 1e100, "model.repulsion": 1e100})");
+  ASSERT_EQ(r.status, 200) << r.body;
+  Json state;
+  ASSERT_TRUE(eventually(60, [&] {
+    state = Json::parse(get("/api/state").body);
+    return state["failed"].get<bool>();
+  })) << state.dump();
+  const std::string why = state["failure"].get<std::string>();
+  EXPECT_NE(why.find("non-finite"), std::string::npos) << why;
+  EXPECT_EQ(state["recording"].get<std::string>(), "");  // finished at the failure, listed
+  EXPECT_EQ(state["recordings"].size(), before["recordings"].size() + 1);
+  const Reply refused = post("/api/set", R"({"model.noise": 1})");
+  EXPECT_EQ(refused.status, 503);
+  EXPECT_NE(refused.body.find(why), std::string::npos) << refused.body;
+  EXPECT_NE(refused.body.find("POST /api/restart"), std::string::npos) << refused.body;
+  EXPECT_EQ(post("/api/pause").status, 503);
+  EXPECT_EQ(post("/api/step", "{}").status, 503);
+  const auto asked = Clock::now();
+  EXPECT_EQ(post("/api/record/stop").status, 503);  // at once, not after a wait
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - asked).count(), 10);
+
+  const Reply restarted = post("/api/restart");
+  ASSERT_EQ(restarted.status, 200) << restarted.body;
+  const auto seq = Json::parse(restarted.body)["seq"].get<std::uint64_t>();
+  Viewer v(port_);
+  ASSERT_TRUE(eventually(60, [&] { return v.frame().first["seq"].get<std::uint64_t>() >= seq; }));
+  state = Json::parse(get("/api/state").body);
+  EXPECT_FALSE(state["failed"].get<bool>());
+  EXPECT_EQ(state["failure"].get<std::string>(), "");
+  EXPECT_EQ(state["keys"]["model.speed"].get<double>(),
+            scene_->sim.model.speed);  // the scene again
+  EXPECT_EQ(state["events"].get<int>(), 0);
+  EXPECT_EQ(post("/api/set", R"({"model.noise": 30})").status, 200);
 }
 
 }  // namespace
