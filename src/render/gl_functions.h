@@ -12,7 +12,8 @@
 
 namespace floc {
 
-// Every GL function floc_render calls: X(pointer type, name without the "gl" prefix).
+// Every GL function floc_render calls (the glIs* ones for its tests: gl_handle_test.cpp asks
+// whether a handle deleted its object): X(pointer type, name without the "gl" prefix).
 #define FLOC_GL_FUNCTIONS(X)                                                 \
   X(PFNGLGETSTRINGPROC, GetString)                                           \
   X(PFNGLGETINTEGERVPROC, GetIntegerv)                                       \
@@ -85,7 +86,15 @@ namespace floc {
   X(PFNGLBINDTEXTUREPROC, BindTexture)                                       \
   X(PFNGLACTIVETEXTUREPROC, ActiveTexture)                                   \
   X(PFNGLTEXIMAGE2DPROC, TexImage2D)                                         \
-  X(PFNGLTEXPARAMETERIPROC, TexParameteri)
+  X(PFNGLTEXPARAMETERIPROC, TexParameteri)                                   \
+  X(PFNGLISBUFFERPROC, IsBuffer)                                             \
+  X(PFNGLISVERTEXARRAYPROC, IsVertexArray)                                   \
+  X(PFNGLISFRAMEBUFFERPROC, IsFramebuffer)                                   \
+  X(PFNGLISRENDERBUFFERPROC, IsRenderbuffer)                                 \
+  X(PFNGLISTEXTUREPROC, IsTexture)                                           \
+  X(PFNGLISSHADERPROC, IsShader)                                             \
+  X(PFNGLISPROGRAMPROC, IsProgram)                                           \
+  X(PFNGLISSYNCPROC, IsSync)
 
 /// The GL entry points floc_render uses, as function pointers (`gl.Clear(...)`).
 struct GlFunctions {

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "render/gl_functions.h"
+#include "render/gl_handle.h"
 
 namespace floc {
 
@@ -23,20 +24,15 @@ class GlProgram {
   /// failed compile or link.
   GlProgram(const GlFunctions& gl, const std::string& vertex_file, const std::string& fragment_file,
             const std::string& defines = "");
-  ~GlProgram();
-  GlProgram(GlProgram&& other) noexcept;
-  GlProgram& operator=(GlProgram&& other) noexcept;
-  GlProgram(const GlProgram&) = delete;
-  GlProgram& operator=(const GlProgram&) = delete;
 
   /// The GL program name (0 when empty).
-  GLuint id() const { return id_; }
+  GLuint id() const { return program_.get(); }
   /// Location of uniform `name`, -1 if the program has none by that name (GL ignores -1).
-  GLint uniform(const char* name) const { return gl_->GetUniformLocation(id_, name); }
+  GLint uniform(const char* name) const { return gl_->GetUniformLocation(program_.get(), name); }
 
  private:
   const GlFunctions* gl_ = nullptr;
-  GLuint id_ = 0;
+  GlProgramObject program_;
 };
 
 }  // namespace floc

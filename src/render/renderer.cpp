@@ -16,6 +16,7 @@
 #include "render/camera.h"
 #include "render/data_dir.h"
 #include "render/gl_functions.h"
+#include "render/gl_handle.h"
 #include "render/gl_instances.h"
 #include "render/gl_program.h"
 #include "render/overlay.h"
@@ -30,11 +31,11 @@ namespace {
 /// rewritten and the driver never has to wait or allocate. (Orphaning with glBufferData
 /// instead costs llvmpipe a fresh, page-faulting allocation per buffer and frame.)
 struct StreamBuffer {
-  GLuint id = 0;
+  GlBuffer buffer;
   GLsizeiptr capacity = 0;
 
   void upload(const GlFunctions& gl, const void* data, std::size_t bytes) {
-    gl.BindBuffer(GL_ARRAY_BUFFER, id);
+    gl.BindBuffer(GL_ARRAY_BUFFER, buffer.get());
     const auto size = static_cast<GLsizeiptr>(bytes);
     if (size > capacity) {
       capacity = std::max<GLsizeiptr>({size, capacity + capacity / 2, 64 * 1024});
@@ -47,7 +48,7 @@ struct StreamBuffer {
 /// Per-frame vertex data of one frame in flight, with the vertex arrays that read it.
 struct StreamSet {
   StreamBuffer lines, trails, heads, overlay;
-  GLuint line_vao = 0, trail_vao = 0, head_vao = 0, arrow_vao = 0, overlay_vao = 0;
+  GlVertexArray line_vao, trail_vao, head_vao, arrow_vao, overlay_vao;
 };
 
 /// Points attribute `index` of the bound VAO at `components` floats at byte `offset` of the
@@ -64,17 +65,19 @@ std::string asset_path(const char* file) {
   return data_directory("assets", "FLOC_ASSET_DIR", FLOC_ASSET_DIR) + "/" + file;
 }
 
-/// A single-sample colour target (with depth when the scene is drawn into it directly).
+/// A colour target with its framebuffer, and depth when the scene is drawn into it directly.
+/// The framebuffer is declared last, so it goes before its attachments.
 struct Target {
-  GLuint fbo = 0, color = 0, depth = 0;
+  GlRenderbuffer color, depth;
+  GlFramebuffer fbo;
 };
 
 /// One frame waiting for read_pixels(): its pixel buffer object, and once glReadPixels into it
 /// was issued (`copied`), the fence after that.
 struct ReadbackSlot {
-  GLuint pbo = 0;
+  GlBuffer pbo;
   GLsizeiptr capacity = 0;
-  GLsync fence = nullptr;
+  GlFence fence;
   int width = 0, height = 0;
   std::size_t target = 0;  // the Target holding the frame until it is copied
   bool copied = false;
@@ -84,7 +87,7 @@ struct ReadbackSlot {
 /// Maps the slot's PBO (which waits for its glReadPixels) and copies the frame into `rgba`.
 void copy_from_pbo(const GlFunctions& gl, ReadbackSlot& slot, std::size_t bytes,
                    std::vector<std::uint8_t>& rgba) {
-  gl.BindBuffer(GL_PIXEL_PACK_BUFFER, slot.pbo);
+  gl.BindBuffer(GL_PIXEL_PACK_BUFFER, slot.pbo.get());
   const void* mapped =
       gl.MapBufferRange(GL_PIXEL_PACK_BUFFER, 0, static_cast<GLsizeiptr>(bytes), GL_MAP_READ_BIT);
   if (mapped == nullptr) {
@@ -96,12 +99,13 @@ void copy_from_pbo(const GlFunctions& gl, ReadbackSlot& slot, std::size_t bytes,
   std::memcpy(rgba.data(), mapped, bytes);
   gl.UnmapBuffer(GL_PIXEL_PACK_BUFFER);
   gl.BindBuffer(GL_PIXEL_PACK_BUFFER, 0);
-  gl.DeleteSync(slot.fence);
-  slot.fence = nullptr;
+  slot.fence.reset();
 }
 
 }  // namespace
 
+// Every GL object of the renderer is held by a handle (gl_handle.h): destroying the Impl deletes
+// them all, on the thread where the context is current (see the class comment).
 struct Renderer::Impl {
   EglContext& context;
   const GlFunctions& gl;
@@ -116,17 +120,18 @@ struct Renderer::Impl {
   // target that the readback reads; with samples == 1 the scene is drawn straight into the
   // single-sample target, which then has a depth buffer. Two single-sample targets alternate,
   // so frame k can be drawn while frame k-1 still waits in the other to be copied out.
-  GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
+  Target msaa_target;
   std::array<Target, 2> targets{};
 
   GlProgram line_program, trail_program, sphere_program, disc_program, arrow_program, face_program,
       overlay_program, overlay_solid_program;
   std::array<StreamSet, kReadbackRing> streams{};
   std::size_t frame_index = 0;  // frames drawn so far; picks the StreamSet and the Target
-  GLuint face_vao = 0, arrow_mesh = 0, face_mesh = 0;
+  GlBuffer arrow_mesh, face_mesh;
+  GlVertexArray face_vao;
   GLsizei arrow_vertices = 0, face_vertices = 0;
 
-  GLuint atlas = 0;
+  GlTexture atlas;
   std::unique_ptr<Font> font;
 
   // Scratch kept between frames so steady-state frames allocate nothing.
@@ -139,7 +144,6 @@ struct Renderer::Impl {
   int ring_head = 0, ring_count = 0;
 
   Impl(EglContext& ctx, int w, int h, int msaa);
-  ~Impl();
   void create_pipelines();
   void allocate_targets(int w, int h, int msaa);
   void release_targets();
@@ -170,7 +174,7 @@ Renderer::Impl::Impl(EglContext& ctx, int w, int h, int msaa)
   gl.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
   create_pipelines();
   allocate_targets(w, h, msaa);
-  for (ReadbackSlot& slot : ring) gl.GenBuffers(1, &slot.pbo);
+  for (ReadbackSlot& slot : ring) slot.pbo = gl_generate<GlBuffer>(gl.GenBuffers);
   gl.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
   gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
   gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
@@ -190,20 +194,20 @@ void Renderer::Impl::create_pipelines() {
   // more than the rest of their fragment's work: most overlay pixels are drawn without it.
   overlay_solid_program = GlProgram(gl, "overlay.vert", "overlay.frag", "#define OVERLAY_SOLID\n");
 
-  gl.GenBuffers(1, &arrow_mesh);
-  gl.GenBuffers(1, &face_mesh);
-  gl.GenVertexArrays(1, &face_vao);
+  arrow_mesh = gl_generate<GlBuffer>(gl.GenBuffers);
+  face_mesh = gl_generate<GlBuffer>(gl.GenBuffers);
+  face_vao = gl_generate<GlVertexArray>(gl.GenVertexArrays);
 
   const std::vector<float> cone = arrow_cone_mesh(18);
   arrow_vertices = static_cast<GLsizei>(cone.size() / 6);
-  gl.BindBuffer(GL_ARRAY_BUFFER, arrow_mesh);
+  gl.BindBuffer(GL_ARRAY_BUFFER, arrow_mesh.get());
   gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(cone.size() * sizeof(float)), cone.data(),
                 GL_STATIC_DRAW);
 
   const std::vector<float> faces = unit_cube_faces();
   face_vertices = static_cast<GLsizei>(faces.size() / 3);
-  gl.BindVertexArray(face_vao);
-  gl.BindBuffer(GL_ARRAY_BUFFER, face_mesh);
+  gl.BindVertexArray(face_vao.get());
+  gl.BindBuffer(GL_ARRAY_BUFFER, face_mesh.get());
   gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(faces.size() * sizeof(float)),
                 faces.data(), GL_STATIC_DRAW);
   float_attribute(gl, 0, 3, 3 * sizeof(float), 0, 0);
@@ -211,30 +215,24 @@ void Renderer::Impl::create_pipelines() {
   // The stream buffers keep their names when their storage grows, so each set's vertex
   // layouts are set once, here.
   for (StreamSet& set : streams) {
-    GLuint buffers[4];
-    gl.GenBuffers(4, buffers);
-    set.lines.id = buffers[0];
-    set.trails.id = buffers[1];
-    set.heads.id = buffers[2];
-    set.overlay.id = buffers[3];
-    GLuint vaos[5];
-    gl.GenVertexArrays(5, vaos);
-    set.line_vao = vaos[0];
-    set.trail_vao = vaos[1];
-    set.head_vao = vaos[2];
-    set.arrow_vao = vaos[3];
-    set.overlay_vao = vaos[4];
+    for (StreamBuffer* stream : {&set.lines, &set.trails, &set.heads, &set.overlay}) {
+      stream->buffer = gl_generate<GlBuffer>(gl.GenBuffers);
+    }
+    for (GlVertexArray* vao :
+         {&set.line_vao, &set.trail_vao, &set.head_vao, &set.arrow_vao, &set.overlay_vao}) {
+      *vao = gl_generate<GlVertexArray>(gl.GenVertexArrays);
+    }
 
-    gl.BindVertexArray(set.line_vao);
-    gl.BindBuffer(GL_ARRAY_BUFFER, set.lines.id);
+    gl.BindVertexArray(set.line_vao.get());
+    gl.BindBuffer(GL_ARRAY_BUFFER, set.lines.buffer.get());
     constexpr std::size_t kLine = sizeof(LineInstance);
     float_attribute(gl, 0, 3, kLine, offsetof(LineInstance, start), 1);
     float_attribute(gl, 1, 3, kLine, offsetof(LineInstance, end), 1);
     float_attribute(gl, 2, 4, kLine, offsetof(LineInstance, color), 1);
     float_attribute(gl, 3, 1, kLine, offsetof(LineInstance, width), 1);
 
-    gl.BindVertexArray(set.trail_vao);
-    gl.BindBuffer(GL_ARRAY_BUFFER, set.trails.id);
+    gl.BindVertexArray(set.trail_vao.get());
+    gl.BindBuffer(GL_ARRAY_BUFFER, set.trails.buffer.get());
     constexpr std::size_t kTrail = sizeof(TrailInstance);
     float_attribute(gl, 0, 3, kTrail, offsetof(TrailInstance, prev), 1);
     float_attribute(gl, 1, 3, kTrail, offsetof(TrailInstance, start), 1);
@@ -243,25 +241,25 @@ void Renderer::Impl::create_pipelines() {
     float_attribute(gl, 4, 3, kTrail, offsetof(TrailInstance, color), 1);
     float_attribute(gl, 5, 4, kTrail, offsetof(TrailInstance, fade), 1);
 
-    gl.BindVertexArray(set.head_vao);
-    gl.BindBuffer(GL_ARRAY_BUFFER, set.heads.id);
+    gl.BindVertexArray(set.head_vao.get());
+    gl.BindBuffer(GL_ARRAY_BUFFER, set.heads.buffer.get());
     constexpr std::size_t kHead = sizeof(HeadInstance);
     float_attribute(gl, 0, 3, kHead, offsetof(HeadInstance, centre), 1);
     float_attribute(gl, 1, 3, kHead, offsetof(HeadInstance, color), 1);
     float_attribute(gl, 2, 1, kHead, offsetof(HeadInstance, radius), 1);
 
-    gl.BindVertexArray(set.arrow_vao);
-    gl.BindBuffer(GL_ARRAY_BUFFER, arrow_mesh);
+    gl.BindVertexArray(set.arrow_vao.get());
+    gl.BindBuffer(GL_ARRAY_BUFFER, arrow_mesh.get());
     float_attribute(gl, 0, 3, 6 * sizeof(float), 0, 0);
     float_attribute(gl, 1, 3, 6 * sizeof(float), 3 * sizeof(float), 0);
-    gl.BindBuffer(GL_ARRAY_BUFFER, set.heads.id);
+    gl.BindBuffer(GL_ARRAY_BUFFER, set.heads.buffer.get());
     float_attribute(gl, 2, 3, kHead, offsetof(HeadInstance, centre), 1);
     float_attribute(gl, 3, 3, kHead, offsetof(HeadInstance, direction), 1);
     float_attribute(gl, 4, 3, kHead, offsetof(HeadInstance, color), 1);
     float_attribute(gl, 5, 1, kHead, offsetof(HeadInstance, radius), 1);
 
-    gl.BindVertexArray(set.overlay_vao);
-    gl.BindBuffer(GL_ARRAY_BUFFER, set.overlay.id);
+    gl.BindVertexArray(set.overlay_vao.get());
+    gl.BindBuffer(GL_ARRAY_BUFFER, set.overlay.buffer.get());
     constexpr std::size_t kOverlay = sizeof(OverlayVertex);
     float_attribute(gl, 0, 2, kOverlay, offsetof(OverlayVertex, x), 0);
     float_attribute(gl, 1, 2, kOverlay, offsetof(OverlayVertex, u), 0);
@@ -270,8 +268,8 @@ void Renderer::Impl::create_pipelines() {
   gl.BindVertexArray(0);
   gl.BindBuffer(GL_ARRAY_BUFFER, 0);
 
-  gl.GenTextures(1, &atlas);
-  gl.BindTexture(GL_TEXTURE_2D, atlas);
+  atlas = gl_generate<GlTexture>(gl.GenTextures);
+  gl.BindTexture(GL_TEXTURE_2D, atlas.get());
   gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
   gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
@@ -280,16 +278,8 @@ void Renderer::Impl::create_pipelines() {
 }
 
 void Renderer::Impl::release_targets() {
-  gl.DeleteFramebuffers(1, &msaa_fbo);
-  const GLuint msaa_buffers[] = {msaa_color, msaa_depth};
-  gl.DeleteRenderbuffers(2, msaa_buffers);
-  msaa_fbo = msaa_color = msaa_depth = 0;
-  for (Target& t : targets) {
-    gl.DeleteFramebuffers(1, &t.fbo);
-    const GLuint buffers[] = {t.color, t.depth};
-    gl.DeleteRenderbuffers(2, buffers);
-    t = Target{};
-  }
+  msaa_target = Target{};
+  for (Target& t : targets) t = Target{};
 }
 
 void Renderer::Impl::allocate_targets(int w, int h, int msaa) {
@@ -307,23 +297,24 @@ void Renderer::Impl::allocate_targets(int w, int h, int msaa) {
   samples = clamp_samples(msaa);
 
   auto renderbuffer = [&](GLenum format, GLsizei count) {
-    GLuint id = 0;
-    gl.GenRenderbuffers(1, &id);
-    gl.BindRenderbuffer(GL_RENDERBUFFER, id);
+    GlRenderbuffer buffer = gl_generate<GlRenderbuffer>(gl.GenRenderbuffers);
+    gl.BindRenderbuffer(GL_RENDERBUFFER, buffer.get());
     if (count > 1) {
       gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, count, format, w, h);
     } else {
       gl.RenderbufferStorage(GL_RENDERBUFFER, format, w, h);
     }
-    return id;
+    return buffer;
   };
-  auto framebuffer = [&](GLuint color, GLuint depth, const char* what) {
-    GLuint id = 0;
-    gl.GenFramebuffers(1, &id);
-    gl.BindFramebuffer(GL_FRAMEBUFFER, id);
-    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color);
-    if (depth != 0) {
-      gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+  // A new framebuffer for the target's renderbuffers; throws if it is incomplete.
+  auto attach = [&](Target& target, const char* what) {
+    target.fbo = gl_generate<GlFramebuffer>(gl.GenFramebuffers);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, target.fbo.get());
+    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
+                               target.color.get());
+    if (target.depth) {
+      gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER,
+                                 target.depth.get());
     }
     const GLenum status = gl.CheckFramebufferStatus(GL_FRAMEBUFFER);
     if (status != GL_FRAMEBUFFER_COMPLETE) {
@@ -333,43 +324,23 @@ void Renderer::Impl::allocate_targets(int w, int h, int msaa) {
                                std::to_string(w) + "x" + std::to_string(h) + ", " +
                                std::to_string(samples) + " samples) is incomplete: " + code);
     }
-    return id;
   };
 
   // Plain RGBA8: the shaders write sRGB-encoded colour and blending happens in that space
   // (common.glsl says why); sRGB targets would cost llvmpipe a decode and encode per pixel.
   if (samples > 1) {
-    msaa_color = renderbuffer(GL_RGBA8, samples);
-    msaa_depth = renderbuffer(GL_DEPTH_COMPONENT24, samples);
-    msaa_fbo = framebuffer(msaa_color, msaa_depth, "multisampled");
+    msaa_target.color = renderbuffer(GL_RGBA8, samples);
+    msaa_target.depth = renderbuffer(GL_DEPTH_COMPONENT24, samples);
+    attach(msaa_target, "multisampled");
   }
   for (Target& t : targets) {
     t.color = renderbuffer(GL_RGBA8, 1);
     if (samples == 1) t.depth = renderbuffer(GL_DEPTH_COMPONENT24, 1);
-    t.fbo = framebuffer(t.color, t.depth, samples > 1 ? "resolve" : "single-sample");
+    attach(t, samples > 1 ? "resolve" : "single-sample");
   }
   gl.BindRenderbuffer(GL_RENDERBUFFER, 0);
   gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
   check_gl(gl, "allocating the render targets");
-}
-
-Renderer::Impl::~Impl() {
-  for (ReadbackSlot& slot : ring) {
-    if (slot.fence != nullptr) gl.DeleteSync(slot.fence);
-    gl.DeleteBuffers(1, &slot.pbo);
-  }
-  release_targets();
-  for (StreamSet& set : streams) {
-    const GLuint buffers[] = {set.lines.id, set.trails.id, set.heads.id, set.overlay.id};
-    gl.DeleteBuffers(4, buffers);
-    const GLuint vaos[] = {set.line_vao, set.trail_vao, set.head_vao, set.arrow_vao,
-                           set.overlay_vao};
-    gl.DeleteVertexArrays(5, vaos);
-  }
-  gl.DeleteBuffers(1, &arrow_mesh);
-  gl.DeleteBuffers(1, &face_mesh);
-  gl.DeleteVertexArrays(1, &face_vao);
-  gl.DeleteTextures(1, &atlas);
 }
 
 void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings, double movie_time,
@@ -393,7 +364,7 @@ void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings
   // trail passing in front of it. That saves clearing and testing a depth buffer, about a
   // fifth of a 1080p frame on llvmpipe.
   const bool use_depth = settings.head_shape == HeadShape::kArrow;
-  gl.BindFramebuffer(GL_FRAMEBUFFER, samples > 1 ? msaa_fbo : target.fbo);
+  gl.BindFramebuffer(GL_FRAMEBUFFER, samples > 1 ? msaa_target.fbo.get() : target.fbo.get());
   gl.Viewport(0, 0, width, height);
   gl.DepthMask(GL_TRUE);
   gl.ClearColor(srgb_encode(settings.background[0]), srgb_encode(settings.background[1]),
@@ -417,7 +388,7 @@ void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings
     gl.Uniform1f(face_program.uniform("u_box"), static_cast<float>(frame.box));
     gl.Uniform4f(face_program.uniform("u_color"), srgb_encode(settings.cube_color[0]),
                  srgb_encode(settings.cube_color[1]), srgb_encode(settings.cube_color[2]), 0.025f);
-    gl.BindVertexArray(face_vao);
+    gl.BindVertexArray(face_vao.get());
     gl.DrawArrays(GL_TRIANGLES, 0, face_vertices);
   }
 
@@ -446,7 +417,7 @@ void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings
         gl.UniformMatrix4fv(arrow_program.uniform("u_projection"), 1, GL_FALSE,
                             glm::value_ptr(projection));
         gl.Uniform1i(arrow_program.uniform("u_orthographic"), orthographic);
-        gl.BindVertexArray(set.arrow_vao);
+        gl.BindVertexArray(set.arrow_vao.get());
         gl.DrawArraysInstanced(GL_TRIANGLES, 0, arrow_vertices, count);
       } else {
         const GlProgram& program =
@@ -458,7 +429,7 @@ void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings
         gl.Uniform1i(program.uniform("u_orthographic"), orthographic);
         gl.Uniform1f(program.uniform("u_pixels_per_metre_at_unit_depth"),
                      0.5f * viewport_h * std::abs(camera.projection[1][1]));
-        gl.BindVertexArray(set.head_vao);
+        gl.BindVertexArray(set.head_vao.get());
         gl.DrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, count);
       }
     }
@@ -473,7 +444,7 @@ void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings
   gl.UniformMatrix4fv(line_program.uniform("u_view_projection"), 1, GL_FALSE,
                       glm::value_ptr(view_projection));
   gl.Uniform2f(line_program.uniform("u_viewport"), viewport_w, viewport_h);
-  gl.BindVertexArray(set.line_vao);
+  gl.BindVertexArray(set.line_vao.get());
   gl.DrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(lines.size()));
 
   segments.clear();
@@ -495,7 +466,7 @@ void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings
     gl.UniformMatrix4fv(trail_program.uniform("u_view_projection"), 1, GL_FALSE,
                         glm::value_ptr(view_projection));
     gl.Uniform2f(trail_program.uniform("u_viewport"), viewport_w, viewport_h);
-    gl.BindVertexArray(set.trail_vao);
+    gl.BindVertexArray(set.trail_vao.get());
     gl.DrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(trails.size()));
   }
 
@@ -516,7 +487,7 @@ void Renderer::Impl::draw_overlay(const FrameData& frame, const RenderSettings& 
   const float size = overlay_font_size(settings);
   if (!font || font->pixel_height() != size) {
     font = std::make_unique<Font>(asset_path("DejaVuSansMono.ttf"), size);
-    gl.BindTexture(GL_TEXTURE_2D, atlas);
+    gl.BindTexture(GL_TEXTURE_2D, atlas.get());
     gl.TexImage2D(GL_TEXTURE_2D, 0, GL_R8, font->atlas_width(), font->atlas_height(), 0, GL_RED,
                   GL_UNSIGNED_BYTE, font->atlas().data());
   }
@@ -531,8 +502,8 @@ void Renderer::Impl::draw_overlay(const FrameData& frame, const RenderSettings& 
   }
   gl.Uniform1i(overlay_program.uniform("u_atlas"), 0);
   gl.ActiveTexture(GL_TEXTURE0);
-  gl.BindTexture(GL_TEXTURE_2D, atlas);
-  gl.BindVertexArray(set.overlay_vao);
+  gl.BindTexture(GL_TEXTURE_2D, atlas.get());
+  gl.BindVertexArray(set.overlay_vao.get());
   // Painter's order, in runs of solid triangles (every corner on the white texel) and
   // glyph triangles, each run with its program.
   const auto white = font->white_uv();
@@ -559,8 +530,8 @@ void Renderer::Impl::draw_overlay(const FrameData& frame, const RenderSettings& 
 
 void Renderer::Impl::resolve_and_queue(std::size_t target) {
   if (samples > 1) {
-    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, msaa_fbo);
-    gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, targets[target].fbo);
+    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, msaa_target.fbo.get());
+    gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, targets[target].fbo.get());
     gl.BlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
   }
   // Hand the frame to the GL now: on llvmpipe this starts its rasteriser threads on it.
@@ -590,20 +561,20 @@ void Renderer::Impl::copy_out(ReadbackSlot& slot) {
   if (direct_readback) {
     // glReadPixels into memory this slot owns; read_pixels() swaps it out, no second copy.
     slot.client.resize(static_cast<std::size_t>(bytes));
-    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, targets[slot.target].fbo);
+    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, targets[slot.target].fbo.get());
     gl.ReadPixels(0, 0, slot.width, slot.height, GL_RGBA, GL_UNSIGNED_BYTE, slot.client.data());
     slot.copied = true;
     return;
   }
-  gl.BindBuffer(GL_PIXEL_PACK_BUFFER, slot.pbo);
+  gl.BindBuffer(GL_PIXEL_PACK_BUFFER, slot.pbo.get());
   if (slot.capacity != bytes) {
     gl.BufferData(GL_PIXEL_PACK_BUFFER, bytes, nullptr, GL_STREAM_READ);
     slot.capacity = bytes;
   }
-  gl.BindFramebuffer(GL_READ_FRAMEBUFFER, targets[slot.target].fbo);
+  gl.BindFramebuffer(GL_READ_FRAMEBUFFER, targets[slot.target].fbo.get());
   gl.ReadPixels(0, 0, slot.width, slot.height, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
   gl.BindBuffer(GL_PIXEL_PACK_BUFFER, 0);
-  slot.fence = gl.FenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
+  slot.fence = GlFence(gl.FenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0));
   slot.copied = true;
   gl.Flush();
 }
@@ -637,7 +608,7 @@ bool Renderer::pixels_ready() {
   const ReadbackSlot& slot = r.ring[static_cast<std::size_t>(r.ring_head)];
   if (!slot.copied) return false;
   if (r.direct_readback) return true;  // glReadPixels has already returned the pixels
-  const GLenum result = r.gl.ClientWaitSync(slot.fence, 0, 0);
+  const GLenum result = r.gl.ClientWaitSync(slot.fence.get(), 0, 0);
   return result == GL_ALREADY_SIGNALED || result == GL_CONDITION_SATISFIED;
 }
 

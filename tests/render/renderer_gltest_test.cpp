@@ -26,6 +26,7 @@
 #include "render/camera.h"
 #include "render/egl_context.h"
 #include "render/frame_data.h"
+#include "render/gl_functions.h"
 #include "render/render_settings.h"
 #include "render/renderer.h"
 #include "render/trail_geometry.h"
@@ -425,6 +426,50 @@ TEST_P(ReadbackGLTest, ReturnsFramesInRenderOrder) {
   rgba = rest[2];
   expect_colour(colours[3], "frame 4 from finish()");
   EXPECT_EQ(renderer.pending(), 0);
+}
+
+// Every GL object the renderer makes goes with it, with frames still queued and after its
+// targets were reallocated. Names are counted by kind in the renderer's own context, which has
+// no other objects.
+TEST_P(ReadbackGLTest, DestroyingTheRendererDeletesEveryGlObject) {
+  ScopedEnv readback("FLOC_READBACK", GetParam());
+  EglContext context;
+  const GlFunctions& gl = gl_functions();
+  const std::array<const char*, 7> kinds{"buffers",       "vertex arrays", "framebuffers",
+                                         "renderbuffers", "textures",      "programs",
+                                         "shaders"};
+  auto objects = [&] {
+    std::array<int, 7> count{};
+    for (GLuint name = 1; name <= 1024; ++name) {
+      count[0] += gl.IsBuffer(name);
+      count[1] += gl.IsVertexArray(name);
+      count[2] += gl.IsFramebuffer(name);
+      count[3] += gl.IsRenderbuffer(name);
+      count[4] += gl.IsTexture(name);
+      count[5] += gl.IsProgram(name);
+      count[6] += gl.IsShader(name);
+    }
+    return count;
+  };
+  {
+    Renderer renderer(context, kWidth, kHeight, 4);
+    RenderSettings s = small_settings();
+    renderer.render(test_frame(), s, 0);
+    s.width = 160;
+    s.height = 100;
+    s.samples = 1;
+    renderer.render(test_frame(), s, 0);
+    renderer.render(test_frame(), s, 0);
+    EXPECT_EQ(renderer.pending(), 3);
+    // Shaders are left out: once attached, they are deleted with their program.
+    const std::array<int, 7> alive = objects();
+    for (std::size_t k = 0; k + 1 < kinds.size(); ++k) EXPECT_GT(alive[k], 0) << kinds[k];
+  }
+  // The last program drawn with stays in use, only flagged for deletion, until another is.
+  gl.UseProgram(0);
+  const std::array<int, 7> left = objects();
+  for (std::size_t k = 0; k < kinds.size(); ++k) EXPECT_EQ(left[k], 0) << kinds[k];
+  check_gl(gl, "counting GL objects");
 }
 
 INSTANTIATE_TEST_SUITE_P(Paths, ReadbackGLTest, ::testing::Values("pbo", "direct"),
