@@ -11,6 +11,7 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "render/gl_functions.h"
@@ -96,6 +97,71 @@ void release_display(EGLDisplay display) {
   }
 }
 
+/// One use of an initialised display (acquire_display), released when this goes: the last use
+/// terminates the display. Move-only.
+class DisplayUse {
+ public:
+  DisplayUse() = default;
+  explicit DisplayUse(EGLDisplay display) : display_(display) {}
+  ~DisplayUse() { reset(); }
+  DisplayUse(DisplayUse&& other) noexcept
+      : display_(std::exchange(other.display_, EGL_NO_DISPLAY)) {}
+  DisplayUse& operator=(DisplayUse&& other) noexcept {
+    if (this != &other) {
+      reset();
+      display_ = std::exchange(other.display_, EGL_NO_DISPLAY);
+    }
+    return *this;
+  }
+  DisplayUse(const DisplayUse&) = delete;
+  DisplayUse& operator=(const DisplayUse&) = delete;
+
+  EGLDisplay get() const { return display_; }
+  void reset() {
+    if (display_ != EGL_NO_DISPLAY) release_display(std::exchange(display_, EGL_NO_DISPLAY));
+  }
+
+ private:
+  EGLDisplay display_ = EGL_NO_DISPLAY;
+};
+
+/// An OpenGL context of an EGL display, destroyed when this goes, after releasing it if it is
+/// current on this thread. Declare it after the DisplayUse of its display, so that it goes
+/// first. Move-only.
+class ContextHandle {
+ public:
+  ContextHandle() = default;
+  ContextHandle(EGLDisplay display, EGLContext context) : display_(display), context_(context) {}
+  ~ContextHandle() { reset(); }
+  ContextHandle(ContextHandle&& other) noexcept
+      : display_(other.display_), context_(std::exchange(other.context_, EGL_NO_CONTEXT)) {}
+  ContextHandle& operator=(ContextHandle&& other) noexcept {
+    if (this != &other) {
+      reset();
+      display_ = other.display_;
+      context_ = std::exchange(other.context_, EGL_NO_CONTEXT);
+    }
+    return *this;
+  }
+  ContextHandle(const ContextHandle&) = delete;
+  ContextHandle& operator=(const ContextHandle&) = delete;
+
+  EGLContext get() const { return context_; }
+  explicit operator bool() const { return context_ != EGL_NO_CONTEXT; }
+  void reset() {
+    if (context_ == EGL_NO_CONTEXT) return;
+    eglBindAPI(EGL_OPENGL_API);  // the current context is per thread and per client API
+    if (eglGetCurrentContext() == context_) {
+      eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+    }
+    eglDestroyContext(display_, std::exchange(context_, EGL_NO_CONTEXT));
+  }
+
+ private:
+  EGLDisplay display_ = EGL_NO_DISPLAY;
+  EGLContext context_ = EGL_NO_CONTEXT;
+};
+
 enum class Kind { kDevice, kSurfaceless, kDefault };
 
 /// One display to try.
@@ -173,10 +239,10 @@ std::string lower_trimmed(std::string s) {
   return s;
 }
 
-/// A created and current context, or why not.
+/// A created and current context, or why not (then holding nothing).
 struct Attempt {
-  EGLDisplay display = EGL_NO_DISPLAY;
-  EGLContext context = EGL_NO_CONTEXT;
+  DisplayUse display;
+  ContextHandle context;  // after the display: goes first
   std::string egl_version;
   std::string failure;
 };
@@ -184,15 +250,10 @@ struct Attempt {
 Attempt try_candidate(const Candidate& candidate, const char* client_extensions) {
   Attempt attempt;
   auto fail = [&](std::string why) {
-    if (attempt.context != EGL_NO_CONTEXT) {
-      eglMakeCurrent(attempt.display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
-      eglDestroyContext(attempt.display, attempt.context);
-    }
-    if (attempt.display != EGL_NO_DISPLAY) release_display(attempt.display);
-    attempt.display = EGL_NO_DISPLAY;
-    attempt.context = EGL_NO_CONTEXT;
+    attempt.context.reset();
+    attempt.display.reset();
     attempt.failure = std::move(why);
-    return attempt;
+    return std::move(attempt);
   };
 
   EGLDisplay display = EGL_NO_DISPLAY;
@@ -219,7 +280,7 @@ Attempt try_candidate(const Candidate& candidate, const char* client_extensions)
 
   EGLint major = 0, minor = 0;
   if (!acquire_display(display, &major, &minor)) return fail(egl_failure("eglInitialize"));
-  attempt.display = display;
+  attempt.display = DisplayUse(display);
   attempt.egl_version = std::to_string(major) + "." + std::to_string(minor);
 
   const char* extensions = eglQueryString(display, EGL_EXTENSIONS);
@@ -254,34 +315,40 @@ Attempt try_candidate(const Candidate& candidate, const char* client_extensions)
                                        EGL_CONTEXT_OPENGL_PROFILE_MASK,
                                        EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
                                        EGL_NONE};
-  attempt.context = eglCreateContext(display, config, EGL_NO_CONTEXT, context_attributes);
-  if (attempt.context == EGL_NO_CONTEXT) {
+  attempt.context =
+      ContextHandle(display, eglCreateContext(display, config, EGL_NO_CONTEXT, context_attributes));
+  if (!attempt.context) {
     std::string why = egl_failure("eglCreateContext(OpenGL 3.3 core)");
     // Usually the driver's GL is too old: say which version it does offer, if it makes any.
-    const EGLContext fallback = eglCreateContext(display, config, EGL_NO_CONTEXT, nullptr);
-    if (fallback != EGL_NO_CONTEXT) {
-      if (eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, fallback) == EGL_TRUE) {
-        const GlFunctions& gl = gl_functions();
-        const GLubyte* version = gl.GetString(GL_VERSION);
-        const GLubyte* renderer = gl.GetString(GL_RENDERER);
-        if (version != nullptr && renderer != nullptr) {
-          why = std::string("OpenGL 3.3 core needed, the driver offers ") +
-                reinterpret_cast<const char*>(version) + " on " +
-                reinterpret_cast<const char*>(renderer) + " (" + why + ")";
-        }
-        eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+    // The fallback context goes (released, then destroyed) at the end of this block.
+    const ContextHandle fallback(display,
+                                 eglCreateContext(display, config, EGL_NO_CONTEXT, nullptr));
+    if (fallback &&
+        eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, fallback.get()) == EGL_TRUE) {
+      const GlFunctions& gl = gl_functions();
+      const GLubyte* version = gl.GetString(GL_VERSION);
+      const GLubyte* renderer = gl.GetString(GL_RENDERER);
+      if (version != nullptr && renderer != nullptr) {
+        why = std::string("OpenGL 3.3 core needed, the driver offers ") +
+              reinterpret_cast<const char*>(version) + " on " +
+              reinterpret_cast<const char*>(renderer) + " (" + why + ")";
       }
-      eglDestroyContext(display, fallback);
     }
     return fail(why);
   }
-  if (eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, attempt.context) != EGL_TRUE) {
+  if (eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, attempt.context.get()) != EGL_TRUE) {
     return fail(egl_failure("eglMakeCurrent(no surface)"));
   }
   return attempt;
 }
 
 }  // namespace
+
+/// The display and the context, declared in that order: the context goes first.
+struct EglContext::Egl {
+  DisplayUse display;
+  ContextHandle context;
+};
 
 EglContext::EglContext(const std::string& device) {
   std::string choice = lower_trimmed(device);
@@ -351,8 +418,7 @@ EglContext::EglContext(const std::string& device) {
       tried.push_back(candidate.name + ": " + attempt.failure);
       continue;
     }
-    display_ = attempt.display;
-    context_ = attempt.context;
+    egl_ = std::make_unique<Egl>(Egl{std::move(attempt.display), std::move(attempt.context)});
     egl_version_ = attempt.egl_version;
     platform_ = candidate.name;
 
@@ -377,10 +443,7 @@ EglContext::EglContext(const std::string& device) {
                 renderer_.find("swrast") != std::string::npos;
     if (major < 3 || (major == 3 && minor < 3)) {
       const std::string got = gl_version_ + " on " + renderer_;
-      eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
-      eglDestroyContext(display_, context_);
-      release_display(display_);
-      display_ = context_ = nullptr;
+      egl_.reset();  // released, destroyed, and the display released
       tried.push_back(candidate.name + ": OpenGL 3.3 core needed, got " + got);
       continue;
     }
@@ -392,22 +455,16 @@ EglContext::EglContext(const std::string& device) {
   throw std::runtime_error("EGL: no usable display (" + what + "); " + kInstallHint);
 }
 
-EglContext::~EglContext() {
-  if (context_ == nullptr) return;
-  eglBindAPI(EGL_OPENGL_API);  // the current context is per thread and per client API
-  if (eglGetCurrentContext() == context_) {
-    eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
-  }
-  eglDestroyContext(display_, context_);
-  release_display(display_);
-}
+// The context is released if current on this thread and destroyed, then the display released.
+EglContext::~EglContext() = default;
 
 void EglContext::make_current() {
   // The bound client API is per thread: a thread that never called eglBindAPI has OpenGL ES.
   if (eglBindAPI(EGL_OPENGL_API) != EGL_TRUE) {
     throw std::runtime_error("EGL: " + egl_failure("eglBindAPI(OpenGL)"));
   }
-  if (eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, context_) != EGL_TRUE) {
+  if (eglMakeCurrent(egl_->display.get(), EGL_NO_SURFACE, EGL_NO_SURFACE, egl_->context.get()) !=
+      EGL_TRUE) {
     throw std::runtime_error("EGL: " + egl_failure("eglMakeCurrent(no surface)") +
                              " (is the context current on another thread?)");
   }
@@ -415,7 +472,8 @@ void EglContext::make_current() {
 
 void EglContext::release_current() {
   eglBindAPI(EGL_OPENGL_API);  // releasing acts on the context of the bound API
-  if (eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT) != EGL_TRUE) {
+  if (eglMakeCurrent(egl_->display.get(), EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT) !=
+      EGL_TRUE) {
     throw std::runtime_error("EGL: " + egl_failure("eglMakeCurrent(release)"));
   }
 }

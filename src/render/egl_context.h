@@ -1,6 +1,7 @@
 #pragma once
 // A headless OpenGL 3.3+ core context through EGL: no window, no display server, no surface.
 
+#include <memory>
 #include <string>
 
 namespace floc {
@@ -59,8 +60,8 @@ class EglContext {
   void release_current();
 
  private:
-  void* display_ = nullptr;  // EGLDisplay
-  void* context_ = nullptr;  // EGLContext
+  struct Egl;  // the EGL display and context, held by handles (egl_context.cpp)
+  std::unique_ptr<Egl> egl_;
   std::string vendor_, renderer_, gl_version_, platform_, egl_version_;
   int gl_major_ = 0, gl_minor_ = 0;
   bool core_profile_ = false;
