@@ -2,9 +2,13 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
 
 extern "C" {
 #include <libavcodec/avcodec.h>
@@ -13,6 +17,7 @@ extern "C" {
 #include <libavutil/opt.h>
 }
 
+#include "record/ffmpeg_ptr.h"
 #include "record/yuv.h"
 
 namespace floc {
@@ -37,37 +42,49 @@ int mpeg4_quantiser_for_crf(int crf) {
   return std::clamp(crf / 5, 2, 31);
 }
 
+/// The "<movie>.part" file a movie is written to: once armed, removed when this goes unless
+/// kept, since without its trailer it is not a playable movie. Declare it before the muxer that
+/// writes it, so that the muxer has closed the file by then.
+class PartFile {
+ public:
+  explicit PartFile(std::string path) : path_(std::move(path)) {}
+  ~PartFile() {
+    if (armed_ && !kept_) std::remove(path_.c_str());
+  }
+  PartFile(const PartFile&) = delete;
+  PartFile& operator=(const PartFile&) = delete;
+
+  const std::string& path() const { return path_; }
+  /// From now on a failure removes the file.
+  void arm() { armed_ = true; }
+  /// The file became the finished movie: leave it.
+  void keep() { kept_ = true; }
+
+ private:
+  std::string path_;
+  bool armed_ = false, kept_ = false;
+};
+
 }  // namespace
 
+// The FFmpeg objects go in the reverse order of their declaration: packet, frame, encoder,
+// then the muxer (closing the file), then the .part file unless the movie was finished.
 struct Mp4Encoder::Impl {
-  std::string path;       // final movie
-  std::string part_path;  // where it is written until finish()
+  std::string path;  // final movie
+  PartFile part;     // where it is written until finish()
   Mp4Settings settings;
   std::string encoder_label;
-  AVFormatContext* format = nullptr;
-  AVCodecContext* codec = nullptr;
-  AVStream* stream = nullptr;
-  AVFrame* frame = nullptr;  // reused for every input frame: no per-frame allocation
-  AVPacket* packet = nullptr;
+  AvOutputPtr format;
+  AvCodecContextPtr codec;
+  AVStream* stream = nullptr;  // owned by `format`
+  AvFramePtr frame;            // reused for every input frame: no per-frame allocation
+  AvPacketPtr packet;
   int frames = 0;
-  bool file_opened = false;
   bool finished = false;
   bool failed = false;  // an earlier call threw: the stream is unusable
 
   Impl(const std::string& movie_path, const Mp4Settings& movie_settings)
-      : path(movie_path), part_path(movie_path + ".part"), settings(movie_settings) {}
-
-  ~Impl() {
-    av_packet_free(&packet);
-    av_frame_free(&frame);
-    avcodec_free_context(&codec);
-    if (format != nullptr) {
-      avio_closep(&format->pb);
-      avformat_free_context(format);
-    }
-    // No trailer was written, so the .part file is not a playable movie: remove it.
-    if (file_opened && !finished) std::remove(part_path.c_str());
-  }
+      : path(movie_path), part(movie_path + ".part"), settings(movie_settings) {}
 
   std::runtime_error error(const std::string& what) const {
     return std::runtime_error("mp4 " + path + ": " + what);
@@ -122,13 +139,15 @@ struct Mp4Encoder::Impl {
     const AVCodec* encoder = find_encoder();
     // "file:" keeps FFmpeg from reading a protocol into paths such as "run:1.mp4"; the
     // mp4 muxer is named because the ".part" suffix says nothing about the format.
-    const std::string url = "file:" + part_path;
-    check(avformat_alloc_output_context2(&format, nullptr, "mp4", url.c_str()),
-          "cannot create mp4 muxer");
-    stream = avformat_new_stream(format, nullptr);
+    const std::string url = "file:" + part.path();
+    AVFormatContext* muxer = nullptr;
+    const int allocated = avformat_alloc_output_context2(&muxer, nullptr, "mp4", url.c_str());
+    format.reset(muxer);
+    check(allocated, "cannot create mp4 muxer");
+    stream = avformat_new_stream(format.get(), nullptr);
     if (stream == nullptr) throw error("cannot create video stream (out of memory)");
 
-    codec = avcodec_alloc_context3(encoder);
+    codec.reset(avcodec_alloc_context3(encoder));
     if (codec == nullptr) throw error("cannot allocate encoder context (out of memory)");
     codec->width = settings.width;
     codec->height = settings.height;
@@ -161,7 +180,7 @@ struct Mp4Encoder::Impl {
       codec->global_quality = FF_QP2LAMBDA * mpeg4_quantiser_for_crf(settings.crf);
     }
     // libx264 validates preset and tune only here, so name them in the message.
-    const int opened = avcodec_open2(codec, encoder, nullptr);
+    const int opened = avcodec_open2(codec.get(), encoder, nullptr);
     if (opened < 0) {
       std::string what = "cannot open encoder " + encoder_label;
       if (encoder->id == AV_CODEC_ID_H264) {
@@ -171,27 +190,24 @@ struct Mp4Encoder::Impl {
       throw av_error(what, opened);
     }
 
-    check(avcodec_parameters_from_context(stream->codecpar, codec),
+    check(avcodec_parameters_from_context(stream->codecpar, codec.get()),
           "cannot copy encoder parameters to the stream");
     stream->time_base = codec->time_base;  // a hint: the muxer may choose another
     stream->avg_frame_rate = codec->framerate;
 
     const int io = avio_open(&format->pb, url.c_str(), AVIO_FLAG_WRITE);
-    if (io < 0) throw av_error("cannot open " + part_path + " for writing", io);
-    file_opened = true;
+    if (io < 0) throw av_error("cannot open " + part.path() + " for writing", io);
+    part.arm();  // opened: from now on ours to remove
 
     // faststart moves the index (moov) before the media data when the trailer is written,
     // so that a browser can start playing before it has the whole file.
-    AVDictionary* options = nullptr;
-    check(av_dict_set(&options, "movflags", "+faststart", 0), "cannot set movflags");
-    const int header = avformat_write_header(format, &options);
-    const bool ignored = av_dict_count(options) > 0;
-    av_dict_free(&options);
-    check(header, "cannot write the mp4 header");
-    if (ignored) throw error("mp4 muxer did not accept movflags=+faststart");
+    AvOptions options;
+    check(av_dict_set(options.slot(), "movflags", "+faststart", 0), "cannot set movflags");
+    check(avformat_write_header(format.get(), options.slot()), "cannot write the mp4 header");
+    if (options.count() > 0) throw error("mp4 muxer did not accept movflags=+faststart");
 
-    frame = av_frame_alloc();
-    packet = av_packet_alloc();
+    frame.reset(av_frame_alloc());
+    packet.reset(av_packet_alloc());
     if (frame == nullptr || packet == nullptr) throw error("cannot allocate frame (out of memory)");
     frame->format = AV_PIX_FMT_YUV420P;
     frame->width = settings.width;
@@ -200,7 +216,7 @@ struct Mp4Encoder::Impl {
     frame->colorspace = codec->colorspace;
     frame->color_primaries = codec->color_primaries;
     frame->color_trc = codec->color_trc;
-    check(av_frame_get_buffer(frame, 0), "cannot allocate frame buffer");
+    check(av_frame_get_buffer(frame.get(), 0), "cannot allocate frame buffer");
   }
 
   void check_accepting() const {
@@ -210,24 +226,24 @@ struct Mp4Encoder::Impl {
 
   // Sends `input` (nullptr: flush) and writes every packet the encoder has ready.
   void encode(const AVFrame* input) {
-    check(avcodec_send_frame(codec, input), "cannot send frame to the encoder");
+    check(avcodec_send_frame(codec.get(), input), "cannot send frame to the encoder");
     for (;;) {
-      const int received = avcodec_receive_packet(codec, packet);
+      const int received = avcodec_receive_packet(codec.get(), packet.get());
       if (received == AVERROR(EAGAIN) || received == AVERROR_EOF) return;
       check(received, "cannot receive packet from the encoder");
       // Constant frame rate: each packet lasts one frame. Without this the last frame
       // would have no duration and the movie would be one frame short.
       packet->duration = 1;
-      av_packet_rescale_ts(packet, codec->time_base, stream->time_base);
+      av_packet_rescale_ts(packet.get(), codec->time_base, stream->time_base);
       packet->stream_index = stream->index;
       // Takes over the packet's data and leaves `packet` blank for reuse.
-      check(av_interleaved_write_frame(format, packet), "cannot write packet");
+      check(av_interleaved_write_frame(format.get(), packet.get()), "cannot write packet");
     }
   }
 
   void encode_current_frame() {
     frame->pts = frames;
-    encode(frame);
+    encode(frame.get());
     ++frames;
   }
 };
@@ -252,7 +268,7 @@ void Mp4Encoder::add_frame_rgba(const std::uint8_t* rgba, int stride_bytes, bool
   }
   m.failed = true;  // until this frame is through
   // Normally a no-op: the encoder has released the buffer by the time it returns.
-  m.check(av_frame_make_writable(m.frame), "cannot make the frame writable");
+  m.check(av_frame_make_writable(m.frame.get()), "cannot make the frame writable");
   // Bottom-up rows are read from the last row upwards with a negative stride: no copy.
   const std::uint8_t* first_row =
       flip_rows ? rgba + static_cast<std::ptrdiff_t>(height - 1) * stride_bytes : rgba;
@@ -278,7 +294,7 @@ void Mp4Encoder::add_frame_yuv420p(const std::uint8_t* y, int y_stride, const st
                   std::to_string(width / 2) + ", " + std::to_string(width / 2));
   }
   m.failed = true;
-  m.check(av_frame_make_writable(m.frame), "cannot make the frame writable");
+  m.check(av_frame_make_writable(m.frame.get()), "cannot make the frame writable");
   av_image_copy_plane(m.frame->data[0], m.frame->linesize[0], y, y_stride, width, height);
   av_image_copy_plane(m.frame->data[1], m.frame->linesize[1], u, u_stride, width / 2, height / 2);
   av_image_copy_plane(m.frame->data[2], m.frame->linesize[2], v, v_stride, width / 2, height / 2);
@@ -297,13 +313,14 @@ void Mp4Encoder::finish_as(const std::string& final_path) {
   if (m.frames == 0) throw m.error("cannot finish: no frames were added");
   m.failed = true;
   m.encode(nullptr);  // drain the frames the encoder still holds (lookahead, B-frames)
-  m.check(av_write_trailer(m.format), "cannot write the mp4 index (trailer)");
+  m.check(av_write_trailer(m.format.get()), "cannot write the mp4 index (trailer)");
   // Closing flushes the last buffered bytes: a full disk shows up here.
-  m.check(avio_closep(&m.format->pb), ("cannot close " + m.part_path).c_str());
-  if (std::rename(m.part_path.c_str(), final_path.c_str()) != 0) {
-    throw m.error("cannot rename " + m.part_path + " to " + final_path + ": " +
+  m.check(avio_closep(&m.format->pb), ("cannot close " + m.part.path()).c_str());
+  if (std::rename(m.part.path().c_str(), final_path.c_str()) != 0) {
+    throw m.error("cannot rename " + m.part.path() + " to " + final_path + ": " +
                   std::strerror(errno));
   }
+  m.part.keep();
   m.path = final_path;
   m.finished = true;
   m.failed = false;
@@ -340,95 +357,85 @@ void concat_mp4(const std::vector<std::string>& parts, const std::string& path) 
     return std::runtime_error(m);
   };
   if (parts.empty()) throw fail("no parts to join");
-  const std::string part_path = path + ".part";
-  AVFormatContext* out = nullptr;
+  // Whatever fails, no .part file is left behind. Declared before the muxer, which has closed
+  // the file by the time this goes.
+  PartFile part_file(path + ".part");
+  part_file.arm();
+  const std::string& part_path = part_file.path();
+  AvOutputPtr out;
   AVStream* out_stream = nullptr;
-  AVPacket* packet = av_packet_alloc();
+  const AvPacketPtr packet(av_packet_alloc());
   std::vector<std::uint8_t> extradata;
   std::int64_t offset = 0;  // in the output stream's time base
-  bool opened = false;
-  auto cleanup = [&] {
-    if (out) {
-      if (opened) avio_closep(&out->pb);
-      avformat_free_context(out);
-      out = nullptr;
+  for (const std::string& part : parts) {
+    AVFormatContext* opened = nullptr;
+    int r = avformat_open_input(&opened, ("file:" + part).c_str(), nullptr, nullptr);
+    const AvInputPtr in(opened);  // null if it failed
+    if (r < 0) throw fail("cannot open " + part, r);
+    if ((r = avformat_find_stream_info(in.get(), nullptr)) < 0) {
+      throw fail("cannot read " + part, r);
     }
-    av_packet_free(&packet);
-  };
-  try {
-    for (const std::string& part : parts) {
-      AVFormatContext* in = nullptr;
-      int r = avformat_open_input(&in, ("file:" + part).c_str(), nullptr, nullptr);
-      if (r < 0) throw fail("cannot open " + part, r);
-      struct Close {
-        AVFormatContext*& f;
-        ~Close() { avformat_close_input(&f); }
-      } close_in{in};
-      if ((r = avformat_find_stream_info(in, nullptr)) < 0) throw fail("cannot read " + part, r);
-      const int video = av_find_best_stream(in, AVMEDIA_TYPE_VIDEO, -1, -1, nullptr, 0);
-      if (video < 0) throw fail(part + " has no video stream");
-      AVStream* in_stream = in->streams[video];
-      const AVCodecParameters* par = in_stream->codecpar;
-      const std::vector<std::uint8_t> extra(par->extradata, par->extradata + par->extradata_size);
-      if (!out) {
-        if ((r = avformat_alloc_output_context2(&out, nullptr, "mp4",
-                                                ("file:" + part_path).c_str())) < 0)
-          throw fail("cannot create mp4 muxer", r);
-        out_stream = avformat_new_stream(out, nullptr);
-        if (!out_stream) throw fail("cannot create video stream (out of memory)");
-        if ((r = avcodec_parameters_copy(out_stream->codecpar, par)) < 0)
-          throw fail("cannot copy codec parameters", r);
-        out_stream->codecpar->codec_tag = 0;
-        out_stream->time_base = in_stream->time_base;
-        out_stream->avg_frame_rate = in_stream->avg_frame_rate;
-        if ((r = avio_open(&out->pb, ("file:" + part_path).c_str(), AVIO_FLAG_WRITE)) < 0)
-          throw fail("cannot open " + part_path + " for writing", r);
-        opened = true;
-        AVDictionary* options = nullptr;
-        av_dict_set(&options, "movflags", "+faststart", 0);
-        r = avformat_write_header(out, &options);
-        av_dict_free(&options);
-        if (r < 0) throw fail("cannot write the mp4 header", r);
-        extradata = extra;
-      } else if (extra != extradata || par->width != out_stream->codecpar->width ||
-                 par->height != out_stream->codecpar->height) {
-        throw fail(part + " was encoded with other parameters than " + parts.front());
+    const int video = av_find_best_stream(in.get(), AVMEDIA_TYPE_VIDEO, -1, -1, nullptr, 0);
+    if (video < 0) throw fail(part + " has no video stream");
+    AVStream* in_stream = in->streams[video];
+    const AVCodecParameters* par = in_stream->codecpar;
+    const std::vector<std::uint8_t> extra(par->extradata, par->extradata + par->extradata_size);
+    if (!out) {
+      AVFormatContext* muxer = nullptr;
+      r = avformat_alloc_output_context2(&muxer, nullptr, "mp4", ("file:" + part_path).c_str());
+      out.reset(muxer);
+      if (r < 0) throw fail("cannot create mp4 muxer", r);
+      out_stream = avformat_new_stream(out.get(), nullptr);
+      if (!out_stream) throw fail("cannot create video stream (out of memory)");
+      if ((r = avcodec_parameters_copy(out_stream->codecpar, par)) < 0) {
+        throw fail("cannot copy codec parameters", r);
       }
-      std::int64_t end = offset;
-      while ((r = av_read_frame(in, packet)) >= 0) {
-        if (packet->stream_index != video) {
-          av_packet_unref(packet);
-          continue;
-        }
-        av_packet_rescale_ts(packet, in_stream->time_base, out_stream->time_base);
-        if (packet->pts != AV_NOPTS_VALUE) {
-          packet->pts += offset;
-          end = std::max(end, packet->pts + packet->duration);
-        }
-        if (packet->dts != AV_NOPTS_VALUE) packet->dts += offset;
-        packet->stream_index = out_stream->index;
-        packet->pos = -1;
-        if ((r = av_interleaved_write_frame(out, packet)) < 0) throw fail("cannot write packet", r);
+      out_stream->codecpar->codec_tag = 0;
+      out_stream->time_base = in_stream->time_base;
+      out_stream->avg_frame_rate = in_stream->avg_frame_rate;
+      if ((r = avio_open(&out->pb, ("file:" + part_path).c_str(), AVIO_FLAG_WRITE)) < 0) {
+        throw fail("cannot open " + part_path + " for writing", r);
       }
-      if (r != AVERROR_EOF) throw fail("cannot read " + part, r);
-      offset = end;
+      AvOptions options;
+      av_dict_set(options.slot(), "movflags", "+faststart", 0);
+      if ((r = avformat_write_header(out.get(), options.slot())) < 0) {
+        throw fail("cannot write the mp4 header", r);
+      }
+      extradata = extra;
+    } else if (extra != extradata || par->width != out_stream->codecpar->width ||
+               par->height != out_stream->codecpar->height) {
+      throw fail(part + " was encoded with other parameters than " + parts.front());
     }
-    int r = av_write_trailer(out);
-    if (r < 0) throw fail("cannot write the mp4 index (trailer)", r);
-    r = avio_closep(&out->pb);
-    opened = false;
-    if (r < 0) throw fail("cannot close " + part_path, r);
-    cleanup();
-  } catch (...) {
-    cleanup();
-    std::remove(part_path.c_str());
-    throw;
+    std::int64_t end = offset;
+    while ((r = av_read_frame(in.get(), packet.get())) >= 0) {
+      if (packet->stream_index != video) {
+        av_packet_unref(packet.get());
+        continue;
+      }
+      av_packet_rescale_ts(packet.get(), in_stream->time_base, out_stream->time_base);
+      if (packet->pts != AV_NOPTS_VALUE) {
+        packet->pts += offset;
+        end = std::max(end, packet->pts + packet->duration);
+      }
+      if (packet->dts != AV_NOPTS_VALUE) packet->dts += offset;
+      packet->stream_index = out_stream->index;
+      packet->pos = -1;
+      if ((r = av_interleaved_write_frame(out.get(), packet.get())) < 0) {
+        throw fail("cannot write packet", r);
+      }
+    }
+    if (r != AVERROR_EOF) throw fail("cannot read " + part, r);
+    offset = end;
   }
+  int r = av_write_trailer(out.get());
+  if (r < 0) throw fail("cannot write the mp4 index (trailer)", r);
+  // Closing flushes the last buffered bytes: a full disk shows up here.
+  if ((r = avio_closep(&out->pb)) < 0) throw fail("cannot close " + part_path, r);
   if (std::rename(part_path.c_str(), path.c_str()) != 0) {
     const int e = errno;
-    std::remove(part_path.c_str());
     throw fail("cannot rename " + part_path + ": " + std::strerror(e));
   }
+  part_file.keep();
 }
 
 }  // namespace floc

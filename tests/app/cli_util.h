@@ -1,9 +1,7 @@
 #pragma once
 // Runs the real floc binary and captures its exit code and output.
 
-extern "C" {
-#include <libavformat/avformat.h>
-}
+#include "record/ffmpeg_ptr.h"
 
 #include <sys/wait.h>
 
@@ -64,20 +62,17 @@ inline std::string scene_path(const std::string& name) {
 
 // Video packets in an MP4 (one per frame for H.264), or -1 if it does not open.
 inline int movie_frames(const std::filesystem::path& p) {
-  AVFormatContext* f = nullptr;
-  if (avformat_open_input(&f, p.c_str(), nullptr, nullptr) < 0) return -1;
-  int frames = -1;
-  if (avformat_find_stream_info(f, nullptr) >= 0) {
-    const int video = av_find_best_stream(f, AVMEDIA_TYPE_VIDEO, -1, -1, nullptr, 0);
-    AVPacket* pkt = av_packet_alloc();
-    frames = 0;
-    while (av_read_frame(f, pkt) >= 0) {
-      frames += pkt->stream_index == video;
-      av_packet_unref(pkt);
-    }
-    av_packet_free(&pkt);
+  AVFormatContext* opened = nullptr;
+  if (avformat_open_input(&opened, p.c_str(), nullptr, nullptr) < 0) return -1;
+  const AvInputPtr f(opened);
+  if (avformat_find_stream_info(f.get(), nullptr) < 0) return -1;
+  const int video = av_find_best_stream(f.get(), AVMEDIA_TYPE_VIDEO, -1, -1, nullptr, 0);
+  const AvPacketPtr pkt(av_packet_alloc());
+  int frames = 0;
+  while (av_read_frame(f.get(), pkt.get()) >= 0) {
+    frames += pkt->stream_index == video;
+    av_packet_unref(pkt.get());
   }
-  avformat_close_input(&f);
   return frames;
 }
 

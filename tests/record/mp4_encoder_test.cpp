@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "record/ffmpeg_ptr.h"
 #include "test_scratch.h"
 
 #include <array>
@@ -85,69 +86,58 @@ void ok(int result, const char* what) {
 
 DecodedMovie decode(const fs::path& path) {
   DecodedMovie movie;
-  AVFormatContext* format = nullptr;
-  ok(avformat_open_input(&format, path.c_str(), nullptr, nullptr), "avformat_open_input");
-  AVCodecContext* codec = nullptr;
-  AVPacket* packet = av_packet_alloc();
-  AVFrame* frame = av_frame_alloc();
-  try {
-    ok(avformat_find_stream_info(format, nullptr), "avformat_find_stream_info");
-    const int index = av_find_best_stream(format, AVMEDIA_TYPE_VIDEO, -1, -1, nullptr, 0);
-    ok(index, "av_find_best_stream");
-    const AVStream* stream = format->streams[index];
-    movie.codec_id = stream->codecpar->codec_id;
-    movie.container_duration_s = static_cast<double>(format->duration) / AV_TIME_BASE;
-    movie.stream_duration_s = static_cast<double>(stream->duration) * av_q2d(stream->time_base);
+  AVFormatContext* opened = nullptr;
+  ok(avformat_open_input(&opened, path.c_str(), nullptr, nullptr), "avformat_open_input");
+  const AvInputPtr format(opened);
+  const AvPacketPtr packet(av_packet_alloc());
+  const AvFramePtr frame(av_frame_alloc());
+  ok(avformat_find_stream_info(format.get(), nullptr), "avformat_find_stream_info");
+  const int index = av_find_best_stream(format.get(), AVMEDIA_TYPE_VIDEO, -1, -1, nullptr, 0);
+  ok(index, "av_find_best_stream");
+  const AVStream* stream = format->streams[index];
+  movie.codec_id = stream->codecpar->codec_id;
+  movie.container_duration_s = static_cast<double>(format->duration) / AV_TIME_BASE;
+  movie.stream_duration_s = static_cast<double>(stream->duration) * av_q2d(stream->time_base);
 
-    const AVCodec* decoder = avcodec_find_decoder(movie.codec_id);
-    if (decoder == nullptr) throw std::runtime_error("no decoder");
-    codec = avcodec_alloc_context3(decoder);
-    ok(avcodec_parameters_to_context(codec, stream->codecpar), "parameters_to_context");
-    ok(avcodec_open2(codec, decoder, nullptr), "avcodec_open2");
+  const AVCodec* decoder = avcodec_find_decoder(movie.codec_id);
+  if (decoder == nullptr) throw std::runtime_error("no decoder");
+  const AvCodecContextPtr codec(avcodec_alloc_context3(decoder));
+  ok(avcodec_parameters_to_context(codec.get(), stream->codecpar), "parameters_to_context");
+  ok(avcodec_open2(codec.get(), decoder, nullptr), "avcodec_open2");
 
-    const auto drain = [&] {
-      for (;;) {
-        const int got = avcodec_receive_frame(codec, frame);
-        if (got == AVERROR(EAGAIN) || got == AVERROR_EOF) return;
-        ok(got, "avcodec_receive_frame");
-        ++movie.frames;
-        movie.width = frame->width;
-        movie.height = frame->height;
-        movie.pixel_format = static_cast<AVPixelFormat>(frame->format);
-        movie.colorspace = frame->colorspace;
-        movie.color_range = frame->color_range;
-        SwsContext* to_rgb = sws_getContext(frame->width, frame->height, movie.pixel_format,
-                                            frame->width, frame->height, AV_PIX_FMT_RGB24,
-                                            SWS_BILINEAR, nullptr, nullptr, nullptr);
-        if (to_rgb == nullptr) throw std::runtime_error("sws_getContext");
-        const int* bt709 = sws_getCoefficients(SWS_CS_ITU709);
-        sws_setColorspaceDetails(to_rgb, bt709, 0, bt709, 1, 0, 1 << 16, 1 << 16);
-        movie.last_frame_rgb.assign(static_cast<std::size_t>(frame->width) * frame->height * 3, 0);
-        std::uint8_t* rgb[1] = {movie.last_frame_rgb.data()};
-        const int rgb_stride[1] = {frame->width * 3};
-        sws_scale(to_rgb, frame->data, frame->linesize, 0, frame->height, rgb, rgb_stride);
-        sws_freeContext(to_rgb);
-        av_frame_unref(frame);
-      }
-    };
-    while (av_read_frame(format, packet) >= 0) {
-      if (packet->stream_index == index) ok(avcodec_send_packet(codec, packet), "send_packet");
-      av_packet_unref(packet);
-      drain();
+  const auto drain = [&] {
+    for (;;) {
+      const int got = avcodec_receive_frame(codec.get(), frame.get());
+      if (got == AVERROR(EAGAIN) || got == AVERROR_EOF) return;
+      ok(got, "avcodec_receive_frame");
+      ++movie.frames;
+      movie.width = frame->width;
+      movie.height = frame->height;
+      movie.pixel_format = static_cast<AVPixelFormat>(frame->format);
+      movie.colorspace = frame->colorspace;
+      movie.color_range = frame->color_range;
+      const SwsContextPtr to_rgb(sws_getContext(frame->width, frame->height, movie.pixel_format,
+                                                frame->width, frame->height, AV_PIX_FMT_RGB24,
+                                                SWS_BILINEAR, nullptr, nullptr, nullptr));
+      if (to_rgb == nullptr) throw std::runtime_error("sws_getContext");
+      const int* bt709 = sws_getCoefficients(SWS_CS_ITU709);
+      sws_setColorspaceDetails(to_rgb.get(), bt709, 0, bt709, 1, 0, 1 << 16, 1 << 16);
+      movie.last_frame_rgb.assign(static_cast<std::size_t>(frame->width) * frame->height * 3, 0);
+      std::uint8_t* rgb[1] = {movie.last_frame_rgb.data()};
+      const int rgb_stride[1] = {frame->width * 3};
+      sws_scale(to_rgb.get(), frame->data, frame->linesize, 0, frame->height, rgb, rgb_stride);
+      av_frame_unref(frame.get());
     }
-    ok(avcodec_send_packet(codec, nullptr), "send_packet (flush)");
+  };
+  while (av_read_frame(format.get(), packet.get()) >= 0) {
+    if (packet->stream_index == index) {
+      ok(avcodec_send_packet(codec.get(), packet.get()), "send_packet");
+    }
+    av_packet_unref(packet.get());
     drain();
-  } catch (...) {
-    av_frame_free(&frame);
-    av_packet_free(&packet);
-    avcodec_free_context(&codec);
-    avformat_close_input(&format);
-    throw;
   }
-  av_frame_free(&frame);
-  av_packet_free(&packet);
-  avcodec_free_context(&codec);
-  avformat_close_input(&format);
+  ok(avcodec_send_packet(codec.get(), nullptr), "send_packet (flush)");
+  drain();
   return movie;
 }
 
