@@ -140,7 +140,7 @@ target_compile_definitions(floc_render PUBLIC
 file(GLOB FLOC_RECORD_SOURCES CONFIGURE_DEPENDS src/record/*.cpp)
 add_library(floc_record STATIC ${FLOC_RECORD_SOURCES})
 target_include_directories(floc_record PUBLIC src PRIVATE ${STB_INCLUDE_DIR})
-target_link_libraries(floc_record PUBLIC floc_flags PRIVATE PkgConfig::FFMPEG ZLIB::ZLIB)
+target_link_libraries(floc_record PUBLIC floc_flags PRIVATE PkgConfig::FFMPEG ZLIB::ZLIB PkgConfig::TURBOJPEG)
 
 # --- floc_io: trajectory files (H5MD on HDF5, extended XYZ, LAMMPS dumps).
 file(GLOB FLOC_IO_SOURCES CONFIGURE_DEPENDS src/io/*.cpp)
