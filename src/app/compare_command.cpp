@@ -25,7 +25,7 @@ std::string summary(const ImageDifference& d) {
 }
 
 bool within(const ImageDifference& d, const CompareOptions& o) {
-  return d.max <= o.max_diff && d.rms <= o.rms;
+  return within_tolerance(d, ImageTolerance{.max = o.max_diff, .rms = o.rms});
 }
 
 std::string allowed(const CompareOptions& o) {

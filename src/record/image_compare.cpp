@@ -47,19 +47,36 @@ ImageDifference compare_images(const Image& a, const Image& b) {
                      std::to_string(b.height));
   ImageDifference d;
   d.pixels = static_cast<long>(a.width) * a.height;
-  double sum2 = 0;
+  // Integer sums are exact; their doubles are too up to 2^53, far beyond any frame.
+  long long sum = 0, sum2 = 0;
   for (std::size_t p = 0; p < a.rgba.size(); p += 4) {
     int pixel_max = 0;
     for (std::size_t c = 0; c < 4; ++c) {
       const int diff = std::abs(int{a.rgba[p + c]} - int{b.rgba[p + c]});
       pixel_max = std::max(pixel_max, diff);
-      sum2 += static_cast<double>(diff) * diff;
+      sum += diff;
+      sum2 += static_cast<long long>(diff) * diff;
+      ++d.channels[static_cast<std::size_t>(diff)];
     }
     d.max = std::max(d.max, pixel_max);
     d.differing += pixel_max > 0;
   }
-  d.rms = a.rgba.empty() ? 0 : std::sqrt(sum2 / static_cast<double>(a.rgba.size()));
+  const auto channels = static_cast<double>(a.rgba.size());
+  d.mean = a.rgba.empty() ? 0 : static_cast<double>(sum) / channels;
+  d.rms = a.rgba.empty() ? 0 : std::sqrt(static_cast<double>(sum2) / channels);
   return d;
+}
+
+long ImageDifference::channels_above(int threshold) const {
+  long count = 0;
+  for (int diff = std::max(threshold + 1, 0); diff < 256; ++diff) {
+    count += channels[static_cast<std::size_t>(diff)];
+  }
+  return count;
+}
+
+bool within_tolerance(const ImageDifference& d, const ImageTolerance& t) {
+  return d.max <= t.max && d.mean <= t.mean && d.rms <= t.rms;
 }
 
 Image difference_image(const Image& a, const Image& b) {

@@ -22,6 +22,7 @@
 #include <thread>
 #include <vector>
 
+#include "record/image_compare.h"
 #include "record/png_writer.h"
 #include "render/camera.h"
 #include "render/egl_context.h"
@@ -30,8 +31,6 @@
 #include "render/render_settings.h"
 #include "render/renderer.h"
 #include "render/trail_geometry.h"
-
-#include "stb_image_include.h"
 
 namespace floc {
 namespace {
@@ -166,28 +165,21 @@ void expect_matches_golden(const std::string& name, const std::vector<std::uint8
     write_png((dir / (name + ".png")).string(), width, height, rgba.data(), false);
     return (dir / (name + ".png")).string();
   };
-  int gw = 0, gh = 0, channels = 0;
-  stbi_uc* expected = stbi_load(golden.c_str(), &gw, &gh, &channels, 4);
-  if (expected == nullptr) {
-    ADD_FAILURE() << "missing golden image " << golden << " (run with FLOC_UPDATE_GOLDEN=1 to "
-                  << "create it); actual image written to " << write_actual();
+  Image expected;
+  try {
+    expected = read_png(golden.string());
+  } catch (const ImageError& e) {
+    ADD_FAILURE() << "missing golden image " << golden << " (" << e.what()
+                  << "; run with FLOC_UPDATE_GOLDEN=1 to create it); actual image written to "
+                  << write_actual();
     return;
   }
-  ASSERT_EQ(gw, width);
-  ASSERT_EQ(gh, height);
-  int worst = 0;
-  double total = 0;
-  const std::size_t count = static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 4;
-  for (std::size_t i = 0; i < count; ++i) {
-    const int d = std::abs(int(rgba[i]) - int(expected[i]));
-    worst = std::max(worst, d);
-    total += d;
-  }
-  stbi_image_free(expected);
-  const double mean = total / static_cast<double>(count);
-  if (worst > max_difference || mean > mean_difference) {
-    ADD_FAILURE() << name << ": max channel difference " << worst << " (allowed " << max_difference
-                  << "), mean " << mean << " (allowed " << mean_difference
+  ASSERT_EQ(expected.width, width);
+  ASSERT_EQ(expected.height, height);
+  const ImageDifference d = compare_images(expected, Image{width, height, rgba});
+  if (!within_tolerance(d, ImageTolerance{.max = max_difference, .mean = mean_difference})) {
+    ADD_FAILURE() << name << ": max channel difference " << d.max << " (allowed " << max_difference
+                  << "), mean " << d.mean << " (allowed " << mean_difference
                   << "); actual image written to " << write_actual();
   }
 }
@@ -573,25 +565,11 @@ TEST(RendererGLTest, CameraInsideTheCubeStillRenders) {
   EXPECT_LT(lit, rgba.size() / 4 / 4) << "a quarter of the frame is bright: smeared geometry?";
 }
 
-/// Channel-wise difference of two images of the same size (0..255 scale).
-struct ImageDifference {
-  double mean = 0;
-  int worst = 0;
-  int visible = 0;  // channels that differ by more than 16
-};
-
-ImageDifference compare_images(const std::vector<std::uint8_t>& a,
+/// How two frames of the test size differ (compare_images, as `floc compare` and the golden
+/// images use it).
+ImageDifference compare_frames(const std::vector<std::uint8_t>& a,
                                const std::vector<std::uint8_t>& b) {
-  ImageDifference d;
-  double total = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const int e = std::abs(int(a[i]) - int(b[i]));
-    total += e;
-    d.worst = std::max(d.worst, e);
-    if (e > 16) ++d.visible;
-  }
-  d.mean = total / static_cast<double>(a.size());
-  return d;
+  return compare_images(Image{kWidth, kHeight, a}, Image{kWidth, kHeight, b});
 }
 
 TEST(RendererGLTest, ShaderAntialiasingLeavesLittleForMsaa) {
@@ -605,8 +583,8 @@ TEST(RendererGLTest, ShaderAntialiasingLeavesLittleForMsaa) {
   s.samples = 1;
   const std::vector<std::uint8_t> plain = render_one(context, test_frame(), s);
   ASSERT_EQ(msaa.size(), plain.size());
-  const ImageDifference d = compare_images(msaa, plain);
-  std::printf("4x MSAA vs none: mean difference %.3f, max %d (of 255)\n", d.mean, d.worst);
+  const ImageDifference d = compare_frames(msaa, plain);
+  std::printf("4x MSAA vs none: mean difference %.3f, max %d (of 255)\n", d.mean, d.max);
   EXPECT_LT(d.mean, 0.5);
 }
 
@@ -622,14 +600,15 @@ TEST(RendererGLTest, TrailLevelOfDetailLooksTheSameWithFarFewerPieces) {
   s.trail_tolerance = 0.25;
   const std::vector<std::uint8_t> merged = render_one(context, dense, s);
   ASSERT_EQ(exact.size(), merged.size());
-  const ImageDifference d = compare_images(exact, merged);
+  const ImageDifference d = compare_frames(exact, merged);
+  const long visible = d.channels_above(16);
   std::printf(
       "trail level of detail vs every piece: mean difference %.4f, max %d (of 255), "
-      "%d channels differ by more than 16\n",
-      d.mean, d.worst, d.visible);
+      "%ld channels differ by more than 16\n",
+      d.mean, d.max, visible);
   // Measured: mean 0.005, one pixel (where a tight turn's joints moved) differs by up to 81.
   EXPECT_LT(d.mean, 0.05);
-  EXPECT_LE(d.visible, 12);
+  EXPECT_LE(visible, 12);
   // And it does merge: the same segments, counted as the renderer builds them.
   std::vector<TrailSegment> segments;
   build_trail_segments(dense, 0.39f, segments);
