@@ -81,6 +81,26 @@ std::string html_escape(const std::string& s) {
   return out;
 }
 
+/// `relative` (a path inside the report, '/'-separated) as the src of an <img>: every byte but
+/// letters, digits, '-', '.', '_', '~' and '/' percent-encoded, so any file name resolves.
+std::string url_path(const std::string& relative) {
+  static constexpr char kHex[] = "0123456789ABCDEF";
+  std::string out;
+  for (const char c : relative) {
+    const auto byte = static_cast<unsigned char>(c);
+    const bool plain = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                       c == '-' || c == '.' || c == '_' || c == '~' || c == '/';
+    if (plain) {
+      out += c;
+    } else {
+      out += '%';
+      out += kHex[byte >> 4];
+      out += kHex[byte & 15];
+    }
+  }
+  return out;
+}
+
 int compare_directories(const fs::path& expected, const fs::path& actual, const CompareOptions& o) {
   std::set<std::string> want, have;
   try {
@@ -130,9 +150,21 @@ int compare_directories(const fs::path& expected, const fs::path& actual, const 
     failures += r.failed;
     std::cout << r.name << ": " << r.status << ": " << r.detail << "\n";
   }
-  // The report: failures first, expected | actual | diff side by side.
-  auto rel = [&](const fs::path& p) {
-    return html_escape(fs::relative(fs::absolute(p), fs::absolute(report), ec).string());
+  // The report: failures first, expected | actual | diff side by side. It holds every image it
+  // shows (the expected and actual ones copied into expected/ and actual/), so the folder opens
+  // from anywhere: uploaded as a CI artifact, moved, or copied.
+  auto copy_in = [&](const fs::path& image, const std::string& folder) {
+    const std::string relative = folder + "/" + image.filename().string();
+    std::error_code copy_ec;
+    fs::create_directories(report / folder, copy_ec);
+    if (!copy_ec) {
+      fs::copy_file(image, report / relative, fs::copy_options::overwrite_existing, copy_ec);
+    }
+    if (copy_ec) {
+      throw OutputError("cannot copy " + image.string() + " into " + report.string() + ": " +
+                        copy_ec.message());
+    }
+    return url_path(relative);
   };
   std::string html =
       "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>floc compare</title>\n"
@@ -147,11 +179,12 @@ int compare_directories(const fs::path& expected, const fs::path& actual, const 
   for (const Row& r : rows) {
     html += "<tr><td><b>" + html_escape(r.name) + "</b><br><span class=\"" + r.status + "\">" +
             r.status + "</span><br>" + html_escape(r.detail) + "</td>";
-    html +=
-        want.count(r.name) ? "<td><img src=\"" + rel(expected / r.name) + "\"></td>" : "<td></td>";
-    html +=
-        have.count(r.name) ? "<td><img src=\"" + rel(actual / r.name) + "\"></td>" : "<td></td>";
-    html += r.diff ? "<td><img src=\"diff-" + html_escape(r.name) + "\"></td>" : "<td></td>";
+    html += want.count(r.name)
+                ? "<td><img src=\"" + copy_in(expected / r.name, "expected") + "\"></td>"
+                : "<td></td>";
+    html += have.count(r.name) ? "<td><img src=\"" + copy_in(actual / r.name, "actual") + "\"></td>"
+                               : "<td></td>";
+    html += r.diff ? "<td><img src=\"" + url_path("diff-" + r.name) + "\"></td>" : "<td></td>";
     html += "</tr>\n";
   }
   html += "</table>\n</body></html>\n";

@@ -2,6 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cctype>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
 #include "cli_util.h"
 #include "record/png_writer.h"
 
@@ -117,7 +123,8 @@ TEST(Compare, DirectoriesListMissingAndExtraAndWriteAReport) {
   const std::string html = test::read_text(report / "report.html");
   EXPECT_NE(html.find("floc compare: 3 of 4 failed"), std::string::npos);
   EXPECT_NE(html.find("<img src=\"diff-changed.png\">"), std::string::npos);
-  EXPECT_NE(html.find("<img src=\"../../golden/changed.png\">"), std::string::npos) << html;
+  EXPECT_NE(html.find("<img src=\"expected/changed.png\">"), std::string::npos) << html;
+  EXPECT_NE(html.find("<img src=\"actual/changed.png\">"), std::string::npos) << html;
   EXPECT_TRUE(fs::exists(report / "diff-changed.png"));
   EXPECT_LT(html.find("changed.png"), html.find("same.png"));
   // Within tolerance and nothing missing: exit 0.
@@ -126,6 +133,101 @@ TEST(Compare, DirectoriesListMissingAndExtraAndWriteAReport) {
   EXPECT_EQ(
       floc("compare " + golden.string() + " " + actual.string() + " --max-diff 40 --rms 3.4").code,
       0);
+}
+
+/// The src of every <img> in `html`, in order.
+std::vector<std::string> image_sources(const std::string& html) {
+  std::vector<std::string> sources;
+  const std::string open = "<img src=\"";
+  for (std::size_t at = html.find(open); at != std::string::npos; at = html.find(open, at)) {
+    at += open.size();
+    const std::size_t end = html.find('"', at);
+    if (end == std::string::npos) break;
+    sources.push_back(html.substr(at, end - at));
+  }
+  return sources;
+}
+
+/// `src` with its %XX escapes decoded ("" if one is malformed).
+std::string percent_decoded(const std::string& src) {
+  std::string out;
+  for (std::size_t i = 0; i < src.size(); ++i) {
+    if (src[i] != '%') {
+      out += src[i];
+      continue;
+    }
+    if (i + 2 >= src.size() || !std::isxdigit(static_cast<unsigned char>(src[i + 1])) ||
+        !std::isxdigit(static_cast<unsigned char>(src[i + 2]))) {
+      return "";
+    }
+    out += static_cast<char>(std::stoi(src.substr(i + 1, 2), nullptr, 16));
+    i += 2;
+  }
+  return out;
+}
+
+TEST(Compare, TheReportFolderHoldsEveryImageItShows) {
+  // A CI job uploads only the report folder: it must show every image from wherever it lands,
+  // with the expected and actual folders gone.
+  const auto dir = test::scratch("compare-report-anywhere");
+  const fs::path golden = dir / "golden", actual = dir / "actual", report = dir / "report";
+  fs::create_directories(golden);
+  fs::create_directories(actual);
+  write_flat(golden / "same.png", 6, 6, 50, 50);
+  write_flat(actual / "same.png", 6, 6, 50, 50);
+  write_flat(golden / "changed.png", 6, 6, 50, 50);
+  write_flat(actual / "changed.png", 6, 6, 50, 90);
+  write_flat(golden / "gone.png", 6, 6, 60, 60);
+  write_flat(actual / "new.png", 6, 6, 70, 70);
+  write_flat(golden / "two words #1%.png", 6, 6, 80, 80);  // needs escaping in a URL
+  write_flat(actual / "two words #1%.png", 6, 6, 80, 20);
+  const auto r =
+      floc("compare " + golden.string() + " " + actual.string() + " --report " + report.string());
+  EXPECT_EQ(r.code, 1) << r.out;
+  // What each image in the report must be: the file it was copied from.
+  std::map<std::string, std::string> originals;  // bytes of the sources, by name in the report
+  for (const fs::path& folder : {golden, actual}) {
+    for (const auto& e : fs::directory_iterator(folder)) {
+      const std::string copy =
+          (folder == golden ? "expected/" : "actual/") + e.path().filename().string();
+      originals[copy] = test::read_bytes(e.path());
+    }
+  }
+
+  const fs::path uploaded = dir / "elsewhere" / "artifact";
+  fs::create_directories(uploaded.parent_path());
+  fs::copy(report, uploaded, fs::copy_options::recursive);
+  fs::remove_all(golden);
+  fs::remove_all(actual);
+  fs::remove_all(report);
+
+  const std::string html = test::read_text(uploaded / "report.html");
+  const std::vector<std::string> sources = image_sources(html);
+  // expected, actual and diff of changed.png and "two words #1%.png"; expected and actual of
+  // same.png; the one side of gone.png and new.png.
+  EXPECT_EQ(sources.size(), 3u + 3u + 2u + 1u + 1u) << html;
+  const fs::path root = fs::weakly_canonical(uploaded);
+  std::set<std::string> shown;
+  for (const std::string& src : sources) {
+    const std::string path = percent_decoded(src);
+    ASSERT_FALSE(path.empty()) << "malformed src " << src;
+    EXPECT_EQ(path.find(':'), std::string::npos) << src << " is not a relative path";
+    ASSERT_TRUE(fs::path(path).is_relative()) << src;
+    const fs::path file = fs::weakly_canonical(uploaded / path);
+    const fs::path inside = file.lexically_relative(root);
+    EXPECT_FALSE(inside.empty() || *inside.begin() == "..")
+        << src << " resolves outside the report folder: " << file;
+    EXPECT_TRUE(fs::is_regular_file(file)) << src << " is not in the report folder";
+    if (auto original = originals.find(path); original != originals.end()) {
+      EXPECT_TRUE(test::read_bytes(file) == original->second) << src << " is another image";
+    } else {
+      EXPECT_EQ(path.rfind("diff-", 0), 0u) << src << " is neither a copy nor a diff image";
+    }
+    shown.insert(path);
+  }
+  for (const auto& [name, bytes] : originals) {
+    EXPECT_TRUE(shown.count(name)) << name << " is not shown";
+  }
 }
 
 }  // namespace
