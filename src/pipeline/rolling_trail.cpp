@@ -12,8 +12,12 @@ RollingTrail::RollingTrail(double dt, double trail, int samples) : dt_(dt), samp
 }
 
 void RollingTrail::reset(double trail) {
-  trail_ = trail;
   kept_.clear();
+  set_trail(trail);
+}
+
+void RollingTrail::set_trail(double trail) {
+  trail_ = trail;
   const int s = std::max(2, samples_);
   every_ = std::max<std::int64_t>(1, std::llround(trail / (s - 1) / dt_));
 }

@@ -30,8 +30,11 @@ class RollingTrail {
   /// with their ages (s).
   void frame_trail(const TrailSample& now, std::vector<const TrailSample*>& trail,
                    std::vector<float>& age) const;
-  /// A new start, or a new render.trail: nothing kept.
+  /// A new start: nothing kept.
   void reset(double trail);
+  /// render.trail changed while the view goes on: the kept states stay, the spacing of new
+  /// ones follows the new trail.
+  void set_trail(double trail);
 
  private:
   double dt_, trail_;

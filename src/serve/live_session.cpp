@@ -1,7 +1,6 @@
 #include "serve/live_session.h"
 
 #include <fcntl.h>
-#include <turbojpeg.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -16,6 +15,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pipeline/frame_builder.h"
+#include "pipeline/rolling_trail.h"
+#include "pipeline/step_schedule.h"
+#include "record/jpeg_encoder.h"
 #include "record/mp4_encoder.h"
 #include "record/png_writer.h"
 #include "render/egl_context.h"
@@ -30,9 +33,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-constexpr double kMaxFps = 30;             // frames per second at most (viewers see up to this)
-constexpr double kStepBudget = 0.030;      // wall seconds of stepping per frame at most
-constexpr std::size_t kMaxHistory = 4000;  // E(t) points kept for the plot (thinned beyond)
+constexpr double kMaxFps = 30;         // frames per second at most (viewers see up to this)
+constexpr double kStepBudget = 0.030;  // wall seconds of stepping per frame at most
+// The plot's log-spaced E(t) points are scheduled this far (simulated seconds).
+constexpr double kLogHorizon = 1e9;
 constexpr double kMaxRunSpeed = 1e6;
 constexpr double kDefaultRunSpeed = 10;  // simulated seconds per wall second at the start
 
@@ -176,7 +180,7 @@ void LiveSession::Impl::run() {
   std::optional<EglContext> context;
   std::optional<Renderer> renderer;
   std::unique_ptr<Simulation> sim;
-  tjhandle jpeg = nullptr;
+  std::optional<JpegEncoder> jpeg;
   Scene now;
   {
     std::lock_guard lock(m);
@@ -190,13 +194,11 @@ void LiveSession::Impl::run() {
     context.emplace(device);
     const int samples = now.frames.msaa > 0 ? now.frames.msaa : context->software() ? 1 : 4;
     renderer.emplace(*context, now.render.width, now.render.height, samples);
-    jpeg = tjInitCompress();
-    if (!jpeg) throw std::runtime_error("libturbojpeg cannot start");
+    jpeg.emplace();
     new_simulation();
     std::lock_guard lock(m);
     gl = context->renderer() + " (" + context->platform() + ")";
   } catch (...) {
-    if (jpeg) tjDestroy(jpeg);
     ready.set_exception(std::current_exception());
     return;
   }
@@ -206,12 +208,12 @@ void LiveSession::Impl::run() {
   settings.samples = renderer->samples();
   std::optional<Mp4Encoder> encoder;
   std::string encoding;  // the recording's file name
-  struct Sample {
-    std::int64_t step;
-    std::vector<float> position;
-  };
-  std::deque<Sample> trail;
-  std::vector<double> history_t, history_e;
+  // The frames are made as every command makes them (FrameBuilder): the trail from states
+  // kept on the trail's sample grid, the plot's curve from E at the log-spaced steps.
+  RollingTrail trail(now.sim.integrator.dt, now.frames.trail, now.frames.trail_samples);
+  EfficiencyHistory history;
+  StepSchedule logs;
+  std::optional<FrameBuilder> builder;
   // Steps asked for by /api/step and not taken yet: they carry over from frame to frame
   // (each frame steps for at most kStepBudget) until all are taken. step_seq: the sequence
   // number of the oldest step request not done; frames show at most the number before it.
@@ -226,19 +228,24 @@ void LiveSession::Impl::run() {
   double fps_estimate = 0;
   std::vector<std::uint8_t> rgba;
 
-  auto sample_every = [&] {
-    const int s = std::max(2, now.frames.trail_samples);
-    return std::max<std::int64_t>(1,
-                                  std::llround(now.frames.trail / (s - 1) / now.sim.integrator.dt));
+  // What the trail and the plot take of the state just reached.
+  auto observe_state = [&] {
+    const AgentState& state = sim->state();
+    const Snapshot snap{sim->step(), sim->time(), &state.position, &state.velocity, {}};
+    trail.observe(snap);
+    if (logs.take(sim->step())) history.log(sim->time(), sim->efficiency().value);
   };
-  auto take_sample = [&] {
-    Sample s{sim->step(), {}};
-    interleave(sim->state().position, s.position);
-    trail.push_back(std::move(s));
-    const auto keep =
-        static_cast<std::int64_t>(std::ceil(now.frames.trail / now.sim.integrator.dt));
-    while (!trail.empty() && trail.front().step < sim->step() - keep) trail.pop_front();
+  // A new simulation's frames: no trail or curve yet, the log steps from its start.
+  auto new_frames = [&] {
+    const double step_dt = now.sim.integrator.dt;
+    trail = RollingTrail(step_dt, now.frames.trail, now.frames.trail_samples);
+    history.clear();
+    logs = StepSchedule(log_steps(step_dt, std::llround(kLogHorizon / step_dt),
+                                  std::max(1, now.run.log_per_decade)));
+    builder.emplace(now.sim.model.agents, now.sim.model.box);
+    observe_state();
   };
+  new_frames();
   auto record_event = [&](const std::vector<std::pair<std::string, std::string>>& changes) {
     const double t = static_cast<double>(sim->step()) * now.sim.integrator.dt;
     std::lock_guard lock(m);
@@ -258,9 +265,7 @@ void LiveSession::Impl::run() {
   // asked for on the old start are void.
   auto new_start = [&] {
     new_simulation();
-    trail.clear();
-    history_t.clear();
-    history_e.clear();
+    new_frames();
     pending_steps = 0;
     step_seq = 0;
     const int keep_samples = settings.samples;
@@ -342,6 +347,7 @@ void LiveSession::Impl::run() {
           const int keep_samples = settings.samples;
           settings = now.render;
           settings.samples = keep_samples;
+          trail.set_trail(now.frames.trail);
         }
         break;
       }
@@ -447,21 +453,27 @@ void LiveSession::Impl::run() {
       const double wall = std::min(0.1, std::chrono::duration<double>(t_now - last).count());
       last = t_now;
       std::int64_t want = pending_steps;
+      const std::int64_t every = trail.every();
       if (!is_paused) {
         carry += speed * wall / now.sim.integrator.dt;
-        want += static_cast<std::int64_t>(carry);
-        carry -= std::floor(carry);
+        // With a sample spacing or more to take, the frame lands on the trail's sample grid,
+        // where it is the frame `floc snapshot` draws at that step; the rest carries over.
+        const std::int64_t from = sim->step() + want;
+        auto free = static_cast<std::int64_t>(carry);
+        if (free >= every) free = (from + free) / every * every - from;
+        want += free;
+        carry -= static_cast<double>(free);
       }
-      const std::int64_t every = sample_every();
       const std::int64_t first = sim->step();
       while (want > 0) {
-        const std::int64_t to_sample = every - (((sim->step() % every) + every) % every);
-        const std::int64_t k = std::min(want, to_sample);
+        const std::int64_t step = sim->step();
+        const std::int64_t k =
+            std::min({want, trail.next_sample(step) - step, logs.next(step + 1) - step});
         const StepStatus st = sim->advance(k);
         if (!st.ok) throw std::runtime_error(st.message());
         want -= k;
         pending_steps -= std::min(pending_steps, k);  // the steps asked for go first
-        if (sim->step() % every == 0) take_sample();
+        observe_state();
         if (std::chrono::duration<double>(Clock::now() - t_now).count() > kStepBudget) {
           carry = 0;  // the machine cannot keep up: the run speed falls behind
           break;
@@ -475,66 +487,24 @@ void LiveSession::Impl::run() {
       }
       dirty = false;
 
-      // The frame: trail samples inside render.trail, then the state now.
-      FrameData frame;
+      // The frame, made as every command makes it.
       const AgentState& st = sim->state();
       const Efficiency e = sim->efficiency();
-      frame.time = sim->time();
-      frame.box = now.sim.model.box;
-      frame.agents = now.sim.model.agents;
-      std::vector<const std::vector<float>*> parts;
-      std::vector<float> current;
-      interleave(st.position, current);
-      const double trail_steps = now.frames.trail / now.sim.integrator.dt;
-      for (const Sample& s : trail)
-        if (s.step < sim->step() &&
-            static_cast<double>(sim->step() - s.step) <= trail_steps + 0.5) {
-          parts.push_back(&s.position);
-          frame.trail_age.push_back(static_cast<float>(static_cast<double>(sim->step() - s.step) *
-                                                       now.sim.integrator.dt));
-        }
-      parts.push_back(&current);
-      frame.trail_age.push_back(0);
-      const std::size_t S = parts.size(), agents = st.position.x.size();
-      frame.samples = static_cast<int>(S);
-      frame.trail.resize(agents * S * 3);
-      for (std::size_t s = 0; s < S; ++s)
-        for (std::size_t i = 0; i < agents; ++i)
-          for (std::size_t c = 0; c < 3; ++c)
-            frame.trail[(i * S + s) * 3 + c] = (*parts[s])[3 * i + c];
-      interleave(st.velocity, frame.velocity);
-      frame.efficiency = e.value;
-      frame.heading = e.heading;
-      if (history_t.empty() || frame.time > history_t.back()) {
-        history_t.push_back(frame.time);
-        history_e.push_back(e.value);
-        if (history_t.size() > kMaxHistory) {  // every other point, the last kept
-          std::size_t w = 0;
-          for (std::size_t r = 0; r < history_t.size(); r += 2, ++w) {
-            history_t[w] = history_t[r];
-            history_e[w] = history_e[r];
-          }
-          history_t.resize(w);
-          history_e.resize(w);
-          history_t.push_back(frame.time);
-          history_e.push_back(e.value);
-        }
-      }
-      frame.history_t = history_t;
-      frame.history_e = history_e;
-      frame.parameters = parameter_text(now.sim);
+      TrailSample current{sim->step(), sim->time(), {}};
+      interleave(st.position, current.position);
+      std::vector<float> velocity;
+      interleave(st.velocity, velocity);
+      FrameInputs in;
+      in.time = sim->time();
+      in.efficiency = e;
+      trail.frame_trail(current, in.trail, in.age);
+      in.velocity = &velocity;
+      in.parameters = parameter_text(now.sim);
+      const FrameData frame = builder->build(in, history);
       renderer->render(frame, settings, frame.time);
       int w = 0, h = 0;
       renderer->read_pixels(rgba, &w, &h);
-
-      unsigned char* jpeg_buf = nullptr;
-      unsigned long jpeg_size = 0;
-      if (tjCompress2(jpeg, rgba.data(), w, w * 4, h, TJPF_RGBA, &jpeg_buf, &jpeg_size, TJSAMP_420,
-                      85, TJFLAG_FASTDCT) != 0)
-        throw std::runtime_error(std::string("jpeg: ") + tjGetErrorStr2(jpeg));
-      auto bytes =
-          std::make_shared<const std::string>(reinterpret_cast<const char*>(jpeg_buf), jpeg_size);
-      tjFree(jpeg_buf);
+      auto bytes = std::make_shared<const std::string>(jpeg->encode(rgba.data(), w, h));
       if (encoder) {
         try {
           encoder->add_frame_rgba(rgba.data(), w * 4, false);
@@ -609,7 +579,6 @@ void LiveSession::Impl::run() {
         std::filesystem::remove(record_dir + "/" + c.name, ignored);
     }
   }
-  tjDestroy(jpeg);
 }
 
 std::uint64_t LiveSession::set(const std::vector<std::pair<std::string, std::string>>& changes) {
