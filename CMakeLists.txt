@@ -77,7 +77,7 @@ endif()
 if(FLOC_WERROR)
   target_compile_options(floc_flags INTERFACE -Werror)
 endif()
-if(FLOC_SANITIZE)
+if(FLOC_SANITIZE OR FLOC_FUZZ)
   target_compile_options(floc_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
                                               -fno-sanitize-recover=undefined)
   target_link_options(floc_flags INTERFACE -fsanitize=address,undefined)
@@ -88,10 +88,12 @@ if(FLOC_TSAN)
   # target_clones resolvers run before ThreadSanitizer is initialised and crash there.
   target_compile_definitions(floc_flags INTERFACE FLOC_NO_TARGET_CLONES)
 endif()
-if(FLOC_FUZZ)  # every library instrumented for libFuzzer's coverage, ASan and UBSan
-  target_compile_options(floc_flags INTERFACE -fsanitize=fuzzer-no-link,address,undefined
-                                              -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
-  target_link_options(floc_flags INTERFACE -fsanitize=address,undefined)
+# Every library (and test) instrumented for libFuzzer's coverage as well (clang), with ASan and
+# UBSan: the fuzz targets link libFuzzer (-fsanitize=fuzzer, tests/fuzz), everything else links
+# only the sanitizers' runtime, which has the coverage hooks. One build (preset clang) is then
+# the clang suite, the ASan + UBSan suite and the fuzz targets.
+if(FLOC_FUZZ)
+  target_compile_options(floc_flags INTERFACE -fsanitize=fuzzer-no-link)
 endif()
 
 # --- floc_sim: the model. No GL, no files, no threads of its own (OpenMP loops only).

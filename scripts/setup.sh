@@ -18,8 +18,11 @@ PACKAGES=(
   libgtest-dev libbenchmark-dev
 )
 
-# The clang preset (CI builds with both compilers) needs Debian's clang and its OpenMP.
-if [ "$PRESET" = clang ] || [ "$PRESET" = fuzz ]; then PACKAGES+=(clang libomp-dev); fi
+# The clang preset (CI builds with both compilers; presets asan and fuzz are its build) needs
+# Debian's clang, its OpenMP and its sanitizer and libFuzzer runtimes.
+case "$PRESET" in
+  clang|asan|fuzz) PACKAGES+=(clang libomp-dev libclang-rt-14-dev) ;;
+esac
 # The test suite runs floc on emulated older CPUs and the simulation cross-built for aarch64.
 if [ "$PRESET" != release ]; then PACKAGES+=(qemu-user g++-aarch64-linux-gnu); fi
 # The browser test of floc serve: Debian's Chromium driven by playwright-core (npm, from

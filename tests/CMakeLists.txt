@@ -7,6 +7,9 @@ function(floc_add_test_program name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main floc_flags)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests ${CMAKE_SOURCE_DIR}/src)
+  # GoogleTest's header, which every test file includes, parsed once per program instead
+  # of once per file (docs/ci-time.md).
+  target_precompile_headers(${name} PRIVATE <gtest/gtest.h>)
   target_compile_definitions(${name} PRIVATE
     FLOC_SOURCE_DIR="${CMAKE_SOURCE_DIR}" FLOC_BINARY_DIR="${CMAKE_BINARY_DIR}"
     FLOC_EXE="$<TARGET_FILE:floc>")

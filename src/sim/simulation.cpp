@@ -33,8 +33,10 @@ Vec3Array place_agents(int agents, double box, double min_distance, std::uint64_
   }
   const double half = box / 2, d2 = min_distance * min_distance;
   // A grid of cells of side >= min_distance: a candidate is checked against 27 cells only.
-  int side = min_distance > 0 ? static_cast<int>(std::floor(box / min_distance)) : 1;
-  side = std::clamp(side, 1, std::max(1, 2 * static_cast<int>(std::cbrt(agents)) + 2));
+  // (box / min_distance may not fit an int, may even be inf: clamped before the conversion.)
+  const int max_side = std::max(1, 2 * static_cast<int>(std::cbrt(agents)) + 2);
+  const double fit = min_distance > 0 ? std::floor(box / min_distance) : 1;
+  const int side = fit < max_side ? std::max(1, static_cast<int>(fit)) : max_side;
   const double scale = side / box;
   const auto sides = static_cast<std::size_t>(side);
   std::vector<std::vector<int>> cells(sides * sides * sides);
