@@ -269,7 +269,20 @@ TEST(HttpServer, DownloadsStreamFromDiskInChunks) {
   EXPECT_TRUE(r.complete) << r.body_bytes << " of " << kBytes << " bytes";
   EXPECT_NE(r.head.find("Content-Disposition: attachment; filename=\"big.mp4\""),
             std::string::npos);
-  EXPECT_LT(peak_rss_kib() - before, 64 * 1024) << "KiB more at the peak";
+  // Under AddressSanitizer freed chunks wait in its quarantine (256 MiB), so the peak says
+  // nothing there; the GCC suite checks it.
+#if defined(__SANITIZE_ADDRESS__)
+  constexpr bool kMeasures = false;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+  constexpr bool kMeasures = false;
+#else
+  constexpr bool kMeasures = true;
+#endif
+#else
+  constexpr bool kMeasures = true;
+#endif
+  if (kMeasures) EXPECT_LT(peak_rss_kib() - before, 64 * 1024) << "KiB more at the peak";
 }
 
 TEST(HttpServer, ListensOnEveryLoopbackAddressItAccepts) {
