@@ -84,7 +84,7 @@ add_test(NAME FaultGLTest.WriteFailuresStopCleanlyAndKeepTheCheckpoint
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/faults/fault_test.sh $<TARGET_FILE:floc>
                  ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-scratch/faults)
 set_tests_properties(FaultGLTest.WriteFailuresStopCleanlyAndKeepTheCheckpoint PROPERTIES
-                     LABELS gl TIMEOUT 300)
+                     LABELS gl TIMEOUT 900)  # minutes under ASan + coverage (the clang stage)
 
 # The layers of src/: no include crosses into a layer above (docs/architecture.md).
 add_test(NAME Layers.NoIncludeGoesUp
