@@ -192,7 +192,7 @@ int render_job_of(Scene scene, const RenderOptions& options, const CheckpointSec
   // The scene is final: its events resolved once, for the source and the sinks.
   timeline.emplace(scene, scene.sim.integrator.dt);
   if (sim) source = std::make_unique<LiveSource>(*sim, scene, *timeline, job.quiet);
-  auto recorder = std::make_unique<Recorder>(scene, *timeline, options.egl_device, job.quiet);
+  auto recorder = std::make_unique<Recorder>(scene, options.egl_device, job.quiet);
   if (!job.quiet) std::cerr << "floc render: " << recorder->gl_description() << "\n";
   const std::string dir = resume ? job.out_dir : output_dir(scene, job);
   if (!resume) prepare_output_dir(dir, job.force);
@@ -254,7 +254,7 @@ int snapshot_command(const Scene& scene_in, const SnapshotOptions& o) {
   scene.output.trajectory.clear();
   timeline.emplace(scene, scene.sim.integrator.dt);
   if (sim) source = std::make_unique<LiveSource>(*sim, scene, *timeline, options.job.quiet);
-  Recorder recorder(scene, *timeline, options.egl_device, true);
+  Recorder recorder(scene, options.egl_device, true);
   const std::filesystem::path parent = std::filesystem::path(o.out).parent_path();
   std::error_code ec;
   if (!parent.empty()) std::filesystem::create_directories(parent, ec);

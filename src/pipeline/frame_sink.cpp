@@ -15,7 +15,7 @@ std::vector<std::int64_t> render_steps(const Scene& scene, double dt) {
   info.dt = dt;
   info.end_time = scene.run.duration;
   struct Null : FrameConsumer {
-    void consume(FrameData&&) override {}
+    void consume(FrameData&&, const RenderSettings&) override {}
   } none;
   const SceneTimeline timeline(scene, dt);
   FrameSink sink(scene, timeline, none);
@@ -202,7 +202,9 @@ void FrameSink::emit_from_file(const Snapshot& now) {
 
 void FrameSink::emit(const Snapshot& now, std::vector<const TrailSample*> trail,
                      std::vector<float> age) {
-  history_.add_frame(now.time, now.efficiency.value, info_.end_time);
+  // The curve is thinned against the plot's time axis (floc serve knows it from the start).
+  const double axis = scene_.render.overlay.plot_t_max;
+  history_.add_frame(now.time, now.efficiency.value, axis > 0 ? axis : info_.end_time);
   FrameInputs in;
   in.time = now.time;
   in.efficiency = now.efficiency;
@@ -210,13 +212,16 @@ void FrameSink::emit(const Snapshot& now, std::vector<const TrailSample*> trail,
   in.age = std::move(age);
   in.velocity = &latest_velocity_;
   // Live sources: the model as the events left it at this frame; files: what they say.
+  // Live sources: the model as the events left it at this frame; files: what they say.
   in.parameters =
       info_.live && timeline_.size() > 0
           ? parameter_text(
                 timeline_.at_time(frame_time_[static_cast<std::size_t>(next_frame_)]).sim)
           : info_.parameters;
   ++next_frame_;
-  out_.consume(builder_->build(in, history_));
+  // Events that change camera.*, overlay.* and render.* keys take effect at the first frame
+  // whose state is at or after their time.
+  out_.consume(builder_->build(in, history_), timeline_.at_time(now.time).render);
 }
 
 void FrameSink::finish(JobEnd end) {

@@ -18,14 +18,16 @@
 #include "pipeline/scene_timeline.h"
 #include "pipeline/step_schedule.h"
 #include "render/frame_data.h"
+#include "render/render_settings.h"
 
 namespace floc {
 
-/// Where frames go. consume() may wait (backpressure).
+/// Where frames go, each with the render settings in force at it (camera, overlay, size).
+/// consume() may wait (backpressure).
 class FrameConsumer {
  public:
   virtual ~FrameConsumer() = default;
-  virtual void consume(FrameData&& frame) = 0;
+  virtual void consume(FrameData&& frame, const RenderSettings& settings) = 0;
 };
 
 /// The steps a live FrameSink asks for (trail samples, frames, the plot's log steps) and the

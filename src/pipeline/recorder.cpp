@@ -30,7 +30,11 @@ using Pixels = std::vector<std::uint8_t>;
 // passes it on once those frames are read back, the encode stage takes it once they are in
 // the movie and the PNG files.
 struct CheckpointMark {};
-using FrameMessage = std::variant<FrameData, CheckpointMark>;
+struct FrameToDraw {
+  FrameData frame;
+  RenderSettings settings;
+};
+using FrameMessage = std::variant<FrameToDraw, CheckpointMark>;
 using PixelMessage = std::variant<Pixels, CheckpointMark>;
 
 // Reuses frame buffers between the stages, so a long movie allocates only a handful.
@@ -94,8 +98,6 @@ std::string partial_name(const std::string& movie) {
 
 struct Recorder::Impl {
   const Scene& scene;
-  const SceneTimeline& timeline;
-  RenderSettings settings;
   bool quiet;
   std::string dir;
   int width, height;
@@ -109,6 +111,7 @@ struct Recorder::Impl {
   std::string gl_vendor, gl_renderer, gl_version, egl_platform;
   int samples = 1;
   int rendered = 0;
+  std::atomic<int> handed_in{0};
 
   // Encode stage. The movie is written in segments when checkpoints are taken: each
   // checkpoint closes one (<movie>.seg<K>) and starts the next; the end joins them.
@@ -143,10 +146,8 @@ struct Recorder::Impl {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
 
-  Impl(const Scene& s, const SceneTimeline& events, bool q)
+  Impl(const Scene& s, bool q)
       : scene(s),
-        timeline(events),
-        settings(s.render),
         quiet(q),
         width(s.render.width),
         height(s.render.height) {}
@@ -170,25 +171,12 @@ struct Recorder::Impl {
     return ms;
   }
 
-  // Events that change camera.*, overlay.* and render.* keys take effect at the first frame
-  // at or after their time.
-  std::size_t events_applied = 0;
-  void apply_events_up_to(double t) {
-    const std::size_t due = timeline.applied_at_time(t);
-    if (due == events_applied) return;
-    events_applied = due;
-    const int keep_samples = settings.samples;
-    settings = timeline.after(due).render;
-    settings.samples = keep_samples;
-  }
-
   void render_loop(const std::string& device, std::promise<void>& ready) {
     std::optional<EglContext> context;
     std::optional<Renderer> renderer;
     try {
       context.emplace(device);
       samples = scene.frames.msaa > 0 ? scene.frames.msaa : context->software() ? 1 : 4;
-      settings.samples = samples;
       renderer.emplace(*context, width, height, samples);
       samples = renderer->samples();
       gl_vendor = context->vendor();
@@ -213,10 +201,11 @@ struct Recorder::Impl {
           pixels.push(CheckpointMark{});
           continue;
         }
-        const FrameData& frame = std::get<FrameData>(*message);
+        FrameToDraw& draw = std::get<FrameToDraw>(*message);
         if (renderer->pending() >= Renderer::kReadbackRing - 1) hand_over();
-        apply_events_up_to(frame.time);
-        renderer->render(frame, settings, static_cast<double>(rendered) / scene.frames.fps);
+        draw.settings.samples = samples;
+        renderer->render(draw.frame, draw.settings,
+                         static_cast<double>(rendered) / scene.frames.fps);
         ++rendered;
       }
       while (renderer->pending() > 0) hand_over();
@@ -342,9 +331,8 @@ struct Recorder::Impl {
   }
 };
 
-Recorder::Recorder(const Scene& scene, const SceneTimeline& timeline, const std::string& egl_device,
-                   bool quiet)
-    : impl_(std::make_unique<Impl>(scene, timeline, quiet)) {
+Recorder::Recorder(const Scene& scene, const std::string& egl_device, bool quiet)
+    : impl_(std::make_unique<Impl>(scene, quiet)) {
   std::promise<void> ready;
   std::future<void> done = ready.get_future();
   impl_->render_thread =
@@ -415,8 +403,14 @@ void Recorder::open_snapshot(const std::string& path) {
   m.encode_thread = std::thread([&m] { m.encode_loop(); });
 }
 
-void Recorder::consume(FrameData&& frame) {
-  impl_->frames.push(std::move(frame));  // false once a stage failed: the frame is dropped
+void Recorder::consume(FrameData&& frame, const RenderSettings& settings) {
+  ++impl_->handed_in;
+  // false once a stage failed: the frame is dropped
+  impl_->frames.push(FrameToDraw{std::move(frame), settings});
+}
+
+int Recorder::frames_in() const {
+  return impl_->handed_in;
 }
 
 bool Recorder::failed() const {

@@ -16,18 +16,16 @@
 
 #include "pipeline/frame_sink.h"
 #include "pipeline/pipeline.h"
-#include "pipeline/scene_timeline.h"
 
 namespace floc {
 
 class Recorder : public JobPart, public FrameConsumer {
  public:
   /// Starts the render thread and waits until its EGL context and renderer exist; throws
-  /// (the EGL or GL error) if they cannot be made. Nothing is written yet.
-  /// `timeline`: the scene's events (camera, overlay and render keys change at the first
-  /// frame at or after their time); it must outlive the recorder.
-  Recorder(const Scene& scene, const SceneTimeline& timeline, const std::string& egl_device,
-           bool quiet);
+  /// (the EGL or GL error) if they cannot be made. Nothing is written yet. `scene` (its
+  /// output, frames and render size) must outlive the recorder; each frame is drawn with the
+  /// settings handed in with it (the camera and overlay in force at that frame).
+  Recorder(const Scene& scene, const std::string& egl_device, bool quiet);
   ~Recorder() override;
 
   /// Opens the outputs in `dir` (the movie, frames/) and starts the encode stage. `resume`:
@@ -36,7 +34,9 @@ class Recorder : public JobPart, public FrameConsumer {
   /// Instead of open(): every frame goes to the PNG file `path` (`floc snapshot`: one frame).
   void open_snapshot(const std::string& path);
 
-  void consume(FrameData&& frame) override;
+  void consume(FrameData&& frame, const RenderSettings& settings) override;
+  /// Frames handed in so far (those a failed stage dropped included).
+  int frames_in() const;
 
   void finish(JobEnd end) override;
   SinkReport report() const override;

@@ -10,16 +10,18 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <future>
 #include <regex>
 
 #include <nlohmann/json.hpp>
 
 #include "pipeline/frame_builder.h"
+#include "pipeline/output.h"
+#include "pipeline/recorder.h"
 #include "pipeline/rolling_trail.h"
 #include "pipeline/step_schedule.h"
 #include "record/jpeg_encoder.h"
-#include "record/mp4_encoder.h"
 #include "record/png_writer.h"
 #include "render/egl_context.h"
 #include "render/renderer.h"
@@ -76,6 +78,37 @@ std::string reserve_recording(const std::string& dir) {
     if (errno != EEXIST)
       throw std::runtime_error("cannot create the recording " + path + ": " + std::strerror(errno));
   }
+}
+
+// A recording: the ordinary recorder (its own render thread and EGL context, the movie
+// written as `floc render` writes it), fed with frames on a fixed grid of steps from its
+// start: every `every` steps, a multiple of the trail's sample spacing. Its frames are those
+// `floc render` makes of the replay scene written beside the movie (live-N.toml).
+struct Recording {
+  std::string name;        // live-N.mp4
+  Scene scene;             // the session's scene at the start, writing only the movie
+  std::unique_ptr<Recorder> recorder;
+  EfficiencyHistory history;  // the plot's curve as the replay's frame maker keeps it
+  std::int64_t every = 1;     // steps between frames
+  std::int64_t next = 0;      // the step of the next frame
+  std::int64_t first = -1, last = -1;  // the steps of the first and the last frame
+  bool due = false;  // a frame of the current step waits for the commands of that step
+};
+
+// The replay scene of a finished recording: the session's start and events, run to the
+// last frame, with the recording's frames.
+std::string replay_toml(Scene scene, const std::vector<SceneEvent>& events,
+                        const Recording& r, int frames) {
+  const double dt = scene.sim.integrator.dt;
+  scene.events = events;
+  scene.run.duration = static_cast<double>(r.last) * dt;
+  scene.frames.start = static_cast<double>(r.first) * dt;
+  scene.frames.end = scene.run.duration;
+  scene.frames.count = frames;
+  scene.frames.spacing = FrameSpacing::kLinear;
+  scene.output = r.scene.output;
+  return "# floc serve recording " + r.name + ": floc render this file to make the same frames\n" +
+         resolved_toml(scene);
 }
 
 }  // namespace
@@ -206,8 +239,9 @@ void LiveSession::Impl::run() {
 
   RenderSettings settings = now.render;
   settings.samples = renderer->samples();
-  std::optional<Mp4Encoder> encoder;
-  std::string encoding;  // the recording's file name
+  std::unique_ptr<Recording> rec;  // the recording that runs, if any
+  // The plot's time axis at the start, against which a recording's curve is thinned.
+  double plot_axis = now.render.overlay.plot_t_max;
   // The frames are made as every command makes them (FrameBuilder): the trail from states
   // kept on the trail's sample grid, the plot's curve from E at the log-spaced steps.
   RollingTrail trail(now.sim.integrator.dt, now.frames.trail, now.frames.trail_samples);
@@ -233,7 +267,29 @@ void LiveSession::Impl::run() {
     const AgentState& state = sim->state();
     const Snapshot snap{sim->step(), sim->time(), &state.position, &state.velocity, {}};
     trail.observe(snap);
-    if (logs.take(sim->step())) history.log(sim->time(), sim->efficiency().value);
+    if (logs.take(sim->step())) {
+      history.log(sim->time(), sim->efficiency().value);
+      if (rec) rec->history.log(sim->time(), sim->efficiency().value);
+    }
+    if (rec && sim->step() == rec->next) {
+      rec->due = true;
+      rec->next += rec->every;
+    }
+  };
+  // The frame of the state reached, made as every command makes it.
+  std::vector<float> velocity;
+  auto make_frame = [&](const EfficiencyHistory& curve) {
+    const AgentState& st = sim->state();
+    TrailSample current{sim->step(), sim->time(), {}};
+    interleave(st.position, current.position);
+    interleave(st.velocity, velocity);
+    FrameInputs in;
+    in.time = sim->time();
+    in.efficiency = sim->efficiency();
+    trail.frame_trail(current, in.trail, in.age);
+    in.velocity = &velocity;
+    in.parameters = parameter_text(now.sim);
+    return builder->build(in, curve);
   };
   // A new simulation's frames: no trail or curve yet, the log steps from its start.
   auto new_frames = [&] {
@@ -261,9 +317,49 @@ void LiveSession::Impl::run() {
     }
     std::sort(set.begin(), set.end());
   };
+  // The recording's frame of the current step, once the commands of this step are applied
+  // (as the replay's events take effect at their step); then the caps.
+  std::function<void()> record_frame;
+  // Ends the recording that runs: the movie so far, finished and listed with its replay scene
+  // beside it; `note` says why. A movie that cannot be finished (no frames yet, a full disk)
+  // goes, its name with it.
+  auto end_recording = [&](const std::string& note) {
+    if (!rec) return;
+    if (rec->due) record_frame();
+    std::unique_ptr<Recording> r = std::move(rec);
+    const std::string movie = record_dir + "/" + r->name;
+    std::string outcome;
+    try {
+      const int frames = r->recorder->frames_in();
+      r->recorder->finish(JobEnd::kComplete);
+      if (frames == 0) throw std::runtime_error("no frame was recorded (the run was paused)");
+      std::string replay;
+      {
+        std::lock_guard lock(m);
+        replay = replay_toml(base, events, *r, frames);
+      }
+      write_file_atomic(movie.substr(0, movie.size() - 4) + ".toml", replay);
+      outcome = note;
+      std::lock_guard lock(m);
+      finished.push_back(r->name);
+    } catch (const std::exception& ex) {  // the session goes on without it
+      outcome = std::string("failed: ") + ex.what();
+      r.reset();  // (an unfinished movie's .part goes with its encoder)
+      std::error_code ignored;
+      std::filesystem::remove(movie, ignored);
+    }
+    if (!outcome.empty())
+      std::fprintf(stderr, "floc serve: %s %s\n", r ? r->name.c_str() : movie.c_str(),
+                   outcome.c_str());
+    const std::string name = std::filesystem::path(movie).filename().string();
+    std::lock_guard lock(m);
+    if (!outcome.empty()) recording_note = name + " " + outcome;
+    if (recording == name) recording.clear();  // (record_stop() may have named the next)
+  };
   // A new start from `now`: a new simulation, no trail or history, no events, and the steps
-  // asked for on the old start are void.
+  // asked for on the old start are void. A recording ends there (its replay is one start).
   auto new_start = [&] {
+    end_recording("ended at the new start (a replay scene holds one start)");
     new_simulation();
     new_frames();
     pending_steps = 0;
@@ -271,33 +367,32 @@ void LiveSession::Impl::run() {
     const int keep_samples = settings.samples;
     settings = now.render;
     settings.samples = keep_samples;
+    plot_axis = now.render.overlay.plot_t_max;
     std::lock_guard lock(m);
     base = now;
     events.clear();
   };
-  // Ends the recording that runs: the movie so far, finished and listed; `note` says why.
-  // A movie that cannot be finished (no frames yet, a full disk) goes, its name with it.
-  auto end_recording = [&](const std::string& note) {
-    if (!encoder) return;
-    std::string outcome;
-    try {
-      encoder->finish();
-      outcome = note;
-      std::lock_guard lock(m);
-      finished.push_back(encoding);
-    } catch (const std::exception& ex) {  // the session goes on without it
-      outcome = std::string("failed: ") + ex.what();
-      encoder.reset();
-      std::error_code ignored;
-      std::filesystem::remove(record_dir + "/" + encoding, ignored);
+  record_frame = [&] {
+    rec->due = false;
+    rec->history.add_frame(sim->time(), sim->efficiency().value, plot_axis);
+    rec->recorder->consume(make_frame(rec->history), now.render);
+    if (rec->first < 0) rec->first = sim->step();
+    rec->last = sim->step();
+    if (rec->recorder->failed()) {  // e.g. the disk is full: finishing says why
+      end_recording("");
+      return;
     }
-    if (!outcome.empty())
-      std::fprintf(stderr, "floc serve: %s %s\n", encoding.c_str(), outcome.c_str());
-    encoder.reset();
-    std::lock_guard lock(m);
-    if (!outcome.empty()) recording_note = encoding + " " + outcome;
-    if (recording == encoding) recording.clear();  // (record_stop() may have named the next)
-    encoding.clear();
+    // The caps: the movie's length, the file's size so far.
+    const double minutes = rec->recorder->frames_in() / static_cast<double>(rec->scene.frames.fps) / 60;
+    std::error_code size_error;
+    const auto size = std::filesystem::file_size(record_dir + "/" + rec->name + ".part", size_error);
+    const double mib = size_error ? 0 : static_cast<double>(size) / (1 << 20);
+    if (minutes >= limits.max_recording_minutes)
+      end_recording("ended at the cap of " + shortest_float_text(limits.max_recording_minutes) +
+                    " minutes (--max-recording-minutes)");
+    else if (mib >= limits.max_recording_mb)
+      end_recording("ended at the cap of " + shortest_float_text(limits.max_recording_mb) +
+                    " MiB (--max-recording-mb)");
   };
   // The session stops stepping (the state is non-finite, or drawing failed): it says why in
   // state_json(), finishes its recording and takes only a restart from now on.
@@ -379,17 +474,27 @@ void LiveSession::Impl::run() {
         new_start();
         break;
       case Command::kRecordStart: {
-        Mp4Settings ms;
-        ms.width = settings.width;
-        ms.height = settings.height;
-        ms.fps = static_cast<int>(kMaxFps);
-        ms.crf = now.output.crf;
-        ms.preset = "veryfast";
-        ms.codec = now.output.codec;
         end_recording("");  // (none runs: record_start() refuses a second)
         try {
-          encoder.emplace(record_dir + "/" + c.name, ms);
-          encoding = c.name;
+          auto r = std::make_unique<Recording>();
+          r->name = c.name;
+          r->scene = now;
+          r->scene.output.movie = c.name;
+          r->scene.output.png = r->scene.output.still = false;
+          // Frames on the trail's sample grid (where a frame is the one `floc render` draws),
+          // as many per simulated second as the run speed at the start gives at frames.fps.
+          const std::int64_t grid = trail.every();
+          const double per_frame = speed / r->scene.frames.fps / now.sim.integrator.dt;
+          r->every = grid * std::max<std::int64_t>(1, std::llround(per_frame / static_cast<double>(grid)));
+          r->next = (sim->step() + grid - 1) / grid * grid;
+          r->history = history;
+          r->recorder = std::make_unique<Recorder>(r->scene, device, true);
+          r->recorder->open(record_dir);
+          rec = std::move(r);
+          if (sim->step() == rec->next) {
+            rec->due = true;
+            rec->next += rec->every;
+          }
         } catch (const std::exception& ex) {
           std::fprintf(stderr, "floc serve: cannot record: %s\n", ex.what());
           std::error_code ignored;  // the reserved name, still empty, goes
@@ -466,9 +571,11 @@ void LiveSession::Impl::run() {
       }
       const std::int64_t first = sim->step();
       while (want > 0) {
+        if (rec && rec->due) record_frame();
         const std::int64_t step = sim->step();
-        const std::int64_t k =
+        std::int64_t k =
             std::min({want, trail.next_sample(step) - step, logs.next(step + 1) - step});
+        if (rec) k = std::min(k, rec->next - step);
         const StepStatus st = sim->advance(k);
         if (!st.ok) throw std::runtime_error(st.message());
         want -= k;
@@ -487,51 +594,14 @@ void LiveSession::Impl::run() {
       }
       dirty = false;
 
-      // The frame, made as every command makes it.
+      // The viewers' frame, made as every command makes it.
       const AgentState& st = sim->state();
       const Efficiency e = sim->efficiency();
-      TrailSample current{sim->step(), sim->time(), {}};
-      interleave(st.position, current.position);
-      std::vector<float> velocity;
-      interleave(st.velocity, velocity);
-      FrameInputs in;
-      in.time = sim->time();
-      in.efficiency = e;
-      trail.frame_trail(current, in.trail, in.age);
-      in.velocity = &velocity;
-      in.parameters = parameter_text(now.sim);
-      const FrameData frame = builder->build(in, history);
+      const FrameData frame = make_frame(history);
       renderer->render(frame, settings, frame.time);
       int w = 0, h = 0;
       renderer->read_pixels(rgba, &w, &h);
       auto bytes = std::make_shared<const std::string>(jpeg->encode(rgba.data(), w, h));
-      if (encoder) {
-        try {
-          encoder->add_frame_rgba(rgba.data(), w * 4, false);
-        } catch (const std::exception& ex) {  // e.g. the disk is full: stop recording only
-          encoder.reset();
-          std::error_code ignored;
-          std::filesystem::remove(record_dir + "/" + encoding, ignored);
-          std::fprintf(stderr, "floc serve: %s failed: %s\n", encoding.c_str(), ex.what());
-          std::lock_guard lock(m);
-          if (recording == encoding) recording.clear();
-          recording_note = encoding + " failed: " + ex.what();
-          encoding.clear();
-        }
-      }
-      if (encoder) {  // the caps: the movie's length at kMaxFps, the file's size so far
-        const double minutes = encoder->frames_written() / kMaxFps / 60;
-        std::error_code size_error;
-        const auto size = std::filesystem::file_size(encoder->path() + ".part", size_error);
-        const double mib = size_error ? 0 : static_cast<double>(size) / (1 << 20);
-        if (minutes >= limits.max_recording_minutes)
-          end_recording("ended at the cap of " + shortest_float_text(limits.max_recording_minutes) +
-                        " minutes (--max-recording-minutes)");
-        else if (mib >= limits.max_recording_mb)
-          end_recording("ended at the cap of " + shortest_float_text(limits.max_recording_mb) +
-                        " MiB (--max-recording-mb)");
-      }
-
       const double seconds = std::chrono::duration<double>(Clock::now() - frame_start).count();
       const double interval = std::max(seconds, 1.0 / kMaxFps);
       fps_estimate = fps_estimate == 0 ? 1 / interval : 0.9 * fps_estimate + 0.1 / interval;

@@ -353,7 +353,7 @@ TEST(FrameSink, AsksForFramesAndTrailSamplesAndHandsOnEachFrame) {
   const SceneTimeline timeline(scene, 0.01);
   struct Collect : FrameConsumer {
     std::vector<FrameData> frames;
-    void consume(FrameData&& f) override { frames.push_back(std::move(f)); }
+    void consume(FrameData&& f, const RenderSettings&) override { frames.push_back(std::move(f)); }
   } out;
   FrameSink sink(scene, timeline, out);
   SourceInfo info;

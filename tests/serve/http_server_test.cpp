@@ -282,7 +282,9 @@ TEST(HttpServer, DownloadsStreamFromDiskInChunks) {
 #else
   constexpr bool kMeasures = true;
 #endif
-  if (kMeasures) EXPECT_LT(peak_rss_kib() - before, 64 * 1024) << "KiB more at the peak";
+  if (kMeasures) {
+    EXPECT_LT(peak_rss_kib() - before, 64 * 1024) << "KiB more at the peak";
+  }
 }
 
 TEST(HttpServer, ListensOnEveryLoopbackAddressItAccepts) {
