@@ -17,6 +17,7 @@
 #include "io/checkpoint.h"
 #include "io/trajectory.h"
 #include "pipeline/output.h"
+#include "pipeline/progress.h"
 #include "pipeline/run_info.h"
 #include "render/data_dir.h"
 #include "render/egl_context.h"
@@ -46,6 +47,11 @@ void add_common(CLI::App* cmd, Common& c, bool scene_required = true) {
   cmd->add_flag("-q,--quiet", c.job.quiet, "no progress on stderr");
   cmd->add_option("--threads", c.job.threads, "threads for the simulation (default: all cores)")
       ->check(CLI::Range(1, 1024));
+  cmd->add_option_function<std::string>(
+         "--progress-file", [](const std::string& path) { Progress::mirror_to(path); },
+         "keep FILE up to date with the progress as one JSON object (phase, fraction, "
+         "elapsed_s, eta_s), even with -q; the experiments read their runs' files")
+      ->type_name("FILE");
 }
 
 // A finite number > 0 of `unit`, and a message saying so otherwise (CLI11's PositiveNumber

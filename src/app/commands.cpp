@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
@@ -15,6 +17,7 @@
 #include "pipeline/live_source.h"
 #include "pipeline/log_sinks.h"
 #include "pipeline/output.h"
+#include "pipeline/progress.h"
 #include "pipeline/recorder.h"
 #include "pipeline/signals.h"
 #include "pipeline/trajectory_sink.h"
@@ -265,8 +268,20 @@ int snapshot_command(const Scene& scene_in, const SnapshotOptions& o) {
   FrameSink frames(scene, *timeline, recorder);
   std::vector<Sink*> sinks{&frames};
   frames.start(source->info());
+  // The run to the frame, with the progress line every job shows.
+  Progress progress("snapshot", options.job.quiet);
+  const auto begin = std::chrono::steady_clock::now();
   const JobEnd end = source->run(
-      sinks, [&] { return !stop_requested() && !recorder.failed(); }, [](double, double) {}, [] {});
+      sinks, [&] { return !stop_requested() && !recorder.failed(); },
+      [&](double fraction, double time) {
+        char detail[64];
+        std::snprintf(detail, sizeof detail, "t = %.6g s of %.6g s", time, o.at);
+        const double wall =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+        progress.update(fraction, detail, time / std::max(wall, 1e-9), "sim s/s");
+      },
+      [] {});
+  progress.done();
   frames.finish(end);  // the frame sink's last frame reaches the recorder first
   recorder.finish(end);
   if (end != JobEnd::kComplete) {

@@ -25,6 +25,7 @@
 #include "experiment/ensemble.h"
 #include "experiment/figures.h"
 #include "pipeline/output.h"
+#include "pipeline/progress.h"
 #include "pipeline/signals.h"
 #include "render/data_dir.h"
 #include "scene/scene.h"
@@ -126,12 +127,29 @@ bool more_seeds_of(const std::string& stored, const std::string& wanted) {
 // grows); another experiment is refused.
 fs::path claim_experiment_dir(const std::string& out_dir, const Scene& scene,
                               const std::string& kind, const std::string& spec) {
-  const fs::path dir =
-      out_dir.empty() ? fs::path("out") / (scene.name + "-" + kind) : fs::path(out_dir);
+  // out/<scene>-<kind>, the kind once: fig3-encounter.toml's is out/fig3-encounter.
+  const std::string tail = "-" + kind;
+  const bool named = scene.name.size() >= tail.size() &&
+                     scene.name.compare(scene.name.size() - tail.size(), tail.size(), tail) == 0;
+  const fs::path dir = !out_dir.empty() ? fs::path(out_dir)
+                       : named          ? fs::path("out") / scene.name
+                                        : fs::path("out") / (scene.name + tail);
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw OutputError(dir.string() + ": cannot create the directory: " + ec.message());
   const fs::path spec_file = dir / (kind + ".spec");
+  // Another kind of experiment's directory (its spec names it): its runs and figures are not
+  // this one's.
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const fs::path name = entry.path().filename();
+    const std::string other = name.stem().string();
+    if (name.extension() == ".spec" && other != kind)
+      throw OutputError(dir.string() + " holds " + (other.find_first_of("aeiou") == 0 ? "an " : "a ") +
+                        other + " experiment (" +
+                        entry.path().string() + "), not a " + kind +
+                        " one (allowed: a new or empty -o DIR, or one of this " + kind +
+                        " experiment)");
+  }
   if (!fs::exists(spec_file)) {
     // Shards and ranks start together: each writes its own temporary file and links it to
     // the spec's name, which only the first link gets; the others compare.
@@ -269,7 +287,42 @@ int run_pool(const fs::path& runs, const std::vector<RunSpec>& specs, int jobs_w
   if (!quiet)
     std::cerr << what << ": " << total << " runs (" << done << " done before), " << jobs
               << " at a time\n";
+  const int done_before = done;
   std::map<pid_t, const RunSpec*> running;
+  auto progress_of = [&](const RunSpec& r) { return runs / (r.name + ".progress"); };
+  // The pool's progress: the runs done, and each running run's phase from its progress file
+  // (an equilibration counts as not started yet for the fraction and the ETA).
+  Progress progress(what, quiet);
+  auto last_look = begin - std::chrono::seconds(10);
+  auto show_progress = [&] {
+    const auto now = std::chrono::steady_clock::now();
+    if (quiet || now - last_look < std::chrono::seconds(1)) return;
+    last_look = now;
+    double units = done - done_before;
+    std::string running_text;
+    int shown = 0;
+    for (const auto& [pid, r] : running) {
+      const ProgressState s = read_progress_file(progress_of(*r).string());
+      if (s.phase == "run") units += std::clamp(s.fraction, 0.0, 1.0);
+      if (s.phase.empty()) continue;
+      if (shown++ == 3) {
+        running_text += ", ...";
+        continue;
+      }
+      if (shown > 4) continue;
+      char part[160];
+      std::snprintf(part, sizeof part, "%s%s %s %.0f%%", running_text.empty() ? "" : ", ",
+                    r->name.c_str(), s.phase.c_str(), 100 * s.fraction);
+      running_text += part;
+      if (s.eta_s >= 0) running_text += " (ETA " + format_duration(s.eta_s) + ")";
+    }
+    const double hours = std::chrono::duration<double>(now - begin).count() / 3600;
+    const double todo_count = std::max<double>(1, static_cast<double>(todo.size()));
+    progress.update(units / todo_count,
+                    std::to_string(done) + "/" + std::to_string(total) + " runs done" +
+                        (running_text.empty() ? "" : "; " + running_text),
+                    units / std::max(hours, 1e-9), "runs/h");
+  };
   std::size_t next = 0;
   std::string failure;
   int failure_code = 0;
@@ -289,7 +342,7 @@ int run_pool(const fs::path& runs, const std::vector<RunSpec>& specs, int jobs_w
         args.insert(args.end(), run_args.begin(), run_args.end());
         args.insert(args.end(), {"-o", dir.string(), "--threads", "1"});
       }
-      args.push_back("-q");
+      args.insert(args.end(), {"-q", "--progress-file", progress_of(r).string()});
       running[spawn(args, log_of(r))] = &r;
     }
     int status = 0;
@@ -299,6 +352,7 @@ int run_pool(const fs::path& runs, const std::vector<RunSpec>& specs, int jobs_w
       forwarded = true;
     }
     if (pid == 0) {
+      show_progress();
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
       continue;
     }
@@ -308,13 +362,19 @@ int run_pool(const fs::path& runs, const std::vector<RunSpec>& specs, int jobs_w
     const RunSpec& r = *it->second;
     running.erase(it);
     const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    std::error_code ignored;
+    fs::remove(progress_of(r), ignored);
     if (code == 0) {
       ++done;
       if (!quiet) {
         const double sec =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-        std::cerr << what << ": " << done << "/" << total << " runs done (" << static_cast<int>(sec)
-                  << " s)\n";
+        const int here = done - done_before;
+        const double left = static_cast<double>(total - done) * sec / std::max(here, 1);
+        progress.clear();
+        std::cerr << what << ": " << done << "/" << total << " runs done (elapsed "
+                  << format_duration(sec) << (done < total ? ", ETA " + format_duration(left) : "")
+                  << ")\n";
       }
     } else if (code != kExitInterrupted && code != 128 + SIGINT && failure.empty()) {
       failure = r.name + ": " + last_line(log_of(r));

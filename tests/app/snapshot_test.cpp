@@ -45,6 +45,19 @@ TEST(SnapshotGLTest, SameInputsGiveTheSameBytesOnAnyThreadCount) {
   EXPECT_EQ(r.code, 0) << r.out;
 }
 
+TEST(SnapshotGLTest, ShowsItsProgressAsEveryJobDoes) {
+  const auto dir = test::scratch("snapshot-progress");
+  std::filesystem::create_directories(dir);
+  std::filesystem::remove(dir / "progress.json");
+  const auto r = floc("snapshot " + kScene + " --at 2 --size 160x120 -q -o " +
+                      (dir / "a.png").string() + " --progress-file " +
+                      (dir / "progress.json").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string text = test::read_text(dir / "progress.json");
+  EXPECT_NE(text.find("\"phase\":\"snapshot\""), std::string::npos) << text;
+  EXPECT_NE(text.find("\"fraction\":1.0"), std::string::npos) << text;
+}
+
 TEST(SnapshotGLTest, FromATrajectoryIsTheSameFrame) {
   const auto dir = test::scratch("snapshot-from");
   const std::string six = " --set run.duration=6";

@@ -259,5 +259,38 @@ TEST(QuickOption, CapsButKeepsSmallerValues) {
   EXPECT_EQ(spec.find("run.duration=1000"), std::string::npos) << spec;
 }
 
+TEST(ExperimentDirectory, AnotherKindOfExperimentsDirectoryIsRefused) {
+  const auto dir = test::scratch("experiment-foreign");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "ensemble.spec") << "scene = x.toml\nseeds = 1..2\n";
+  for (const std::string kind : {"noise", "delay", "structure", "encounter"}) {
+    const std::string values = kind == "noise"       ? " --noise 0 --seeds 1"
+                               : kind == "delay"     ? " --delays 0 --seeds 1"
+                               : kind == "encounter" ? " --d 1 --phi 90"
+                                                     : "";
+    const std::string scene =
+        test::scene_path(kind == "encounter" ? "fig3-encounter.toml" : "paper-n200.toml");
+    const auto r =
+        test::floc("experiment " + kind + " " + scene + values + " --quick -q -o " + dir.string());
+    EXPECT_EQ(r.code, 2) << kind << ": " << r.out;
+    EXPECT_NE(r.out.find(dir.string() + " holds an ensemble experiment"), std::string::npos)
+        << kind << ": " << r.out;
+    EXPECT_FALSE(fs::exists(dir / (kind + ".spec"))) << kind;
+  }
+}
+
+TEST(ExperimentProgress, EachRunDoneSaysTheElapsedTimeAndTheEta) {
+  const auto dir = test::scratch("experiment-progress");
+  fs::remove_all(dir);
+  const auto r = test::floc("experiment ensemble " + test::scene_path("paper-n200.toml") +
+                            " --seeds 2 --jobs 1 --set run.duration=1 -o " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("1/2 runs done (elapsed "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(", ETA "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("2/2 runs done (elapsed "), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir / "runs" / "seed-1.progress"));  // gone with its run
+}
+
 }  // namespace
 }  // namespace floc
