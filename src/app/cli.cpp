@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <iostream>
@@ -36,6 +37,25 @@ struct Common {
   JobOptions job;
 };
 
+// A number in [lo, hi] (`unit` after it, e.g. "s"; "" for a count), and a message in floc's
+// words otherwise (CLI11's Range prints "not in range 0.000000 to 1000000000000.000000").
+CLI::Validator within(double lo, double hi, const std::string& unit, bool integer = false) {
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        const bool whole = !integer || v == std::floor(v);
+        if (text.empty() || *end != '\0' || !std::isfinite(v) || v < lo || v > hi || !whole) {
+          char range[96];
+          std::snprintf(range, sizeof range, "%g to %g", lo, hi);
+          return "got " + text + " (allowed: " + (integer ? "a whole number " : "") + range +
+                 (unit.empty() ? "" : " " + unit) + ")";
+        }
+        return {};
+      },
+      "");
+}
+
 void add_common(CLI::App* cmd, Common& c, bool scene_required = true) {
   auto* scene = cmd->add_option("scene", c.scene_path, "scene file (TOML)");
   if (scene_required) scene->required();
@@ -46,7 +66,7 @@ void add_common(CLI::App* cmd, Common& c, bool scene_required = true) {
   cmd->add_flag("--force", c.job.force, "write into an existing non-empty output directory");
   cmd->add_flag("-q,--quiet", c.job.quiet, "no progress on stderr");
   cmd->add_option("--threads", c.job.threads, "threads for the simulation (default: all cores)")
-      ->check(CLI::Range(1, 1024));
+      ->check(within(1, 1024, "", true));
   cmd->add_option_function<std::string>(
          "--progress-file", [](const std::string& path) { Progress::mirror_to(path); },
          "keep FILE up to date with the progress as one JSON object (phase, fraction, "
@@ -66,6 +86,25 @@ CLI::Validator positive(const std::string& unit) {
         return {};
       },
       "");
+}
+
+// --size WxH: the format, and each side as render.width / render.height allow it.
+std::string size_problem(const std::string& size) {
+  const auto x = size.find('x');
+  if (x == std::string::npos || x == 0 || x + 1 == size.size() ||
+      size.find_first_not_of("0123456789x") != std::string::npos ||
+      size.find('x', x + 1) != std::string::npos)
+    return "got " + size + " (allowed: WIDTHxHEIGHT in pixels, e.g. 640x360)";
+  try {
+    (void)apply_changes(Scene{},
+                        {{"render.width", size.substr(0, x)}, {"render.height", size.substr(x + 1)}},
+                        "--size", false);
+  } catch (const SceneError& e) {
+    const std::string what = e.what();
+    const auto colon = what.find(": ");
+    return "got " + size + ": " + (colon == std::string::npos ? what : what.substr(colon + 2));
+  }
+  return {};
 }
 
 // A check of an option's value by a function that says what is wrong ("" when nothing).
@@ -93,9 +132,9 @@ void add_share_options(CLI::App* cmd, ShareOptions& share) {
 
 void add_runs_options(CLI::App* cmd, int& seeds, int& jobs, bool& quick, ShareOptions& share,
                       const std::string& seeds_doc, const std::string& quick_doc) {
-  cmd->add_option("--seeds", seeds, seeds_doc)->check(CLI::Range(1, 100000));
+  cmd->add_option("--seeds", seeds, seeds_doc)->check(within(1, 100000, "", true));
   cmd->add_option("--jobs", jobs, "runs at once (default: one per core)")
-      ->check(CLI::Range(1, 1024));
+      ->check(within(1, 1024, "", true));
   cmd->add_flag("--quick", quick, quick_doc);
   add_share_options(cmd, share);
 }
@@ -173,10 +212,11 @@ Command register_render(CLI::App& parent) {
   cmd->add_option("--dt", st->from_dt,
                   "with --from: seconds per step, for files that store steps but no times "
                   "(LAMMPS dumps; default 1)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive("seconds per step"));
   cmd->add_option("--egl-device", st->egl_device,
                   "EGL device: auto, software, surfaceless, default, or an index "
-                  "(default: $FLOC_EGL_DEVICE or auto)");
+                  "(default: $FLOC_EGL_DEVICE or auto)")
+      ->check(problem_check(egl_device_problem));
   return {cmd,
           [st] {
             const Common& a = st->args;
@@ -214,25 +254,24 @@ Command register_snapshot(CLI::App& parent) {
   cmd->get_option("-o")->description("the PNG to write (default: snapshot.png)");
   cmd->add_option("--at", st->snap.at, "simulated time of the frame (s)")
       ->required()
-      ->check(CLI::Range(0.0, 1e12));
+      ->check(within(0, 1e12, "s"));
   cmd->add_option("--size", st->size, "frame size, e.g. 640x360 (sets render.width, render.height)")
-      ->type_name("WxH");
+      ->type_name("WxH")
+      ->check(problem_check(size_problem));
   cmd->add_option("--from", st->snap.render.from, "render the frame from this trajectory")
       ->type_name("TRAJ");
   cmd->add_option("--dt", st->snap.render.from_dt, "with --from: seconds per step (LAMMPS)")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--egl-device", st->snap.render.egl_device, "EGL device (see floc render)");
+      ->check(positive("seconds per step"));
+  cmd->add_option("--egl-device", st->snap.render.egl_device, "EGL device (see floc render)")
+      ->check(problem_check(egl_device_problem));
   return {cmd,
           [st] {
             Common& a = st->args;
             SnapshotOptions& snap = st->snap;
             if (a.scene_path.empty() && snap.render.from.empty())
               throw SceneError("floc snapshot needs a scene file, or --from TRAJ");
-            if (!st->size.empty()) {
+            if (!st->size.empty()) {  // (checked by size_problem)
               const auto x = st->size.find('x');
-              if (x == std::string::npos ||
-                  st->size.find_first_not_of("0123456789x") != std::string::npos)
-                throw SceneError("--size " + st->size + ": expected WIDTHxHEIGHT, e.g. 640x360");
               a.sets.push_back("render.width=" + st->size.substr(0, x));
               a.sets.push_back("render.height=" + st->size.substr(x + 1));
             }
@@ -258,9 +297,9 @@ Command register_compare(CLI::App& parent) {
   cmd->add_option("expected", st->expected, "the expected (golden) image or directory")->required();
   cmd->add_option("actual", st->actual, "the image or directory to check")->required();
   cmd->add_option("--max-diff", st->options.max_diff, "largest channel difference allowed (0-255)")
-      ->check(CLI::Range(0, 255));
+      ->check(within(0, 255, "", true));
   cmd->add_option("--rms", st->options.rms, "largest RMS channel difference allowed")
-      ->check(CLI::Range(0.0, 255.0));
+      ->check(within(0, 255, ""));
   cmd->add_option("--diff", st->options.diff, "files: write the difference image here");
   cmd->add_option("--report", st->options.report,
                   "directories: where report.html and the diff images go "
@@ -301,7 +340,7 @@ Command register_serve(CLI::App& parent) {
   add_common(cmd, st->args);
   cmd->get_option("-o")->description("where recordings go (default: out/<scene name>)");
   cmd->add_option("--port", st->options.port, "TCP port (default 8080; 0: any free one)")
-      ->check(CLI::Range(0, 65535));
+      ->check(within(0, 65535, "", true));
   ServeOptions& o = st->options;
   cmd->add_option("--bind", o.bind,
                   "address to listen on (default 127.0.0.1, with ::1 beside it where there is "
@@ -378,7 +417,7 @@ std::vector<Command> register_experiments(CLI::App& parent) {
                   "one ensemble per N at the scene's density (model.box scaled as N^(1/3)), "
                   "e.g. --agents 100,200,400: Fig. 5's Binder inset for several N")
       ->delimiter(',')
-      ->check(CLI::Range(2, 10000000));
+      ->check(within(2, 1e7, "agents", true));
   add_runs_options(cmd, e.seeds, e.jobs, e.quick, e.share,
                    "number of runs K (default 30; 8 with --quick)",
                    "run.duration at most 2000 s (minutes here)");
@@ -416,7 +455,7 @@ std::vector<Command> register_experiments(CLI::App& parent) {
   cmd->add_option("--d", g.d, "plane distances (m), e.g. --d 0.5,1,2")->delimiter(',');
   cmd->add_option("--phi", g.phi, "angles (degrees), e.g. --phi 30,60,90")->delimiter(',');
   cmd->add_option("--jobs", g.jobs, "points at once (default: one per core)")
-      ->check(CLI::Range(1, 1024));
+      ->check(within(1, 1024, "", true));
   cmd->add_flag("--quick", g.quick, "integrator.dt = 1e-4 and a coarser grid (minutes here)");
   add_share_options(cmd, g.share);
 
@@ -457,8 +496,98 @@ int run_action(const Command& command) {
 
 }  // namespace
 
+namespace {
+
+// Edit distance (insertions, deletions, substitutions), for "did you mean".
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1] ? 1 : 0)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// " (did you mean X?)" for the nearest of `names` to `word`, when it is near enough.
+std::string suggestion(const std::string& word, const std::vector<std::string>& names) {
+  std::string best;
+  std::size_t distance = std::max<std::size_t>(2, word.size() / 3) + 1;
+  for (const std::string& n : names) {
+    const std::size_t d = edit_distance(word, n);
+    if (d < distance) {
+      distance = d;
+      best = n;
+    }
+  }
+  return best.empty() ? "" : " (did you mean " + best + "?)";
+}
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+// The command line as far as it was parsed: "floc", "floc run", "floc experiment noise".
+std::string command_path(const CLI::App* app) {
+  std::string path = app->get_name();
+  for (const CLI::App* p = app->get_parent(); p != nullptr; p = p->get_parent())
+    path = p->get_name() + " " + path;
+  return path;
+}
+
+// What a command-line mistake gets: one line in floc's words (what was wrong, what is
+// allowed, the nearest name when one is near), then the help of the command it was for.
+int report_parse_error(CLI::App& app, const CLI::ParseError& e) {
+  CLI::App* at = &app;  // the deepest command the words reached
+  while (!at->get_subcommands().empty()) at = at->get_subcommands().front();
+  std::vector<std::string> commands;
+  for (const CLI::App* sub : at->get_subcommands([](CLI::App*) { return true; }))
+    commands.push_back(sub->get_name());
+  std::vector<std::string> options;
+  for (const CLI::Option* o : at->get_options()) {
+    for (const std::string& n : o->get_lnames()) options.push_back("--" + n);
+    for (const std::string& n : o->get_snames()) options.push_back("-" + n);
+  }
+  const std::vector<std::string> extra = app.remaining(true);
+  const std::string where = command_path(at);
+  std::string word;  // the first extra word that is not an option
+  for (const std::string& x : extra)
+    if (x.empty() || x[0] != '-') {
+      word = x;
+      break;
+    }
+  std::string line;
+  const bool wants_command = !commands.empty() && at->get_require_subcommand_min() > 0;
+  if (!commands.empty() && !word.empty() && (wants_command || extra.front() == word)) {
+    line = where + ": " + word + " is not a" + (at == &app ? " command" : "n " + at->get_name()) +
+           suggestion(word, commands) + " (allowed: " + joined(commands) + ")";
+  } else if (wants_command && dynamic_cast<const CLI::RequiredError*>(&e) != nullptr) {
+    line = where + " needs one of: " + joined(commands);
+  } else if (!extra.empty() && extra.front().size() > 1 && extra.front()[0] == '-') {
+    const std::string option = extra.front().substr(0, extra.front().find('='));
+    line = where + ": unknown option " + option + suggestion(option, options);
+  } else if (!extra.empty()) {
+    line = where + ": unexpected argument " + extra.front() + " (" + where +
+           " --help lists what it takes)";
+  } else {
+    line = where + ": " + e.what();
+  }
+  std::cerr << line << "\n\n" << app.help();
+  return kExitBadInput;
+}
+
+}  // namespace
+
 int floc_main(int argc, char** argv) {
-  CLI::App app{"floc: the Farkas-Wang 3D flocking model, simulated and recorded headlessly"};
+  CLI::App app{"floc: the Farkas-Wang 3D flocking model, simulated and recorded headlessly",
+               "floc"};
   app.require_subcommand(0, 1);
   app.set_version_flag("--version",
                        std::string("floc ") + floc_version() + " (" + floc_git_revision() + ")");
@@ -475,8 +604,7 @@ int floc_main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);
-    std::cerr << "floc: " << e.what() << " (see floc --help)\n";
-    return kExitBadInput;
+    return report_parse_error(app, e);
   }
   for (const Command& c : commands)
     if (c.app->parsed()) return run_action(c);

@@ -195,6 +195,57 @@ TEST(CommandLine, SetBeforeTheSceneAndUsageAndScene) {
   EXPECT_NE(r.out.find("noise = 2.5\n"), std::string::npos) << r.out;
 }
 
+// Command-line mistakes: one line in floc's words with the nearest name, then the help of the
+// command it was for; exit 2.
+TEST(CommandLine, MistakesGetOneLineWithASuggestionAndTheCommandsHelp) {
+  const std::string scene = test::scene_path("paper-n200.toml");
+  struct Case {
+    std::string args, first_line, help;
+  };
+  const std::vector<Case> cases{
+      {"runn " + scene,
+       "floc: runn is not a command (did you mean run?) (allowed: run, render, keys, snapshot, "
+       "compare, scene, serve, experiment)",
+       "Usage: floc [OPTIONS] [SUBCOMMAND]"},
+      {"run " + scene + " --treads 2", "floc run: unknown option --treads (did you mean --threads?)",
+       "Usage: floc run [OPTIONS] [scene]"},
+      {"experiment bogus",
+       "floc experiment: bogus is not an experiment (allowed: ensemble, noise, delay, encounter, "
+       "structure)",
+       "Usage: floc experiment [OPTIONS] SUBCOMMAND"},
+      {"experiment noisy", "floc experiment: noisy is not an experiment (did you mean noise?) "
+                           "(allowed: ensemble, noise, delay, encounter, structure)",
+       "Usage: floc experiment"},
+      {"experiment", "floc experiment needs one of: ensemble, noise, delay, encounter, structure",
+       "Usage: floc experiment"},
+      {"snapshot " + scene + " --at -1", "floc snapshot: --at: got -1 (allowed: 0 to 1e+12 s)",
+       "Usage: floc snapshot [OPTIONS] [scene]"},
+      {"run " + scene + " --threads 0",
+       "floc run: --threads: got 0 (allowed: a whole number 1 to 1024)", "Usage: floc run"},
+      {"snapshot " + scene + " --at 1 --size 100x8",
+       "floc snapshot: --size: got 100x8: render.height = 8 is out of range (allowed: 16 <= "
+       "height <= 8192)",
+       "Usage: floc snapshot"},
+      {"snapshot " + scene + " --at 1 --size 64", "floc snapshot: --size: got 64 (allowed: "
+                                                  "WIDTHxHEIGHT in pixels, e.g. 640x360)",
+       "Usage: floc snapshot"},
+      {"render " + scene + " --egl-device gpu",
+       "floc render: --egl-device: got 'gpu' (allowed: auto, software, surfaceless, default, "
+       "none or a device index 0, 1, ...)",
+       "Usage: floc render"},
+      {"serve " + scene + " --bind 999.1.1.1",
+       "floc serve: --bind: got 999.1.1.1 (allowed: an IPv4 or IPv6 address, e.g. 127.0.0.1, "
+       "::1 or 0.0.0.0, or localhost)",
+       "Usage: floc serve"},
+  };
+  for (const Case& c : cases) {
+    const auto r = test::floc(c.args);
+    EXPECT_EQ(r.code, 2) << c.args;
+    EXPECT_EQ(r.out.substr(0, r.out.find('\n')), c.first_line) << c.args;
+    EXPECT_NE(r.out.find(c.help), std::string::npos) << c.args << "\n" << r.out;
+  }
+}
+
 // FLOC_SIMD forces the kernels' target: the same numbers on each; a target that does not
 // exist is refused up front, naming the allowed ones, and nothing is written.
 TEST(RunCommand, FlocSimdPicksTheKernelsWithTheSameNumbers) {

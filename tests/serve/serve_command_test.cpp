@@ -39,10 +39,15 @@ test::Result serve(const std::string& args) {
   return test::floc("serve " + test::scene_path("paper-n200.toml") + " " + args);
 }
 
-// The output is one line (the message) containing `what`.
+// The message is one line containing `what`; a command-line mistake is followed by the help
+// of floc serve, nothing else.
 void expect_one_line(const test::Result& r, const std::string& what) {
-  EXPECT_NE(r.out.find(what), std::string::npos) << r.out;
-  EXPECT_EQ(r.out.find('\n'), r.out.size() - 1) << r.out;
+  const std::string first = r.out.substr(0, r.out.find('\n'));
+  EXPECT_NE(first.find(what), std::string::npos) << r.out;
+  const std::string rest = r.out.substr(std::min(r.out.size(), first.size() + 1));
+  if (!rest.empty()) {
+    EXPECT_EQ(rest.find("\nthe scene live in a browser"), 0u) << r.out;
+  }
 }
 
 bool contains(const std::vector<std::string>& v, const std::string& s) {
