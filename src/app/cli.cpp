@@ -296,9 +296,12 @@ Command register_compare(CLI::App& parent) {
       "compare", "compare PNG images (two files, or two directories of them) within tolerances");
   cmd->add_option("expected", st->expected, "the expected (golden) image or directory")->required();
   cmd->add_option("actual", st->actual, "the image or directory to check")->required();
-  cmd->add_option("--max-diff", st->options.max_diff, "largest channel difference allowed (0-255)")
+  cmd->add_option("--max-diff", st->options.max_diff,
+                  "largest channel difference allowed (0-255); given alone, only it is checked "
+                  "(neither: the images must be equal)")
       ->check(within(0, 255, "", true));
-  cmd->add_option("--rms", st->options.rms, "largest RMS channel difference allowed")
+  cmd->add_option("--rms", st->options.rms,
+                  "largest RMS channel difference allowed; given alone, only it is checked")
       ->check(within(0, 255, ""));
   cmd->add_option("--diff", st->options.diff, "files: write the difference image here");
   cmd->add_option("--report", st->options.report,

@@ -24,14 +24,50 @@ std::string summary(const ImageDifference& d) {
   return buf;
 }
 
+// The limits in force: both given, one given (the other unchecked), or none (equal images).
+ImageTolerance tolerance(const CompareOptions& o) {
+  const bool none = o.max_diff < 0 && o.rms < 0;
+  return ImageTolerance{.max = none ? 0 : o.max_diff < 0 ? 255 : o.max_diff,
+                        .rms = none ? 0 : o.rms < 0 ? 255 : o.rms};
+}
+
 bool within(const ImageDifference& d, const CompareOptions& o) {
-  return within_tolerance(d, ImageTolerance{.max = o.max_diff, .rms = o.rms});
+  return within_tolerance(d, tolerance(o));
 }
 
 std::string allowed(const CompareOptions& o) {
   char buf[96];
-  std::snprintf(buf, sizeof buf, "allowed: max <= %d, rms <= %g", o.max_diff, o.rms);
+  if (o.max_diff < 0 && o.rms < 0) return "allowed: equal images (no --max-diff or --rms given)";
+  if (o.rms < 0)
+    std::snprintf(buf, sizeof buf, "allowed: max <= %d", o.max_diff);
+  else if (o.max_diff < 0)
+    std::snprintf(buf, sizeof buf, "allowed: rms <= %g", o.rms);
+  else
+    std::snprintf(buf, sizeof buf, "allowed: max <= %d, rms <= %g", o.max_diff, o.rms);
   return buf;
+}
+
+// Which limit a difference is over, and what is allowed.
+std::string failed_because(const ImageDifference& d, const CompareOptions& o) {
+  const ImageTolerance t = tolerance(o);
+  char buf[128];
+  if (d.max > t.max)
+    std::snprintf(buf, sizeof buf, "max %d is over the limit; %s", d.max, allowed(o).c_str());
+  else
+    std::snprintf(buf, sizeof buf, "rms %.4g is over the limit; %s", d.rms, allowed(o).c_str());
+  return buf;
+}
+
+// Both images, read; images of another size are an error naming both files.
+ImageDifference compare_pngs(const std::string& expected, const std::string& actual, Image& a,
+                             Image& b) {
+  a = read_png(expected);
+  b = read_png(actual);
+  if (a.width != b.width || a.height != b.height)
+    throw ImageError("the images differ in size: " + expected + " (expected) is " +
+                     std::to_string(a.width) + "x" + std::to_string(a.height) + ", " + actual +
+                     " (actual) is " + std::to_string(b.width) + "x" + std::to_string(b.height));
+  return compare_images(a, b);
 }
 
 void write_image(const std::string& path, const Image& img) {
@@ -42,16 +78,14 @@ int compare_files(const std::string& expected, const std::string& actual, const 
   Image a, b;
   ImageDifference d;
   try {
-    a = read_png(expected);
-    b = read_png(actual);
-    d = compare_images(a, b);
+    d = compare_pngs(expected, actual, a, b);
   } catch (const ImageError& e) {
     std::cerr << "floc compare: " << e.what() << "\n";
     return 2;
   }
   const bool ok = within(d, o);
-  std::cout << actual << ": " << summary(d) << (ok ? ": ok" : ": FAILED (" + allowed(o) + ")")
-            << "\n";
+  std::cout << actual << ": " << summary(d)
+            << (ok ? ": ok" : ": FAILED (" + failed_because(d, o) + ")") << "\n";
   if (!o.diff.empty()) write_image(o.diff, difference_image(a, b));
   return ok ? 0 : 1;
 }
@@ -126,13 +160,15 @@ int compare_directories(const fs::path& expected, const fs::path& actual, const 
       continue;
     }
     try {
-      const Image a = read_png((expected / name).string());
-      const Image b = read_png((actual / name).string());
-      const ImageDifference d = compare_images(a, b);
+      Image a, b;
+      const ImageDifference d =
+          compare_pngs((expected / name).string(), (actual / name).string(), a, b);
       const bool ok = within(d, o);
       if (d.differing > 0)
         write_image((report / ("diff-" + name)).string(), difference_image(a, b));
-      rows.push_back({name, ok ? "ok" : "FAILED", summary(d), !ok, d.differing > 0});
+      rows.push_back({name, ok ? "ok" : "FAILED",
+                      summary(d) + (ok ? "" : " (" + failed_because(d, o) + ")"), !ok,
+                      d.differing > 0});
     } catch (const ImageError& e) {
       rows.push_back({name, "unreadable", e.what(), true, false});
     }
@@ -198,6 +234,12 @@ int compare_directories(const fs::path& expected, const fs::path& actual, const 
 int compare_command(const std::string& expected, const std::string& actual,
                     const CompareOptions& o) {
   std::error_code ec;
+  for (const std::string& path : {expected, actual})
+    if (!fs::exists(path, ec)) {
+      std::cerr << "floc compare: " << path << " does not exist (allowed: two PNG files, or two "
+                << "directories of them)\n";
+      return 2;
+    }
   const bool a_dir = fs::is_directory(expected, ec), b_dir = fs::is_directory(actual, ec);
   if (a_dir != b_dir) {
     std::cerr << "floc compare: " << (a_dir ? expected : actual)

@@ -7,8 +7,10 @@
 namespace floc {
 
 struct CompareOptions {
-  int max_diff = 0;    ///< largest channel difference allowed (0 .. 255)
-  double rms = 0;      ///< largest RMS channel difference allowed
+  /// Largest channel difference allowed (0 .. 255) and largest RMS channel difference; -1:
+  /// not given. Neither given: the images must be equal; one given: only that one is checked.
+  int max_diff = -1;
+  double rms = -1;
   std::string diff;    ///< files: write the difference image here ("" = none)
   std::string report;  ///< directories: where report.html goes ("" = ACTUAL/compare-report)
 };

@@ -90,16 +90,30 @@ TEST(Compare, FilesToleranceAndErrors) {
   const std::string a = (dir / "a.png").string(), b = (dir / "b.png").string();
   auto r = floc("compare " + a + " " + b);
   EXPECT_EQ(r.code, 1);
-  EXPECT_EQ(r.out, b + ": max 4, rms 0.2, 1 of 100 pixels differ: FAILED (allowed: max <= 0, rms "
-                       "<= 0)\n");
+  EXPECT_EQ(r.out, b + ": max 4, rms 0.2, 1 of 100 pixels differ: FAILED (max 4 is over the "
+                       "limit; allowed: equal images (no --max-diff or --rms given))\n");
   EXPECT_EQ(floc("compare " + a + " " + b + " --max-diff 4 --rms 0.2").code, 0);
   EXPECT_EQ(floc("compare " + a + " " + b + " --max-diff 3 --rms 1").code, 1);
+  // A tolerance given alone is not undone by the other one's default.
+  EXPECT_EQ(floc("compare " + a + " " + b + " --max-diff 4").code, 0);
+  EXPECT_EQ(floc("compare " + a + " " + b + " --rms 0.2").code, 0);
+  r = floc("compare " + a + " " + b + " --rms 0.1");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("FAILED (rms 0.2 is over the limit; allowed: rms <= 0.1)"),
+            std::string::npos)
+      << r.out;
   r = floc("compare " + a + " " + (dir / "small.png").string());
   EXPECT_EQ(r.code, 2);
-  EXPECT_EQ(r.out, "floc compare: the images differ in size: expected 10x10, actual 8x10\n");
+  EXPECT_EQ(r.out, "floc compare: the images differ in size: " + a + " (expected) is 10x10, " +
+                       (dir / "small.png").string() + " (actual) is 8x10\n");
   r = floc("compare " + a + " " + (dir / "none.png").string());
   EXPECT_EQ(r.code, 2);
-  EXPECT_EQ(r.out, "floc compare: " + (dir / "none.png").string() + ": no such image\n");
+  EXPECT_EQ(r.out, "floc compare: " + (dir / "none.png").string() +
+                       " does not exist (allowed: two PNG files, or two directories of them)\n");
+  r = floc("compare " + (dir / "goldn").string() + " " + dir.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out, "floc compare: " + (dir / "goldn").string() +
+                       " does not exist (allowed: two PNG files, or two directories of them)\n");
   std::ofstream(dir / "text.png") << "not a png";
   r = floc("compare " + a + " " + (dir / "text.png").string());
   EXPECT_EQ(r.code, 2);
@@ -124,7 +138,8 @@ TEST(Compare, DirectoriesListMissingAndExtraAndWriteAReport) {
   // Failures first, each on one line, then the report.
   const fs::path report = actual / "compare-report";
   EXPECT_EQ(r.out,
-            "changed.png: FAILED: max 40, rms 3.333, 1 of 36 pixels differ\n"
+            "changed.png: FAILED: max 40, rms 3.333, 1 of 36 pixels differ (max 40 is over the "
+            "limit; allowed: equal images (no --max-diff or --rms given))\n"
             "gone.png: missing: no " +
                 (actual / "gone.png").string() +
                 "\n"
