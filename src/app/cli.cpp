@@ -37,6 +37,42 @@ struct Common {
   JobOptions job;
 };
 
+// Edit distance (insertions, deletions, substitutions), for "did you mean".
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1] ? 1 : 0)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// " (did you mean X?)" for the nearest of `names` to `word`, when it is near enough.
+std::string suggestion(const std::string& word, const std::vector<std::string>& names) {
+  std::string best;
+  std::size_t distance = std::max<std::size_t>(2, word.size() / 3) + 1;
+  for (const std::string& n : names) {
+    const std::size_t d = edit_distance(word, n);
+    if (d < distance) {
+      distance = d;
+      best = n;
+    }
+  }
+  return best.empty() ? "" : " (did you mean " + best + "?)";
+}
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
 // A number in [lo, hi] (`unit` after it, e.g. "s"; "" for a count), and a message in floc's
 // words otherwise (CLI11's Range prints "not in range 0.000000 to 1000000000000.000000").
 CLI::Validator within(double lo, double hi, const std::string& unit, bool integer = false) {
@@ -325,9 +361,29 @@ Command register_scene(CLI::App& parent) {
 }
 
 Command register_keys(CLI::App& parent) {
-  CLI::App* cmd = parent.add_subcommand("keys", "list every scene key with its default and range");
-  return {cmd, [] {
-            std::cout << describe_keys();
+  struct State {
+    std::string prefix;
+    bool live = false;
+  };
+  auto st = std::make_shared<State>();
+  CLI::App* cmd = parent.add_subcommand(
+      "keys", "list the scene keys with their defaults and ranges; (live) marks those that can "
+              "change during a run");
+  cmd->add_option("prefix", st->prefix,
+                  "only this section (e.g. render) or the keys that start so (e.g. model.no)");
+  cmd->add_flag("--live", st->live, "only the keys that can change during a run");
+  return {cmd, [st] {
+            const std::string text = describe_keys(st->prefix, st->live);
+            if (text.empty()) {
+              std::vector<std::string> names = scene_key_names();
+              const std::vector<std::string> sections = key_sections();
+              names.insert(names.end(), sections.begin(), sections.end());
+              throw SceneError("no scene key starts with " + st->prefix +
+                               suggestion(st->prefix, names) +
+                               " (allowed: a section: " + joined(sections) +
+                               ", or the start of a key)");
+            }
+            std::cout << text;
             return int{kExitOk};
           }};
 }
@@ -500,42 +556,6 @@ int run_action(const Command& command) {
 }  // namespace
 
 namespace {
-
-// Edit distance (insertions, deletions, substitutions), for "did you mean".
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1] ? 1 : 0)});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
-}
-
-// " (did you mean X?)" for the nearest of `names` to `word`, when it is near enough.
-std::string suggestion(const std::string& word, const std::vector<std::string>& names) {
-  std::string best;
-  std::size_t distance = std::max<std::size_t>(2, word.size() / 3) + 1;
-  for (const std::string& n : names) {
-    const std::size_t d = edit_distance(word, n);
-    if (d < distance) {
-      distance = d;
-      best = n;
-    }
-  }
-  return best.empty() ? "" : " (did you mean " + best + "?)";
-}
-
-std::string joined(const std::vector<std::string>& names) {
-  std::string out;
-  for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
-  return out;
-}
 
 // The command line as far as it was parsed: "floc", "floc run", "floc experiment noise".
 std::string command_path(const CLI::App* app) {

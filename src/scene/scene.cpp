@@ -1088,24 +1088,46 @@ std::vector<std::string> scene_key_names() {
   return names;
 }
 
-std::string describe_keys() {
+std::vector<std::string> key_sections() {
+  std::vector<std::string> out;
+  for (const Key& k : keys()) {
+    const std::string sec = k.name.substr(0, k.name.find('.'));
+    if (out.empty() || out.back() != sec) out.push_back(sec);
+  }
+  return out;
+}
+
+std::string describe_keys(const std::string& prefix, bool live_only) {
   const Scene defaults;
   const toml::table t = resolved_table(defaults);
   std::ostringstream s;
   std::string section;
+  // "render" is the section render.*, "render.tr" the keys that start so.
+  auto matches = [&](const std::string& name) {
+    return prefix.empty() || name.rfind(prefix, 0) == 0 ||
+           (prefix.find('.') == std::string::npos && name.rfind(prefix + ".", 0) == 0);
+  };
   for (const Key& k : keys()) {
+    const bool live = is_live_key(k.name);
+    if (!matches(k.name) || (live_only && !live)) continue;
     const std::string sec = k.name.substr(0, k.name.find('.'));
     if (sec != section) {
       s << (section.empty() ? "" : "\n") << "[" << sec << "]\n";
       section = sec;
     }
     const toml::node* v = t.at_path(k.name).node();
-    s << "  " << k.name << " = " << (v ? value_text(*v) : "?") << "\n      " << k.doc
-      << " (allowed: " << k.allowed << ")\n";
+    s << "  " << k.name << " = " << (v ? value_text(*v) : "?") << (live ? "  (live)" : "")
+      << "\n      " << k.doc << " (allowed: " << k.allowed << ")\n";
   }
-  s << "\n  camera.preset = \"iso\" | \"front\" | \"top\" | \"side\"\n"
-       "      sets camera.azimuth and camera.elevation (explicit keys win)\n";
-  return s.str();
+  const bool preset_live = is_live_key("camera.preset");
+  if ((!live_only || preset_live) && matches("camera.preset"))
+    s << (section.empty() ? "" : "\n") << "  camera.preset = \"iso\" | \"front\" | \"top\" | \"side\""
+      << (preset_live ? "  (live)" : "") << "\n"
+         "      sets camera.azimuth and camera.elevation (explicit keys win)\n";
+  const std::string body = s.str();
+  if (body.empty()) return {};
+  return "# (live): the key can change while a run goes on, in [[events]] and in floc serve\n" +
+         body;
 }
 
 }  // namespace floc

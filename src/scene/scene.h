@@ -140,8 +140,12 @@ std::string resolved_toml(const Scene& scene);
 /// "2.0", "1e-05").
 std::string shortest_float_text(double v);
 
-/// All keys, their defaults, ranges and docs, one per line, for `floc keys`.
-std::string describe_keys();
+/// `floc keys`: every key whose name starts with `prefix` ("" for all; a section such as
+/// "render", or the start of a key) with its default, doc and range; the live keys marked
+/// "(live)". `live_only`: only those. "" when no key matches.
+std::string describe_keys(const std::string& prefix = "", bool live_only = false);
+/// The sections of the scene format, in order ("camera", "model", ...).
+std::vector<std::string> key_sections();
 
 /// The names of all keys ("model.agents", ...), in `floc keys` order.
 std::vector<std::string> scene_key_names();

@@ -246,6 +246,28 @@ TEST(CommandLine, MistakesGetOneLineWithASuggestionAndTheCommandsHelp) {
   }
 }
 
+// floc keys marks the live keys, and filters by section, by a key's start, and --live.
+TEST(CommandLine, KeysMarksTheLiveOnesAndFilters) {
+  auto r = test::floc("keys");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("  model.noise = 0.0  (live)\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  model.agents = 200\n"), std::string::npos) << r.out;
+  r = test::floc("keys render");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("[render]"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("[model]"), std::string::npos) << r.out;
+  r = test::floc("keys model.no");
+  EXPECT_NE(r.out.find("model.noise_convention"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("model.agents"), std::string::npos) << r.out;
+  r = test::floc("keys --live");
+  EXPECT_NE(r.out.find("model.noise"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("model.agents"), std::string::npos) << r.out;
+  r = test::floc("keys rendr");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out.rfind("floc: no scene key starts with rendr (did you mean render?)", 0), 0u)
+      << r.out;
+}
+
 // FLOC_SIMD forces the kernels' target: the same numbers on each; a target that does not
 // exist is refused up front, naming the allowed ones, and nothing is written.
 TEST(RunCommand, FlocSimdPicksTheKernelsWithTheSameNumbers) {
