@@ -38,7 +38,9 @@ TEST(SnapshotGLTest, SameInputsGiveTheSameBytesOnAnyThreadCount) {
   r = floc("compare " + (dir / "a.png").string() + " " + (dir / "c.png").string() + " --diff " +
            (dir / "d.png").string());
   EXPECT_EQ(r.code, 1) << r.out;
-  EXPECT_NE(r.out.find(": FAILED (allowed: max <= 0, rms <= 0)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" is over the limit; allowed: equal images (no --max-diff or --rms given))"),
+            std::string::npos)
+      << r.out;
   EXPECT_TRUE(fs::exists(dir / "d.png"));
   r = floc("compare " + (dir / "a.png").string() + " " + (dir / "c.png").string() +
            " --max-diff 255 --rms 200");
