@@ -13,7 +13,19 @@ scene="$src/scenes/paper-n200.toml"
 failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 
+# wait_for FILE PID: until FILE exists and is not empty (the job has begun writing it), or
+# the job PID ended, or 300 s passed: no fixed sleep, so a busy machine only takes longer.
+wait_for() {
+  local file="$1" pid="$2" tries=0
+  while [ ! -s "$file" ] && kill -0 "$pid" 2>/dev/null && [ "$tries" -lt 6000 ]; do
+    sleep 0.05
+    tries=$((tries + 1))
+  done
+}
+
 # expect_write_failure NAME LIMIT_KB FINAL_FILE ARGS...: runs floc ARGS under ulimit -f.
+# FINAL_FILE may be a pattern (the PNG writers are a pool: whichever frame meets the limit
+# first is the one named).
 expect_write_failure() {
   local name="$1" limit="$2" final="$3"; shift 3
   local dir="$out/$name"
@@ -22,15 +34,18 @@ expect_write_failure() {
   [ "$rc" = 1 ] || fail "$name: exit $rc, expected 1 ($(cat "$out/$name.out"))"
   [ "$(wc -l <"$out/$name.out")" = 1 ] || fail "$name: not one line: $(cat "$out/$name.out")"
   grep -q "File too large" "$out/$name.out" || fail "$name: the reason is missing: $(cat "$out/$name.out")"
-  grep -q "$(basename "$final")" "$out/$name.out" || fail "$name: the file is not named: $(cat "$out/$name.out")"
+  local named
+  named=$(grep -o "$(basename "$final")" "$out/$name.out" | head -1)
+  [ -n "$named" ] || fail "$name: the file is not named: $(cat "$out/$name.out")"
   grep -q '"status": "failed"' "$dir/run.json" || fail "$name: run.json does not say failed"
-  [ ! -e "$dir/$final" ] || fail "$name: $final exists under its final name"
+  [ -z "$named" ] || [ ! -e "$dir/$(dirname "$final")/$named" ] \
+    || fail "$name: $named exists under its final name"
   echo "ok: $name: $(cat "$out/$name.out")"
 }
 
 small=(--set render.width=320 --set render.height=240 --set run.duration=20)
 expect_write_failure movie 50 movie.mp4 render "$scene" "${small[@]}" --set render.frames=60
-expect_write_failure png 20 frames/frame_000000.png render "$scene" --set render.width=640 \
+expect_write_failure png 20 'frames/frame_[0-9]*\.png' render "$scene" --set render.width=640 \
   --set render.height=480 --set run.duration=20 --set render.frames=10 --set output.png=true \
   --set 'output.movie=""'
 expect_write_failure trajectory 200 t.xyz run "$scene" --set run.duration=200 \
@@ -42,7 +57,7 @@ dir="$out/resume"
 "$floc" run "$scene" -q -o "$dir" --set run.duration=600 --set 'output.trajectory="t.xyz"' \
   --set output.trajectory_every=0.5 2>"$out/stop.out" &
 pid=$!
-sleep 1.5
+wait_for "$dir/t.xyz.part" "$pid"
 kill -INT "$pid"; wait "$pid"
 [ -s "$dir/checkpoint.floc" ] || fail "resume: no checkpoint after SIGINT"
 cp "$dir/checkpoint.floc" "$out/checkpoint.before"
@@ -61,7 +76,7 @@ dir="$out/removed"
 "$floc" run "$scene" -q -o "$dir" --set run.duration=600 --set 'output.trajectory="t.xyz"' \
   --set output.trajectory_every=0.5 >"$out/removed.out" 2>&1 &
 pid=$!
-sleep 1.5
+wait_for "$dir/t.xyz.part" "$pid"
 rm -rf "$dir"
 wait "$pid"
 rc=$?
@@ -77,7 +92,7 @@ dir="$out/unwritable"
 "$floc" run "$scene" -q -o "$dir" --set run.duration=600 --set 'output.trajectory="t.xyz"' \
   --set output.trajectory_every=0.5 --set run.checkpoint_minutes=0.005 >"$out/unwritable.out" 2>&1 &
 pid=$!
-sleep 1.5
+wait_for "$dir/checkpoint.floc" "$pid"
 if chattr +i "$dir" 2>/dev/null; then
   wait "$pid"
   rc=$?
