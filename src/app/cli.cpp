@@ -288,6 +288,7 @@ Command register_snapshot(CLI::App& parent) {
       "snapshot", "render the one frame at simulated time T to a PNG (for snapshot tests)");
   add_common(cmd, st->args, false);
   cmd->get_option("-o")->description("the PNG to write (default: snapshot.png)");
+  cmd->get_option("--force")->description("replace the PNG if it exists");
   cmd->add_option("--at", st->snap.at, "simulated time of the frame (s)")
       ->required()
       ->check(within(0, 1e12, "s"));

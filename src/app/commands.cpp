@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -223,6 +224,15 @@ int render_command(const Scene& scene, const RenderOptions& options) {
 
 int snapshot_command(const Scene& scene_in, const SnapshotOptions& o) {
   const RenderOptions& options = o.render;
+  // A PNG, and no file replaced unless asked (as the other commands' output directories).
+  std::string extension = std::filesystem::path(o.out).extension().string();
+  for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (extension != ".png")
+    throw OutputError("-o " + o.out +
+                      ": floc snapshot writes PNG (allowed: a file name ending in .png)");
+  std::error_code exists_error;
+  if (std::filesystem::exists(o.out, exists_error) && !options.job.force)
+    throw OutputError(o.out + " exists (allowed: --force to replace it, or another -o)");
   apply_threads(options.job.threads);
   install_stop_handlers();
   Scene scene = scene_in;

@@ -60,6 +60,26 @@ TEST(SnapshotGLTest, ShowsItsProgressAsEveryJobDoes) {
   EXPECT_NE(text.find("\"fraction\":1.0"), std::string::npos) << text;
 }
 
+TEST(SnapshotGLTest, AnExistingFileIsReplacedOnlyWithForceAndOnlyPngIsWritten) {
+  const auto dir = test::scratch("snapshot-force");
+  std::filesystem::create_directories(dir);
+  const std::string out = (dir / "a.png").string();
+  std::ofstream(out) << "mine";
+  auto r = floc("snapshot " + kScene + " --at 1 --size 160x120 -q -o " + out);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out, "floc: " + out + " exists (allowed: --force to replace it, or another -o)\n");
+  EXPECT_EQ(test::read_text(out), "mine");
+  r = floc("snapshot " + kScene + " --at 1 --size 160x120 -q --force -o " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(test::read_bytes(out).substr(1, 3), "PNG");
+  const std::string jpeg = (dir / "a.jpg").string();
+  r = floc("snapshot " + kScene + " --at 1 -q -o " + jpeg);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out, "floc: -o " + jpeg +
+                       ": floc snapshot writes PNG (allowed: a file name ending in .png)\n");
+  EXPECT_FALSE(std::filesystem::exists(jpeg));
+}
+
 TEST(SnapshotGLTest, FromATrajectoryIsTheSameFrame) {
   const auto dir = test::scratch("snapshot-from");
   const std::string six = " --set run.duration=6";
