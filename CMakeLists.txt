@@ -226,7 +226,34 @@ endif()
 include(GNUInstallDirs)
 install(TARGETS floc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY shaders assets scenes DESTINATION ${CMAKE_INSTALL_DATADIR}/floc)
+# The README with what it links to (docs/, the demo picture), so its links resolve installed.
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY docs DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY assets/demo DESTINATION ${CMAKE_INSTALL_DOCDIR}/assets)
+# Bash completion and the man page, made from the built floc's own command line (and its
+# scene keys), so they never fall behind it. The man page needs Debian's help2man
+# (scripts/setup.sh installs it); without it there is none.
+if(NOT CMAKE_CROSSCOMPILING)
+  add_custom_command(
+    OUTPUT ${CMAKE_BINARY_DIR}/floc.bash
+    COMMAND sh -c "\"$<TARGET_FILE:floc>\" completion bash > \"${CMAKE_BINARY_DIR}/floc.bash\""
+    DEPENDS floc VERBATIM)
+  set(FLOC_GENERATED_DOCS ${CMAKE_BINARY_DIR}/floc.bash)
+  install(FILES ${CMAKE_BINARY_DIR}/floc.bash DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions
+          RENAME floc)
+  find_program(FLOC_HELP2MAN help2man)
+  if(FLOC_HELP2MAN)
+    add_custom_command(
+      OUTPUT ${CMAKE_BINARY_DIR}/floc.1
+      COMMAND ${FLOC_HELP2MAN} --no-info --section=1
+              "--name=simulate and record the Farkas-Wang 3D flocking model headlessly"
+              --output=${CMAKE_BINARY_DIR}/floc.1 $<TARGET_FILE:floc>
+      DEPENDS floc VERBATIM)
+    list(APPEND FLOC_GENERATED_DOCS ${CMAKE_BINARY_DIR}/floc.1)
+    install(FILES ${CMAKE_BINARY_DIR}/floc.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+  endif()
+  add_custom_target(floc_generated_docs ALL DEPENDS ${FLOC_GENERATED_DOCS})
+endif()
 
 # cpack -G DEB: a Debian package whose Depends are found from the binary's libraries.
 set(CPACK_PACKAGE_NAME floc)

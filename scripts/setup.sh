@@ -16,6 +16,7 @@ PACKAGES=(
   libboost-dev libturbojpeg0-dev                # floc serve: HTTP + WebSocket (Beast), JPEG frames
   libcairo2-dev libeigen3-dev                   # experiment figures (PNG, SVG, PDF); structure observables
   libgtest-dev libbenchmark-dev
+  help2man                                      # the man page, made from floc --help
 )
 
 # The clang preset (CI builds with both compilers; presets asan and fuzz are its build) needs

@@ -160,7 +160,7 @@ function connect() {
   ws.binaryType = "blob";
   let meta = null;
   const canvas = $("frame"), g = canvas.getContext("2d");
-  ws.onopen = () => { $("status").textContent = "live"; };
+  ws.onopen = () => { $("status").textContent = "connected"; };
   ws.onmessage = async (m) => {
     if (typeof m.data === "string") { meta = JSON.parse(m.data); return; }
     const bitmap = await createImageBitmap(m.data);

@@ -2,9 +2,12 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <iostream>
 #include <memory>
@@ -92,8 +95,39 @@ CLI::Validator within(double lo, double hi, const std::string& unit, bool intege
       "");
 }
 
+// floc's shipped scenes: the source tree's scenes/, or share/floc/scenes of an installed floc
+// (FLOC_SCENE_DIR overrides).
+std::string shipped_scenes() {
+  return data_directory("scenes", "FLOC_SCENE_DIR", FLOC_SCENE_DIR);
+}
+
+// A scene named that is not a file here, given without a folder ("fig2", "fig2.toml"), is
+// the shipped scene of that name when there is one; floc says which file it used.
+CLI::Validator find_scene() {
+  return CLI::Validator(
+      [](std::string& path) -> std::string {
+        std::error_code ec;
+        if (path.empty() || std::filesystem::exists(path, ec) ||
+            path.find('/') != std::string::npos)
+          return {};
+        const std::string name = path.size() > 5 && path.substr(path.size() - 5) == ".toml"
+                                     ? path
+                                     : path + ".toml";
+        const std::string shipped = shipped_scenes() + "/" + name;
+        if (std::filesystem::is_regular_file(shipped, ec)) {
+          std::cerr << "floc: " << path << " is not a file here: using the shipped scene "
+                    << shipped << "\n";
+          path = shipped;
+        }
+        return {};
+      },
+      "");
+}
+
 void add_common(CLI::App* cmd, Common& c, bool scene_required = true) {
-  auto* scene = cmd->add_option("scene", c.scene_path, "scene file (TOML)");
+  auto* scene = cmd->add_option("scene", c.scene_path,
+                                "scene file (TOML), or the name of a shipped one (floc scenes)")
+                    ->transform(find_scene());
   if (scene_required) scene->required();
   cmd->add_option("-o,--out", c.job.out_dir, "output directory (default: out/<scene name>)");
   cmd->add_option("--set", c.sets, "override a scene key, e.g. --set model.noise=50")
@@ -152,7 +186,7 @@ CLI::Validator problem_check(std::string (*problem)(const std::string&)) {
 // or share/floc/scenes of an installed floc; FLOC_SCENE_DIR overrides).
 std::string experiment_scene(const std::string& given, const char* own) {
   if (!given.empty()) return given;
-  return data_directory("scenes", "FLOC_SCENE_DIR", FLOC_SCENE_DIR) + "/" + own;
+  return shipped_scenes() + "/" + own;
 }
 
 // The options every experiment has: how many runs, how many at once, the quick version.
@@ -351,7 +385,10 @@ Command register_scene(CLI::App& parent) {
   auto st = std::make_shared<Common>();
   CLI::App* cmd = parent.add_subcommand(
       "scene", "print the resolved scene (every key with its value) as TOML that floc reads");
-  cmd->add_option("scene", st->scene_path, "scene file (TOML)")->required();
+  cmd->add_option("scene", st->scene_path,
+                  "scene file (TOML), or the name of a shipped one (floc scenes)")
+      ->required()
+      ->transform(find_scene());
   cmd->add_option("--set", st->sets, "override a scene key, e.g. --set model.noise=50")
       ->type_name("KEY=VALUE")
       ->allow_extra_args(false);
@@ -385,6 +422,109 @@ Command register_keys(CLI::App& parent) {
                                ", or the start of a key)");
             }
             std::cout << text;
+            return int{kExitOk};
+          }};
+}
+
+Command register_scenes(CLI::App& parent) {
+  CLI::App* cmd = parent.add_subcommand(
+      "scenes", "list the shipped scenes (any command takes one by name, e.g. floc run fig2)");
+  return {cmd, [] {
+            const std::string dir = shipped_scenes();
+            std::vector<std::filesystem::path> files;
+            std::error_code ec;
+            for (const auto& e : std::filesystem::directory_iterator(dir, ec))
+              if (e.path().extension() == ".toml") files.push_back(e.path());
+            if (ec) throw OutputError(dir + ": cannot list the shipped scenes: " + ec.message());
+            std::sort(files.begin(), files.end());
+            std::cout << "# " << dir << "\n";
+            for (const auto& f : files) {
+              std::ifstream in(f);
+              std::string first;
+              std::getline(in, first);
+              if (first.rfind("# ", 0) == 0) first = first.substr(2);
+              const std::string name = f.stem().string();
+              std::cout << name << std::string(name.size() < 24 ? 24 - name.size() : 1, ' ')
+                        << first << "\n";
+            }
+            return int{kExitOk};
+          }};
+}
+
+// The options of a command ("--out -o --set ..."), for the completion script.
+std::string option_words(const CLI::App* cmd) {
+  std::string words;
+  for (const CLI::Option* o : cmd->get_options()) {
+    for (const std::string& n : o->get_lnames()) words += " --" + n;
+    for (const std::string& n : o->get_snames()) words += " -" + n;
+  }
+  return words.empty() ? words : words.substr(1);
+}
+
+// `floc completion bash`: a bash completion script made from the command line's own
+// commands and options and the scene keys (for --set), so it never falls behind them.
+std::string bash_completion(CLI::App& app) {
+  std::string keys;
+  for (const std::string& k : scene_key_names()) keys += " " + k + "=";
+  std::string out =
+      "# bash completion for floc, made by `floc completion bash`: commands, options, scene\n"
+      "# keys after --set, scene files\n"
+      "_floc() {\n"
+      "  local cur=\"${COMP_WORDS[COMP_CWORD]}\" prev=\"${COMP_WORDS[COMP_CWORD-1]}\"\n"
+      "  local cmd=\"\" sub=\"\" words=\"\" i\n"
+      "  for ((i = 1; i < COMP_CWORD; i++)); do\n"
+      "    case \"${COMP_WORDS[i]}\" in\n"
+      "      -*) ;;\n"
+      "      *) if [ -z \"$cmd\" ]; then cmd=\"${COMP_WORDS[i]}\";\n"
+      "         elif [ \"$cmd\" = experiment ] && [ -z \"$sub\" ]; then sub=\"${COMP_WORDS[i]}\"; fi ;;\n"
+      "    esac\n"
+      "  done\n"
+      "  if [ \"$prev\" = --set ]; then\n"
+      "    COMPREPLY=($(compgen -W \"" + keys.substr(1) + "\" -- \"$cur\"))\n"
+      "    compopt -o nospace 2>/dev/null\n"
+      "    return\n"
+      "  fi\n"
+      "  case \"$cmd\" in\n";
+  std::string commands;
+  for (CLI::App* cmd : app.get_subcommands([](CLI::App*) { return true; })) {
+    commands += " " + cmd->get_name();
+    const auto subs = cmd->get_subcommands([](CLI::App*) { return true; });
+    if (subs.empty()) {
+      out += "    " + cmd->get_name() + ") words=\"" + option_words(cmd) + "\" ;;\n";
+      continue;
+    }
+    std::string names, cases;
+    for (CLI::App* s : subs) {
+      names += " " + s->get_name();
+      cases += "        " + s->get_name() + ") words=\"" + option_words(s) + "\" ;;\n";
+    }
+    out += "    " + cmd->get_name() + ")\n      case \"$sub\" in\n        \"\")\n          COMPREPLY=($(compgen -W \"" +
+           names.substr(1) + "\" -- \"$cur\"))\n          return ;;\n" + cases +
+           "      esac ;;\n";
+  }
+  out += "    \"\")\n      COMPREPLY=($(compgen -W \"" + commands.substr(1) + " " +
+         option_words(&app) + "\" -- \"$cur\"))\n      return ;;\n"
+         "  esac\n"
+         "  if [[ \"$cur\" == -* ]]; then\n"
+         "    COMPREPLY=($(compgen -W \"$words\" -- \"$cur\"))\n"
+         "  else\n"
+         "    COMPREPLY=($(compgen -f -X '!*.toml' -- \"$cur\") $(compgen -d -- \"$cur\"))\n"
+         "  fi\n"
+         "}\n"
+         "complete -F _floc floc\n";
+  return out;
+}
+
+Command register_completion(CLI::App& parent) {
+  auto shell = std::make_shared<std::string>();
+  CLI::App* cmd = parent.add_subcommand(
+      "completion", "print the shell completion script: floc completion bash (installed with "
+                    "floc into bash-completion's folder)");
+  cmd->add_option("shell", *shell, "the shell (allowed: bash)")->required()->check(
+      CLI::IsMember({"bash"}));
+  CLI::App* root = &parent;
+  return {cmd, [root] {
+            std::cout << bash_completion(*root);
             return int{kExitOk};
           }};
 }
@@ -617,8 +757,9 @@ int floc_main(int argc, char** argv) {
                        std::string("floc ") + floc_version() + " (" + floc_git_revision() + ")");
   std::vector<Command> commands{register_run(app),      register_render(app),  register_keys(app),
                                 register_snapshot(app), register_compare(app), register_scene(app),
-                                register_serve(app)};
+                                register_serve(app),    register_scenes(app)};
   for (Command& c : register_experiments(app)) commands.push_back(std::move(c));
+  commands.push_back(register_completion(app));
 
   if (argc < 2) {  // no subcommand: the usage, not only an error
     std::cout << app.help();

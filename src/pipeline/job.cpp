@@ -71,6 +71,7 @@ class Job {
         dir_(dir),
         checkpoints_(checkpoints),
         checkpointing_(!checkpoints.path.empty() && source.can_checkpoint()),
+        quiet_(options.quiet),
         progress_(command, options.quiet) {
     for (auto& s : outputs.sinks) {
       sinks_.push_back(s.get());
@@ -93,6 +94,8 @@ class Job {
     return error_ ? message_of(error_) : end != JobEnd::kComplete ? source_.end_message() : "";
   }
   double wall() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+  /// Whether the job takes checkpoints (an interrupted one can then be resumed).
+  bool checkpointed() const { return checkpointing_; }
 
  private:
   bool keep_going() const {
@@ -108,6 +111,7 @@ class Job {
   const std::string dir_;
   const JobCheckpoints& checkpoints_;
   const bool checkpointing_;
+  const bool quiet_;
   std::vector<Sink*> sinks_;
   std::vector<JobPart*> parts_;  // the sinks, then the other parts
   Progress progress_;
@@ -173,6 +177,12 @@ JobEnd Job::run() {
           throw CheckpointError(checkpoints_.path + ": no section for the " + p->name() +
                                 " output (the checkpoint is of another job)");
         p->restore(it->second);
+      }
+      if (!quiet_) {  // where it picks up
+        std::string where = source_.summary();
+        for (JobPart* p : parts_)
+          if (std::string d = p->progress_detail(); !d.empty()) where += ", " + d;
+        std::cerr << "floc " << command_ << ": resuming " << dir_ << " from " << where << "\n";
       }
     }
     JobEnd end = source_.run(
@@ -249,8 +259,10 @@ int run_job(const std::string& command, const Scene& scene, Source& source, JobO
   if (job.error()) std::rethrow_exception(job.error());  // the caller prints it, picks the code
 
   if (end != JobEnd::kComplete) {
-    std::cerr << "floc " << command << ": " << job.message(end) << "; partial results in " << dir
-              << "\n";
+    std::cerr << "floc " << command << ": " << job.message(end) << "; partial results in " << dir;
+    if (end == JobEnd::kInterrupted && job.checkpointed())
+      std::cerr << "; go on with: floc " << command << " --resume " << dir;
+    std::cerr << "\n";
     return end == JobEnd::kInterrupted ? kExitInterrupted : kExitNonFinite;
   }
   if (!options.quiet)

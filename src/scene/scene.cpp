@@ -901,7 +901,10 @@ void check_fits_in_memory(const Scene& scene, bool renders) {
 
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw SceneError(path + ": no such scene file");
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw SceneError(path +
+                     ": no such scene file (allowed: a TOML file, or the name of a shipped scene: "
+                     "floc scenes lists them)");
   return build(parse_toml(nullptr, path), path, overrides);
 }
 

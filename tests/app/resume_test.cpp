@@ -129,29 +129,57 @@ TEST(Resume, AfterSigintTheRunIsByteIdenticalExtendedXyz) {
   expect_same_outputs(whole, stopped, "t.xyz");
 }
 
+TEST(Resume, AnInterruptedRunSaysHowToGoOnAndTheResumeWhereItPicksUp) {
+  const auto dir = test::scratch("resume-says");
+  const fs::path log = dir.parent_path() / "resume-says.log";
+  const int code = test::floc_interrupted(
+      "run " + kScene + " --set run.duration=600 -o " + dir.string(), dir / "efficiency.tsv.part",
+      SIGINT, std::chrono::milliseconds(200), log);
+  ASSERT_EQ(code, 130);
+  const std::string said = test::read_text(log);
+  EXPECT_NE(said.find("; go on with: floc run --resume " + dir.string() + "\n"), std::string::npos)
+      << said;
+  // The resume says where it picks up.
+  const auto r = floc("run --resume " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("floc run: resuming " + dir.string() + " from t = "), std::string::npos)
+      << r.out;
+}
+
 TEST(Resume, ASecondSignalExitsAtOnce) {
   const auto dir = test::scratch("resume-second-signal");
   fs::create_directories(dir.parent_path());
   const fs::path log = dir.parent_path() / "resume-second-signal.log";
   const pid_t pid = fork();
   if (pid == 0) {
+    // 20000 agents: the equilibration looks for a stop every 100000 steps, which takes
+    // minutes here, so the second signal always comes while the first waits.
     const std::string cmd = "exec " + std::string(FLOC_EXE) + " run " + kScene +
+                            " --set model.agents=20000 --set model.box=232"
                             " --set start.state=ordered --set start.equilibration=1e5"
                             " -o " +
                             dir.string() + " 2>" + log.string();
     execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
     _exit(127);
   }
-  for (int i = 0; i < 2000 && !fs::exists(dir); ++i)
+  // The output directory exists once the stop handlers are in place.
+  for (int i = 0; i < 60000 && !fs::exists(dir); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
   kill(pid, SIGINT);
-  // The equilibration looks for a stop every 100000 steps (~1 s here): the second signal
-  // comes while the first waits.
-  std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  kill(pid, SIGINT);
+  // Signals sent close together can arrive as one: signal until the process has gone (the
+  // first asks for a stop at the next safe point, minutes away; a later one exits at once).
   int status = 0;
-  waitpid(pid, &status, 0);
+  pid_t done = 0;
+  for (int i = 0; i < 6000 && done == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    done = waitpid(pid, &status, WNOHANG);
+    if (done == 0) kill(pid, SIGINT);
+  }
+  if (done == 0) {
+    kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+    FAIL() << "floc did not exit within two minutes of the second signal";
+  }
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 130);
   const std::string err = test::read_text(log);

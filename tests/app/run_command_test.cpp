@@ -124,7 +124,9 @@ TEST(RunCommand, BadInputWritesNothing) {
   EXPECT_FALSE(fs::exists(dir));
   r = floc("run /nonexistent/scene.toml -o " + dir.string());
   EXPECT_EQ(r.code, 2);
-  EXPECT_EQ(r.out, "floc: /nonexistent/scene.toml: no such scene file\n");
+  EXPECT_EQ(r.out,
+            "floc: /nonexistent/scene.toml: no such scene file (allowed: a TOML file, or the "
+            "name of a shipped scene: floc scenes lists them)\n");
   r = floc("run " + test::scene_path("paper-n200.toml") + " -o " + dir.string() +
            " --set start.min_distance=1.9 -q");
   EXPECT_EQ(r.code, 2);
@@ -205,7 +207,7 @@ TEST(CommandLine, MistakesGetOneLineWithASuggestionAndTheCommandsHelp) {
   const std::vector<Case> cases{
       {"runn " + scene,
        "floc: runn is not a command (did you mean run?) (allowed: run, render, keys, snapshot, "
-       "compare, scene, serve, experiment)",
+       "compare, scene, serve, scenes, experiment, completion)",
        "Usage: floc [OPTIONS] [SUBCOMMAND]"},
       {"run " + scene + " --treads 2", "floc run: unknown option --treads (did you mean --threads?)",
        "Usage: floc run [OPTIONS] [scene]"},
@@ -244,6 +246,24 @@ TEST(CommandLine, MistakesGetOneLineWithASuggestionAndTheCommandsHelp) {
     EXPECT_EQ(r.out.substr(0, r.out.find('\n')), c.first_line) << c.args;
     EXPECT_NE(r.out.find(c.help), std::string::npos) << c.args << "\n" << r.out;
   }
+}
+
+// A scene given by the name of a shipped one, when no such file is here; floc scenes lists them.
+TEST(CommandLine, AShippedSceneByNameAndTheList) {
+  auto r = test::floc("scenes");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("\nfig2                    The default demo: the paper's Fig. 2 as a movie."),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("\npaper-n200              "), std::string::npos) << r.out;
+  r = test::floc("scene fig2 --set model.noise=7");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(r.out.rfind("floc: fig2 is not a file here: using the shipped scene ", 0), 0u) << r.out;
+  EXPECT_NE(r.out.find("scenes/fig2.toml\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("noise = 7.0"), std::string::npos) << r.out;
+  r = test::floc("scene nosuchscene");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("nosuchscene: no such scene file"), std::string::npos) << r.out;
 }
 
 // floc keys marks the live keys, and filters by section, by a key's start, and --live.

@@ -22,6 +22,26 @@ if "$tmp/prefix/bin/floc" snapshot "$tmp/prefix/share/floc/scenes/fig2.toml" --a
 fi
 grep -q "$tmp/prefix/share/floc/shaders" "$tmp/err" || { cat "$tmp/err" >&2; exit 1; }
 mv "$tmp/line.vert" "$tmp/prefix/share/floc/shaders/line.vert"
+# The installed README's links resolve (docs/ and the demo picture are installed beside it).
+doc="$tmp/prefix/share/doc/floc"
+for link in $(grep -o '](\([^)#]*\)' "$doc/README.md" | sed 's/^](//' | grep -v '^http' | sort -u); do
+  [ -e "$doc/$link" ] || { echo "FAIL: the installed README links to $link, not in $doc" >&2; exit 1; }
+done
+# Bash completion (commands, options, scene keys after --set) and the man page.
+completion="$tmp/prefix/share/bash-completion/completions/floc"
+words=$(bash -c 'source "$1"; COMP_WORDS=(floc run x.toml --thr); COMP_CWORD=3; _floc; echo "${COMPREPLY[*]}"' _ "$completion")
+[ "$words" = "--threads" ] || { echo "FAIL: completion of 'floc run --thr': '$words'" >&2; exit 1; }
+words=$(bash -c 'source "$1"; COMP_WORDS=(floc run x.toml --set model.noi); COMP_CWORD=4; _floc; echo "${COMPREPLY[*]}"' _ "$completion")
+[ "$words" = "model.noise= model.noise_convention=" ] || { echo "FAIL: completion of --set model.noi: '$words'" >&2; exit 1; }
+words=$(bash -c 'source "$1"; COMP_WORDS=(floc experiment no); COMP_CWORD=2; _floc; echo "${COMPREPLY[*]}"' _ "$completion")
+[ "$words" = "noise" ] || { echo "FAIL: completion of 'floc experiment no': '$words'" >&2; exit 1; }
+if command -v help2man >/dev/null; then
+  grep -q "floc" "$tmp/prefix/share/man/man1/floc.1" || { echo "FAIL: no man page" >&2; exit 1; }
+fi
+# A shipped scene by name, from a directory without it.
+"$tmp/prefix/bin/floc" scene fig2 >/dev/null 2>"$tmp/err" || { cat "$tmp/err" >&2; exit 1; }
+grep -q "using the shipped scene $tmp/prefix/share/floc/scenes/fig2.toml" "$tmp/err" \
+  || { cat "$tmp/err" >&2; exit 1; }
 # An experiment without a scene takes its own from the prefix, and draws its figure in the
 # prefix's font.
 "$tmp/prefix/bin/floc" experiment encounter --quick --d 1 --phi 90 -q -o "$tmp/enc" >/dev/null
@@ -36,4 +56,7 @@ done
 contents=$(dpkg-deb -c "$deb")
 grep -q "usr/share/floc/shaders/line.vert" <<<"$contents"
 grep -q "usr/bin/floc" <<<"$contents"
+grep -q "usr/share/bash-completion/completions/floc" <<<"$contents"
+grep -q "usr/share/doc/floc/docs/commands.md" <<<"$contents"
+if command -v help2man >/dev/null; then grep -q "usr/share/man/man1/floc.1" <<<"$contents"; fi
 echo "install test passed: $(basename "$deb"), Depends: $depends"

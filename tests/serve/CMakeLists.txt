@@ -11,5 +11,6 @@ if(FLOC_NODE)
            COMMAND ${FLOC_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/browser_test.mjs
                    $<TARGET_FILE:floc> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-scratch/browser)
   set_tests_properties(ServeBrowserGLTest.PageStreamsSteersAndRecords PROPERTIES LABELS gl
-                       TIMEOUT 300 PASS_REGULAR_EXPRESSION "PASS")
+                       TIMEOUT 300 PASS_REGULAR_EXPRESSION "PASS"
+                       SKIP_REGULAR_EXPRESSION "SKIPPED: playwright-core is not installed")
 endif()

@@ -3,10 +3,19 @@
 // page, and a recording of two seconds is an MP4 that ffprobe reads. Prints the frames per
 // second the page shows at 1280x720 and the latency from POST /api/set to a frame showing it.
 //   node browser_test.mjs FLOC_EXE SOURCE_DIR SCRATCH_DIR
-import { chromium } from "playwright-core";
 import { spawn, execFileSync } from "node:child_process";
 import fs from "node:fs";
 import path from "node:path";
+
+// playwright-core comes from tests/serve/browser/package-lock.json (scripts/test installs it):
+// without it the test is skipped, saying how to install it.
+let chromium;
+try {
+  ({ chromium } = await import("playwright-core"));
+} catch {
+  console.log("SKIPPED: playwright-core is not installed (cd tests/serve/browser && npm ci)");
+  process.exit(0);
+}
 
 const [floc, source, scratch] = process.argv.slice(2);
 fs.rmSync(scratch, { recursive: true, force: true });
