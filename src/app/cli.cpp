@@ -523,8 +523,9 @@ Command register_completion(CLI::App& parent) {
   cmd->add_option("shell", *shell, "the shell (allowed: bash)")->required()->check(
       CLI::IsMember({"bash"}));
   CLI::App* root = &parent;
-  return {cmd, [root] {
-            std::cout << bash_completion(*root);
+  // The action holds `shell`, the option's value, so that it lives as long as the option.
+  return {cmd, [root, shell] {
+            if (*shell == "bash") std::cout << bash_completion(*root);
             return int{kExitOk};
           }};
 }

@@ -98,13 +98,40 @@ int run_job_of(const Scene& scene, const JobOptions& options, const std::string&
 }
 
 // With --from the trajectory fixes the motion: keys that would change it are refused.
-void check_film_only(const Scene& scene) {
+// A scene filming a trajectory: its camera, render, overlay and output keys are used. Keys
+// of the motion (model, integrator, start, run) asked for with --set are refused; those of a
+// scene file (the very scene the run used, say) are checked where the file says the same
+// (N, the box) and otherwise named once as not used.
+void check_film_only(const Scene& scene, const RenderOptions& options, const SourceInfo& file) {
+  std::vector<std::string> unused;
   for (const std::string& key : scene.given) {
     const std::string section = key.substr(0, key.find('.'));
-    if (section == "model" || section == "integrator" || section == "start" || section == "run")
+    if (section != "model" && section != "integrator" && section != "start" && section != "run")
+      continue;
+    const bool asked = std::any_of(options.sets.begin(), options.sets.end(), [&](const auto& s) {
+      return s.rfind(key + "=", 0) == 0;
+    });
+    if (asked)
       throw SceneError("floc render --from: " + key +
                        " does not apply (the trajectory fixes N, the box and the motion; only "
                        "camera, render, overlay and output keys do): remove it");
+    if (key == "model.agents" && file.agents > 0 && scene.sim.model.agents != file.agents)
+      throw SceneError(options.scene_path + ": model.agents = " +
+                       std::to_string(scene.sim.model.agents) + " but " + options.from +
+                       " holds " + std::to_string(file.agents) +
+                       " agents (allowed: the trajectory's scene, or a scene without model keys)");
+    if (key == "model.box" && file.box > 0 && std::abs(scene.sim.model.box - file.box) > 1e-9 * file.box)
+      throw SceneError(options.scene_path + ": model.box = " +
+                       shortest_float_text(scene.sim.model.box) + " but " + options.from +
+                       " has a box of " + shortest_float_text(file.box) +
+                       " (allowed: the trajectory's scene, or a scene without model keys)");
+    if (key != "model.agents" && key != "model.box") unused.push_back(key);
+  }
+  if (!unused.empty() && !options.job.quiet) {
+    std::string list;
+    for (const std::string& k : unused) list += (list.empty() ? "" : ", ") + k;
+    std::cerr << "floc: note: " << options.from << " fixes the motion; not used from "
+              << options.scene_path << ": " << list << "\n";
   }
 }
 
@@ -175,8 +202,8 @@ int render_job_of(Scene scene, const RenderOptions& options, const CheckpointSec
     sim = std::make_unique<Simulation>(start_config(scene));
     if (!scene.start_from.path.empty() && !resume) sim->set_state(load_start_state(scene));
   } else {
-    check_film_only(scene);
     auto file = std::make_unique<FileSource>(options.from, options.from_dt);
+    check_film_only(scene, options, file->info());
     if (!file->scene_toml().empty()) {
       // The run's own scene under the one given: the file alone re-renders its movie.
       const Scene given = scene;
@@ -247,8 +274,8 @@ int snapshot_command(const Scene& scene_in, const SnapshotOptions& o) {
     sim = std::make_unique<Simulation>(start_config(scene));
     if (!scene.start_from.path.empty()) sim->set_state(load_start_state(scene));
   } else {
-    check_film_only(scene);
     auto file = std::make_unique<FileSource>(options.from, options.from_dt);
+    check_film_only(scene, options, file->info());
     if (!file->scene_toml().empty()) {
       const std::string name = scene.name;
       scene = load_scene_onto(file->scene_toml(), options.from + " (its floc_scene)",

@@ -411,6 +411,19 @@ EglContext::EglContext(const std::string& device) {
                                "\" is not auto, software, surfaceless, default, none or a "
                                "device index");
     }
+    if (static_cast<std::size_t>(index) >= list.devices.size() && !list.devices.empty()) {
+      // A wrong index among devices that work: the value is wrong, not the installation.
+      std::string found;
+      for (std::size_t i = 0; i < list.names.size(); ++i)
+        found += (i ? ", " : "") + std::to_string(i) + ": " + list.names[i];
+      throw std::invalid_argument(
+          "EGL: " + source + "=" + choice + " but there " +
+          (list.devices.size() == 1 ? std::string("is 1 EGL device")
+                                    : "are " + std::to_string(list.devices.size()) + " EGL devices") +
+          " (" + found +
+          ") (allowed: auto, software, surfaceless, default, none or an index below " +
+          std::to_string(list.devices.size()) + ")");
+    }
     if (static_cast<std::size_t>(index) >= list.devices.size()) {
       std::string found = std::to_string(list.devices.size()) + " device(s)";
       for (const std::string& name : list.names) found += ", " + name;

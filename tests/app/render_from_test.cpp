@@ -159,6 +159,38 @@ TEST(RenderFrom, ModelKeysAreRefusedWithTheReason) {
   EXPECT_FALSE(fs::exists(base / "out"));
 }
 
+// The very scene the run used: its film keys are taken, N and the box checked against the
+// file, the rest named once as not used.
+TEST(RenderFromGLTest, TheScenesOwnFileIsTakenAndItsMotionKeysNamed) {
+  const fs::path base = test::scratch("from-own-scene");
+  const std::string scene = test::scene_path("fig2.toml");
+  auto r = floc("run " + scene + " -o " + (base / "run").string() +
+                " -q --set run.duration=1 --set output.trajectory=t.xyz");
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = floc("render --from " + (base / "run/t.xyz").string() + " " + scene + " -o " +
+           (base / "out").string() +
+           " --set render.frames=3 --set render.width=160 --set render.height=120");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("floc: note: " + (base / "run/t.xyz").string() +
+                       " fixes the motion; not used from " + scene + ": "),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("integrator.dt"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("model.cutoff"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("model.agents,"), std::string::npos) << r.out;  // checked, so used
+  EXPECT_EQ(test::movie_frames(base / "out" / "fig2.mp4"), 3);
+  // A scene of another N is refused, naming both.
+  std::ofstream(base / "other.toml") << "[model]\nagents = 300\nbox = 58.5\n";
+  r = floc("render --from " + (base / "run/t.xyz").string() + " " + (base / "other.toml").string() +
+           " -q -o " + (base / "other").string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("model.agents = 300 but " + (base / "run/t.xyz").string() +
+                       " holds 200 agents"),
+            std::string::npos)
+      << r.out;
+  EXPECT_FALSE(fs::exists(base / "other"));
+}
+
 TEST(RunCommand, TrajectoryPeriodAndFormats) {
   const fs::path base = test::scratch("run-trajectory");
   auto r = floc("run " + test::scene_path("paper-n200.toml") + " -o " + base.string() +

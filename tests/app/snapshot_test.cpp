@@ -80,6 +80,22 @@ TEST(SnapshotGLTest, AnExistingFileIsReplacedOnlyWithForceAndOnlyPngIsWritten) {
   EXPECT_FALSE(std::filesystem::exists(jpeg));
 }
 
+TEST(SnapshotGLTest, AWrongDeviceIndexIsABadValueNotAMissingInstall) {
+  const auto dir = test::scratch("snapshot-device");
+  std::filesystem::create_directories(dir);
+  const auto r = floc("snapshot " + kScene + " --at 1 --size 160x120 -q --egl-device 99 -o " +
+                      (dir / "a.png").string());
+  if (r.out.find("but there is") == std::string::npos &&
+      r.out.find("but there are") == std::string::npos)
+    GTEST_SKIP() << "no EGL devices listed here: " << r.out;
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("(allowed: auto, software, surfaceless, default, none or an index below "),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(r.out.find("install"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "a.png"));
+}
+
 TEST(SnapshotGLTest, FromATrajectoryIsTheSameFrame) {
   const auto dir = test::scratch("snapshot-from");
   const std::string six = " --set run.duration=6";

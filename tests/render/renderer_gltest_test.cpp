@@ -233,7 +233,20 @@ TEST(EglContextGLTest, NoDisplayGivesOneLineErrorWithInstallHint) {
     }
   };
   expect_clear_error("none", "=none");
-  expect_clear_error("999", "999 but eglQueryDevicesEXT found");
+  try {
+    EglContext context("999");
+    ADD_FAILURE() << "device 999 did not throw";
+  } catch (const std::invalid_argument& e) {  // devices listed: the index is the mistake
+    const std::string message = e.what();
+    EXPECT_NE(message.find("999 but there"), std::string::npos) << message;
+    EXPECT_NE(message.find("(allowed: auto, software, surfaceless, default, none or an index below "),
+              std::string::npos)
+        << message;
+    EXPECT_EQ(message.find("install"), std::string::npos) << message;
+  } catch (const std::runtime_error& e) {  // none listed: then the installation is the question
+    EXPECT_NE(std::string(e.what()).find("999 but eglQueryDevicesEXT found"), std::string::npos)
+        << e.what();
+  }
   {
     ScopedEnv env("FLOC_EGL_DEVICE", "none");
     expect_clear_error("", "FLOC_EGL_DEVICE=none");
