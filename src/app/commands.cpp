@@ -138,6 +138,8 @@ void check_film_only(const Scene& scene, const RenderOptions& options, const Sou
 }  // namespace
 
 int run_command(const Scene& scene, const JobOptions& options) {
+  // A stop signal from the moment the output directory exists stops cleanly.
+  install_stop_handlers();
   // Everything that can fail on bad input happens before the output directory exists.
   check_fits_in_memory(scene, false);
   {

@@ -292,5 +292,17 @@ TEST(ExperimentProgress, EachRunDoneSaysTheElapsedTimeAndTheEta) {
   EXPECT_FALSE(fs::exists(dir / "runs" / "seed-1.progress"));  // gone with its run
 }
 
+TEST(ExperimentDirectory, TheDefaultFolderNamesTheKindOnce) {
+  const auto dir = test::scratch("experiment-default-folder");
+  fs::create_directories(dir);
+  const fs::path here = fs::current_path();
+  fs::current_path(dir);  // the default -o is out/<scene>-<kind> under the current directory
+  const auto r = test::floc("experiment encounter --quick --d 1 --phi 90 -q");
+  fs::current_path(here);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(fs::exists(dir / "out" / "fig3-encounter" / "encounter.spec"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "fig3-encounter-encounter"));
+}
+
 }  // namespace
 }  // namespace floc
