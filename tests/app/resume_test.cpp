@@ -139,11 +139,28 @@ TEST(Resume, AnInterruptedRunSaysHowToGoOnAndTheResumeWhereItPicksUp) {
   const std::string said = test::read_text(log);
   EXPECT_NE(said.find("; go on with: floc run --resume " + dir.string() + "\n"), std::string::npos)
       << said;
-  // The resume says where it picks up.
-  const auto r = floc("run --resume " + dir.string());
-  ASSERT_EQ(r.code, 0) << r.out;
-  EXPECT_NE(r.out.find("floc run: resuming " + dir.string() + " from t = "), std::string::npos)
-      << r.out;
+  // The resume says where it picks up (once its stop handlers are in place), and is stopped
+  // there again: no need to run it to the end.
+  const fs::path again = dir.parent_path() / "resume-says-again.log";
+  fs::remove(again);  // (an earlier run's would say "resuming" before this one does)
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string cmd =
+        "exec " + std::string(FLOC_EXE) + " run --resume " + dir.string() + " 2>" + again.string();
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
+    _exit(127);
+  }
+  const std::string wanted = "floc run: resuming " + dir.string() + " from t = ";
+  for (int i = 0; i < 24000 && test::read_text(again).find(wanted) == std::string::npos; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  const std::string resumed = test::read_text(again);
+  EXPECT_NE(resumed.find(wanted), std::string::npos) << resumed;
+  // (0 if it was done before the signal came)
+  EXPECT_TRUE(WIFEXITED(status) && (WEXITSTATUS(status) == 130 || WEXITSTATUS(status) == 0))
+      << "status " << status << ": " << resumed;
 }
 
 TEST(Resume, ASecondSignalExitsAtOnce) {
