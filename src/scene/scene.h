@@ -144,6 +144,9 @@ std::string shortest_float_text(double v);
 /// "render", or the start of a key) with its default, doc and range; the live keys marked
 /// "(live)". `live_only`: only those. "" when no key matches.
 std::string describe_keys(const std::string& prefix = "", bool live_only = false);
+/// Edit distance (insertions, deletions, substitutions) between two names, for "did you
+/// mean".
+std::size_t edit_distance(const std::string& a, const std::string& b);
 /// The sections of the scene format, in order ("camera", "model", ...).
 std::vector<std::string> key_sections();
 
