@@ -13,4 +13,11 @@ if(FLOC_NODE)
   set_tests_properties(ServeBrowserGLTest.PageStreamsSteersAndRecords PROPERTIES LABELS gl
                        TIMEOUT 300 PASS_REGULAR_EXPRESSION "PASS"
                        SKIP_REGULAR_EXPRESSION "SKIPPED: playwright-core is not installed")
+  # floc compare's report folder, moved away from its images, opens in Chromium whole.
+  add_test(NAME CompareReportGLTest.TheMovedReportShowsEveryImageInChromium
+           COMMAND ${FLOC_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/report_test.mjs
+                   $<TARGET_FILE:floc> ${CMAKE_BINARY_DIR}/test-scratch/report-browser)
+  set_tests_properties(CompareReportGLTest.TheMovedReportShowsEveryImageInChromium PROPERTIES
+                       LABELS gl TIMEOUT 300 PASS_REGULAR_EXPRESSION "PASS"
+                       SKIP_REGULAR_EXPRESSION "SKIPPED: playwright-core is not installed")
 endif()
