@@ -144,13 +144,29 @@ TEST(EnsembleCommand, SeveralSizesAtTheSceneDensity) {
 
 TEST(EnsembleCommand, AnInterruptedEnsembleGoesOnToTheSameFiles) {
   const auto whole = test::scratch("ensemble-whole"), stopped = test::scratch("ensemble-stopped");
+  // One run at a time: while the first run (seed 3) goes on, the other three have not begun.
   const std::string longer =
-      kEnsemble + " --set run.duration=150 --set run.checkpoint_minutes=0.002";
+      kEnsemble + " --jobs 1 --set run.duration=150 --set run.checkpoint_minutes=0.002";
   ASSERT_EQ(test::floc(longer + " -o " + whole.string()).code, 0);
-  ASSERT_EQ(test::floc_interrupted(longer + " -o " + stopped.string(),
-                                   stopped / "runs" / "seed-3" / "checkpoint.floc"),
-            130)
-      << "the ensemble ended before it was stopped";
+  // Stopped (SIGSTOP) once the first run has a checkpoint, so that it starts no other run
+  // however long this test takes to signal it; then the stop signal, then on again.
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string cmd = "exec " + std::string(FLOC_EXE) + " " + longer + " -o " +
+                            stopped.string() + " >/dev/null 2>&1";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
+    _exit(127);
+  }
+  const fs::path first = stopped / "runs" / "seed-3" / "checkpoint.floc";
+  for (int i = 0; i < 24000 && !fs::exists(first); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  kill(pid, SIGSTOP);
+  kill(pid, SIGINT);
+  kill(pid, SIGCONT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 130)
+      << "status " << status << ": the ensemble was not stopped by the signal";
   EXPECT_FALSE(fs::exists(stopped / "ensemble.tsv"));
   const auto r = test::floc(longer + " -o " + stopped.string());
   ASSERT_EQ(r.code, 0) << r.out;
