@@ -52,7 +52,9 @@ int main(int argc, char** argv) {
   floc::Simulation sim(scene.sim);
   struct Collect : floc::FrameConsumer {
     std::vector<floc::FrameData> frames;
-    void consume(floc::FrameData&& f) override { frames.push_back(std::move(f)); }
+    void consume(floc::FrameData&& f, const floc::RenderSettings&) override {
+      frames.push_back(std::move(f));
+    }
   } collect;
   const floc::SceneTimeline timeline(scene, scene.sim.integrator.dt);
   floc::LiveSource source(sim, scene, timeline, true);

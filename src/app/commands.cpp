@@ -56,34 +56,15 @@ void add_common_sinks(const Scene& scene, const std::string& dir, const SourceIn
 
 const char* kCheckpointFile = "checkpoint.floc";
 
-// The simulation's config: with start.from the stored agents replace placement and
-// equilibration (an ordered scene reuses a state equilibrated once).
-SimConfig start_config(const Scene& scene) {
-  SimConfig c = scene.sim;
-  if (!scene.start_from.path.empty()) c.start.equilibration = 0;
-  return c;
-}
-
-// The job's own checkpoint section: what to rebuild it from.
-std::string job_section(const std::string& command, const Scene& scene) {
-  ByteWriter w;
-  w.put_string(command);
-  w.put_string(resolved_toml(scene));
-  w.put_string(scene.name);
-  w.put_string(scene.file);
-  return w.take();
-}
-
 int render_job_of(Scene scene, const RenderOptions& options, const CheckpointSections* resume);
 
 int run_job_of(const Scene& scene, const JobOptions& options, const std::string& dir,
                const CheckpointSections* resume) {
   const int threads = apply_threads(options.threads);
   install_stop_handlers();
-  Simulation sim(start_config(scene));
-  if (!scene.start_from.path.empty() && !resume) sim.set_state(load_start_state(scene));
+  const std::unique_ptr<Simulation> sim = start_simulation(scene, !resume);
   const SceneTimeline timeline(scene, scene.sim.integrator.dt);
-  LiveSource source(sim, scene, timeline, options.quiet);
+  LiveSource source(*sim, scene, timeline, options.quiet);
   JobOutputs outputs;
   add_common_sinks(scene, dir, source.info(), outputs.sinks, resume);
   JobCheckpoints checkpoints;
@@ -91,7 +72,7 @@ int run_job_of(const Scene& scene, const JobOptions& options, const std::string&
     checkpoints.path = dir + "/" + kCheckpointFile;
     checkpoints.minutes = scene.run.checkpoint_minutes;
   }
-  checkpoints.job = job_section("run", scene);
+  checkpoints.job = job_record_section("run", scene);
   checkpoints.resume = resume;
   return run_job("run", scene, source, outputs, dir, options, {{"threads", std::int64_t{threads}}},
                  checkpoints);
@@ -142,10 +123,7 @@ int run_command(const Scene& scene, const JobOptions& options) {
   install_stop_handlers();
   // Everything that can fail on bad input happens before the output directory exists.
   check_fits_in_memory(scene, false);
-  {
-    Simulation check(start_config(scene));
-    if (!scene.start_from.path.empty()) load_start_state(scene);
-  }
+  (void)start_simulation(scene);
   const std::string dir = output_dir(scene, options);
   prepare_output_dir(dir, options.force);
   return run_job_of(scene, options, dir, nullptr);
@@ -155,19 +133,9 @@ int resume_command(const std::string& command, const std::string& dir, const Job
                    const std::string& egl_device) {
   const std::string path = dir + "/" + kCheckpointFile;
   const CheckpointSections sections = read_checkpoint(path);
-  std::string status, saved_command, toml, name, file;
-  try {
-    ByteReader r(sections.at("job"));
-    status = r.get_string();
-    const std::string job = r.get_string();
-    ByteReader j(job);
-    saved_command = j.get_string();
-    toml = j.get_string();
-    name = j.get_string();
-    file = j.get_string();
-  } catch (const std::exception&) {
-    throw CheckpointError(path + ": checkpoint is damaged (no job section)");
-  }
+  const JobRecord record = read_job_record(sections, path);
+  const std::string& status = record.status;
+  const std::string& saved_command = record.command;
   if (status == "complete")
     throw CheckpointError(path +
                           ": the job is complete, there is nothing to resume (start.from = \"" +
@@ -175,9 +143,9 @@ int resume_command(const std::string& command, const std::string& dir, const Job
   if (saved_command != command)
     throw CheckpointError(path + ": written by floc " + saved_command + ", not floc " + command +
                           " (use floc " + saved_command + " --resume " + dir + ")");
-  Scene scene = parse_scene(toml, path);
-  scene.name = name;
-  scene.file = file;
+  Scene scene = parse_scene(record.scene_toml, path);
+  scene.name = record.name;
+  scene.file = record.file;
   if (command == "run") return run_job_of(scene, options, dir, &sections);
   RenderOptions render;
   render.job = options;
@@ -201,8 +169,7 @@ int render_job_of(Scene scene, const RenderOptions& options, const CheckpointSec
   std::unique_ptr<Source> source;
   std::optional<SceneTimeline> timeline;
   if (options.from.empty()) {
-    sim = std::make_unique<Simulation>(start_config(scene));
-    if (!scene.start_from.path.empty() && !resume) sim->set_state(load_start_state(scene));
+    sim = start_simulation(scene, !resume);
   } else {
     auto file = std::make_unique<FileSource>(options.from, options.from_dt);
     check_film_only(scene, options, file->info());
@@ -239,7 +206,7 @@ int render_job_of(Scene scene, const RenderOptions& options, const CheckpointSec
     checkpoints.path = dir + "/" + kCheckpointFile;
     checkpoints.minutes = scene.run.checkpoint_minutes;
   }
-  checkpoints.job = job_section("render", scene);
+  checkpoints.job = job_record_section("render", scene);
   checkpoints.resume = resume;
   return run_job("render", scene, *source, outputs, dir, job, {{"threads", std::int64_t{threads}}},
                  checkpoints);
@@ -273,8 +240,7 @@ int snapshot_command(const Scene& scene_in, const SnapshotOptions& o) {
     // The plot's time axis as in the scene's movie; the run only as long as the frame needs.
     if (scene.render.overlay.plot_t_max <= 0) scene.render.overlay.plot_t_max = scene.run.duration;
     scene.run.duration = o.at;
-    sim = std::make_unique<Simulation>(start_config(scene));
-    if (!scene.start_from.path.empty()) sim->set_state(load_start_state(scene));
+    sim = start_simulation(scene);
   } else {
     auto file = std::make_unique<FileSource>(options.from, options.from_dt);
     check_film_only(scene, options, file->info());

@@ -1,10 +1,14 @@
 #include "app/start_state.h"
 
+#include <algorithm>
 #include <cmath>
+#include <tuple>
 #include <cstring>
 #include <fstream>
 
 #include "io/checkpoint.h"
+#include "pipeline/live_source.h"
+#include "pipeline/pipeline.h"
 #include "io/trajectory.h"
 #include "sim/serialize.h"
 #include "sim/simulation.h"
@@ -19,23 +23,15 @@ std::string number(double v) {
   return buf;
 }
 
-AgentState from_checkpoint(const Scene& scene, const std::string& path, double& box) {
+AgentState from_checkpoint(const std::string& path, double& box) {
   const CheckpointSections sections = read_checkpoint(path);
   const auto source = sections.find("source");
-  const auto job = sections.find("job");
-  if (source == sections.end() || job == sections.end())
+  if (source == sections.end() || sections.find("job") == sections.end())
     throw SceneError("start.from = \"" + path + "\": the checkpoint holds no simulation state");
   ByteReader r(source->second);
   r.get<std::int64_t>();
   const AgentState agents = Simulation::agents_of_state(r.get_string());
-  ByteReader j(job->second);
-  j.get_string();
-  const std::string job_bytes = j.get_string();
-  ByteReader jj(job_bytes);
-  jj.get_string();
-  const Scene saved = parse_scene(jj.get_string(), path);
-  box = saved.sim.model.box;
-  (void)scene;
+  box = parse_scene(read_job_record(sections, path).scene_toml, path).sim.model.box;
   return agents;
 }
 
@@ -73,6 +69,40 @@ AgentState from_trajectory(const std::string& path, double time, double& box, do
 
 }  // namespace
 
+std::string job_record_section(const std::string& command, const Scene& scene) {
+  ByteWriter w;
+  w.put_string(command);
+  w.put_string(resolved_toml(scene));
+  w.put_string(scene.name);
+  w.put_string(scene.file);
+  return w.take();
+}
+
+JobRecord read_job_record(const CheckpointSections& sections, const std::string& path) {
+  JobRecord record;
+  try {
+    std::string job;
+    std::tie(record.status, job) = read_job_checkpoint_section(sections.at("job"));
+    ByteReader j(job);
+    record.command = j.get_string();
+    record.scene_toml = j.get_string();
+    record.name = j.get_string();
+    record.file = j.get_string();
+  } catch (const std::exception&) {
+    throw CheckpointError(path + ": checkpoint is damaged (no job section)");
+  }
+  return record;
+}
+
+void write_complete_run_checkpoint(const std::string& path, const Scene& scene,
+                                   const Simulation& sim, std::size_t events_applied) {
+  CheckpointSections sections;
+  sections["job"] = job_checkpoint_section("complete", job_record_section("run", scene));
+  sections["source"] = LiveSource::write_section(
+      {std::max<std::int64_t>(0, sim.step()), sim.save_state(), events_applied});
+  write_checkpoint(path, sections);
+}
+
 AgentState load_start_state(const Scene& scene) {
   const std::string& path = scene.start_from.path;
   char head[32] = {};
@@ -86,7 +116,7 @@ AgentState load_start_state(const Scene& scene) {
   AgentState s;
   try {
     s = std::strncmp(head, "FLOC checkpoint", 15) == 0
-            ? from_checkpoint(scene, path, box)
+            ? from_checkpoint(path, box)
             : from_trajectory(path, scene.start_from.time, box, at);
   } catch (const TrajectoryError& e) {
     throw SceneError(std::string("start.from: ") + e.what());
@@ -102,6 +132,14 @@ AgentState load_start_state(const Scene& scene) {
                      " m, the scene has model.agents = " + std::to_string(m.agents) +
                      " and model.box = " + number(m.box) + " (they must agree)");
   return s;
+}
+
+std::unique_ptr<Simulation> start_simulation(const Scene& scene, bool load_from) {
+  SimConfig config = scene.sim;
+  if (!scene.start_from.path.empty()) config.start.equilibration = 0;
+  auto sim = std::make_unique<Simulation>(config);
+  if (!scene.start_from.path.empty() && load_from) sim->set_state(load_start_state(scene));
+  return sim;
 }
 
 }  // namespace floc

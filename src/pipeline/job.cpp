@@ -50,6 +50,24 @@ const char* status_text(JobEnd end) {
   return "failed";
 }
 
+}  // namespace
+
+std::string job_checkpoint_section(const std::string& status, const std::string& job) {
+  ByteWriter w;
+  w.put_string(status);
+  w.put_string(job);
+  return w.take();
+}
+
+std::pair<std::string, std::string> read_job_checkpoint_section(const std::string& bytes) {
+  ByteReader r(bytes);
+  std::string status = r.get_string();
+  std::string job = r.get_string();
+  return {std::move(status), std::move(job)};
+}
+
+namespace {
+
 std::string message_of(const std::exception_ptr& error) {
   try {
     std::rethrow_exception(error);
@@ -141,10 +159,7 @@ void Job::on_progress(double fraction, double time) {
 // Checkpoints: the job, the source and every part, in one file written atomically.
 void Job::write_checkpoint_now(const char* status) {
   CheckpointSections sections;
-  ByteWriter job;
-  job.put_string(status);
-  job.put_string(checkpoints_.job);
-  sections["job"] = job.take();
+  sections["job"] = job_checkpoint_section(status, checkpoints_.job);
   sections["source"] = source_.save();
   // A complete job is not resumed (its checkpoint starts other runs): no part positions.
   if (std::string(status) != "complete")

@@ -122,25 +122,38 @@ JobEnd LiveSource::run(std::vector<Sink*>& sinks, const std::function<bool()>& k
   return JobEnd::kComplete;
 }
 
-std::string LiveSource::save() const {
+std::string LiveSource::write_section(const Section& section) {
   ByteWriter w;
-  w.put<std::int64_t>(resume_from_);
-  w.put_string(sim_.save_state());
-  w.put<std::uint64_t>(events_applied_);
+  w.put<std::int64_t>(section.resume_from);
+  w.put_string(section.state);
+  w.put<std::uint64_t>(section.events_applied);
   return w.take();
 }
 
-void LiveSource::restore(const std::string& saved) {
+LiveSource::Section LiveSource::read_section(const std::string& saved,
+                                             const SceneTimeline& timeline) {
   ByteReader r(saved);
-  resume_from_ = r.get<std::int64_t>();
-  const std::string state = r.get_string();
+  Section s;
+  s.resume_from = r.get<std::int64_t>();
+  s.state = r.get_string();
   // The model as it was when the state was saved: the events applied by then.
   const auto applied = r.done() ? 0 : r.get<std::uint64_t>();
-  if (applied > timeline_.size())
+  if (applied > timeline.size())
     throw std::invalid_argument("checkpoint holds more events than the scene");
-  events_applied_ = static_cast<std::size_t>(applied);
-  if (applied) sim_.set_model(timeline_.after(events_applied_).sim.model);
-  sim_.restore_state(state);
+  s.events_applied = static_cast<std::size_t>(applied);
+  return s;
+}
+
+std::string LiveSource::save() const {
+  return write_section({resume_from_, sim_.save_state(), events_applied_});
+}
+
+void LiveSource::restore(const std::string& saved) {
+  Section s = read_section(saved, timeline_);
+  resume_from_ = s.resume_from;
+  events_applied_ = s.events_applied;
+  if (events_applied_) sim_.set_model(timeline_.after(events_applied_).sim.model);
+  sim_.restore_state(s.state);
   restored_ = true;
 }
 

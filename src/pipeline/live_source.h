@@ -24,6 +24,17 @@ class LiveSource : public Source {
   RunFields report() const override;
   std::string summary() const override;
 
+  /// The checkpoint section save() writes, and what restore() reads of it: the first step
+  /// the sinks were not shown, the simulation's state, the events applied by then.
+  struct Section {
+    std::int64_t resume_from = 0;
+    std::string state;  ///< Simulation::save_state()
+    std::size_t events_applied = 0;
+  };
+  static std::string write_section(const Section& section);
+  /// Throws std::invalid_argument when `saved` holds more events than `timeline`.
+  static Section read_section(const std::string& saved, const SceneTimeline& timeline);
+
  private:
   // The events due at the current step change the model (each once, in order); the next
   // one bounds how far a step run may go.

@@ -159,6 +159,12 @@ struct JobCheckpoints {
   const std::map<std::string, std::string>* resume = nullptr;  ///< sections to go on from
 };
 
+/// A checkpoint's "job" section: the job's status when written ("running", "interrupted",
+/// "complete") and the job's own section (JobCheckpoints::job).
+std::string job_checkpoint_section(const std::string& status, const std::string& job);
+/// Its two parts; throws std::runtime_error when `bytes` are not such a section.
+std::pair<std::string, std::string> read_job_checkpoint_section(const std::string& bytes);
+
 /// The job: `source` into `sinks`, with progress on stderr (labelled `command`), stop
 /// signals, and run.json in `dir` (always written once the sinks are started, whatever the
 /// end). Prints the files written on stdout. Returns an ExitCode. Exceptions from sinks

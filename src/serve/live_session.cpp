@@ -16,10 +16,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "pipeline/frame_builder.h"
+#include "pipeline/live_frames.h"
 #include "pipeline/output.h"
 #include "pipeline/recorder.h"
-#include "pipeline/rolling_trail.h"
 #include "pipeline/step_schedule.h"
 #include "record/jpeg_encoder.h"
 #include "record/png_writer.h"
@@ -38,7 +37,6 @@ using Clock = std::chrono::steady_clock;
 constexpr double kMaxFps = 30;         // frames per second at most (viewers see up to this)
 constexpr double kStepBudget = 0.030;  // wall seconds of stepping per frame at most
 // The plot's log-spaced E(t) points are scheduled this far (simulated seconds).
-constexpr double kLogHorizon = 1e9;
 constexpr double kMaxRunSpeed = 1e6;
 constexpr double kDefaultRunSpeed = 10;  // simulated seconds per wall second at the start
 
@@ -242,12 +240,9 @@ void LiveSession::Impl::run() {
   std::unique_ptr<Recording> rec;  // the recording that runs, if any
   // The plot's time axis at the start, against which a recording's curve is thinned.
   double plot_axis = now.render.overlay.plot_t_max;
-  // The frames are made as every command makes them (FrameBuilder): the trail from states
-  // kept on the trail's sample grid, the plot's curve from E at the log-spaced steps.
-  RollingTrail trail(now.sim.integrator.dt, now.frames.trail, now.frames.trail_samples);
-  EfficiencyHistory history;
-  StepSchedule logs;
-  std::optional<FrameBuilder> builder;
+  // The frames are made as every command makes them (LiveFrames, FrameBuilder): the trail
+  // from states kept on the trail's sample grid, the plot's curve from E at log-spaced steps.
+  LiveFrames view(now);
   // Steps asked for by /api/step and not taken yet: they carry over from frame to frame
   // (each frame steps for at most kStepBudget) until all are taken. step_seq: the sequence
   // number of the oldest step request not done; frames show at most the number before it.
@@ -264,41 +259,17 @@ void LiveSession::Impl::run() {
 
   // What the trail and the plot take of the state just reached.
   auto observe_state = [&] {
-    const AgentState& state = sim->state();
-    const Snapshot snap{sim->step(), sim->time(), &state.position, &state.velocity, {}};
-    trail.observe(snap);
-    if (logs.take(sim->step())) {
-      history.log(sim->time(), sim->efficiency().value);
-      if (rec) rec->history.log(sim->time(), sim->efficiency().value);
-    }
+    if (view.observe(*sim) && rec) rec->history.log(sim->time(), sim->efficiency().value);
     if (rec && sim->step() == rec->next) {
       rec->due = true;
       rec->next += rec->every;
     }
   };
   // The frame of the state reached, made as every command makes it.
-  std::vector<float> velocity;
-  auto make_frame = [&](const EfficiencyHistory& curve) {
-    const AgentState& st = sim->state();
-    TrailSample current{sim->step(), sim->time(), {}};
-    interleave(st.position, current.position);
-    interleave(st.velocity, velocity);
-    FrameInputs in;
-    in.time = sim->time();
-    in.efficiency = sim->efficiency();
-    trail.frame_trail(current, in.trail, in.age);
-    in.velocity = &velocity;
-    in.parameters = parameter_text(now.sim);
-    return builder->build(in, curve);
-  };
+  auto make_frame = [&](const EfficiencyHistory& curve) { return view.frame(*sim, curve); };
   // A new simulation's frames: no trail or curve yet, the log steps from its start.
   auto new_frames = [&] {
-    const double step_dt = now.sim.integrator.dt;
-    trail = RollingTrail(step_dt, now.frames.trail, now.frames.trail_samples);
-    history.clear();
-    logs = StepSchedule(log_steps(step_dt, std::llround(kLogHorizon / step_dt),
-                                  std::max(1, now.run.log_per_decade)));
-    builder.emplace(now.sim.model.agents, now.sim.model.box);
+    view.reset(now);
     observe_state();
   };
   new_frames();
@@ -442,7 +413,7 @@ void LiveSession::Impl::run() {
           const int keep_samples = settings.samples;
           settings = now.render;
           settings.samples = keep_samples;
-          trail.set_trail(now.frames.trail);
+          view.trail().set_trail(now.frames.trail);
         }
         break;
       }
@@ -483,11 +454,11 @@ void LiveSession::Impl::run() {
           r->scene.output.png = r->scene.output.still = false;
           // Frames on the trail's sample grid (where a frame is the one `floc render` draws),
           // as many per simulated second as the run speed at the start gives at frames.fps.
-          const std::int64_t grid = trail.every();
+          const std::int64_t grid = view.trail().every();
           const double per_frame = speed / r->scene.frames.fps / now.sim.integrator.dt;
           r->every = grid * std::max<std::int64_t>(1, std::llround(per_frame / static_cast<double>(grid)));
           r->next = (sim->step() + grid - 1) / grid * grid;
-          r->history = history;
+          r->history = view.history();
           r->recorder = std::make_unique<Recorder>(r->scene, device, true);
           r->recorder->open(record_dir);
           rec = std::move(r);
@@ -558,7 +529,7 @@ void LiveSession::Impl::run() {
       const double wall = std::min(0.1, std::chrono::duration<double>(t_now - last).count());
       last = t_now;
       std::int64_t want = pending_steps;
-      const std::int64_t every = trail.every();
+      const std::int64_t every = view.trail().every();
       if (!is_paused) {
         carry += speed * wall / now.sim.integrator.dt;
         // With a sample spacing or more to take, the frame lands on the trail's sample grid,
@@ -573,8 +544,7 @@ void LiveSession::Impl::run() {
       while (want > 0) {
         if (rec && rec->due) record_frame();
         const std::int64_t step = sim->step();
-        std::int64_t k =
-            std::min({want, trail.next_sample(step) - step, logs.next(step + 1) - step});
+        std::int64_t k = std::min(want, view.next_due(step) - step);
         if (rec) k = std::min(k, rec->next - step);
         const StepStatus st = sim->advance(k);
         if (!st.ok) throw std::runtime_error(st.message());
@@ -597,7 +567,7 @@ void LiveSession::Impl::run() {
       // The viewers' frame, made as every command makes it.
       const AgentState& st = sim->state();
       const Efficiency e = sim->efficiency();
-      const FrameData frame = make_frame(history);
+      const FrameData frame = make_frame(view.history());
       renderer->render(frame, settings, frame.time);
       int w = 0, h = 0;
       renderer->read_pixels(rgba, &w, &h);

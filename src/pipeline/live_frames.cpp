@@ -1,0 +1,57 @@
+#include "pipeline/live_frames.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sim/observables.h"
+
+namespace floc {
+
+namespace {
+
+// How far the plot's log steps reach (s): beyond any run a live view makes.
+constexpr double kLogHorizon = 1e9;
+
+StepSchedule log_schedule(const Scene& scene) {
+  const double dt = scene.sim.integrator.dt;
+  return StepSchedule(
+      log_steps(dt, std::llround(kLogHorizon / dt), std::max(1, scene.run.log_per_decade)));
+}
+
+}  // namespace
+
+LiveFrames::LiveFrames(const Scene& scene)
+    : trail_(scene.sim.integrator.dt, scene.frames.trail, scene.frames.trail_samples),
+      logs_(log_schedule(scene)),
+      builder_(scene.sim.model.agents, scene.sim.model.box) {}
+
+void LiveFrames::reset(const Scene& scene) { *this = LiveFrames(scene); }
+
+bool LiveFrames::observe(const Simulation& sim) {
+  const AgentState& state = sim.state();
+  const Snapshot snap{sim.step(), sim.time(), &state.position, &state.velocity, {}};
+  trail_.observe(snap);
+  if (!logs_.take(sim.step())) return false;
+  history_.log(sim.time(), sim.efficiency().value);
+  return true;
+}
+
+std::int64_t LiveFrames::next_due(std::int64_t step) const {
+  return std::min(trail_.next_sample(step), logs_.next(step + 1));
+}
+
+FrameData LiveFrames::frame(const Simulation& sim, const EfficiencyHistory& curve) const {
+  const AgentState& st = sim.state();
+  TrailSample current{sim.step(), sim.time(), {}};
+  interleave(st.position, current.position);
+  interleave(st.velocity, velocity_);
+  FrameInputs in;
+  in.time = sim.time();
+  in.efficiency = sim.efficiency();
+  trail_.frame_trail(current, in.trail, in.age);
+  in.velocity = &velocity_;
+  in.parameters = parameter_text(sim.config());
+  return builder_.build(in, curve);
+}
+
+}  // namespace floc
