@@ -15,6 +15,7 @@ option(FLOC_WERROR "Treat warnings as errors" OFF)
 option(FLOC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FLOC_TSAN "Build with ThreadSanitizer" OFF)
 option(FLOC_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; scripts/fuzz)" OFF)
+option(FLOC_PYTHON "Build the Python module (import floc): needs pybind11-dev, python3-dev" ON)
 # The baseline every floc binary needs. The hot loops also come compiled for AVX2 and
 # AVX-512 and are picked at run time (src/sim/simd.h), so the default runs on any x86-64 CPU
 # since 2009 at full speed; FLOC_ARCH=native builds for this CPU only. Results do not depend
@@ -28,6 +29,12 @@ else()
 endif()
 set(FLOC_ARCH "${FLOC_ARCH_DEFAULT}" CACHE STRING
     "Value for -march: the CPUs the binary runs on (empty: the compiler's default)")
+
+# The libraries also go into the Python module (a shared object): position-independent code.
+# The floc executable links them as before (calls within it are bound at link time).
+if(FLOC_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 
 find_package(PkgConfig REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
@@ -209,6 +216,44 @@ target_link_libraries(floc_app PUBLIC floc_pipeline floc_scene floc_sim floc_io 
 target_compile_definitions(floc_app PRIVATE FLOC_SCENE_DIR="${CMAKE_SOURCE_DIR}/scenes")
 add_executable(floc src/app/main.cpp)
 target_link_libraries(floc PRIVATE floc_app)
+
+# --- the Python module: build/<preset>/python/floc (PYTHONPATH=that folder), installed into
+# Debian's Python path (lib/python3.X/dist-packages under /usr/local or, in the .deb, /usr).
+if(FLOC_PYTHON)
+  # Debian's python3, for which python3-numpy is installed (not another one on the PATH).
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 3.9 COMPONENTS Interpreter Development.Module)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 2.6 CONFIG QUIET)
+  if(Python3_FOUND AND pybind11_FOUND)
+    set(FLOC_PYTHON_DIR ${CMAKE_BINARY_DIR}/python/floc)
+    pybind11_add_module(floc_python MODULE src/python/module.cpp src/python/live_simulation.cpp)
+    set_target_properties(floc_python PROPERTIES OUTPUT_NAME _core
+                          LIBRARY_OUTPUT_DIRECTORY ${FLOC_PYTHON_DIR})
+    target_link_libraries(floc_python PRIVATE floc_app floc_flags)
+    target_compile_definitions(floc_python PRIVATE FLOC_VERSION="${PROJECT_VERSION}"
+                               FLOC_BUILT_EXE="$<TARGET_FILE:floc>"
+                               FLOC_SCENE_DIR="${CMAKE_SOURCE_DIR}/scenes")
+    file(GLOB FLOC_PYTHON_FILES CONFIGURE_DEPENDS python/floc/*)
+    add_custom_command(
+      OUTPUT ${FLOC_PYTHON_DIR}/.copied
+      COMMAND ${CMAKE_COMMAND} -E copy ${FLOC_PYTHON_FILES} ${FLOC_PYTHON_DIR}
+      COMMAND ${CMAKE_COMMAND} -E touch ${FLOC_PYTHON_DIR}/.copied
+      DEPENDS ${FLOC_PYTHON_FILES} VERBATIM)
+    add_custom_target(floc_python_files ALL DEPENDS ${FLOC_PYTHON_DIR}/.copied)
+    add_dependencies(floc_python floc_python_files)
+    set(FLOC_PYTHON_INSTALL_DIR
+        "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages" CACHE STRING
+        "Where `cmake --install` puts the floc package, under the prefix")
+    install(TARGETS floc_python LIBRARY DESTINATION ${FLOC_PYTHON_INSTALL_DIR}/floc)
+    install(FILES ${FLOC_PYTHON_FILES} DESTINATION ${FLOC_PYTHON_INSTALL_DIR}/floc)
+    message(STATUS "floc: the Python module for ${Python3_EXECUTABLE} (${Python3_VERSION})")
+  else()
+    message(STATUS "floc: no Python module (install pybind11-dev and python3-dev)")
+  endif()
+endif()
 
 if(FLOC_BUILD_TESTS)
   enable_testing()

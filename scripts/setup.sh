@@ -17,10 +17,16 @@ PACKAGES=(
   libcairo2-dev libeigen3-dev                   # experiment figures (PNG, SVG, PDF); structure observables
   libgtest-dev libbenchmark-dev
   help2man                                      # the man page, made from floc --help
+  python3-dev pybind11-dev python3-numpy        # import floc (the Python module)
 )
 
 # The clang preset (CI builds with both compilers; presets asan and fuzz are its build) needs
 # Debian's clang, its OpenMP and its sanitizer and libFuzzer runtimes.
+# Its tests: pytest, and the quickstart notebook run headless with matplotlib.
+case "$PRESET" in
+  release) ;;
+  *) PACKAGES+=(python3-pytest python3-nbclient python3-nbformat python3-ipykernel python3-matplotlib) ;;
+esac
 case "$PRESET" in
   clang|asan|fuzz) PACKAGES+=(clang libomp-dev libclang-rt-14-dev) ;;
 esac

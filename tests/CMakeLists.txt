@@ -90,3 +90,20 @@ set_tests_properties(FaultGLTest.WriteFailuresStopCleanlyAndKeepTheCheckpoint PR
 add_test(NAME Layers.NoIncludeGoesUp
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layers/layers_test.sh ${CMAKE_SOURCE_DIR})
 set_tests_properties(Layers.NoIncludeGoesUp PROPERTIES PASS_REGULAR_EXPRESSION "layers: PASS")
+
+# `import floc` (tests/python, pytest): scenes, bit identity with floc run, arrays, frames equal
+# to floc snapshot, movies, trajectories, Ctrl-C, the jobs. EGL. Needs Debian's python3-pytest.
+if(TARGET floc_python)
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c "import pytest, numpy"
+                  RESULT_VARIABLE FLOC_NO_PYTEST OUTPUT_QUIET ERROR_QUIET)
+  if(FLOC_NO_PYTEST EQUAL 0)
+    add_test(NAME PythonGLTest.Module
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                     --basetemp=${CMAKE_BINARY_DIR}/test-scratch/python
+                     ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(PythonGLTest.Module PROPERTIES LABELS "gl;python" TIMEOUT 600
+      ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;FLOC_EXE=$<TARGET_FILE:floc>")
+  else()
+    message(STATUS "floc: no Python tests (install python3-pytest and python3-numpy)")
+  endif()
+endif()

@@ -17,6 +17,7 @@ declare -A allowed=(
   [pipeline]="sim scene io render record analysis util"
   [serve]="pipeline sim scene render record util"
   [app]="pipeline serve experiment sim scene io render record analysis plot util"
+  [python]="app pipeline sim scene io render record util"
 )
 status=0
 for dir in "$src"/*/; do

@@ -1,0 +1,305 @@
+"""`import floc`: scenes, errors, bit identity with `floc run`, arrays, frames equal to
+`floc snapshot`, movies, trajectories, checkpoints, Ctrl-C and the jobs. Run by ctest
+(Python.Module) with PYTHONPATH at the build tree's python/ and FLOC_EXE its floc."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+import floc
+
+FLOC = os.environ["FLOC_EXE"]
+
+# A small disordered scene with an event: fast, and every path of the stepping is taken.
+SMALL = textwrap.dedent("""\
+    [model]
+    agents = 40
+    box = 20.0
+    [integrator]
+    dt = 0.01
+    [run]
+    duration = 6.0
+    [render]
+    width = 320
+    height = 180
+    trail = 0.3
+    frames = 12
+    [output]
+    movie = ""
+
+    [[events]]
+    t = 2.5
+    set = { "model.noise" = 40, "render.trail" = 0.2 }
+    """)
+
+
+def small_scene(tmp_path, text=SMALL):
+    path = tmp_path / "small.toml"
+    path.write_text(text)
+    return floc.Scene.load(str(path))
+
+
+def floc_cli(*args, check=True):
+    return subprocess.run([FLOC, *args], capture_output=True, text=True, check=check)
+
+
+# --- scenes ---------------------------------------------------------------------------------
+
+def test_a_shipped_scene_loads_by_name():
+    scene = floc.Scene.load("fig2")
+    assert scene.name == "fig2"
+    assert scene.get("model.agents") == 200
+    assert scene["integrator.dt"] == 0.005
+
+
+def test_set_validates_as_the_command_line_does():
+    scene = floc.Scene()
+    scene.set("model.noise", 50).set("camera.preset", "top")
+    assert scene.get("model.noise") == 50.0
+    with pytest.raises(floc.SceneError) as error:
+        scene.set("model.noise", -1)
+    assert isinstance(error.value, ValueError)
+    cli = floc_cli("scene", "fig2", "--set", "model.noise=-1", check=False)
+    assert cli.returncode == 2
+    # The same message after the origin ("--set" there, "Scene.set" here).
+    assert str(error.value).split(": ", 1)[1] in cli.stderr
+    with pytest.raises(floc.SceneError, match="did you mean 'model.noise'"):
+        scene.set("model.noies", 1)
+    with pytest.raises(TypeError, match="not dict"):
+        scene.set("model.noise", {"a": 1})
+
+
+def test_keys_and_their_documentation():
+    keys = floc.Scene.keys()
+    assert "model.noise" in keys and "camera.azimuth" in keys
+    assert "model.noise" in floc.live_keys()
+    assert "(live)" in floc.Scene.describe("model.noise")
+    assert "model.noise" in floc.Scene.__doc__
+
+
+def test_toml_round_trip(tmp_path):
+    scene = small_scene(tmp_path)
+    again = floc.Scene.from_toml(scene.toml())
+    assert again.toml() == scene.toml()
+
+
+# --- simulations ----------------------------------------------------------------------------
+
+def test_the_same_scene_gives_the_bits_of_floc_run(tmp_path):
+    scene = small_scene(tmp_path)
+    out = tmp_path / "run"
+    floc_cli("run", str(tmp_path / "small.toml"), "-o", str(out), "-q")
+    sim = floc.Simulation(scene)
+    sim.step(3)  # a few single steps, then the rest in stretches
+    sim.run(until=6.0)
+    assert sim.steps == 600
+    ran = floc.Simulation.from_checkpoint(str(out / "checkpoint.floc"))
+    assert ran.steps == 600
+    assert np.array_equal(sim.positions, ran.positions)
+    assert np.array_equal(sim.velocities, ran.velocities)
+    assert sim.get("model.noise") == 40.0  # the event took effect
+    last_e = float((out / "efficiency.tsv").read_text().split("\n")[-2].split()[1])
+    assert abs(sim.efficiency() - last_e) < 1e-6
+
+
+def test_an_ordered_start_is_equilibrated_as_floc_run_does_it(tmp_path):
+    text = SMALL.replace("[run]", "[start]\nstate = \"ordered\"\nequilibration = 3.0\n[run]")
+    scene = small_scene(tmp_path, text)
+    out = tmp_path / "run"
+    floc_cli("run", str(tmp_path / "small.toml"), "-o", str(out), "-q", "--set", "run.duration=3.0")
+    sim = floc.Simulation(scene)
+    sim.run(until=3.0)
+    ran = floc.Simulation.from_checkpoint(str(out / "checkpoint.floc"))
+    assert np.array_equal(sim.positions, ran.positions)
+    assert sim.efficiency() > 0.9
+
+
+def test_arrays_in_and_out(tmp_path):
+    scene = small_scene(tmp_path)
+    sim = floc.Simulation(scene)
+    x = sim.positions
+    assert x.shape == (40, 3) and x.dtype == np.float64
+    x[0] = [1.0, 2.0, 3.0]  # a copy: the simulation is not changed
+    assert not np.array_equal(sim.positions[0], [1.0, 2.0, 3.0])
+    grid = np.stack(np.meshgrid(*[np.arange(4) * 5.0] * 3), -1).reshape(-1, 3)[:40] + 1.0
+    sim.set_positions(grid)
+    assert np.array_equal(sim.positions, grid)
+    sim.set_positions(grid + 20.0)  # wrapped into the cube
+    assert np.allclose(sim.positions, grid)
+    v = np.zeros((40, 3))
+    v[:, 0] = sim.get("model.speed")
+    sim.set_velocities(v)
+    assert sim.efficiency() == pytest.approx(1.0)
+    assert np.allclose(sim.heading(), [1, 0, 0])
+    with pytest.raises(ValueError, match=r"shape \(40, 3\)"):
+        sim.set_positions(np.zeros((39, 3)))
+    bad = grid.copy()
+    bad[7, 1] = np.nan
+    with pytest.raises(ValueError, match=r"positions\[7\] is not finite"):
+        sim.set_positions(bad)
+    with pytest.raises(ValueError, match="n >= 0"):
+        sim.step(-1)
+    with pytest.raises(ValueError, match="at or after"):
+        sim.run(until=-1.0)
+
+
+def test_live_keys_change_as_events_do(tmp_path):
+    sim = floc.Simulation(small_scene(tmp_path))
+    sim.set("model.noise", 10)
+    assert sim.get("model.noise") == 10.0
+    with pytest.raises(floc.SceneError, match="live"):
+        sim.set("model.agents", 3)
+    sim.step(5)
+
+
+def test_a_checkpoint_goes_on_bit_for_bit(tmp_path):
+    scene = small_scene(tmp_path)
+    sim = floc.Simulation(scene)
+    sim.run(until=1.0)
+    sim.set("model.delay", 0.05)
+    path = str(tmp_path / "c.floc")
+    sim.save_checkpoint(path)
+    again = floc.Simulation.from_checkpoint(path)
+    assert again.get("model.delay") == 0.05
+    sim.run(until=4.0)
+    again.run(until=4.0)
+    assert np.array_equal(sim.positions, again.positions)
+    # start.from reads it as it reads floc run's.
+    started = floc.Scene.from_toml(SMALL).set("start.from", path)
+    assert np.array_equal(floc.Simulation(started).positions,
+                          floc.Simulation.from_checkpoint(path).positions)
+
+
+def test_a_non_finite_state_is_an_exception(tmp_path):
+    sim = floc.Simulation(small_scene(tmp_path))
+    v = sim.velocities
+    v[3] = [1e300, 0, 0]  # finite, but its square is not
+    sim.set_velocities(v)
+    with pytest.raises(floc.NonFiniteError):
+        sim.step(50)
+
+
+def test_ctrl_c_raises_keyboard_interrupt_and_leaves_the_simulation_usable(tmp_path):
+    script = textwrap.dedent("""
+        import sys, floc
+        sim = floc.Simulation(floc.Scene().set("model.agents", 400))
+        print("ready", flush=True)
+        try:
+            sim.run(until=1e9)
+        except KeyboardInterrupt:
+            t = sim.time
+            sim.step(10)
+            print("interrupted", t > 0, sim.time > t, flush=True)
+    """)
+    child = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    assert child.stdout.readline().strip() == "ready"
+    child.send_signal(signal.SIGINT)
+    out, _ = child.communicate(timeout=120)
+    assert out.strip() == "interrupted True True"
+    assert child.returncode == 0
+
+
+# --- frames and movies ----------------------------------------------------------------------
+
+def test_a_frame_is_the_frame_floc_snapshot_draws(tmp_path):
+    scene = small_scene(tmp_path)
+    sim = floc.Simulation(scene)
+    sim.run(until=3.0)
+    image = floc.Renderer(scene).render(sim)
+    assert image.shape == (180, 320, 4) and image.dtype == np.uint8
+    ours = tmp_path / "ours.png"
+    ours.write_bytes(floc.encode_png(image))
+    snap = tmp_path / "snap.png"
+    floc_cli("snapshot", str(tmp_path / "small.toml"), "--at", "3", "-o", str(snap), "-q")
+    assert floc.compare(str(snap), str(ours))  # identical: no tolerance given
+    # A camera key for one frame changes it, and only it.
+    turned = floc.Renderer(scene).render(sim, {"camera.azimuth": 100})
+    assert not np.array_equal(turned, image)
+    assert np.array_equal(floc.Renderer(scene).render(sim), image)
+
+
+def test_frames_inline(tmp_path):
+    sim = floc.Simulation(small_scene(tmp_path))
+    png = sim._repr_png_()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    assert sim.frame((160, 90), camera__preset="top").shape == (90, 160, 4)
+
+
+def test_a_bad_egl_device_is_an_exception(tmp_path):
+    with pytest.raises(ValueError, match="device"):
+        floc.Renderer(small_scene(tmp_path), egl_device="99")
+
+
+def test_a_movie(tmp_path):
+    scene = small_scene(tmp_path)
+    sim = floc.Simulation(scene)
+    path = tmp_path / "m" / "a.mp4"
+    with floc.Movie(str(path), scene) as movie:
+        for _ in range(10):
+            sim.step(5)
+            movie.add(sim)
+    probe = subprocess.run(["ffprobe", "-v", "error", "-count_frames", "-show_streams", "-of",
+                            "json", str(path)], capture_output=True, text=True, check=True)
+    stream = json.loads(probe.stdout)["streams"][0]
+    assert stream["codec_name"] == "h264" and int(stream["nb_read_frames"]) == 10
+    # A block that raises leaves no movie.
+    failed = tmp_path / "m" / "b.mp4"
+    with pytest.raises(RuntimeError, match="stop"):
+        with floc.Movie(str(failed), scene) as movie:
+            movie.add(sim)
+            raise RuntimeError("stop")
+    assert not failed.exists()
+    with pytest.raises(ValueError, match=".mp4"):
+        floc.Movie(str(tmp_path / "a.avi"), scene)
+
+
+# --- trajectories ---------------------------------------------------------------------------
+
+@pytest.mark.parametrize("name", ["t.h5", "t.xyz"])
+def test_trajectories_round_trip(tmp_path, name):
+    scene = small_scene(tmp_path)
+    sim = floc.Simulation(scene)
+    path = tmp_path / name
+    kept = []
+    with floc.TrajectoryWriter(str(path), scene) as traj:
+        for _ in range(3):
+            sim.step(7)
+            traj.write(sim)
+            kept.append((sim.steps, sim.positions, sim.velocities))
+    states = list(floc.read_trajectory(str(path)))
+    assert [s.step for s in states] == [k[0] for k in kept]
+    tolerance = 0 if name.endswith(".h5") else 1e-6  # XYZ is text
+    for s, (_, x, v) in zip(states, kept):
+        assert np.allclose(s.positions, x, rtol=0, atol=tolerance)
+        assert np.allclose(s.velocities, v, rtol=0, atol=tolerance)
+        assert s.box == 20.0
+    with pytest.raises(ValueError, match="shape"):
+        with floc.TrajectoryWriter(str(tmp_path / "u.h5"), scene) as traj:
+            traj.write_arrays(0, 0.0, np.zeros((3, 3)), np.zeros((3, 3)))
+
+
+def test_a_broken_trajectory_is_a_value_error(tmp_path):
+    path = tmp_path / "bad.xyz"
+    path.write_text("3\nnot a header\n")
+    with pytest.raises(ValueError):
+        list(floc.read_trajectory(str(path)))
+
+
+# --- the jobs -------------------------------------------------------------------------------
+
+def test_the_jobs_write_what_the_commands_write(tmp_path):
+    scene = small_scene(tmp_path)
+    result = floc.run(scene, tmp_path / "job", set=["run.duration=3.0"])
+    assert result["run"]["status"] == "complete"
+    assert os.path.isfile(result["dir"] + "/efficiency.tsv")
+    with pytest.raises(floc.JobError) as error:
+        floc.run(scene, tmp_path / "job")  # not empty: --force is needed
+    assert error.value.code == 2 and "--force" in error.value.message
+    png = floc.snapshot(scene, 1.0, tmp_path / "s.png")
+    assert floc.compare(png, png)
