@@ -244,6 +244,18 @@ if(FLOC_PYTHON)
       DEPENDS ${FLOC_PYTHON_FILES} VERBATIM)
     add_custom_target(floc_python_files ALL DEPENDS ${FLOC_PYTHON_DIR}/.copied)
     add_dependencies(floc_python floc_python_files)
+    # The keys as a Literal type for editors (_keys.pyi), made from the built module.
+    if(NOT CMAKE_CROSSCOMPILING AND NOT FLOC_SANITIZE AND NOT FLOC_TSAN)
+      add_custom_command(
+        OUTPUT ${FLOC_PYTHON_DIR}/_keys.pyi
+        COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_BINARY_DIR}/python
+                ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/python/tools/make_keys_stub.py
+                ${FLOC_PYTHON_DIR}/_keys.pyi
+        DEPENDS floc_python floc_python_files ${CMAKE_SOURCE_DIR}/python/tools/make_keys_stub.py
+        VERBATIM)
+      add_custom_target(floc_python_stub ALL DEPENDS ${FLOC_PYTHON_DIR}/_keys.pyi)
+      install(FILES ${FLOC_PYTHON_DIR}/_keys.pyi DESTINATION ${FLOC_PYTHON_INSTALL_DIR}/floc)
+    endif()
     set(FLOC_PYTHON_INSTALL_DIR
         "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages" CACHE STRING
         "Where `cmake --install` puts the floc package, under the prefix")
@@ -310,6 +322,8 @@ set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 # Loaded at run time, not linked: Mesa's EGL and its software GL (llvmpipe) for machines
 # without a GPU driver.
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "libegl-mesa0, libgl1-mesa-dri")
+# `import floc` (in Debian's Python path) wants NumPy; the command does not.
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "python3-numpy")
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_PACKAGE_INSTALL_DIRECTORY floc)

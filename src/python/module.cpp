@@ -24,6 +24,7 @@
 #include "pipeline/output.h"
 #include "pipeline/recorder.h"
 #include "python/live_simulation.h"
+#include "record/mp4_encoder.h"
 #include "record/png_writer.h"
 #include "render/data_dir.h"
 #include "render/egl_context.h"
@@ -276,7 +277,7 @@ class PyMovie {
   std::string close(bool ok) {
     if (!recorder_) return path_;
     std::unique_ptr<Recorder> r = std::move(recorder_);
-    const int frames = r->frames_in();
+    const int frames = closed_frames_ = r->frames_in();
     if (!ok || frames == 0) {
       r.reset();  // an unfinished movie's .part goes with its encoder
       if (ok) throw py::value_error("the movie " + path_ + " has no frame (add(sim) adds one)");
@@ -289,9 +290,10 @@ class PyMovie {
     if (r->failed()) throw std::runtime_error("the movie " + path_ + " could not be written");
     return path_;
   }
-  int frames() const { return recorder_ ? recorder_->frames_in() : 0; }
+  int frames() const { return recorder_ ? recorder_->frames_in() : closed_frames_; }
 
  private:
+  int closed_frames_ = 0;
   Scene scene_;
   std::string dir_, path_;
   std::unique_ptr<Recorder> recorder_;
@@ -384,6 +386,7 @@ PYBIND11_MODULE(_core, m) {
   using namespace floc;
   using namespace floc::python;
   m.doc() = "floc's engine, renderer and trajectories (the compiled part of `import floc`)";
+  set_ffmpeg_log_verbose(false);  // the encoder's statistics are not the caller's output
 
   // Errors carry floc's one-line messages.
   static py::exception<SceneError> scene_error(m, "SceneError", PyExc_ValueError);

@@ -47,6 +47,22 @@ grep -q "using the shipped scene $tmp/prefix/share/floc/scenes/fig2.toml" "$tmp/
 "$tmp/prefix/bin/floc" experiment encounter --quick --d 1 --phi 90 -q -o "$tmp/enc" >/dev/null
 grep -q "scene = $tmp/prefix/share/floc/scenes/fig3-encounter.toml" "$tmp/enc/encounter.spec"
 test -s "$tmp/enc/fig3-encounter.pdf"
+# The Python module: `import floc` from another directory finds the prefix's package, its
+# shaders (a frame is drawn) and the prefix's floc for the jobs.
+python_site=""
+if [[ -d $build/python/floc ]]; then
+  python_site=$(ls -d "$tmp"/prefix/lib/python3*/dist-packages)
+  (cd "$tmp" && env -u FLOC_EXE -u FLOC_SHADER_DIR -u FLOC_ASSET_DIR -u FLOC_SCENE_DIR \
+     PYTHONPATH="$python_site" /usr/bin/python3 -c "
+import floc
+assert floc.__file__.startswith('$python_site'), floc.__file__
+scene = floc.Scene.load('fig2').set('model.agents', 20)
+assert scene.file == '$tmp/prefix/share/floc/scenes/fig2.toml', scene.file
+image = floc.Renderer(scene, (160, 90)).render(floc.Simulation(scene))
+assert image.shape == (90, 160, 4) and image[..., :3].max() > 0
+assert floc._floc_exe() == '$tmp/prefix/bin/floc', floc._floc_exe()
+") || { echo "FAIL: the installed Python module" >&2; exit 1; }
+fi
 (cd "$build" && cpack -G DEB -B "$tmp/deb" >/dev/null)
 deb=$(ls "$tmp"/deb/*.deb)
 depends=$(dpkg-deb -f "$deb" Depends)
@@ -59,4 +75,9 @@ grep -q "usr/bin/floc" <<<"$contents"
 grep -q "usr/share/bash-completion/completions/floc" <<<"$contents"
 grep -q "usr/share/doc/floc/docs/commands.md" <<<"$contents"
 if command -v help2man >/dev/null; then grep -q "usr/share/man/man1/floc.1" <<<"$contents"; fi
+if [[ -n $python_site ]]; then
+  grep -qE "usr/lib/python3[.0-9]*/dist-packages/floc/_core.*\.so" <<<"$contents" \
+    || { echo "FAIL: the .deb lacks the Python module" >&2; exit 1; }
+  grep -q "usr/lib/python3[.0-9]*/dist-packages/floc/__init__.py" <<<"$contents"
+fi
 echo "install test passed: $(basename "$deb"), Depends: $depends"
