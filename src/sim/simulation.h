@@ -3,6 +3,7 @@
 // Euler, exact delays, and a non-finite guard. Holds the constant config and the mutable
 // state apart (like mjModel and mjData).
 
+#include <algorithm>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -122,9 +123,11 @@ StepStatus Simulation::equilibrate(Progress&& progress) {
   const auto total =
       static_cast<std::int64_t>(std::llround(config_.start.equilibration / config_.integrator.dt));
   if (step_ >= 0 && evaluations_ == 0) step_ = -total;  // a restored state goes on from its step
-  constexpr std::int64_t kChunk = 100000;
+  // progress() about every 2e7 agent-steps (0.4 s at N = 200, 1 s at N = 1e5), so a stop
+  // is seen as soon at any N.
+  const std::int64_t chunk = std::max<std::int64_t>(1, 20000000 / std::max(1, config_.model.agents));
   while (step_ < 0) {
-    const std::int64_t n = std::min<std::int64_t>(kChunk, -step_);
+    const std::int64_t n = std::min<std::int64_t>(chunk, -step_);
     for (std::int64_t k = 0; k < n; ++k) {
       step_once(false);
       if (bad_) return check_finite();

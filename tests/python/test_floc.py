@@ -186,23 +186,35 @@ def test_a_non_finite_state_is_an_exception(tmp_path):
 
 
 def test_ctrl_c_raises_keyboard_interrupt_and_leaves_the_simulation_usable(tmp_path):
+    # The child says "ready" just before sim.run; a SIGINT that lands before the call starts
+    # (a busy machine) interrupts the interpreter instead, the clock has not moved, and the
+    # child says "ready" again for another try.
     script = textwrap.dedent("""
-        import sys, floc
+        import floc
         sim = floc.Simulation(floc.Scene().set("model.agents", 400))
-        print("ready", flush=True)
-        try:
-            sim.run(until=1e9)
-        except KeyboardInterrupt:
-            t = sim.time
-            sim.step(10)
-            print("interrupted", t > 0, sim.time > t, flush=True)
+        while True:
+            t0 = sim.time
+            try:
+                print("ready", flush=True)
+                sim.run(until=1e9)
+            except KeyboardInterrupt:
+                if sim.time == t0:
+                    continue
+                t, steps = sim.time, sim.steps
+                sim.step(10)
+                print("interrupted", t > t0, sim.steps == steps + 10, flush=True)
+                break
     """)
     child = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
-    assert child.stdout.readline().strip() == "ready"
-    child.send_signal(signal.SIGINT)
-    out, _ = child.communicate(timeout=120)
-    assert out.strip() == "interrupted True True"
-    assert child.returncode == 0
+    try:
+        line = child.stdout.readline().strip()
+        while line == "ready":
+            child.send_signal(signal.SIGINT)
+            line = child.stdout.readline().strip()
+        assert line == "interrupted True True"
+        assert child.wait(timeout=120) == 0
+    finally:
+        child.kill()
 
 
 # --- frames and movies ----------------------------------------------------------------------
