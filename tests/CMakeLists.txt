@@ -98,8 +98,9 @@ if(TARGET floc_python)
                   RESULT_VARIABLE FLOC_NO_PYTEST OUTPUT_QUIET ERROR_QUIET)
   if(FLOC_NO_PYTEST EQUAL 0)
     add_test(NAME PythonGLTest.Module
-             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
-                     --basetemp=${CMAKE_BINARY_DIR}/test-scratch/python
+             COMMAND sh -c "mkdir -p \"$1\" && exec \"$2\" -m pytest -q -p no:cacheprovider \
+                            --basetemp=\"$1/python\" \"$3\"" pytest
+                     ${CMAKE_BINARY_DIR}/test-scratch ${Python3_EXECUTABLE}
                      ${CMAKE_CURRENT_SOURCE_DIR}/python)
     set_tests_properties(PythonGLTest.Module PROPERTIES LABELS "gl;python" TIMEOUT 600
       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;FLOC_EXE=$<TARGET_FILE:floc>")

@@ -317,7 +317,7 @@ def render(scene, out: Union[str, os.PathLike], set: Sequence[str] = (), threads
         return _run_result(out, _job(args + _options(set, threads, force), quiet))
 
 
-def snapshot(scene, at: float, out: Union[str, os.PathLike], set: Sequence[str] = (),
+def snapshot(scene, at: float, out: Union[str, os.PathLike] = "snapshot.png", set: Sequence[str] = (),
              size: Optional[Tuple[int, int]] = None, force: bool = False, quiet: bool = True) -> str:
     """`floc snapshot`: the PNG of the frame at time `at`; returns its path."""
     out = os.fspath(out)

@@ -315,3 +315,13 @@ def test_the_jobs_write_what_the_commands_write(tmp_path):
     assert error.value.code == 2 and "--force" in error.value.message
     png = floc.snapshot(scene, 1.0, tmp_path / "s.png")
     assert floc.compare(png, png)
+
+
+def test_an_experiment_writes_its_tables(tmp_path):
+    result = floc.experiment("encounter", tmp_path / "enc", quick=True,
+                             args=["--d", "1", "--phi", "90"])
+    assert os.path.isfile(os.path.join(result["dir"], "encounter.tsv"))
+    assert any(f.endswith("fig3-encounter.png") for f in result["files"])
+    with pytest.raises(floc.JobError) as error:
+        floc.experiment("bogus", tmp_path / "x")
+    assert error.value.code == 2

@@ -58,9 +58,10 @@ TEST(Checkpoint, SortedAgentsOnTwoThreadsContinueBitForBit) {
 
 TEST(Checkpoint, EquilibrationGoesOnFromTheSavedStep) {
   omp_set_num_threads(1);
-  SimConfig c = test::config(60, 40, 10);
+  // N = 200: a look for a stop every 2e7 / 200 = 100000 steps, two in 200000.
+  SimConfig c = test::config(200, 60, 10);
   c.start.state = StartState::kOrdered;
-  c.start.equilibration = 2000;  // 200000 steps: two chunks of 100000
+  c.start.equilibration = 2000;  // 200000 steps
   c.integrator.dt = 1e-2;
   Simulation whole(c);
   ASSERT_TRUE(whole.equilibrate().ok);
