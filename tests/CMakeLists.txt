@@ -104,6 +104,12 @@ if(TARGET floc_python)
                      ${CMAKE_CURRENT_SOURCE_DIR}/python)
     set_tests_properties(PythonGLTest.Module PROPERTIES LABELS "gl;python" TIMEOUT 600
       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;FLOC_EXE=$<TARGET_FILE:floc>")
+    # The authors' published program against integrator.program = "fij-floc-2016" from the
+    # same start (their code from a checkout named by FLOC_AUTHORS_SRC; skipped without).
+    add_test(NAME AuthorsTest.PublishedProgramMatchesTheirs
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/authors/compare_authors.py)
+    set_tests_properties(AuthorsTest.PublishedProgramMatchesTheirs PROPERTIES LABELS python
+      SKIP_RETURN_CODE 77 ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
   else()
     message(STATUS "floc: no Python tests (install python3-pytest and python3-numpy)")
   endif()

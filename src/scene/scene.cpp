@@ -314,6 +314,11 @@ const std::vector<Key>& keys() {
         "integrator.method", [](S& s) -> Method& { return s.sim.integrator.method; },
         {{"midpoint", Method::kMidpoint}, {"euler", Method::kEuler}},
         "explicit midpoint (the paper's) or forward Euler (Fig. 3)"));
+    k.push_back(choice<Program>(
+        "integrator.program", [](S& s) -> Program& { return s.sim.integrator.program; },
+        {{"floc", Program::kModel}, {"fij-floc-2016", Program::kFijFloc2016}},
+        "floc: the model as the paper writes it; fij-floc-2016: the authors' published update "
+        "(second half-step from the midpoint, z moved by v_y, zero delay history at the start)"));
     // start
     k.push_back(choice<StartState>(
         "start.state", [](S& s) -> StartState& { return s.sim.start.state; },

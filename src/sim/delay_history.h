@@ -29,6 +29,9 @@ class DelayHistory {
     for (auto& s : slots_) s = slots_[0];
     filled_ = true;
   }
+  /// After the very first evaluation, instead of fill_from_first(): the slots before it stay
+  /// zero (the authors' published program, whose fill loop never ran).
+  void mark_filled() { filled_ = true; }
   int steps() const { return static_cast<int>(slots_.size()) - 1; }
   /// A ring for `steps` steps of delay that goes on from this one, the next evaluation being
   /// number `count`: the last min(steps, k) + 1 values keep their counts; a longer delay

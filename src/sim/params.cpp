@@ -69,6 +69,10 @@ void validate(const SimConfig& c) {
           "0 <= delay <= 10 s");
   const double dt = c.integrator.dt;
   require(dt >= kSmallest && dt <= 1, "integrator.dt", dt, "1e-100 <= dt <= 1 s");
+  if (c.integrator.program == Program::kFijFloc2016 && c.integrator.method != Method::kMidpoint)
+    throw std::invalid_argument(
+        "integrator.program = \"fij-floc-2016\" is the published midpoint update (allowed: "
+        "integrator.method = \"midpoint\" with it)");
   const double k = m.delay / dt;
   if (k > kMostDelaySteps) {
     std::ostringstream msg;
@@ -146,7 +150,8 @@ std::string number_text(double v, const char* unit) {
 
 std::vector<std::pair<std::string, std::string>> parameter_text(const SimConfig& config) {
   const ModelParams& m = config.model;
-  return {{"N", std::to_string(m.agents)},
+  std::vector<std::pair<std::string, std::string>> text{
+          {"N", std::to_string(m.agents)},
           {"L", number_text(m.box, "m")},
           {"v0", number_text(m.speed, "m/s")},
           {"tau", number_text(m.relaxation_time, "s")},
@@ -154,6 +159,8 @@ std::vector<std::pair<std::string, std::string>> parameter_text(const SimConfig&
           {"xi", number_text(m.noise, "")},
           {"t_d", number_text(m.delay, "s")},
           {"dt", number_text(config.integrator.dt, "s")}};
+  if (config.integrator.program == Program::kFijFloc2016) text.emplace_back("program", "fij-floc-2016");
+  return text;
 }
 
 }  // namespace floc

@@ -17,6 +17,11 @@ enum class NoiseConvention {
 };
 
 enum class Method { kMidpoint, kEuler };
+/// Whose update: the model as the paper writes it, or the authors' published program
+/// (fij/floc, 2016), which differs in three places: the second half of the midpoint step
+/// starts from the midpoint state (x' = x_m + dt v_m, v' = v_m + dt a_m), z advances with the
+/// midpoint's y-velocity, and a delay's history before the first step is zero.
+enum class Program { kModel, kFijFloc2016 };
 enum class StartState { kDisordered, kOrdered };
 
 /// Parameters of the equation of motion (docs/model.md, "Model keys").
@@ -37,6 +42,7 @@ struct ModelParams {
 struct IntegratorParams {
   double dt = 1e-3;  ///< fixed step (s)
   Method method = Method::kMidpoint;
+  Program program = Program::kModel;
 };
 
 /// The initial state.

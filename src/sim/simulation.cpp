@@ -439,6 +439,37 @@ double full_step(int i0, int i1, double dt, double box, const Vec3Array& drive,
   return simd_kernels().full_step(i0, i1, dt, box, cxyz(drive), cxyz(kick), xyz(pos), xyz(vel));
 }
 
+// The second half of the authors' published midpoint step (integrator.program =
+// "fij-floc-2016"): from the midpoint state, x' = x_m + dt v_m with z moved by the midpoint's
+// y-velocity, v' = v_m + dt a_m. One scalar loop (compiled once: the same bits on every
+// target). Returns the largest |v'|^2, or infinity when an agent is not finite or not back
+// in the cube.
+double published_full_step(int i0, int i1, double dt, double box, const Vec3Array& xm,
+                           const Vec3Array& vm, const Vec3Array& am, Vec3Array& pos,
+                           Vec3Array& vel) {
+  double m = 0;
+  for (int s = i0; s < i1; ++s) {
+    const auto i = static_cast<std::size_t>(s);
+    const double nx = xm.x[i] + dt * vm.x[i];
+    const double ny = xm.y[i] + dt * vm.y[i];
+    const double nz = xm.z[i] + dt * vm.y[i];
+    const double nvx = vm.x[i] + dt * am.x[i];
+    const double nvy = vm.y[i] + dt * am.y[i];
+    const double nvz = vm.z[i] + dt * am.z[i];
+    pos.x[i] = wrap_step(nx, box);
+    pos.y[i] = wrap_step(ny, box);
+    pos.z[i] = wrap_step(nz, box);
+    vel.x[i] = nvx;
+    vel.y[i] = nvy;
+    vel.z[i] = nvz;
+    const double v2 = nvx * nvx + nvy * nvy + nvz * nvz;
+    const bool ok = std::isfinite(v2) && in_box(pos.x[i], box) && in_box(pos.y[i], box) &&
+                    in_box(pos.z[i], box);
+    m = std::max(m, ok ? v2 : std::numeric_limits<double>::infinity());
+  }
+  return m;
+}
+
 }  // namespace
 
 void Simulation::step_once(bool noise_on) {
@@ -446,6 +477,7 @@ void Simulation::step_once(bool noise_on) {
   const int n = model.agents;
   const double dt = config_.integrator.dt, box = model.box;
   const bool midpoint = config_.integrator.method == Method::kMidpoint;
+  const bool published = config_.integrator.program == Program::kFijFloc2016;
   const double first_h = midpoint ? dt / 2 : dt;
   const NeighborList* list = use_list_ ? &list_ : nullptr;
   // The first evaluation sees x; the midpoint's second sees x_m = x + dt/2 v.
@@ -460,7 +492,7 @@ void Simulation::step_once(bool noise_on) {
                  RandomPurpose::kNoiseFull, ids};
   const int threads = omp_get_max_threads();
   double vmax2 = 0;
-  if (midpoint && evaluations_ > 0 && n >= kParallelAgents &&
+  if (midpoint && !published && evaluations_ > 0 && n >= kParallelAgents &&
       prepare_thread_accelerations(model, list, n, threads, scratch_)) {
     // Large systems on threads: the whole midpoint step in one parallel region, each thread
     // on its own range of agents throughout (the same operations on the same values as the
@@ -489,7 +521,7 @@ void Simulation::step_once(bool noise_on) {
   }
   compute_accelerations(model, list, pos, vel, state_.heading, noise,
                         history_start_.write_slot(evaluations_), scratch_);
-  if (evaluations_ == 0) history_start_.fill_from_first();
+  if (evaluations_ == 0) published ? history_start_.mark_filled() : history_start_.fill_from_first();
   const Vec3Array& a0 = history_start_.delayed(evaluations_);
 
   // The velocity that moves the agents over the whole step (v for Euler, v_m for midpoint).
@@ -501,9 +533,18 @@ void Simulation::step_once(bool noise_on) {
     });
     compute_accelerations(model, list, mid_position_, mid_velocity_, state_.heading, full,
                           history_mid_.write_slot(evaluations_), scratch_);
-    if (evaluations_ == 0) history_mid_.fill_from_first();
+    if (evaluations_ == 0) published ? history_mid_.mark_filled() : history_mid_.fill_from_first();
     kick = &history_mid_.delayed(evaluations_);
     drive = &mid_velocity_;
+    if (published) {
+      // The agents move dt/2 v and then dt (v_mx, v_my, v_my) from the midpoint.
+      displacement_bound_ += first_h * max_speed_ + dt * std::sqrt(2 * vmid2);
+      vmax2 = max_over_agent_ranges(n, [&](int i0, int i1) {
+        return published_full_step(i0, i1, dt, box, mid_position_, mid_velocity_, *kick, pos, vel);
+      });
+      finish_step(vmax2);
+      return;
+    }
     displacement_bound_ += dt * std::sqrt(vmid2);
   } else {
     displacement_bound_ += dt * max_speed_;
