@@ -67,6 +67,8 @@ def _load(path: Union[str, os.PathLike], set: Sequence[str] = ()) -> "Scene":
     """Reads a scene file; a name without a folder that is not a file here ("fig2",
     "fig2.toml") is the shipped scene of that name. `set`: "key=value" overrides, as --set."""
     path = os.fspath(path)
+    if isinstance(set, str):
+        set = [set]
     if not os.path.exists(path) and "/" not in path:
         name = path if path.endswith(".toml") else path + ".toml"
         shipped = os.path.join(_core.shipped_scene_dir(), name)
@@ -272,8 +274,11 @@ def _job(args: List[str], quiet: bool) -> List[str]:
     if process.returncode == 130:
         raise KeyboardInterrupt
     if process.returncode != 0:
+        # floc's error is its line that starts with "floc" (the help text may follow it).
         lines = [line for line in err.splitlines() if line.strip()]
-        raise JobError(process.returncode, lines[-1] if lines else f"floc exited {process.returncode}")
+        said = [line for line in lines if line.startswith("floc")]
+        message = said[-1] if said else (lines[0] if lines else f"floc exited {process.returncode}")
+        raise JobError(process.returncode, message)
     return [line for line in out.splitlines() if line.strip()]
 
 

@@ -46,13 +46,12 @@ EnsembleStats ensemble_stats(const std::vector<EfficiencySeries>& runs) {
   const std::size_t times = s.t.size();
   std::vector<double> at(runs.size());
   for (std::size_t k = 0; k < times; ++k) {
-    double sum = 0, sum2 = 0;
+    double sum = 0;
     std::array<int, kHistogramBins> h{};
     for (std::size_t r = 0; r < runs.size(); ++r) {
       const double e = runs[r].e[k];
       at[r] = e;
       sum += e;
-      sum2 += e * e;
       const int bin =
           std::clamp(static_cast<int>(std::floor(e * kHistogramBins)), 0, kHistogramBins - 1);
       ++h[static_cast<std::size_t>(bin)];
@@ -60,7 +59,11 @@ EnsembleStats ensemble_stats(const std::vector<EfficiencySeries>& runs) {
     const double n = static_cast<double>(runs.size());
     const double mean = sum / n;
     s.mean.push_back(mean);
-    s.stddev.push_back(std::sqrt(std::max(0.0, sum2 / n - mean * mean)));
+    // From the deviations, not <E^2> - <E>^2, which cancels near E = 1 (all digits of E^2
+    // agree there): the spread of runs at 1 - E ~ 1e-7 survives.
+    double squares = 0;
+    for (const double e : at) squares += (e - mean) * (e - mean);
+    s.stddev.push_back(std::sqrt(squares / n));
     s.binder.push_back(binder_cumulant(at));
     s.histogram.push_back(h);
   }

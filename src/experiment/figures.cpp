@@ -166,19 +166,44 @@ void noise_figure(const std::vector<LabelledSeries>& starts, const std::string& 
 
 void delay_figure(const std::vector<LabelledSeries>& curves, const std::string& base,
                   const std::string& font) {
+  // Ordered starts stay within 1e-6 of E = 1 in the model as written: on a 0-1 axis the
+  // whole branch is one line at the top. The main plot shows them as 1 - mean E on a log
+  // axis (points where E rounds to 1 left out); the inset the disordered starts' mean E.
   Figure f = base_figure(font);
   f.main.x = {"t (s)", true, NAN, NAN};
-  f.main.y = {"mean E", false, NAN, NAN};
+  f.main.y = {"1 - mean E (ordered starts)", true, NAN, NAN};
   f.main.title = "Delay of every force: mean E(t) per delay";
-  f.main.legend_corner = PlotPanel::Corner::kMiddleLeft;
+  f.main.legend_corner = PlotPanel::Corner::kBottomLeft;
+  PlotPanel disordered;
+  disordered.x = {"t (s)", true, NAN, NAN};
+  disordered.y = {"mean E (disordered)", false, 0, NAN};
+  disordered.legend = false;
   std::size_t colour = 0;
   for (std::size_t k = 0; k < curves.size(); ++k) {
     if (k > 0 && curves[k].label.substr(0, curves[k].label.find(',')) !=
                      curves[k - 1].label.substr(0, curves[k - 1].label.find(',')))
-      ++colour;  // one colour per delay, solid and dashed for the two starts
+      ++colour;  // one colour per delay, in both panels
     PlotSeries s = line_of(curves[k], palette(colour), 1.6);
     s.spread.clear();  // the mean only: bands of 8 curves would hide each other
-    f.main.series.push_back(std::move(s));
+    if (curves[k].dashed) {
+      s.dashed = false;
+      disordered.series.push_back(std::move(s));
+      continue;
+    }
+    PlotSeries loss = s;
+    loss.x.clear();
+    loss.y.clear();
+    for (std::size_t i = 0; i < s.x.size(); ++i)
+      if (s.y[i] < 1) {
+        loss.x.push_back(s.x[i]);
+        loss.y.push_back(1 - s.y[i]);
+      }
+    loss.label = loss.label.substr(0, loss.label.find(','));
+    f.main.series.push_back(std::move(loss));
+  }
+  if (!disordered.series.empty()) {
+    f.inset = std::move(disordered);
+    f.inset_box = {0.58, 0.06, 0.38, 0.4};
   }
   write_figure(f, base);
 }

@@ -51,7 +51,8 @@ void pair_distribution_figure(const std::vector<double>& r, const std::vector<do
                               const std::string& title, const std::string& base,
                               const std::string& font);
 
-/// Fig. 7: mean E(t) per delay (log time axis), each curve labelled with its delay.
+/// Fig. 7: per delay, the ordered starts' 1 - mean E (log) and, in an inset, the disordered
+/// starts' mean E, against log t; each curve labelled with its delay.
 void delay_figure(const std::vector<LabelledSeries>& curves, const std::string& base,
                   const std::string& font);
 

@@ -51,6 +51,10 @@ void sync_filesystem(const std::string& dir) {
 }
 
 void write_checkpoint(const std::string& path, const CheckpointSections& sections) {
+  // The rename below would replace whatever is there: never a device, a folder or a pipe.
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw std::runtime_error("cannot write " + path + ": it exists and is not a regular file");
   ByteWriter w;
   w.put<std::uint64_t>(sections.size());
   for (const auto& [name, bytes] : sections) {
@@ -97,6 +101,10 @@ void write_checkpoint(const std::string& path, const CheckpointSections& section
 }
 
 CheckpointSections read_checkpoint(const std::string& path) {
+  // A device or a pipe (/dev/zero) would be read forever: only a file is a checkpoint.
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw CheckpointError(path + ": not a floc checkpoint (not a regular file)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw CheckpointError(path + ": cannot read checkpoint: " + std::strerror(errno));
   std::stringstream ss;

@@ -21,7 +21,8 @@ StepSchedule log_schedule(const Scene& scene) {
 }  // namespace
 
 LiveFrames::LiveFrames(const Scene& scene)
-    : trail_(scene.sim.integrator.dt, scene.frames.trail, scene.frames.trail_samples),
+    : trail_(scene.sim.integrator.dt, scene.frames.trail, scene.frames.trail_samples,
+             scene.sim.model.agents),
       logs_(log_schedule(scene)),
       builder_(scene.sim.model.agents, scene.sim.model.box) {}
 

@@ -7,7 +7,8 @@
 
 namespace floc {
 
-RollingTrail::RollingTrail(double dt, double trail, int samples) : dt_(dt), samples_(samples) {
+RollingTrail::RollingTrail(double dt, double trail, int samples, int agents)
+    : dt_(dt), samples_(samples), agents_(agents) {
   reset(trail);
 }
 
@@ -19,7 +20,12 @@ void RollingTrail::reset(double trail) {
 void RollingTrail::set_trail(double trail) {
   trail_ = trail;
   const int s = std::max(2, samples_);
-  every_ = std::max<std::int64_t>(1, std::llround(trail / (s - 1) / dt_));
+  const double spacing = trail / (s - 1) / dt_;
+  every_ = std::max<std::int64_t>(1, std::llround(spacing));
+  // Samples between the steps of the grid: keep every step if it is affordable.
+  const double kept_bytes = (std::ceil(trail / dt_) + 2) * agents_ * 3.0 * sizeof(float);
+  const bool whole = std::abs(spacing - std::round(spacing)) <= 1e-9 * spacing;
+  if (!whole && agents_ > 0 && kept_bytes <= kKeepAllBytes) every_ = 1;
 }
 
 void RollingTrail::observe(const Snapshot& state) {

@@ -1,10 +1,10 @@
 #pragma once
 // The trail of a live view that is not told its frames in advance (`floc serve`): a state is
-// kept every `every` steps, the spacing of the trail's samples, for as long as a trail
+// kept every `every` steps, the spacing of the trail's samples (every step when the samples
+// are not a whole number of steps apart and that fits in memory), for as long as a trail
 // reaches back, and a frame's samples are picked at the very steps the frame sink uses for a
-// frame at that step (trail_times). When the frame's step is a multiple of `every` and
-// render.trail spans a whole number of steps per sample, those are exactly the kept states:
-// the frame is the one `floc snapshot` draws at that step.
+// frame at that step (trail_times). When the frame's step is a multiple of `every` and every
+// sample step is kept, the frame is the one `floc snapshot` draws at that step.
 
 #include <cstdint>
 #include <deque>
@@ -16,8 +16,11 @@ namespace floc {
 
 class RollingTrail {
  public:
-  /// `trail`: render.trail (s); `samples`: render.trail_samples.
-  RollingTrail(double dt, double trail, int samples);
+  /// `trail`: render.trail (s); `samples`: render.trail_samples. With `agents` given, a trail
+  /// whose samples are not a whole number of steps apart keeps every step's state when that
+  /// takes at most kKeepAllBytes (then every frame is the one `floc snapshot` draws).
+  RollingTrail(double dt, double trail, int samples, int agents = 0);
+  static constexpr double kKeepAllBytes = 64.0 * 1024 * 1024;
 
   /// Steps between kept states (>= 1).
   std::int64_t every() const { return every_; }
@@ -39,6 +42,7 @@ class RollingTrail {
  private:
   double dt_, trail_;
   int samples_;
+  int agents_;
   std::int64_t every_ = 1;
   std::deque<TrailSample> kept_;  // oldest first
 };

@@ -55,7 +55,7 @@ LiveSimulation::LiveSimulation(const Scene& scene, const KeepGoing& keep_going,
       return !stopped;
     });
   });
-  if (stopped) throw std::runtime_error("interrupted");
+  if (stopped) throw Stopped();
   if (!status.ok) throw NonFiniteError(status.message());
   frames_ = std::make_unique<LiveFrames>(now_);
   frames_->observe(*sim_);

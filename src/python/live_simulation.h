@@ -23,6 +23,12 @@ class NonFiniteError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The start was stopped (keep_going said false during the equilibration).
+class Stopped : public std::runtime_error {
+ public:
+  Stopped() : std::runtime_error("interrupted") {}
+};
+
 /// Asked now and then while stepping (about every 50 ms): false stops the stepping between two
 /// steps (a pending KeyboardInterrupt), the simulation left usable at the step it reached.
 using KeepGoing = std::function<bool()>;
@@ -32,7 +38,7 @@ using Unlocked = std::function<void(const std::function<void()>& work)>;
 class LiveSimulation {
  public:
   /// The start `floc run` makes of `scene`: placed or read from start.from, an ordered
-  /// start equilibrated (false from keep_going stops it: std::runtime_error "interrupted").
+  /// start equilibrated (false from keep_going stops it: Stopped).
   LiveSimulation(const Scene& scene, const KeepGoing& keep_going, const Unlocked& unlocked);
   /// The state of a checkpoint `floc run` (or save_checkpoint) wrote.
   static std::unique_ptr<LiveSimulation> from_checkpoint(const std::string& path);

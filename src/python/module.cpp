@@ -7,6 +7,8 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <atomic>
+#include <limits>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -62,10 +64,11 @@ std::string quoted(const std::string& s) {
 std::string toml_text(const py::handle& v) {
   if (py::isinstance<py::bool_>(v)) return v.cast<bool>() ? "true" : "false";
   if (py::isinstance<py::str>(v)) return quoted(v.cast<std::string>());
-  if (py::hasattr(v, "__index__")) return py::str(py::int_(py::reinterpret_borrow<py::object>(v)));
-  if (py::hasattr(v, "__float__")) return shortest_float_text(v.cast<double>());
-  if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v) ||
-      py::isinstance<py::array>(v)) {
+  const bool array = py::isinstance<py::array>(v) && v.attr("ndim").cast<int>() > 0;
+  if (!array && py::hasattr(v, "__index__"))
+    return py::str(py::int_(py::reinterpret_borrow<py::object>(v)));
+  if (!array && py::hasattr(v, "__float__")) return shortest_float_text(v.cast<double>());
+  if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v) || array) {
     std::string out = "[";
     bool first = true;
     for (const py::handle item : v.attr("__iter__")()) {
@@ -95,6 +98,7 @@ py::array_t<double> to_array(const Vec3Array& v) {
 
 // An (N, 3) array of finite numbers, as a Vec3Array; ValueError naming `what` otherwise.
 Vec3Array from_array(const py::handle& obj, int agents, const char* what) {
+  if (obj.is_none()) throw py::type_error(std::string(what) + " must be an array of numbers, not None");
   const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
   if (!a) throw py::type_error(std::string(what) + " must be an array of numbers");
   if (a.ndim() != 2 || a.shape(0) != agents || a.shape(1) != 3)
@@ -125,8 +129,27 @@ py::array_t<std::uint8_t> image_array(std::vector<std::uint8_t>& rgba, int w, in
 
 // --- the interpreter's part in long work ----------------------------------------------------
 
-// A Ctrl-C (or any signal handler that raised) since the last look: true to go on.
-bool no_signal() { return PyErr_CheckSignals() == 0; }
+// A Ctrl-C (or any signal handler that raised) since the last look: true to go on. Takes
+// the interpreter's lock (called with or without it).
+bool no_signal() {
+  py::gil_scoped_acquire lock;
+  return PyErr_CheckSignals() == 0;
+}
+
+// Writing a file: the write errors (std::runtime_error "cannot write ...") as OSError.
+template <class F>
+auto writing(F&& f) {
+  try {
+    return f();
+  } catch (const SceneError&) {
+    throw;
+  } catch (const std::invalid_argument&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    PyErr_SetString(PyExc_OSError, e.what());
+    throw py::error_already_set();
+  }
+}
 
 void without_gil(const std::function<void()>& work) {
   py::gil_scoped_release release;
@@ -161,29 +184,56 @@ py::object scene_value(const Scene& scene, const std::string& key) {
 
 class PySimulation {
  public:
-  explicit PySimulation(const PyScene& scene)
-      : live_(std::make_unique<LiveSimulation>(scene.scene, no_signal, without_gil)) {}
+  explicit PySimulation(const PyScene& scene) {
+    try {
+      live_ = std::make_unique<LiveSimulation>(scene.scene, no_signal, without_gil);
+    } catch (const Stopped&) {
+      throw py::error_already_set();  // the KeyboardInterrupt the signal check raised
+    }
+  }
   explicit PySimulation(std::unique_ptr<LiveSimulation> live) : live_(std::move(live)) {}
 
   void step(std::int64_t n) {
     if (n < 0) throw py::value_error("n = " + std::to_string(n) + " (allowed: n >= 0)");
-    go_to(live_->sim().step() + n);
+    const std::int64_t now = live().sim().step();
+    if (n > std::numeric_limits<std::int64_t>::max() / 2 - now)
+      throw py::value_error("n = " + std::to_string(n) + " steps from step " +
+                            std::to_string(now) + " (allowed: at most 2^62 steps in all)");
+    go_to(now + n);
   }
   void run(double until) {
-    if (!std::isfinite(until) || until < live_->sim().time())
+    const Simulation& sim = live().sim();
+    if (!std::isfinite(until) || until < sim.time())
       throw py::value_error("until = " + shortest_float_text(until) +
                             " s (allowed: a time at or after the simulation's, t = " +
-                            shortest_float_text(live_->sim().time()) + " s)");
+                            shortest_float_text(sim.time()) + " s)");
+    const double steps = until / sim.config().integrator.dt;
+    if (steps > 4.6e18)
+      throw py::value_error("until = " + shortest_float_text(until) + " s is " +
+                            shortest_float_text(steps) +
+                            " steps of integrator.dt (allowed: at most 2^62 steps)");
     go_to(live_->step_of(until));
   }
-  LiveSimulation& live() { return *live_; }
-  const LiveSimulation& live() const { return *live_; }
+  // The simulation for a call that holds the interpreter's lock throughout; a simulation that
+  // another thread is stepping (without the lock) is refused, not changed under it.
+  LiveSimulation& live() {
+    if (busy_) throw std::runtime_error("the simulation is stepping in another thread");
+    return *live_;
+  }
+  const LiveSimulation& live() const { return const_cast<PySimulation*>(this)->live(); }
 
  private:
   void go_to(std::int64_t target) {
-    if (!live_->advance_to(target, no_signal, without_gil)) throw py::error_already_set();
+    LiveSimulation& l = live();
+    busy_ = true;
+    struct Free {
+      std::atomic<bool>& busy;
+      ~Free() { busy = false; }
+    } free{busy_};
+    if (!l.advance_to(target, no_signal, without_gil)) throw py::error_already_set();
   }
   std::unique_ptr<LiveSimulation> live_;
+  std::atomic<bool> busy_{false};
 };
 
 class PyRenderer {
@@ -198,6 +248,8 @@ class PyRenderer {
                                 "Renderer size", false);
     width_ = sized.render.width;
     height_ = sized.render.height;
+    if (const std::string problem = egl_device_problem(egl_device); !problem.empty())
+      throw py::value_error("egl_device = \"" + egl_device + "\": " + problem);
     context_ = std::make_unique<EglContext>(egl_device);
     const int msaa = s.frames.msaa > 0 ? s.frames.msaa : context_->software() ? 1 : 4;
     renderer_ = std::make_unique<Renderer>(*context_, width_, height_, msaa);
@@ -283,10 +335,10 @@ class PyMovie {
       if (ok) throw py::value_error("the movie " + path_ + " has no frame (add(sim) adds one)");
       return path_;
     }
-    {
+    writing([&] {
       py::gil_scoped_release release;
       r->finish(JobEnd::kComplete);
-    }
+    });
     if (r->failed()) throw std::runtime_error("the movie " + path_ + " could not be written");
     return path_;
   }
@@ -342,7 +394,7 @@ class PyTrajectoryWriter {
     meta.creator_version = FLOC_VERSION;
     meta.compress = compress;
     agents_ = meta.agents;
-    writer_ = open_trajectory_writer(path, meta);
+    writer_ = writing([&] { return open_trajectory_writer(path, meta); });
   }
   void write_simulation(const PySimulation& sim) {
     const Simulation& s = sim.live().sim();
@@ -350,32 +402,60 @@ class PyTrajectoryWriter {
     if (s.config().model.agents != agents_)
       throw py::value_error("the simulation has " + std::to_string(s.config().model.agents) +
                             " agents, the trajectory " + std::to_string(agents_));
-    writer_->write(s.step(), s.time(), s.state().position, s.state().velocity,
-                   s.efficiency().value);
+    check_next(s.step(), s.time());
+    writing([&] {
+      writer_->write(s.step(), s.time(), s.state().position, s.state().velocity,
+                     s.efficiency().value);
+    });
+    last_time_ = s.time();
+    ++frames_;
   }
   void write_arrays(std::int64_t step, double time, const py::handle& positions,
                     const py::handle& velocities) {
     check_open();
+    check_next(step, time);
     const Vec3Array x = from_array(positions, agents_, "positions");
     const Vec3Array v = from_array(velocities, agents_, "velocities");
-    writer_->write(step, time, x, v, std::nan(""));
+    writing([&] { writer_->write(step, time, x, v, std::nan("")); });
+    last_time_ = time;
+    ++frames_;
   }
   void close(bool ok) {
     if (!writer_) return;
     std::unique_ptr<TrajectoryWriter> w = std::move(writer_);
-    if (ok) {
-      w->close(path_);
-    } else {
+    if (ok && frames_ == 0) {
       w->close_incomplete();
+      std::error_code ec;
+      std::filesystem::remove(path_ + ".part", ec);
+      throw py::value_error("the trajectory " + path_ + " has no state (write(sim) adds one)");
     }
+    writing([&] {
+      if (ok) {
+        w->close(path_);
+      } else {
+        w->close_incomplete();
+      }
+    });
   }
 
  private:
   void check_open() const {
     if (!writer_) throw py::value_error("the trajectory " + path_ + " is closed");
   }
+  // What a reader accepts: steps from 0, finite times, each after the one before.
+  void check_next(std::int64_t step, double time) const {
+    if (step < 0) throw py::value_error("step = " + std::to_string(step) + " (allowed: step >= 0)");
+    if (!std::isfinite(time))
+      throw py::value_error("time = " + shortest_float_text(time) + " (allowed: a finite time)");
+    if (frames_ > 0 && !(time > last_time_))
+      throw py::value_error("time = " + shortest_float_text(time) + " s is not after the last "
+                            "state's " + shortest_float_text(last_time_) +
+                            " s (allowed: increasing times)");
+  }
   std::string path_;
   int agents_ = 0;
+  int frames_ = 0;
+  double last_time_ = 0;
   std::unique_ptr<TrajectoryWriter> writer_;
 };
 
@@ -514,7 +594,9 @@ PYBIND11_MODULE(_core, m) {
                              "The scene in force now (a copy).")
       .def(
           "save_checkpoint",
-          [](const PySimulation& s, const std::string& path) { s.live().save_checkpoint(path); },
+          [](const PySimulation& s, const std::string& path) {
+            writing([&] { s.live().save_checkpoint(path); });
+          },
           py::arg("path"), "Writes a checkpoint that start.from and from_checkpoint read.");
 
   py::class_<PyRenderer>(m, "Renderer")
@@ -568,8 +650,8 @@ PYBIND11_MODULE(_core, m) {
   m.def(
       "encode_png",
       [](const py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>& a) {
-        if (a.ndim() != 3 || a.shape(2) != 4)
-          throw py::value_error("an image is an (H, W, 4) uint8 array");
+        if (a.ndim() != 3 || a.shape(2) != 4 || a.shape(0) < 1 || a.shape(1) < 1)
+          throw py::value_error("an image is an (H, W, 4) uint8 array with H, W >= 1");
         const std::string png = encode_png(static_cast<int>(a.shape(1)),
                                            static_cast<int>(a.shape(0)), a.data(), false);
         return py::bytes(png);

@@ -7,6 +7,9 @@ number of steps. Prints a TSV of the differences, floc's model as written beside
     FLOC_AUTHORS_SRC=/path/to/fij-floc PYTHONPATH=build/ci/python \\
         /usr/bin/python3 tests/authors/compare_authors.py [OUT.tsv]
 
+With `--attribution OUT.tsv`: their program alone, as published and with its z line fixed,
+from ordered starts with a 20 ms delay to 500 s (what makes its E fall).
+
 Exit 77 (skipped) without FLOC_AUTHORS_SRC; 1 when the published mode does not agree with
 their program to round-off, or the model as written does not differ from it."""
 import math
@@ -96,7 +99,49 @@ def case(exe, work, name, seed, start, delay_steps, steps, n=200, box=50.0, cuto
     return (name, updates, efficiency(v1, v0)) + rows["fij-floc-2016"] + rows["floc"]
 
 
+def attribution(out: str) -> int:
+    """Their program from ordered starts (no equilibration, xi = 0, 20 ms delay) to 500 s, as
+    published and with only its z line fixed (z' = z_m + dt v_z,m): E at 100 and 500 s."""
+    import concurrent.futures
+    with tempfile.TemporaryDirectory(prefix="floc-authors-") as tmp:
+        work = pathlib.Path(tmp)
+        exe = build(work)
+        lib = (work / "sim3d_lib.c").read_text()
+        z_line = "(* z)[i] = (* z_m)[i] + dt * (*   vy_m)[i];"
+        assert z_line in lib, "their z line changed: update the patch"
+        fixed = work / "fixed"
+        fixed.mkdir()
+        (fixed / "csim3d.c").write_text((work / "csim3d.c").read_text())
+        (fixed / "sim3d_lib.c").write_text(lib.replace(z_line, "(* z)[i] = (* z_m)[i] + dt * (*   vz_m)[i];"))
+        fixed_exe = fixed / "csim3d"
+        subprocess.run(["gcc", "csim3d.c", "-O2", "-lm", "-o", str(fixed_exe)], cwd=fixed,
+                       check=True, capture_output=True)
+
+        def one(variant, program, seed):
+            folder = work / f"{variant}-{seed}"
+            folder.mkdir()
+            args = [str(seed), "200", "1", "50.0", "10.0", "5.0", "1.0", "0.0", "0.0", "0.001",
+                    "20", "0", "1.0", "500.0", "1", "30", "0", "-1"]
+            run = subprocess.run([str(program)] + args, cwd=folder, capture_output=True, text=True)
+            series = [tuple(map(float, line.split()[:2])) for line in run.stdout.splitlines()
+                      if line.strip() and not line.startswith("#")]
+            at = lambda t: min(series, key=lambda p: abs(p[0] - t))  # noqa: E731
+            return variant, seed, at(100)[1], at(500)[1], min(e for _, e in series)
+
+        jobs = [(v, p, s) for v, p in (("as published", exe), ("z line fixed", fixed_exe))
+                for s in (1, 2, 3)]
+        with concurrent.futures.ThreadPoolExecutor(os.cpu_count()) as pool:
+            rows = list(pool.map(lambda j: one(*j), jobs))
+    lines = ["program\tseed\tE_100s\tE_500s\tlowest_E"] + [
+        f"{v}\t{s}\t{a:.5f}\t{b:.5f}\t{m:.5f}" for v, s, a, b, m in rows]
+    print("\n".join(lines))
+    pathlib.Path(out).write_text("\n".join(lines) + "\n")
+    return 0
+
+
 def main() -> int:
+    if len(sys.argv) > 2 and sys.argv[1] == "--attribution":
+        return attribution(sys.argv[2])
     out = sys.argv[1] if len(sys.argv) > 1 else None
     with tempfile.TemporaryDirectory(prefix="floc-authors-") as tmp:
         work = pathlib.Path(tmp)

@@ -52,6 +52,14 @@ TEST(EnsembleStats, MeanSpreadHistogramAndBinderByHand) {
   EXPECT_NE(histogram_tsv(s).find("\tE_0.99\n"), std::string::npos);
 }
 
+// Near E = 1 the spread of the runs survives: <E^2> - <E>^2 would cancel to 0 or to
+// multiples of 1e-8 there (the defect the deviations fix).
+TEST(EnsembleStats, TheSpreadOfRunsNearOneIsNotLostToCancellation) {
+  const double a = 1 - 3e-9, b = 1 - 1e-9;
+  const EnsembleStats s = ensemble_stats({{{0}, {a}}, {{0}, {b}}});
+  EXPECT_NEAR(s.stddev[0], (b - a) / 2, 1e-16);
+}
+
 TEST(EnsembleStats, RunsOnOtherSchedulesAreRefused) {
   EXPECT_THROW(ensemble_stats({}), std::invalid_argument);
   EXPECT_THROW(ensemble_stats({{{0, 1}, {0.1, 0.2}}, {{0, 2}, {0.1, 0.2}}}), std::invalid_argument);

@@ -325,3 +325,114 @@ def test_an_experiment_writes_its_tables(tmp_path):
     with pytest.raises(floc.JobError) as error:
         floc.experiment("bogus", tmp_path / "x")
     assert error.value.code == 2
+
+
+# --- what a review found (each once a crash, a hang or a silent no-op) -----------------------
+
+def test_a_long_equilibration_runs_and_ctrl_c_stops_it(tmp_path):
+    ordered = (floc.Scene().set("model.agents", 20).set("start.state", "ordered")
+               .set("start.equilibration", 2000.0))
+    assert floc.Simulation(ordered).efficiency() > 0.99  # it looked for signals on the way
+    script = textwrap.dedent("""
+        import floc
+        scene = (floc.Scene().set("model.agents", 400).set("start.state", "ordered")
+                 .set("start.equilibration", 1e6))
+        print("ready", flush=True)
+        try:
+            floc.Simulation(scene)
+        except KeyboardInterrupt:
+            print("interrupted", flush=True)
+    """)
+    child = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    try:
+        assert child.stdout.readline().strip() == "ready"
+        child.send_signal(signal.SIGINT)
+        assert child.stdout.readline().strip() == "interrupted"
+        assert child.wait(timeout=120) == 0
+    finally:
+        child.kill()
+
+
+def test_a_simulation_stepping_in_one_thread_is_refused_to_another():
+    import threading
+    sim = floc.Simulation(floc.Scene().set("model.agents", 200))
+    started = threading.Event()
+    errors = []
+
+    def stepper():
+        started.set()
+        sim.step(200000)
+
+    thread = threading.Thread(target=stepper)
+    thread.start()
+    started.wait()
+    while thread.is_alive():  # each call either waits its turn or is refused cleanly
+        try:
+            sim.set("model.noise", 1.0)
+            sim.step(1)
+        except RuntimeError as e:
+            errors.append(str(e))
+    thread.join()
+    assert all("another thread" in e for e in errors)
+    sim.step(1)  # usable afterwards
+
+
+def test_steps_and_times_beyond_what_a_run_can_count_are_refused():
+    sim = floc.Simulation(floc.Scene().set("model.agents", 20))
+    with pytest.raises(ValueError, match="2\\^62"):
+        sim.run(until=1e17)
+    sim.step(1)
+    with pytest.raises(ValueError, match="2\\^62"):
+        sim.step(2**63 - 1)
+    assert sim.steps == 1
+
+
+def test_a_trajectory_takes_only_what_a_reader_reads(tmp_path):
+    scene = floc.Scene().set("model.agents", 3)
+    x = np.ones((3, 3))
+    with floc.TrajectoryWriter(str(tmp_path / "t.xyz"), scene) as traj:
+        traj.write_arrays(5, 1.0, x, x)
+        with pytest.raises(ValueError, match="not after"):
+            traj.write_arrays(3, 0.5, x, x)
+        with pytest.raises(ValueError, match="finite"):
+            traj.write_arrays(6, float("nan"), x, x)
+        with pytest.raises(ValueError, match="step >= 0"):
+            traj.write_arrays(-5, 2.0, x, x)
+    assert len(list(floc.read_trajectory(str(tmp_path / "t.xyz")))) == 1
+    with pytest.raises(ValueError, match="no state"):
+        with floc.TrajectoryWriter(str(tmp_path / "empty.h5"), scene):
+            pass
+    assert not list(tmp_path.glob("empty.h5*"))
+
+
+def test_errors_name_what_was_wrong(tmp_path):
+    scene = floc.Scene().set("model.agents", 20).set("run.duration", 5.0)
+    with pytest.raises(floc.JobError) as error:
+        floc.snapshot(scene, -1, str(tmp_path / "x.png"))
+    assert error.value.message.startswith("floc snapshot: --at")
+    assert floc.Scene().set("render.background", np.array([0.1, 0.2, 0.3])).get(
+        "render.background") == [0.1, 0.2, 0.3]
+    sim = floc.Simulation(scene)
+    with pytest.raises(OSError, match="not a regular file"):
+        sim.save_checkpoint(str(tmp_path))
+    with pytest.raises(ValueError, match="not a regular file"):
+        floc.Simulation.from_checkpoint("/dev/zero")
+    with pytest.raises(ValueError, match="egl_device"):
+        floc.Renderer(scene, egl_device="nope")
+    with pytest.raises(ValueError, match="H, W >= 1"):
+        floc.encode_png(np.zeros((0, 0, 4), np.uint8))
+    with pytest.raises(TypeError, match="None"):
+        sim.set_positions(None)
+    assert floc.Scene.load("fig2", set="model.agents=5").get("model.agents") == 5
+
+
+def test_a_frame_at_the_default_step_is_the_snapshot_too(tmp_path):
+    # dt = 1e-3: the trail's samples are 8.5 steps apart, off any grid of kept states.
+    text = "[model]\nagents = 20\n[run]\nduration = 5.0\n[render]\nwidth = 96\nheight = 64\n"
+    (tmp_path / "d.toml").write_text(text)
+    scene = floc.Scene.load(str(tmp_path / "d.toml"))
+    snap = floc.snapshot(scene, 3.0, str(tmp_path / "s.png"))
+    sim = floc.Simulation(scene)
+    sim.run(until=3.0)
+    (tmp_path / "f.png").write_bytes(floc.encode_png(floc.Renderer(scene).render(sim)))
+    assert floc.compare(snap, str(tmp_path / "f.png"))
