@@ -203,7 +203,7 @@ void delay_figure(const std::vector<LabelledSeries>& curves, const std::string& 
   }
   if (!disordered.series.empty()) {
     f.inset = std::move(disordered);
-    f.inset_box = {0.58, 0.06, 0.38, 0.4};
+    f.inset_box = {0.56, 0.5, 0.4, 0.4};  // bottom right, below the ordered curves
   }
   write_figure(f, base);
 }
