@@ -614,6 +614,9 @@ std::vector<Command> register_experiments(CLI::App& parent) {
                                    &noise_command));
   NoiseOptions& n = noise->second;
   cmd->add_option("--noise", n.noise, "the xi values, e.g. --noise 0,50,100")->delimiter(',');
+  cmd->add_flag("--shared-equilibration", n.shared_equilibration,
+                "one equilibrated flock for every ordered start (default: one per seed, as "
+                "the paper)");
   add_runs_options(cmd, n.seeds, n.jobs, n.quick, n.share,
                    "runs per xi and start (default 30; 4 with --quick)",
                    "run.duration and start.equilibration at most 1000 s");

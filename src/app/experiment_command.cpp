@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -539,9 +540,9 @@ struct Sweep {
   std::string prefix;  // "xi"
   std::vector<double> values;
   int seeds = 0;
-  // What makes an ordered start: the scene's own equilibration (start.state = "ordered") or
-  // a state equilibrated once (start.from).
-  std::vector<std::pair<std::string, std::string>> ordered;
+  // What makes the ordered start of seed k: the scene's own equilibration (start.state =
+  // "ordered") or an equilibrated state (start.from).
+  std::function<std::vector<std::pair<std::string, std::string>>(int seed)> ordered;
 };
 
 constexpr const char* kStarts[] = {"ordered", "disordered"};
@@ -553,9 +554,10 @@ std::vector<RunSpec> sweep_runs(const Sweep& sweep, const RunSpec& base) {
       for (int k = 1; k <= sweep.seeds; ++k) {
         std::vector<std::pair<std::string, std::string>> changes{
             {sweep.key, shortest_float_text(v)}};
-        if (start == "ordered")
-          changes.insert(changes.end(), sweep.ordered.begin(), sweep.ordered.end());
-        else
+        if (start == "ordered") {
+          const auto ordered = sweep.ordered(k);
+          changes.insert(changes.end(), ordered.begin(), ordered.end());
+        } else
           changes.push_back({"start.state", "disordered"});
         changes.push_back({"start.seed", std::to_string(k)});
         specs.push_back(base.with(
@@ -609,25 +611,38 @@ int noise_command(const NoiseOptions& options) {
   const fs::path dir = claim_experiment_dir(
       options.job.out_dir, scene, "noise",
       spec_text(options.scene_path,
-                "seeds = " + std::to_string(sweep.seeds) + "\nnoise =" + values_text(sweep.values),
+                "seeds = " + std::to_string(sweep.seeds) + "\nnoise =" + values_text(sweep.values) +
+                    (options.shared_equilibration ? "\nequilibration = shared" : ""),
                 sets));
 
-  // The ordered flock, equilibrated once without noise (a run of one step after the
-  // equilibration); every ordered start begins from its checkpoint.
+  // The ordered flocks, equilibrated without noise (a run of one step after the
+  // equilibration): one per seed (seed k's ordered starts begin from equilibrated-k's
+  // checkpoint), or one for all with shared_equilibration.
   const RunSpec base = base_run(options.scene_path, sets);
-  const RunSpec equilibrate =
-      base.with("equilibrated", {{"start.state", "ordered"},
-                                 {"model.noise", "0"},
-                                 {"run.duration", shortest_float_text(scene.sim.integrator.dt)}});
+  std::vector<RunSpec> equilibrate;
+  const int flocks = options.shared_equilibration ? 1 : sweep.seeds;
+  for (int k = 1; k <= flocks; ++k)
+    equilibrate.push_back(base.with(
+        options.shared_equilibration ? "equilibrated" : "equilibrated-" + std::to_string(k),
+        {{"start.state", "ordered"},
+         {"model.noise", "0"},
+         {"start.seed", std::to_string(k)},
+         {"run.duration", shortest_float_text(scene.sim.integrator.dt)}}));
   const Share share = experiment_share(options.share.shard, options.share.merge);
   if (!share.merge_only) {  // one shard equilibrates; the others wait for it, then use it
     const FileLock lock(dir / "equilibrated.lock");
-    if (const int code = run_pool(dir, {equilibrate}, 1, options.job.quiet, "equilibration");
+    if (const int code = run_pool(dir, equilibrate, jobs_or_default(options.jobs),
+                                  options.job.quiet, "equilibration");
         code != kExitOk)
       return code;
   }
-  const std::string from = fs::absolute(dir / "equilibrated" / "checkpoint.floc").string();
-  sweep.ordered = {{"start.from", nlohmann::json(from).dump()}};
+  sweep.ordered = [&](int k) {
+    const std::string name =
+        options.shared_equilibration ? "equilibrated" : "equilibrated-" + std::to_string(k);
+    const std::string from = fs::absolute(dir / name / "checkpoint.floc").string();
+    return std::vector<std::pair<std::string, std::string>>{
+        {"start.from", nlohmann::json(from).dump()}};
+  };
 
   std::ostringstream table, finals;
   table << "xi\tstart\truns\tmean_E\tstd_E\n";
@@ -671,7 +686,10 @@ int delay_command(const DelayOptions& options) {
                     options.seeds > 0 ? options.seeds
                     : options.quick   ? 4
                                       : 30,
-                    {{"start.state", "ordered"}}};
+                    [](int) {
+                      return std::vector<std::pair<std::string, std::string>>{
+                          {"start.state", "ordered"}};
+                    }};
   for (double d : sweep.values) {  // each must make a valid scene (a whole number of steps)
     std::vector<std::string> with = sets;
     with.push_back("model.delay=" + shortest_float_text(d));

@@ -73,9 +73,13 @@ struct NoiseOptions {
   int seeds = 0;              ///< K per xi and start; 0 = 30 (4 with quick)
   bool quick = false;         ///< run.duration and start.equilibration at most 1000 s
   int jobs = 0;
+  /// One equilibrated flock for every ordered start (faster, the runs then differ only by
+  /// their noise); default: each seed's flock equilibrated on its own, as the paper does.
+  bool shared_equilibration = false;
 };
 
-/// For each xi: K ordered starts (from one equilibrated state, start.from) and K disordered
+/// For each xi: K ordered starts (seed k from flock k, equilibrated without noise: DIR/
+/// equilibrated-k; with shared_equilibration all from DIR/equilibrated) and K disordered
 /// starts; DIR/noise.tsv (xi, start, mean and spread of the final E) and DIR/final.tsv (every
 /// run's final E). Goes on after an interruption as ensemble_command does.
 int noise_command(const NoiseOptions& options);

@@ -1,5 +1,6 @@
 #include "experiment/figures.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "plot/figure.h"
@@ -152,13 +153,24 @@ bool distribution_figure(const EnsembleStats& stats, const std::vector<BinderCur
 void noise_figure(const std::vector<LabelledSeries>& starts, const std::string& base,
                   const std::string& font) {
   Figure f = base_figure(font);
-  f.main.x = {"\u03be (noise)", false, NAN, NAN};
+  // The x range padded by 5% each side, so the markers and error bars at the first and
+  // last noise value are inside the frame.
+  double lo = INFINITY, hi = -INFINITY;
+  for (const LabelledSeries& c : starts)
+    for (const double x : c.x) {
+      lo = std::min(lo, x);
+      hi = std::max(hi, x);
+    }
+  const double pad = lo < hi ? 0.05 * (hi - lo) : 1.0;
+  f.main.x = {"\u03be (noise)", false, std::isfinite(lo) ? lo - pad : NAN,
+              std::isfinite(hi) ? hi + pad : NAN};
   f.main.y = {"final E", false, 0, 1.02};
   f.main.title = "Noise hysteresis: ordered and disordered starts";
   f.main.legend_corner = PlotPanel::Corner::kTopRight;
   for (std::size_t k = 0; k < starts.size(); ++k) {
     PlotSeries s = line_of(starts[k], palette(k), 0.9);
     s.markers = true;  // with error bars of the spread
+    s.line = false;    // no straight lines between values: they would read as a gradual decline
     f.main.series.push_back(std::move(s));
   }
   write_figure(f, base);

@@ -212,8 +212,17 @@ TEST(NoiseCommand, OrderedAndDisorderedStartsPerNoiseAndEachRunAsAlone) {
   EXPECT_GT(rows[0].second, 0.99);                  // xi = 0, ordered: stays ordered
   EXPECT_LT(rows[1].second, 0.3);                   // xi = 0, disordered
   EXPECT_LT(rows[2].second, rows[0].second - 0.2);  // strong noise breaks the order
-  // An ordered run is `floc run` from the equilibrated checkpoint with its noise and seed.
-  const std::string from = (dir / "equilibrated" / "checkpoint.floc").string();
+  // Each seed's ordered starts come from a flock equilibrated on its own: at xi = 0 the two
+  // seeds' runs are not copies of one run.
+  std::istringstream finals_table(test::read_text(dir / "final.tsv"));
+  std::vector<std::string> xi0_ordered;
+  while (std::getline(finals_table, line))
+    if (line.rfind("0.0\tordered\t", 0) == 0) xi0_ordered.push_back(line.substr(line.rfind('\t')));
+  ASSERT_EQ(xi0_ordered.size(), 2u);
+  EXPECT_NE(xi0_ordered[0], xi0_ordered[1]);
+  // An ordered run is `floc run` from its seed's equilibrated checkpoint with its noise and
+  // seed.
+  const std::string from = (dir / "equilibrated-2" / "checkpoint.floc").string();
   ASSERT_EQ(test::floc("run " + scene +
                        " --set run.duration=20 --set start.equilibration=30"
                        " --set model.noise=3000.0 --set start.seed=2 --set 'start.from=\"" +
@@ -276,7 +285,7 @@ TEST(QuickOption, CapsButKeepsSmallerValues) {
   ASSERT_EQ(r.code, 0) << r.out;
   const std::string ordered = test::read_text(dir / "runs" / "xi-0.0-ordered-1" / "run.json");
   EXPECT_NE(ordered.find("\"simulated_time\": 2.0"), std::string::npos) << ordered;
-  const std::string equilibrated = test::read_text(dir / "equilibrated" / "run.json");
+  const std::string equilibrated = test::read_text(dir / "equilibrated-1" / "run.json");
   EXPECT_NE(equilibrated.find("\"equilibration_steps\": 3000,"), std::string::npos)
       << equilibrated;
   const std::string spec = test::read_text(dir / "noise.spec");
