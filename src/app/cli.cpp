@@ -627,7 +627,10 @@ std::vector<Command> register_experiments(CLI::App& parent) {
   out.push_back(
       experiment_command(cmd, "fig7-delay.toml", "out/<scene>-delay", delay, &delay_command));
   DelayOptions& d = delay->second;
-  cmd->add_option("--delays", d.delays, "the t_d values (s), e.g. --delays 0,0.02")->delimiter(',');
+  cmd->add_option("--delays", d.delays,
+                  "the t_d values (s) of both starts, e.g. --delays 0,0.02 (default: 0, 10, 20, "
+                  "50 ms; the disordered starts also 1 and 2 ms)")
+      ->delimiter(',');
   add_runs_options(cmd, d.seeds, d.jobs, d.quick, d.share,
                    "runs per delay and start (default 30; 4 with --quick)",
                    "run.duration at most 1000 s");

@@ -543,15 +543,35 @@ struct Sweep {
   // What makes the ordered start of seed k: the scene's own equilibration (start.state =
   // "ordered") or an equilibrated state (start.from).
   std::function<std::vector<std::pair<std::string, std::string>>(int seed)> ordered;
+  // The disordered starts' values, when they differ from the ordered ones' (`values`).
+  std::vector<double> disordered_values = {};
 };
+
+const std::vector<double>& start_values(const Sweep& sweep, const std::string& start) {
+  return start == "disordered" && !sweep.disordered_values.empty() ? sweep.disordered_values
+                                                                   : sweep.values;
+}
+
+// Every value either start runs, in order; each value's starts are adjacent in the runs and
+// the tables.
+std::vector<double> all_values(const Sweep& sweep) {
+  std::vector<double> all = sweep.values;
+  all.insert(all.end(), sweep.disordered_values.begin(), sweep.disordered_values.end());
+  return sorted_unique(all);
+}
+
+bool runs_value(const Sweep& sweep, const std::string& start, double v) {
+  const std::vector<double>& values = start_values(sweep, start);
+  return std::find(values.begin(), values.end(), v) != values.end();
+}
 
 constexpr const char* kStarts[] = {"ordered", "disordered"};
 
 std::vector<RunSpec> sweep_runs(const Sweep& sweep, const RunSpec& base) {
   std::vector<RunSpec> specs;
-  for (double v : sweep.values)
+  for (double v : all_values(sweep))
     for (const std::string start : kStarts)
-      for (int k = 1; k <= sweep.seeds; ++k) {
+      for (int k = 1; runs_value(sweep, start, v) && k <= sweep.seeds; ++k) {
         std::vector<std::pair<std::string, std::string>> changes{
             {sweep.key, shortest_float_text(v)}};
         if (start == "ordered") {
@@ -579,8 +599,9 @@ int run_sweep(const Sweep& sweep, const RunSpec& base, const fs::path& dir, cons
       code != kExitOk || !merge_here)
     return code;
   std::size_t at = 0;
-  for (double v : sweep.values)
+  for (double v : all_values(sweep))
     for (const char* start : kStarts) {
+      if (!runs_value(sweep, start, v)) continue;
       group(v, start, series_of(dir / "runs", specs, at, static_cast<std::size_t>(sweep.seeds)));
       at += static_cast<std::size_t>(sweep.seeds);
     }
@@ -680,6 +701,9 @@ int noise_command(const NoiseOptions& options) {
 int delay_command(const DelayOptions& options) {
   std::vector<std::string> sets = options.sets;
   const Scene scene = load_quick(options.scene_path, sets, options.quick, 1000, 0);
+  // By default the ordered starts at 0, 10, 20 and 50 ms, the disordered ones also at the
+  // caption's 1 and 2 ms (the slowing of ordering); --delays gives one list for both.
+  const bool own = options.delays.empty();
   const Sweep sweep{"model.delay",
                     "td",
                     sweep_values(options.delays, {0, 0.01, 0.02, 0.05}),
@@ -689,8 +713,10 @@ int delay_command(const DelayOptions& options) {
                     [](int) {
                       return std::vector<std::pair<std::string, std::string>>{
                           {"start.state", "ordered"}};
-                    }};
-  for (double d : sweep.values) {  // each must make a valid scene (a whole number of steps)
+                    },
+                    own ? std::vector<double>{0, 0.001, 0.002, 0.01, 0.02, 0.05}
+                        : std::vector<double>{}};
+  for (double d : all_values(sweep)) {  // each must make a valid scene (a whole number of steps)
     std::vector<std::string> with = sets;
     with.push_back("model.delay=" + shortest_float_text(d));
     check_fits_in_memory(load_scene(options.scene_path, with), false);
@@ -698,7 +724,8 @@ int delay_command(const DelayOptions& options) {
   const fs::path dir = claim_experiment_dir(
       options.job.out_dir, scene, "delay",
       spec_text(options.scene_path,
-                "seeds = " + std::to_string(sweep.seeds) + "\ndelays =" + values_text(sweep.values),
+                "seeds = " + std::to_string(sweep.seeds) + "\ndelays =" + values_text(sweep.values) +
+                    (own ? "\ndisordered delays =" + values_text(sweep.disordered_values) : ""),
                 sets));
   std::ostringstream table;
   table << "t_d\tstart\tt\truns\tmean_E\tstd_E\n";

@@ -89,7 +89,9 @@ struct DelayOptions {
   JobOptions job;  ///< out_dir ("" = out/<scene name>-delay), quiet
   std::string scene_path;
   std::vector<std::string> sets;
-  std::vector<double> delays;  ///< t_d values (s); empty = 0, 0.01, 0.02, 0.05
+  /// t_d values (s) of both starts; empty = 0, 0.01, 0.02, 0.05 for the ordered starts and
+  /// 0, 0.001, 0.002, 0.01, 0.02, 0.05 for the disordered ones.
+  std::vector<double> delays;
   int seeds = 0;               ///< K per delay and start; 0 = 30 (4 with quick)
   bool quick = false;          ///< run.duration at most 1000 s
   int jobs = 0;

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -240,6 +241,25 @@ TEST(NoiseCommand, OrderedAndDisorderedStartsPerNoiseAndEachRunAsAlone) {
 
 namespace floc {
 namespace {
+
+// Without --delays: the ordered starts at 0, 10, 20, 50 ms, the disordered ones also at 1 and
+// 2 ms (the caption's slowing of ordering).
+TEST(DelayCommand, TheDisorderedStartsAlsoRunTheCaptionsShortDelays) {
+  const auto dir = test::scratch("delay-defaults");
+  const auto r = test::floc("experiment delay " + test::scene_path("fig7-delay.toml") +
+                            " --seeds 1 --set run.duration=0.5 -q -o " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::set<std::string> groups;
+  std::istringstream table(test::read_text(dir / "delay.tsv"));
+  std::string line;
+  std::getline(table, line);
+  while (std::getline(table, line)) groups.insert(line.substr(0, line.find('\t', line.find('\t') + 1)));
+  EXPECT_EQ(groups, (std::set<std::string>{"0.0\tordered", "0.01\tordered", "0.02\tordered",
+                                           "0.05\tordered", "0.0\tdisordered",
+                                           "0.001\tdisordered", "0.002\tdisordered",
+                                           "0.01\tdisordered", "0.02\tdisordered",
+                                           "0.05\tdisordered"}));
+}
 
 TEST(DelayCommand, MeanEOfEachDelayAndStartAndBadDelaysRefused) {
   const auto dir = test::scratch("delay-experiment"), alone = test::scratch("delay-alone");
