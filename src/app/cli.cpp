@@ -631,6 +631,10 @@ std::vector<Command> register_experiments(CLI::App& parent) {
                   "the t_d values (s) of both starts, e.g. --delays 0,0.02 (default: 0, 10, 20, "
                   "50 ms; the disordered starts also 1 and 2 ms)")
       ->delimiter(',');
+  cmd->add_option("--programs", d.programs,
+                  "run everything once per integrator.program, e.g. --programs "
+                  "floc,fij-floc-2016 (the model as written and the authors' published update)")
+      ->delimiter(',');
   add_runs_options(cmd, d.seeds, d.jobs, d.quick, d.share,
                    "runs per delay and start (default 30; 4 with --quick)",
                    "run.duration at most 1000 s");

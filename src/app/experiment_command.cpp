@@ -190,6 +190,13 @@ std::vector<T> sorted_unique(std::vector<T> v) {
   return v;
 }
 
+// " a, b" for a spec file.
+std::string names_text(const std::vector<std::string>& names) {
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i) out += (i ? ", " : " ") + names[i];
+  return out;
+}
+
 std::string values_text(const std::vector<double>& values) {
   std::string out;
   for (double v : values) {
@@ -545,7 +552,14 @@ struct Sweep {
   std::function<std::vector<std::pair<std::string, std::string>>(int seed)> ordered;
   // The disordered starts' values, when they differ from the ordered ones' (`values`).
   std::vector<double> disordered_values = {};
+  // The whole sweep once per integrator.program named here (runs PROGRAM-PREFIX-...); empty:
+  // once, with the scene's.
+  std::vector<std::string> programs = {};
 };
+
+std::vector<std::string> programs_of(const Sweep& sweep) {
+  return sweep.programs.empty() ? std::vector<std::string>{""} : sweep.programs;
+}
 
 const std::vector<double>& start_values(const Sweep& sweep, const std::string& start) {
   return start == "disordered" && !sweep.disordered_values.empty() ? sweep.disordered_values
@@ -569,27 +583,32 @@ constexpr const char* kStarts[] = {"ordered", "disordered"};
 
 std::vector<RunSpec> sweep_runs(const Sweep& sweep, const RunSpec& base) {
   std::vector<RunSpec> specs;
-  for (double v : all_values(sweep))
-    for (const std::string start : kStarts)
-      for (int k = 1; runs_value(sweep, start, v) && k <= sweep.seeds; ++k) {
-        std::vector<std::pair<std::string, std::string>> changes{
-            {sweep.key, shortest_float_text(v)}};
-        if (start == "ordered") {
-          const auto ordered = sweep.ordered(k);
-          changes.insert(changes.end(), ordered.begin(), ordered.end());
-        } else
-          changes.push_back({"start.state", "disordered"});
-        changes.push_back({"start.seed", std::to_string(k)});
-        specs.push_back(base.with(
-            sweep.prefix + "-" + shortest_float_text(v) + "-" + start + "-" + std::to_string(k),
-            changes));
-      }
+  for (const std::string& program : programs_of(sweep))
+    for (double v : all_values(sweep))
+      for (const std::string start : kStarts)
+        for (int k = 1; runs_value(sweep, start, v) && k <= sweep.seeds; ++k) {
+          std::vector<std::pair<std::string, std::string>> changes{
+              {sweep.key, shortest_float_text(v)}};
+          if (!program.empty()) changes.push_back({"integrator.program", program});
+          if (start == "ordered") {
+            const auto ordered = sweep.ordered(k);
+            changes.insert(changes.end(), ordered.begin(), ordered.end());
+          } else {
+            changes.push_back({"start.state", "disordered"});
+          }
+          changes.push_back({"start.seed", std::to_string(k)});
+          specs.push_back(base.with((program.empty() ? "" : program + "-") + sweep.prefix + "-" +
+                                        shortest_float_text(v) + "-" + start + "-" +
+                                        std::to_string(k),
+                                    changes));
+        }
   return specs;
 }
 
 // Runs the sweep (this process's share of it) in DIR/runs; then, where this process writes
-// the tables, calls `group(value, start, series)` for each value and start in sweep order
-// with the E(t) of its runs. Returns an exit code.
+// the tables, calls `group(program, value, start, series)` for each program ("" when the
+// sweep names none), value and start in sweep order with the E(t) of its runs. Returns an
+// exit code.
 template <class Group>
 int run_sweep(const Sweep& sweep, const RunSpec& base, const fs::path& dir, const Share& share,
               int jobs, bool quiet, const std::string& what, Group group) {
@@ -599,12 +618,14 @@ int run_sweep(const Sweep& sweep, const RunSpec& base, const fs::path& dir, cons
       code != kExitOk || !merge_here)
     return code;
   std::size_t at = 0;
-  for (double v : all_values(sweep))
-    for (const char* start : kStarts) {
-      if (!runs_value(sweep, start, v)) continue;
-      group(v, start, series_of(dir / "runs", specs, at, static_cast<std::size_t>(sweep.seeds)));
-      at += static_cast<std::size_t>(sweep.seeds);
-    }
+  for (const std::string& program : programs_of(sweep))
+    for (double v : all_values(sweep))
+      for (const char* start : kStarts) {
+        if (!runs_value(sweep, start, v)) continue;
+        group(program, v, start,
+              series_of(dir / "runs", specs, at, static_cast<std::size_t>(sweep.seeds)));
+        at += static_cast<std::size_t>(sweep.seeds);
+      }
   return kExitOk;
 }
 
@@ -673,7 +694,8 @@ int noise_command(const NoiseOptions& options) {
   const int code = run_sweep(
       sweep, base, dir, share, jobs_or_default(options.jobs), options.job.quiet,
       "noise experiment on " + scene.name,
-      [&](double xi, const std::string& start, const std::vector<EfficiencySeries>& series) {
+      [&](const std::string&, double xi, const std::string& start,
+          const std::vector<EfficiencySeries>& series) {
         // The final E of each run, as one-time series: their statistics at that time.
         std::vector<EfficiencySeries> last;
         for (const EfficiencySeries& e : series) {
@@ -715,40 +737,51 @@ int delay_command(const DelayOptions& options) {
                           {"start.state", "ordered"}};
                     },
                     own ? std::vector<double>{0, 0.001, 0.002, 0.01, 0.02, 0.05}
-                        : std::vector<double>{}};
-  for (double d : all_values(sweep)) {  // each must make a valid scene (a whole number of steps)
-    std::vector<std::string> with = sets;
-    with.push_back("model.delay=" + shortest_float_text(d));
-    check_fits_in_memory(load_scene(options.scene_path, with), false);
-  }
+                        : std::vector<double>{},
+                    sorted_unique(options.programs)};
+  for (const std::string& program : programs_of(sweep))
+    for (double d : all_values(sweep)) {  // each must make a valid scene (whole steps)
+      std::vector<std::string> with = sets;
+      with.push_back("model.delay=" + shortest_float_text(d));
+      if (!program.empty()) with.push_back("integrator.program=" + program);
+      check_fits_in_memory(load_scene(options.scene_path, with), false);
+    }
   const fs::path dir = claim_experiment_dir(
       options.job.out_dir, scene, "delay",
       spec_text(options.scene_path,
                 "seeds = " + std::to_string(sweep.seeds) + "\ndelays =" + values_text(sweep.values) +
-                    (own ? "\ndisordered delays =" + values_text(sweep.disordered_values) : ""),
+                    (own ? "\ndisordered delays =" + values_text(sweep.disordered_values) : "") +
+                    (sweep.programs.empty() ? "" : "\nprograms =" + names_text(sweep.programs)),
                 sets));
+  // With --programs, a program column first and one figure per program.
+  const bool named = !sweep.programs.empty();
   std::ostringstream table;
-  table << "t_d\tstart\tt\truns\tmean_E\tstd_E\n";
-  std::vector<LabelledSeries> curves;
+  table << (named ? "program\t" : "") << "t_d\tstart\tt\truns\tmean_E\tstd_E\n";
+  std::map<std::string, std::vector<LabelledSeries>> curves;  // by program
   const int code = run_sweep(
       sweep, base_run(options.scene_path, sets), dir,
       experiment_share(options.share.shard, options.share.merge), jobs_or_default(options.jobs),
       options.job.quiet, "delay experiment on " + scene.name,
-      [&](double d, const std::string& start, const std::vector<EfficiencySeries>& series) {
+      [&](const std::string& program, double d, const std::string& start,
+          const std::vector<EfficiencySeries>& series) {
         const EnsembleStats s = ensemble_stats(series);
         for (std::size_t i = 0; i < s.t.size(); ++i)
-          table << shortest_float_text(d) << '\t' << start << '\t' << shortest_float_text(s.t[i])
-                << '\t' << s.runs << '\t' << shortest_float_text(s.mean[i]) << '\t'
-                << shortest_float_text(s.stddev[i]) << '\n';
+          table << (named ? program + "\t" : "") << shortest_float_text(d) << '\t' << start
+                << '\t' << shortest_float_text(s.t[i]) << '\t' << s.runs << '\t'
+                << shortest_float_text(s.mean[i]) << '\t' << shortest_float_text(s.stddev[i])
+                << '\n';
         char label[64];
         std::snprintf(label, sizeof label, "t_d = %g ms, %s", d * 1000, start.c_str());
-        curves.push_back({label, s.t, s.mean, s.stddev, start == "disordered"});
+        curves[program].push_back({label, s.t, s.mean, s.stddev, start == "disordered"});
       });
   if (code != kExitOk || curves.empty()) return code;  // a shard's part only
   write_file_atomic((dir / "delay.tsv").string(), table.str());
-  delay_figure(curves, (dir / "fig7-delay").string(), figure_font());
   std::cout << (dir / "delay.tsv").string() << "\n";
-  print_figure(dir / "fig7-delay");
+  for (const auto& [program, c] : curves) {
+    const fs::path base = dir / (named ? "fig7-delay-" + program : std::string("fig7-delay"));
+    delay_figure(c, base.string(), figure_font());
+    print_figure(base);
+  }
   return kExitOk;
 }
 

@@ -92,6 +92,9 @@ struct DelayOptions {
   /// t_d values (s) of both starts; empty = 0, 0.01, 0.02, 0.05 for the ordered starts and
   /// 0, 0.001, 0.002, 0.01, 0.02, 0.05 for the disordered ones.
   std::vector<double> delays;
+  /// integrator.program values, each running the whole sweep (a program column in
+  /// delay.tsv, DIR/fig7-delay-PROGRAM.*); empty = the scene's.
+  std::vector<std::string> programs;
   int seeds = 0;               ///< K per delay and start; 0 = 30 (4 with quick)
   bool quick = false;          ///< run.duration at most 1000 s
   int jobs = 0;

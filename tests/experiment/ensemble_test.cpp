@@ -261,6 +261,28 @@ TEST(DelayCommand, TheDisorderedStartsAlsoRunTheCaptionsShortDelays) {
                                            "0.05\tdisordered"}));
 }
 
+// --programs: the whole sweep once per integrator.program, a program column, a figure each.
+TEST(DelayCommand, ProgramsRunTheModelAndThePublishedUpdateSideBySide) {
+  const auto dir = test::scratch("delay-programs");
+  const std::string scene = test::scene_path("fig7-delay.toml");
+  const auto r = test::floc("experiment delay " + scene +
+                            " --delays 0.02 --seeds 1 --programs floc,fij-floc-2016"
+                            " --set run.duration=5 -q -o " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string table = test::read_text(dir / "delay.tsv");
+  EXPECT_EQ(table.substr(0, table.find('\n')), "program\tt_d\tstart\tt\truns\tmean_E\tstd_E");
+  EXPECT_NE(table.find("\nfloc\t0.02\tordered\t"), std::string::npos);
+  EXPECT_NE(table.find("\nfij-floc-2016\t0.02\tdisordered\t"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "fig7-delay-floc.png"));
+  EXPECT_TRUE(fs::exists(dir / "fig7-delay-fij-floc-2016.png"));
+  EXPECT_FALSE(test::read_bytes(dir / "runs" / "floc-td-0.02-ordered-1" / "efficiency.tsv") ==
+               test::read_bytes(dir / "runs" / "fij-floc-2016-td-0.02-ordered-1" / "efficiency.tsv"));
+  const auto bad = test::floc("experiment delay " + scene + " --programs floc,fortran -q -o " +
+                              test::scratch("delay-bad-program").string());
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find("integrator.program"), std::string::npos) << bad.out;
+}
+
 TEST(DelayCommand, MeanEOfEachDelayAndStartAndBadDelaysRefused) {
   const auto dir = test::scratch("delay-experiment"), alone = test::scratch("delay-alone");
   const std::string scene = test::scene_path("fig7-delay.toml");
