@@ -229,6 +229,9 @@ if(FLOC_PYTHON)
   find_package(pybind11 2.6 CONFIG QUIET)
   if(Python3_FOUND AND pybind11_FOUND)
     set(FLOC_PYTHON_DIR ${CMAKE_BINARY_DIR}/python/floc)
+    set(FLOC_PYTHON_INSTALL_DIR
+        "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages" CACHE STRING
+        "Where `cmake --install` puts the floc package, under the prefix")
     pybind11_add_module(floc_python MODULE src/python/module.cpp src/python/live_simulation.cpp)
     set_target_properties(floc_python PROPERTIES OUTPUT_NAME _core
                           LIBRARY_OUTPUT_DIRECTORY ${FLOC_PYTHON_DIR})
@@ -256,9 +259,6 @@ if(FLOC_PYTHON)
       add_custom_target(floc_python_stub ALL DEPENDS ${FLOC_PYTHON_DIR}/_keys.pyi)
       install(FILES ${FLOC_PYTHON_DIR}/_keys.pyi DESTINATION ${FLOC_PYTHON_INSTALL_DIR}/floc)
     endif()
-    set(FLOC_PYTHON_INSTALL_DIR
-        "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages" CACHE STRING
-        "Where `cmake --install` puts the floc package, under the prefix")
     install(TARGETS floc_python LIBRARY DESTINATION ${FLOC_PYTHON_INSTALL_DIR}/floc)
     install(FILES ${FLOC_PYTHON_FILES} DESTINATION ${FLOC_PYTHON_INSTALL_DIR}/floc)
     message(STATUS "floc: the Python module for ${Python3_EXECUTABLE} (${Python3_VERSION})")

@@ -23,17 +23,25 @@ import subprocess
 from typing import Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
 
-def _find_installed_data() -> None:
-    # An installed module (PREFIX/lib/python3.X/dist-packages/floc) reads PREFIX/share/floc;
-    # a build tree's reads the source tree's (compiled in). The variables win when set.
+def _installed_prefix() -> Optional[pathlib.Path]:
+    """PREFIX for an installed package (PREFIX/lib/python3.X/dist-packages/floc); None for a
+    build tree's (build/<preset>/python/floc)."""
     here = pathlib.Path(__file__).resolve().parent
-    for parent in here.parents:
-        share = parent / "share" / "floc"
-        if (share / "shaders").is_dir():
-            os.environ.setdefault("FLOC_SHADER_DIR", str(share / "shaders"))
-            os.environ.setdefault("FLOC_ASSET_DIR", str(share / "assets"))
-            os.environ.setdefault("FLOC_SCENE_DIR", str(share / "scenes"))
-            return
+    if here.parent.name not in ("dist-packages", "site-packages"):
+        return None
+    lib = here.parent.parent.parent  # .../lib/python3.X/dist-packages -> .../lib
+    return lib.parent if lib.name.startswith("lib") else None
+
+
+def _find_installed_data() -> None:
+    # An installed package reads PREFIX/share/floc; a build tree's reads the source tree's
+    # (compiled in). The variables win when set.
+    prefix = _installed_prefix()
+    share = prefix / "share" / "floc" if prefix else None
+    if share and (share / "shaders").is_dir():
+        os.environ.setdefault("FLOC_SHADER_DIR", str(share / "shaders"))
+        os.environ.setdefault("FLOC_ASSET_DIR", str(share / "assets"))
+        os.environ.setdefault("FLOC_SCENE_DIR", str(share / "scenes"))
 
 
 _find_installed_data()
@@ -125,6 +133,11 @@ def _show(self: Simulation, size: Tuple[int, int] = (960, 540), **set):
     return image
 
 
+_from_checkpoint = _core.Simulation.from_checkpoint
+_save_checkpoint = _core.Simulation.save_checkpoint
+Simulation.from_checkpoint = staticmethod(
+    lambda path: _from_checkpoint(os.fspath(path)))
+Simulation.save_checkpoint = lambda self, path: _save_checkpoint(self, os.fspath(path))
 Simulation.frame = _frame
 Simulation.show = _show
 Simulation._repr_png_ = _repr_png_
@@ -223,11 +236,9 @@ class JobError(RuntimeError):
 def _floc_exe() -> str:
     if os.environ.get("FLOC_EXE"):
         return os.environ["FLOC_EXE"]
-    here = pathlib.Path(__file__).resolve().parent
-    for parent in here.parents:  # an installed module: PREFIX/bin/floc
-        exe = parent / "bin" / "floc"
-        if exe.is_file() and os.access(exe, os.X_OK):
-            return str(exe)
+    prefix = _installed_prefix()  # an installed package: its prefix's bin/floc
+    if prefix and os.access(prefix / "bin" / "floc", os.X_OK):
+        return str(prefix / "bin" / "floc")
     built = getattr(_core, "built_exe", "")
     if built and os.path.isfile(built):
         return built
@@ -305,7 +316,7 @@ def _options(set: Sequence[str], threads: Optional[int], force: bool) -> List[st
 def run(scene, out: Union[str, os.PathLike], set: Sequence[str] = (), threads: Optional[int] = None,
         force: bool = False, quiet: bool = True) -> dict:
     """`floc run`: simulates the scene (a Scene, or a scene file) into `out`. Returns {"dir",
-    "files", "run": run.json parsed}. A Scene is written to out/scene.toml first."""
+    "files", "run": run.json parsed}. A Scene is handed over as a file in a temporary folder."""
     out = os.fspath(out)
     with _SceneFile(scene) as path:
         return _run_result(out, _job(["run", path, "-o", out] + _options(set, threads, force), quiet))

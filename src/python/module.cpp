@@ -308,7 +308,7 @@ class PyMovie {
     std::filesystem::create_directories(dir_, ec);
     if (ec) throw OutputError("cannot create " + dir_ + ": " + ec.message());
     recorder_ = std::make_unique<Recorder>(scene_, egl_device, true);
-    recorder_->open(dir_);
+    writing([&] { recorder_->open(dir_); });
   }
   void add(const PySimulation& sim) {
     if (!recorder_) throw py::value_error("the movie " + path_ + " is closed");
@@ -322,8 +322,10 @@ class PyMovie {
     settings.width = scene_.render.width;
     settings.height = scene_.render.height;
     FrameData frame = live.frames().frame(live.sim());
-    py::gil_scoped_release release;
-    recorder_->consume(std::move(frame), settings);
+    writing([&] {
+      py::gil_scoped_release release;
+      recorder_->consume(std::move(frame), settings);
+    });
   }
   // Finishes the movie; `ok` = false (an exception in the with-block) leaves no movie.
   std::string close(bool ok) {
@@ -339,7 +341,10 @@ class PyMovie {
       py::gil_scoped_release release;
       r->finish(JobEnd::kComplete);
     });
-    if (r->failed()) throw std::runtime_error("the movie " + path_ + " could not be written");
+    if (r->failed()) {
+      PyErr_SetString(PyExc_OSError, ("the movie " + path_ + " could not be written").c_str());
+      throw py::error_already_set();
+    }
     return path_;
   }
   int frames() const { return recorder_ ? recorder_->frames_in() : closed_frames_; }

@@ -160,7 +160,7 @@ def main() -> int:
         pathlib.Path(out).write_text("\n".join(lines) + "\n")
     ok = True
     for r in results:
-        if not r[3] < 1e-6:
+        if not r[3] < 1e-10:  # round-off grown over 1e4 steps: 3e-14 to 3e-12 measured
             print(f"FAIL: {r[0]}: floc's published mode is {r[3]:.3g} m from their program")
             ok = False
         if not r[6] > 1e-3:

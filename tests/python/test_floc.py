@@ -4,6 +4,7 @@
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -164,7 +165,7 @@ def test_a_checkpoint_goes_on_bit_for_bit(tmp_path):
     sim.run(until=1.0)
     sim.set("model.delay", 0.05)
     path = str(tmp_path / "c.floc")
-    sim.save_checkpoint(path)
+    sim.save_checkpoint(tmp_path / "c.floc")  # a path-like works as a str
     again = floc.Simulation.from_checkpoint(path)
     assert again.get("model.delay") == 0.05
     sim.run(until=4.0)
@@ -256,6 +257,8 @@ def test_a_movie(tmp_path):
         for _ in range(10):
             sim.step(5)
             movie.add(sim)
+    if shutil.which("ffprobe") is None:
+        pytest.skip("ffprobe is not installed (Debian's ffmpeg)")
     probe = subprocess.run(["ffprobe", "-v", "error", "-count_frames", "-show_streams", "-of",
                             "json", str(path)], capture_output=True, text=True, check=True)
     stream = json.loads(probe.stdout)["streams"][0]
