@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 import textwrap
+import time
 
 import numpy as np
 import pytest
@@ -336,21 +337,31 @@ def test_a_long_equilibration_runs_and_ctrl_c_stops_it(tmp_path):
     ordered = (floc.Scene().set("model.agents", 20).set("start.state", "ordered")
                .set("start.equilibration", 2000.0))
     assert floc.Simulation(ordered).efficiency() > 0.99  # it looked for signals on the way
+    # The equilibration never ends by itself, so an interrupt after the child was in the call
+    # for 0.2 s came from inside it; one that came at once may have landed before the call
+    # (a busy machine): the child says "ready" again for another try.
     script = textwrap.dedent("""
-        import floc
+        import time, floc
         scene = (floc.Scene().set("model.agents", 400).set("start.state", "ordered")
                  .set("start.equilibration", 1e6))
-        print("ready", flush=True)
-        try:
-            floc.Simulation(scene)
-        except KeyboardInterrupt:
-            print("interrupted", flush=True)
+        while True:
+            try:
+                print("ready", flush=True)
+                began = time.monotonic()
+                floc.Simulation(scene)
+            except KeyboardInterrupt:
+                if time.monotonic() - began > 0.2:
+                    print("interrupted", flush=True)
+                    break
     """)
     child = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
     try:
-        assert child.stdout.readline().strip() == "ready"
-        child.send_signal(signal.SIGINT)
-        assert child.stdout.readline().strip() == "interrupted"
+        line = child.stdout.readline().strip()
+        while line == "ready":
+            time.sleep(0.3)  # into the equilibration (a wait, not a measurement)
+            child.send_signal(signal.SIGINT)
+            line = child.stdout.readline().strip()
+        assert line == "interrupted"
         assert child.wait(timeout=120) == 0
     finally:
         child.kill()
