@@ -60,14 +60,16 @@ void encounter_figure(const std::vector<double>& ds, const std::vector<double>& 
   Figure f = base_figure(font);
   f.main.x = {"\u03c6 (degrees)", false, NAN, NAN};
   f.main.y = {"d (m)", false, NAN, NAN};
-  f.main.title = "Symmetric two-agent encounter: \u0394I, and the \u0394I = 0 contour";
+  f.main.title = "Two-agent encounter: \u0394I; \u0394I = 0 (solid) and 1e-3 (dashed)";
   PlotHeatMap h;
   h.x_edges = edges_of(phis, false);
   h.y_edges = edges_of(ds, false);
   h.values = delta_i;  // row i (d), column j (phi): as the heat map wants
   h.diverging = true;
   h.label = "\u0394I (kg m/s)";
-  h.contours = {0.0};
+  // Zero, and 1e-3: the paper says every Delta I of its Fig. 3 is above 1e-3, which may be
+  // the threshold it means.
+  h.contours = {0.0, 1e-3};
   f.main.heat = h;
   write_figure(f, base);
 }

@@ -188,7 +188,8 @@ void draw_contours(Painter& p, const PlotHeatMap& h, const std::function<double(
   auto cx = [&](std::size_t i) { return 0.5 * (h.x_edges[i] + h.x_edges[i + 1]); };
   auto cy = [&](std::size_t j) { return 0.5 * (h.y_edges[j] + h.y_edges[j + 1]); };
   cairo_t* cr = p.cr();
-  for (double level : h.contours) {
+  for (std::size_t c = 0; c < h.contours.size(); ++c) {
+    const double level = h.contours[c];
     for (std::size_t j = 0; j + 1 < ny; ++j)
       for (std::size_t i = 0; i + 1 < nx; ++i) {
         const double v[4] = {h.values[j * nx + i], h.values[j * nx + i + 1],
@@ -212,7 +213,10 @@ void draw_contours(Painter& p, const PlotHeatMap& h, const std::function<double(
     cairo_set_line_width(cr, w);
     p.color(kInk);
     cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+    const double dash[2] = {2.5 * w, 2.5 * w};  // the first level solid, the others dashed
+    cairo_set_dash(cr, dash, c > 0 ? 2 : 0, 0);
     cairo_stroke(cr);
+    cairo_set_dash(cr, dash, 0, 0);
   }
 }
 

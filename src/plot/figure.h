@@ -41,7 +41,7 @@ struct PlotHeatMap {
   double lo = NAN, hi = NAN;  ///< colour range; NaN: from the values
   bool diverging = false;     ///< blue-white-red, white at 0 (symmetric range); else viridis
   std::string label;          ///< colour bar label
-  std::vector<double> contours;
+  std::vector<double> contours;  ///< levels: the first drawn solid, the others dashed
 };
 
 struct PlotPanel {
