@@ -220,6 +220,33 @@ void draw_contours(Painter& p, const PlotHeatMap& h, const std::function<double(
   }
 }
 
+// A tick label "1e-3" or "2e5" as it is printed: "10⁻³", "2×10⁵" (superscript digits, which
+// the figure font has); other labels as they are.
+std::string printed_label(const std::string& label) {
+  const std::size_t e = label.find('e');
+  if (e == std::string::npos || e == 0 || e + 1 >= label.size()) return label;
+  static const char* const kDigits[] = {"\u2070", "\u00b9", "\u00b2", "\u00b3", "\u2074",
+                                        "\u2075", "\u2076", "\u2077", "\u2078", "\u2079"};
+  std::string power;
+  for (std::size_t i = e + 1; i < label.size(); ++i) {
+    const char c = label[i];
+    if (c == '-' && i == e + 1) {
+      power += "\u207b";
+    } else if (c >= '0' && c <= '9') {
+      power += kDigits[c - '0'];
+    } else {
+      return label;
+    }
+  }
+  const std::string mantissa = label.substr(0, e);
+  return (mantissa == "1" ? "" : mantissa == "-1" ? "-" : mantissa + "\u00d7") + "10" + power;
+}
+
+std::vector<Tick> printed(std::vector<Tick> ticks) {
+  for (Tick& t : ticks) t.label = printed_label(t.label);
+  return ticks;
+}
+
 // Draws a panel in `box` (its whole room: labels inside it); returns its plot area.
 Area draw_panel(Painter& p, const PlotPanel& panel, Area box, double scale, FigureLayout* out) {
   cairo_t* cr = p.cr();
@@ -229,14 +256,15 @@ Area draw_panel(Painter& p, const PlotPanel& panel, Area box, double scale, Figu
   // Room for the y tick labels: measured on the widest label of a first layout.
   const auto y_ticks_guess = ys.log ? log_ticks(ys.lo, ys.hi, 6) : linear_ticks(ys.lo, ys.hi, 5);
   double y_label_w = 0;
-  for (const Tick& t : y_ticks_guess) y_label_w = std::max(y_label_w, p.width(t.label, tick_font));
+  for (const Tick& t : y_ticks_guess)
+    y_label_w = std::max(y_label_w, p.width(printed_label(t.label), tick_font));
   const bool colorbar = panel.heat.has_value();
   double bar_room = 0;
   double heat_lo = 0, heat_hi = 1;
   std::vector<Tick> bar_ticks;
   if (colorbar) {
     heat_range(*panel.heat, heat_lo, heat_hi);
-    bar_ticks = linear_ticks(heat_lo, heat_hi, 5);
+    bar_ticks = printed(linear_ticks(heat_lo, heat_hi, 5));
     double w = 0;
     for (const Tick& t : bar_ticks) w = std::max(w, p.width(t.label, tick_font));
     bar_room = gap * 3 + 0.9 * em + tick + gap + w + (panel.heat->label.empty() ? 0 : 2.2 * em);
@@ -258,10 +286,11 @@ Area draw_panel(Painter& p, const PlotPanel& panel, Area box, double scale, Figu
   cairo_fill(cr);
   cairo_restore(cr);
 
-  const std::vector<Tick> x_ticks =
-      fitted_ticks(xs, a.w(), em, [&](const std::string& s) { return p.width(s, tick_font); });
-  const std::vector<Tick> y_ticks = fitted_ticks(
-      ys, a.h(), em, [&](const std::string&) { return 1.2 * tick_font; }, 8);
+  const std::vector<Tick> x_ticks = printed(fitted_ticks(
+      xs, a.w(), em,
+      [&](const std::string& s) { return p.width(printed_label(s), tick_font); }));
+  const std::vector<Tick> y_ticks = printed(fitted_ticks(
+      ys, a.h(), em, [&](const std::string&) { return 1.2 * tick_font; }, 8));
 
   // Heat map cells, then grid lines over them only where there is no heat map.
   cairo_save(cr);
