@@ -119,12 +119,12 @@ bool distribution_figure(const EnsembleStats& stats, const std::vector<BinderCur
   PlotHeatMap h;
   h.x_edges = edges_of(t, true);
   for (int b = 0; b <= kHistogramBins; ++b) h.y_edges.push_back(b / double(kHistogramBins));
-  h.values.assign(static_cast<std::size_t>(kHistogramBins) * t.size(), NAN);
+  // Empty bins in the colour bar's 0 colour, not blank: a reader sees where no run is.
+  h.values.assign(static_cast<std::size_t>(kHistogramBins) * t.size(), 0.0);
   for (std::size_t i = 0; i < t.size(); ++i)
     for (int b = 0; b < kHistogramBins; ++b) {
       const int count = stats.histogram[rows[i]][static_cast<std::size_t>(b)];
-      if (count > 0)
-        h.values[static_cast<std::size_t>(b) * t.size() + i] = double(count) / stats.runs;
+      h.values[static_cast<std::size_t>(b) * t.size() + i] = double(count) / stats.runs;
     }
   h.lo = 0;
   h.label = "fraction of runs";
