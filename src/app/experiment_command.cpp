@@ -78,9 +78,10 @@ std::string last_line(const fs::path& log) {
   return last;
 }
 
-// The figures' font: the overlay's.
+// The figures' font: DejaVu Sans, proportional, as a figure in a paper is set (the overlay
+// keeps its monospaced sibling).
 std::string figure_font() {
-  return data_directory("assets", "FLOC_ASSET_DIR", FLOC_ASSET_DIR) + "/DejaVuSansMono.ttf";
+  return data_directory("assets", "FLOC_ASSET_DIR", FLOC_ASSET_DIR) + "/DejaVuSans.ttf";
 }
 
 // Prints the three files of a figure written at BASE.

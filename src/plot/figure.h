@@ -2,7 +2,7 @@
 // Figures for papers, drawn with Cairo: PNG, SVG and PDF of the same drawing. Axes with
 // linear or log scales (ticks from plot/ticks.h, as the in-frame overlay lays them out),
 // lines, markers with error bars, bands, a legend, a heat map with colour bar and contour
-// lines, and an inset panel; text in the overlay's font (assets/DejaVuSansMono.ttf).
+// lines, and an inset panel; text in the figure font (assets/DejaVuSans.ttf).
 
 #include <array>
 #include <cmath>
@@ -66,7 +66,7 @@ struct Figure {
   /// The inset within the main plot area: left, top, width, height as fractions of it.
   std::array<double, 4> inset_box{0.56, 0.08, 0.4, 0.42};
   double png_scale = 3;   ///< PNG pixels per pt
-  std::string font_path;  ///< a TrueType font (the overlay's: assets/DejaVuSansMono.ttf)
+  std::string font_path;  ///< a TrueType font (the experiments': assets/DejaVuSans.ttf)
 };
 
 /// Where the main plot area ended up (pt from the top left), for tests and annotations.

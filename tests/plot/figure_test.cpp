@@ -19,7 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string font() {
-  return std::string(FLOC_SOURCE_DIR) + "/assets/DejaVuSansMono.ttf";
+  return std::string(FLOC_SOURCE_DIR) + "/assets/DejaVuSans.ttf";
 }
 
 struct Image {
