@@ -161,6 +161,19 @@ std::string size_problem(const std::string& size) {
   return {};
 }
 
+// --figure-size: WxH in points, each 100 to 5000.
+std::string figure_size_problem(const std::string& size) {
+  const auto x = size.find('x');
+  if (x == std::string::npos || x == 0 || x + 1 == size.size() ||
+      size.find_first_not_of("0123456789.x") != std::string::npos ||
+      size.find('x', x + 1) != std::string::npos)
+    return "got " + size + " (allowed: WIDTHxHEIGHT in pt, 1/72 in, e.g. 480x330)";
+  const double w = std::atof(size.substr(0, x).c_str()), h = std::atof(size.substr(x + 1).c_str());
+  if (!(w >= 100 && w <= 5000 && h >= 100 && h <= 5000))
+    return "got " + size + " (allowed: each side 100 to 5000 pt)";
+  return {};
+}
+
 // A check of an option's value by a function that says what is wrong ("" when nothing).
 CLI::Validator problem_check(std::string (*problem)(const std::string&)) {
   return CLI::Validator([problem](std::string& text) { return problem(text); }, "");
@@ -574,8 +587,20 @@ Command experiment_command(CLI::App* cmd, const char* own_scene, const char* def
                                         own_scene + ")");
   cmd->get_option("-o")->description(std::string("output directory (default: ") + default_out +
                                      ")");
-  return {cmd, [st, own_scene, run] {
+  // Every experiment's figures: size, resolution, title.
+  auto size = std::make_shared<std::string>();
+  cmd->add_option("--figure-size", *size, "the figures' size in pt, WxH (default 480x330)")
+      ->check(problem_check(figure_size_problem));
+  cmd->add_option("--dpi", st->second.figure.dpi, "the PNG figures' pixels per inch (default 216)")
+      ->check(within(30, 1200, "pixels per inch"));
+  cmd->add_option("--title", st->second.figure.title, "one title for every figure (default: their own)");
+  return {cmd, [st, own_scene, run, size] {
             Options& o = st->second;
+            if (!size->empty()) {  // (checked by figure_size_problem)
+              const auto x = size->find('x');
+              o.figure.width = std::atof(size->substr(0, x).c_str());
+              o.figure.height = std::atof(size->substr(x + 1).c_str());
+            }
             o.job = st->first.job;
             o.scene_path = experiment_scene(st->first.scene_path, own_scene);
             o.sets = st->first.sets;

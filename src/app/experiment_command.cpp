@@ -78,10 +78,11 @@ std::string last_line(const fs::path& log) {
   return last;
 }
 
-// The figures' font: DejaVu Sans, proportional, as a figure in a paper is set (the overlay
-// keeps its monospaced sibling).
-std::string figure_font() {
-  return data_directory("assets", "FLOC_ASSET_DIR", FLOC_ASSET_DIR) + "/DejaVuSans.ttf";
+// The figures' style: the command line's size, dpi and title in DejaVu Sans, proportional, as
+// a figure in a paper is set (the overlay keeps its monospaced sibling).
+FigureStyle figure_style(FigureStyle style) {
+  style.font = data_directory("assets", "FLOC_ASSET_DIR", FLOC_ASSET_DIR) + "/DejaVuSans.ttf";
+  return style;
 }
 
 // Prints the three files of a figure written at BASE.
@@ -516,10 +517,10 @@ int ensemble_command(const EnsembleOptions& options) {
   }
   std::vector<BinderCurve> binder;
   for (std::size_t z = 0; z < sizes.size(); ++z) binder.push_back({sizes[z].agents, &stats[z]});
-  ordering_figure(runs, stats.back(), (dir / "fig4-ordering").string(), figure_font());
+  const FigureStyle style = figure_style(options.figure);
+  ordering_figure(runs, stats.back(), (dir / "fig4-ordering").string(), style);
   print_figure(dir / "fig4-ordering");
-  if (distribution_figure(stats.back(), binder, (dir / "fig5-distribution").string(),
-                          figure_font()))
+  if (distribution_figure(stats.back(), binder, (dir / "fig5-distribution").string(), style))
     print_figure(dir / "fig5-distribution");
   std::cout << (dir / "runs").string() << "/" << (sizes.size() > 1 ? "N-*-" : "") << "seed-*/\n";
   return kExitOk;
@@ -715,7 +716,7 @@ int noise_command(const NoiseOptions& options) {
   if (code != kExitOk || curves[0].x.empty()) return code;  // a shard's part only
   write_file_atomic((dir / "noise.tsv").string(), table.str());
   write_file_atomic((dir / "final.tsv").string(), finals.str());
-  noise_figure(curves, (dir / "fig6-noise").string(), figure_font());
+  noise_figure(curves, (dir / "fig6-noise").string(), figure_style(options.figure));
   std::cout << (dir / "noise.tsv").string() << "\n" << (dir / "final.tsv").string() << "\n";
   print_figure(dir / "fig6-noise");
   return kExitOk;
@@ -780,7 +781,7 @@ int delay_command(const DelayOptions& options) {
   std::cout << (dir / "delay.tsv").string() << "\n";
   for (const auto& [program, c] : curves) {
     const fs::path base = dir / (named ? "fig7-delay-" + program : std::string("fig7-delay"));
-    delay_figure(c, base.string(), figure_font());
+    delay_figure(c, base.string(), figure_style(options.figure));
     print_figure(base);
   }
   return kExitOk;
@@ -951,7 +952,7 @@ int run_encounter_points(EncounterRun& run) {
 // encounter.tsv, threshold.tsv, encounter.json and the figure of a complete grid.
 void write_encounter(const fs::path& dir, const Scene& scene, const std::vector<double>& ds,
                      const std::vector<double>& phis, const std::vector<EncounterPoint>& grid,
-                     bool quiet) {
+                     const FigureStyle& style, bool quiet) {
   std::ostringstream table;
   table << kPointsHeader;
   double worst = -1, worst_d = 0, worst_phi = 0, smallest = HUGE_VAL;
@@ -976,7 +977,7 @@ void write_encounter(const fs::path& dir, const Scene& scene, const std::vector<
   write_file_atomic((dir / "encounter.json").string(), summary.dump(2) + "\n");
   std::vector<double> delta_i;
   for (const EncounterPoint& p : grid) delta_i.push_back(p.fine.delta_i);
-  encounter_figure(ds, phis, delta_i, (dir / "fig3-encounter").string(), figure_font());
+  encounter_figure(ds, phis, delta_i, (dir / "fig3-encounter").string(), style);
   std::cout << (dir / "encounter.tsv").string() << "\n"
             << (dir / "threshold.tsv").string() << "\n"
             << (dir / "encounter.json").string() << "\n";
@@ -1072,7 +1073,7 @@ int encounter_command(const EncounterOptions& options) {
     throw OutputError(std::to_string(missing) + " of " + std::to_string(grid.size()) +
                       " encounter points in " + dir.string() +
                       " are not complete: run every shard (or the whole grid) before --merge");
-  write_encounter(dir, scene, ds, phis, grid, options.job.quiet);
+  write_encounter(dir, scene, ds, phis, grid, figure_style(options.figure), options.job.quiet);
   return kExitOk;
 }
 
@@ -1128,9 +1129,9 @@ int structure_command(const StructureOptions& options) {
                                            {"q6 (bond order)", t["t"], t["q6"], {}, false},
                                            {"q4 (bond order)", t["t"], t["q4"], {}, true}};
   structure_figure(curves, "Structure of the flock: " + scene.name,
-                   (dir / "fig-structure").string(), figure_font());
+                   (dir / "fig-structure").string(), figure_style(options.figure));
   pair_distribution_figure(gr["r"], gr["g"], "Pair distribution at the end: " + scene.name,
-                           (dir / "fig-gr").string(), figure_font());
+                           (dir / "fig-gr").string(), figure_style(options.figure));
   // The last state's bond order beside the crystals' (12 neighbours; Lechner and Dellago
   // 2008) and an ideal gas's (measured, tests/experiment/structure_test.cpp's gas).
   struct Reference {

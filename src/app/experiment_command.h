@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "app/cluster.h"
+#include "experiment/figures.h"
 #include "pipeline/pipeline.h"
 
 namespace floc {
@@ -24,6 +25,7 @@ struct ShareOptions {
 };
 
 struct EnsembleOptions {
+  FigureStyle figure;  ///< --figure-size, --dpi, --title (font: the shipped one)
   ShareOptions share;
   JobOptions job;  ///< out_dir ("" = out/<scene name>-ensemble), quiet
   std::string scene_path;
@@ -65,6 +67,7 @@ int run_pool(const std::filesystem::path& runs, const std::vector<RunSpec>& spec
 int ensemble_command(const EnsembleOptions& options);
 
 struct NoiseOptions {
+  FigureStyle figure;  ///< --figure-size, --dpi, --title (font: the shipped one)
   ShareOptions share;
   JobOptions job;  ///< out_dir ("" = out/<scene name>-noise), quiet
   std::string scene_path;
@@ -85,6 +88,7 @@ struct NoiseOptions {
 int noise_command(const NoiseOptions& options);
 
 struct DelayOptions {
+  FigureStyle figure;  ///< --figure-size, --dpi, --title (font: the shipped one)
   ShareOptions share;
   JobOptions job;  ///< out_dir ("" = out/<scene name>-delay), quiet
   std::string scene_path;
@@ -105,6 +109,7 @@ struct DelayOptions {
 int delay_command(const DelayOptions& options);
 
 struct EncounterOptions {
+  FigureStyle figure;  ///< --figure-size, --dpi, --title (font: the shipped one)
   ShareOptions share;
   JobOptions job;  ///< out_dir ("" = out/<scene name>-encounter), quiet
   std::string scene_path;
@@ -122,6 +127,7 @@ struct EncounterOptions {
 int encounter_command(const EncounterOptions& options);
 
 struct StructureOptions {
+  FigureStyle figure;  ///< --figure-size, --dpi, --title (font: the shipped one)
   ShareOptions share;
   JobOptions job;  ///< out_dir ("" = out/<scene name>-structure), quiet
   std::string scene_path;

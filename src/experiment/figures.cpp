@@ -46,18 +46,27 @@ PlotSeries line_of(const LabelledSeries& c, Rgb color, double width) {
   return s;
 }
 
-Figure base_figure(const std::string& font) {
+Figure base_figure(const FigureStyle& style) {
   Figure f;
-  f.font_path = font;
+  f.font_path = style.font;
+  f.width = style.width;
+  f.height = style.height;
+  f.png_scale = style.dpi / 72;
   return f;
+}
+
+// Writes the figure, its title replaced by the style's when one is given.
+void write_styled(Figure& f, const std::string& base, const FigureStyle& style) {
+  if (!style.title.empty()) f.main.title = style.title;
+  write_figure(f, base);
 }
 
 }  // namespace
 
 void encounter_figure(const std::vector<double>& ds, const std::vector<double>& phis,
                       const std::vector<double>& delta_i, const std::string& base,
-                      const std::string& font) {
-  Figure f = base_figure(font);
+                      const FigureStyle& style) {
+  Figure f = base_figure(style);
   f.main.x = {"\u03c6 (degrees)", false, NAN, NAN};
   f.main.y = {"d (m)", false, NAN, NAN};
   f.main.title = "Two-agent encounter: \u0394I; \u0394I = 0 (solid) and 1e-3 (dashed)";
@@ -71,12 +80,12 @@ void encounter_figure(const std::vector<double>& ds, const std::vector<double>& 
   // the threshold it means.
   h.contours = {0.0, 1e-3};
   f.main.heat = h;
-  write_figure(f, base);
+  write_styled(f, base, style);
 }
 
 void ordering_figure(const std::vector<EfficiencySeries>& runs, const EnsembleStats& stats,
-                     const std::string& base, const std::string& font) {
-  Figure f = base_figure(font);
+                     const std::string& base, const FigureStyle& style) {
+  Figure f = base_figure(style);
   f.main.x = {"t (s)", true, NAN, NAN};
   f.main.y = {"E", false, 0, 1.02};
   f.main.title = "Ordering from disordered starts: " + std::to_string(stats.runs) + " runs";
@@ -97,12 +106,12 @@ void ordering_figure(const std::vector<EfficiencySeries>& runs, const EnsembleSt
   mean.width = 2.2;
   mean.label = "average";
   f.main.series.push_back(std::move(mean));
-  write_figure(f, base);
+  write_styled(f, base, style);
 }
 
 bool distribution_figure(const EnsembleStats& stats, const std::vector<BinderCurve>& binder,
-                         const std::string& base, const std::string& font) {
-  Figure f = base_figure(font);
+                         const std::string& base, const FigureStyle& style) {
+  Figure f = base_figure(style);
   f.main.x = {"t (s)", true, NAN, NAN};
   f.main.y = {"E", false, 0, 1};
   f.main.title = "Distribution of E over " + std::to_string(stats.runs) + " runs" +
@@ -148,13 +157,13 @@ bool distribution_figure(const EnsembleStats& stats, const std::vector<BinderCur
   inset.legend_corner = PlotPanel::Corner::kBottomRight;
   f.inset = inset;
   f.inset_box = {0.04, 0.06, 0.42, 0.42};
-  write_figure(f, base);
+  write_styled(f, base, style);
   return true;
 }
 
 void noise_figure(const std::vector<LabelledSeries>& starts, const std::string& base,
-                  const std::string& font) {
-  Figure f = base_figure(font);
+                  const FigureStyle& style) {
+  Figure f = base_figure(style);
   // The x range padded by 5% each side, so the markers and error bars at the first and
   // last noise value are inside the frame.
   double lo = INFINITY, hi = -INFINITY;
@@ -175,15 +184,15 @@ void noise_figure(const std::vector<LabelledSeries>& starts, const std::string& 
     s.line = false;    // no straight lines between values: they would read as a gradual decline
     f.main.series.push_back(std::move(s));
   }
-  write_figure(f, base);
+  write_styled(f, base, style);
 }
 
 void delay_figure(const std::vector<LabelledSeries>& curves, const std::string& base,
-                  const std::string& font) {
+                  const FigureStyle& style) {
   // Ordered starts stay within 1e-6 of E = 1 in the model as written: on a 0-1 axis the
   // whole branch is one line at the top. The main plot shows them as 1 - mean E on a log
   // axis (points where E rounds to 1 left out); the inset the disordered starts' mean E.
-  Figure f = base_figure(font);
+  Figure f = base_figure(style);
   f.main.x = {"t (s)", true, NAN, NAN};
   f.main.y = {"1 - mean E (ordered starts)", true, NAN, NAN};
   f.main.title = "Delay of every force: mean E(t) per delay";
@@ -219,25 +228,25 @@ void delay_figure(const std::vector<LabelledSeries>& curves, const std::string& 
     f.inset = std::move(disordered);
     f.inset_box = {0.56, 0.5, 0.4, 0.4};  // bottom right, below the ordered curves
   }
-  write_figure(f, base);
+  write_styled(f, base, style);
 }
 
 void structure_figure(const std::vector<LabelledSeries>& curves, const std::string& title,
-                      const std::string& base, const std::string& font) {
-  Figure f = base_figure(font);
+                      const std::string& base, const FigureStyle& style) {
+  Figure f = base_figure(style);
   f.main.x = {"t (s)", true, NAN, NAN};
   f.main.y = {"order", false, 0, 1.02};
   f.main.title = title;
   f.main.legend_corner = PlotPanel::Corner::kMiddleLeft;
   for (std::size_t k = 0; k < curves.size(); ++k)
     f.main.series.push_back(line_of(curves[k], palette(k), 1.6));
-  write_figure(f, base);
+  write_styled(f, base, style);
 }
 
 void pair_distribution_figure(const std::vector<double>& r, const std::vector<double>& g,
                               const std::string& title, const std::string& base,
-                              const std::string& font) {
-  Figure f = base_figure(font);
+                              const FigureStyle& style) {
+  Figure f = base_figure(style);
   f.main.x = {"r (m)", false, 0, NAN};
   f.main.y = {"g(r)", false, 0, NAN};
   f.main.title = title;
@@ -256,7 +265,7 @@ void pair_distribution_figure(const std::vector<double>& r, const std::vector<do
   one.label = "ideal gas";
   f.main.series.push_back(std::move(one));
   f.main.legend_corner = PlotPanel::Corner::kTopRight;
-  write_figure(f, base);
+  write_styled(f, base, style);
 }
 
 }  // namespace floc

@@ -381,3 +381,35 @@ TEST(ExperimentDirectory, TheDefaultFolderNamesTheKindOnce) {
 
 }  // namespace
 }  // namespace floc
+
+namespace floc {
+namespace {
+
+// --figure-size, --dpi, --title: every experiment's figures as a journal wants them.
+TEST(ExperimentFigures, SizeResolutionAndTitleFromTheCommandLine) {
+  const auto dir = test::scratch("figure-style");
+  const auto r = test::floc("experiment encounter --quick --d 1 --phi 90 --figure-size 300x200"
+                            " --dpi 144 --title 'Fig. 3 (a)' -q -o " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string png = test::read_text(dir / "fig3-encounter.png");
+  ASSERT_GT(png.size(), 24u);
+  auto be32 = [&](std::size_t at) {
+    return (static_cast<unsigned char>(png[at]) << 24) | (static_cast<unsigned char>(png[at + 1]) << 16) |
+           (static_cast<unsigned char>(png[at + 2]) << 8) | static_cast<unsigned char>(png[at + 3]);
+  };
+  EXPECT_EQ(be32(16), 600u);  // 300 pt at 144 dpi
+  EXPECT_EQ(be32(20), 400u);
+  // The title is drawn: the same figure under its own title differs.
+  const auto own = test::scratch("figure-style-own");
+  ASSERT_EQ(test::floc("experiment encounter --quick --d 1 --phi 90 --figure-size 300x200"
+                       " --dpi 144 -q -o " + own.string()).code,
+            0);
+  EXPECT_NE(test::read_text(own / "fig3-encounter.png"), png);
+  const auto bad = test::floc("experiment encounter --quick --figure-size 10x10 -q -o " +
+                              test::scratch("figure-style-bad").string());
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find("--figure-size"), std::string::npos) << bad.out;
+}
+
+}  // namespace
+}  // namespace floc
