@@ -166,18 +166,42 @@ void heat_range(const PlotHeatMap& h, double& lo, double& hi) {
   for (double v : h.values)
     if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
   if (!(lo <= hi)) lo = 0, hi = 1;
-  if (h.diverging) {
-    const double m = std::max(std::abs(lo), std::abs(hi));
-    lo = -m;
-    hi = m;
+  if (h.diverging) {  // zero inside the range, each side to its own extreme
+    lo = std::min(lo, 0.0);
+    hi = std::max(hi, 0.0);
   }
   if (std::isfinite(h.lo)) lo = h.lo;
   if (std::isfinite(h.hi)) hi = h.hi;
   if (!(hi > lo)) hi = lo + 1;
 }
 
+// Where a value sits on the colour scale (0..1). A diverging scale spanning zero puts 0 at
+// the middle and scales each side to its own extreme, so Delta I ~ -1e-4 shows as blue
+// beside +0.17 red instead of vanishing into the white of a symmetric +-0.17 scale.
+double heat_fraction(const PlotHeatMap& h, double v, double lo, double hi) {
+  if (!h.diverging) return (v - lo) / (hi - lo);
+  if (v < 0) return lo < 0 ? 0.5 * (1 - v / lo) : 0.5;
+  return hi > 0 ? 0.5 + 0.5 * v / hi : 0.5;
+}
+
+// The value at a fraction of the colour scale (heat_fraction's inverse).
+double heat_value(const PlotHeatMap& h, double f, double lo, double hi) {
+  if (h.diverging) return f < 0.5 ? std::min(lo, 0.0) * (1 - 2 * f) : std::max(hi, 0.0) * (2 * f - 1);
+  return lo + f * (hi - lo);
+}
+
+// The colour bar's ticks: for a diverging scale each side's own, 0 between.
+std::vector<Tick> heat_ticks(const PlotHeatMap& h, double lo, double hi) {
+  if (!h.diverging) return linear_ticks(lo, hi, 5);
+  std::vector<Tick> ticks = lo < 0 ? linear_ticks(lo, 0, 2) : std::vector<Tick>{{0.0, "0"}};
+  if (hi > 0)
+    for (const Tick& t : linear_ticks(0, hi, 2))
+      if (t.value > 0) ticks.push_back(t);
+  return ticks;
+}
+
 Rgb heat_color(const PlotHeatMap& h, double v, double lo, double hi) {
-  return ramp(h.diverging ? kRedBlue : kViridis, (v - lo) / (hi - lo));
+  return ramp(h.diverging ? kRedBlue : kViridis, std::clamp(heat_fraction(h, v, lo, hi), 0.0, 1.0));
 }
 
 // Contour segments at `level` through the cell centres (marching squares, linear between
@@ -264,7 +288,7 @@ Area draw_panel(Painter& p, const PlotPanel& panel, Area box, double scale, Figu
   std::vector<Tick> bar_ticks;
   if (colorbar) {
     heat_range(*panel.heat, heat_lo, heat_hi);
-    bar_ticks = printed(linear_ticks(heat_lo, heat_hi, 5));
+    bar_ticks = printed(heat_ticks(*panel.heat, heat_lo, heat_hi));
     double w = 0;
     for (const Tick& t : bar_ticks) w = std::max(w, p.width(t.label, tick_font));
     bar_room = gap * 3 + 0.9 * em + tick + gap + w + (panel.heat->label.empty() ? 0 : 2.2 * em);
@@ -417,7 +441,7 @@ Area draw_panel(Painter& p, const PlotPanel& panel, Area box, double scale, Figu
     for (int k = 0; k < steps; ++k) {
       const double f0 = static_cast<double>(k) / steps, f1 = static_cast<double>(k + 1) / steps;
       cairo_rectangle(cr, bx0, a.y1 - f1 * a.h(), bx1 - bx0, (f1 - f0) * a.h() + 0.5);
-      p.color(heat_color(h, heat_lo + (f0 + f1) / 2 * (heat_hi - heat_lo), heat_lo, heat_hi));
+      p.color(heat_color(h, heat_value(h, (f0 + f1) / 2, heat_lo, heat_hi), heat_lo, heat_hi));
       cairo_fill(cr);
     }
     cairo_set_antialias(cr, CAIRO_ANTIALIAS_DEFAULT);
@@ -427,14 +451,14 @@ Area draw_panel(Painter& p, const PlotPanel& panel, Area box, double scale, Figu
     cairo_stroke(cr);
     double widest = 0;
     for (const Tick& t : bar_ticks) {
-      const double y = a.y1 - (t.value - heat_lo) / (heat_hi - heat_lo) * a.h();
+      const double y = a.y1 - heat_fraction(h, t.value, heat_lo, heat_hi) * a.h();
       if (y < a.y0 - 0.01 || y > a.y1 + 0.01) continue;
       p.line(bx1, y, bx1 + tick, y, 0.7 * scale, kInk);
       p.text(t.label, bx1 + tick + gap, y, tick_font, 0, 0.5, kDim);
       widest = std::max(widest, p.width(t.label, tick_font));
     }
     for (double level : h.contours) {  // the contour levels marked on the bar
-      const double y = a.y1 - (level - heat_lo) / (heat_hi - heat_lo) * a.h();
+      const double y = a.y1 - heat_fraction(h, level, heat_lo, heat_hi) * a.h();
       if (y >= a.y0 && y <= a.y1) p.line(bx0, y, bx1, y, 1.4 * scale, kInk);
     }
     if (!h.label.empty())

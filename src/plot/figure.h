@@ -39,7 +39,9 @@ struct PlotAxisSpec {
 struct PlotHeatMap {
   std::vector<double> x_edges, y_edges, values;
   double lo = NAN, hi = NAN;  ///< colour range; NaN: from the values
-  bool diverging = false;     ///< blue-white-red, white at 0 (symmetric range); else viridis
+  /// blue-white-red, white at 0 in the middle of the bar, each side scaled to its own
+  /// extreme; else viridis
+  bool diverging = false;
   std::string label;          ///< colour bar label
   std::vector<double> contours;  ///< levels: the first drawn solid, the others dashed
 };

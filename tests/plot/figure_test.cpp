@@ -99,6 +99,25 @@ TEST(Figure, HeatMapCellsTakeTheirColourAndTheDivergingMapIsWhiteAtZero) {
   EXPECT_GT(zero[2], 240);
 }
 
+// Each side of a diverging scale to its own extreme: a small negative value beside a large
+// positive one is clearly blue (on a symmetric scale it would be white to the eye).
+TEST(Figure, ADivergingScaleScalesEachSideToItsOwnRange) {
+  Figure f;
+  f.font_path = font();
+  PlotHeatMap h;
+  h.x_edges = {0, 1, 2};
+  h.y_edges = {0, 1};
+  h.values = {-1e-4, 0.17};
+  h.diverging = true;
+  f.main.heat = h;
+  FigureLayout layout;
+  const Image img = decode(figure_png(f, &layout));
+  const double yc = 0.5 * (layout.y0 + layout.y1);
+  const auto neg = img.at(layout.x0 + 0.25 * (layout.x1 - layout.x0), yc, f.png_scale);
+  EXPECT_LT(neg[0], 40);  // the dark blue end, not near white
+  EXPECT_GT(neg[2], 80);
+}
+
 TEST(Figure, WritesCompletePngSvgAndPdf) {
   const fs::path dir = test::scratch_dir("plot");
   Figure f;
