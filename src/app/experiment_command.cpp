@@ -511,9 +511,14 @@ int ensemble_command(const EnsembleOptions& options) {
         options.agents.empty() ? "" : "-N-" + std::to_string(sizes[z].agents);
     const fs::path table = dir / ("ensemble" + suffix + ".tsv");
     const fs::path histogram = dir / ("histogram" + suffix + ".tsv");
+    const fs::path ordering = dir / ("ordering" + suffix + ".tsv");
+    std::vector<std::string> names;
+    for (int k = 0; k < seeds; ++k)
+      names.push_back(specs[z * static_cast<std::size_t>(seeds) + static_cast<std::size_t>(k)].name);
     write_file_atomic(table.string(), ensemble_tsv(stats.back(), sizes[z].agents));
     write_file_atomic(histogram.string(), histogram_tsv(stats.back()));
-    std::cout << table.string() << "\n" << histogram.string() << "\n";
+    write_file_atomic(ordering.string(), ordering_tsv(runs, names));
+    std::cout << table.string() << "\n" << histogram.string() << "\n" << ordering.string() << "\n";
   }
   std::vector<BinderCurve> binder;
   for (std::size_t z = 0; z < sizes.size(); ++z) binder.push_back({sizes[z].agents, &stats[z]});

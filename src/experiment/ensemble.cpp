@@ -108,4 +108,20 @@ std::string histogram_tsv(const EnsembleStats& s) {
   return out.str();
 }
 
+std::string ordering_tsv(const std::vector<EfficiencySeries>& runs,
+                         const std::vector<std::string>& names) {
+  std::ostringstream out;
+  out << "run\tt_E_0.5\tt_E_0.9\tE_end\n";
+  auto first_at = [](const EfficiencySeries& r, double level) -> std::string {
+    for (std::size_t k = 0; k < r.t.size(); ++k)
+      if (r.e[k] >= level) return shortest(r.t[k]);
+    return "-";
+  };
+  for (std::size_t i = 0; i < runs.size(); ++i)
+    out << (i < names.size() ? names[i] : std::to_string(i + 1)) << '\t'
+        << first_at(runs[i], 0.5) << '\t' << first_at(runs[i], 0.9) << '\t'
+        << (runs[i].e.empty() ? std::string("-") : shortest(runs[i].e.back())) << '\n';
+  return out.str();
+}
+
 }  // namespace floc

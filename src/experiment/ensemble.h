@@ -41,4 +41,9 @@ std::string ensemble_tsv(const EnsembleStats& s, int agents);
 /// histogram.tsv: "t" then the run count in each of the 100 bins of E (E_0.00 .. E_0.99).
 std::string histogram_tsv(const EnsembleStats& s);
 
+/// When each run ordered: "run  t_E_0.5  t_E_0.9  E_end", the first logged time at which its
+/// E reached 0.5 and 0.9 ("-" if it never did), one line per run named by `names`.
+std::string ordering_tsv(const std::vector<EfficiencySeries>& runs,
+                         const std::vector<std::string>& names);
+
 }  // namespace floc

@@ -61,6 +61,15 @@ TEST(EnsembleStats, TheSpreadOfRunsNearOneIsNotLostToCancellation) {
   EXPECT_NEAR(s.stddev[0], (b - a) / 2, 1e-16);
 }
 
+TEST(EnsembleStats, OrderingTimesAreTheFirstLoggedTimesAtEachLevel) {
+  const std::vector<EfficiencySeries> runs{{{0, 10, 100, 1000}, {0.1, 0.6, 0.95, 0.99}},
+                                           {{0, 10, 100, 1000}, {0.1, 0.2, 0.3, 0.4}}};
+  EXPECT_EQ(ordering_tsv(runs, {"seed-1", "seed-2"}),
+            "run\tt_E_0.5\tt_E_0.9\tE_end\n"
+            "seed-1\t10\t100\t0.99\n"
+            "seed-2\t-\t-\t0.4\n");
+}
+
 TEST(EnsembleStats, RunsOnOtherSchedulesAreRefused) {
   EXPECT_THROW(ensemble_stats({}), std::invalid_argument);
   EXPECT_THROW(ensemble_stats({{{0, 1}, {0.1, 0.2}}, {{0, 2}, {0.1, 0.2}}}), std::invalid_argument);
