@@ -415,7 +415,9 @@ class H5mdReader : public TrajectoryReader {
       Handle v(H5Dopen2(f, "observables/efficiency/value", H5P_DEFAULT), H5Dclose);
       if (t.ok() && v.ok()) {
         const hsize_t n = length(v);
-        if (n > 100000000) fail_open("observables/efficiency holds more than 10^8 points");
+        if (n > 10000000)
+          fail_open("observables/efficiency holds " + std::to_string(n) +
+                    " points (floc reads at most 10^7)");
         const auto tt = read_vector<double>(t, H5T_NATIVE_DOUBLE, n, "efficiency time");
         const auto vv = read_vector<double>(v, H5T_NATIVE_DOUBLE, n, "efficiency value");
         for (hsize_t k = 0; k < n; ++k) header_.efficiency_log.emplace_back(tt[k], vv[k]);
@@ -557,6 +559,7 @@ class H5mdReader : public TrajectoryReader {
         }
       } else {
         const std::size_t size = H5Tget_size(type.get());
+        if (size > 4096) fail_open(where + ": boundary is not 3 strings");
         std::vector<char> raw(3 * size + 1, 0);
         H5Aread(a.get(), type.get(), raw.data());
         for (int i = 0; i < 3; ++i)
@@ -637,6 +640,9 @@ class H5mdReader : public TrajectoryReader {
       return out;
     }
     const std::size_t size = H5Tget_size(type.get());
+    if (size > (std::size_t{1} << 26))
+      fail_open(std::string("attribute ") + name + " is a string of " + std::to_string(size) +
+                " bytes (floc reads at most 64 MiB)");
     std::vector<char> raw(size + 1, 0);
     H5Aread(a.get(), type.get(), raw.data());
     return std::string(raw.data(), strnlen(raw.data(), size));

@@ -52,9 +52,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     auto reader = open_reader(path);
     floc::TrajectoryFrame frame;
+    // Reading is bounded by what the file declares, not by its size: a few kilobytes of
+    // HDF5 can declare 10^7 agents or 10^5 frames of unwritten (fill-value) data, which is
+    // read as it would be for a real file of that size. So frames are read up to a budget
+    // of agent-frames (none for a file of more agents than that); a hang is time out of
+    // proportion to the work done.
     const int agents = reader->header().agents;
-    for (int k = 0; k < 100000 && reader->next(frame); ++k)
+    constexpr std::int64_t kBudget = 2000000;  // agent-frames per input
+    std::int64_t done = 0;
+    while (done + agents <= kBudget && reader->next(frame)) {
       if (frame.position.size() != agents) std::abort();
+      done += agents;
+    }
   } catch (const floc::TrajectoryError& e) {
     const std::string what = e.what();
     if (what.empty() || what.find('\n') != std::string::npos) std::abort();

@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <hdf5.h>
+
 #include "test_scratch.h"
 
 namespace floc {
@@ -147,6 +149,47 @@ TEST(Trajectory, UnknownContentIsRefused) {
               path +
                   ": not a trajectory floc reads (allowed: H5MD, extended XYZ, LAMMPS text "
                   "dump with ITEM: lines)");
+  }
+}
+
+// A few kilobytes of HDF5 can declare any size: an efficiency log longer than floc reads is
+// refused at open, in one line, before anything of that size is allocated.
+TEST(Trajectory, H5mdEfficiencyLogBeyondTheLimitIsRefused) {
+  const fs::path dir = test::scratch_dir("io");
+  const std::string path = (dir / "long-log.h5").string();
+  {
+    auto w = open_trajectory_writer(path, {2, 10.0, 0.01, 1.0, "", "x"});
+    w->write(0, 0, filled(2, 0, 10), filled(2, 1, 1), 0.1);
+    w->close(path);
+  }
+  {
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    const hid_t group = H5Gopen2(f, "observables/efficiency", H5P_DEFAULT);
+    ASSERT_GE(group, 0);
+    for (const char* name : {"time", "value"}) {
+      if (H5Lexists(group, name, H5P_DEFAULT) > 0) H5Ldelete(group, name, H5P_DEFAULT);
+      const hsize_t dims = 20000000, chunk = 4096;
+      const hid_t space = H5Screate_simple(1, &dims, nullptr);
+      const hid_t plist = H5Pcreate(H5P_DATASET_CREATE);
+      H5Pset_chunk(plist, 1, &chunk);
+      const hid_t set =
+          H5Dcreate2(group, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, plist, H5P_DEFAULT);
+      ASSERT_GE(set, 0);
+      H5Dclose(set);
+      H5Pclose(plist);
+      H5Sclose(space);
+    }
+    H5Gclose(group);
+    H5Fclose(f);
+  }
+  EXPECT_LT(fs::file_size(path), 100000u);
+  try {
+    open_trajectory(path);
+    FAIL() << "accepted";
+  } catch (const TrajectoryError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              path + ": observables/efficiency holds 20000000 points (floc reads at most 10^7)");
   }
 }
 
