@@ -6,17 +6,21 @@
 namespace floc {
 namespace {
 
-// The map is affine in OKLab: the unit heading (x, y, z) goes to L = kLightness + kLightnessRange
-// * z, a = kChroma * x, b = kChroma * y. An affine map of the direction is smooth everywhere on
-// the sphere, including the poles where the azimuth is undefined (the chroma fades to zero there
-// because the horizontal component does), and OKLab makes equal steps in azimuth look like equal
-// steps in hue. With these constants the whole sphere lies inside the sRGB gamut (checked
-// numerically over a 2 degree grid; the worst hue allows a chroma of 0.116), so no channel is
-// clipped and the map has no creases: saturated but not garish, L in [0.55, 0.85] so never
-// black or white.
-constexpr double kLightness = 0.70;
-constexpr double kLightnessRange = 0.15;
-constexpr double kChroma = 0.115;
+// The map is affine in OKLab: the unit heading (x, y, z) goes to L = lightness +
+// lightness_range * z, a = chroma * x, b = chroma * y. An affine map of the direction is smooth
+// everywhere on the sphere, including the poles where the azimuth is undefined (the chroma fades to
+// zero there because the horizontal component does), and OKLab makes equal steps in azimuth look
+// like equal steps in hue. With these constants the whole sphere lies inside the sRGB gamut
+// (checked numerically over a 2 degree grid; the worst hue allows a chroma of 0.116), so no channel
+// is clipped and the map has no creases: saturated but not garish, L in [0.55, 0.85] so never black
+// or white.
+struct HeadingMap {
+  double lightness, lightness_range, chroma;
+};
+constexpr HeadingMap kDarkMap{0.70, 0.15, 0.115};
+// For white paper: L in [0.38, 0.62] (a contrast of at least 3.6 : 1 against white); at that
+// lightness the gamut allows a chroma of 0.0825 for every hue (same check).
+constexpr HeadingMap kPrintMap{0.50, 0.12, 0.082};
 
 std::array<float, 3> oklab_to_linear_srgb(double lightness, double a, double b) {
   // Björn Ottosson's OKLab -> linear sRGB matrices.
@@ -34,13 +38,14 @@ std::array<float, 3> oklab_to_linear_srgb(double lightness, double a, double b) 
 
 }  // namespace
 
-std::array<float, 3> heading_color(float vx, float vy, float vz) {
+std::array<float, 3> heading_color(float vx, float vy, float vz, Theme theme) {
+  const HeadingMap& m = theme == Theme::kPrint ? kPrintMap : kDarkMap;
   const double x = vx, y = vy, z = vz;
   const double norm = std::sqrt(x * x + y * y + z * z);
   // A zero or non-finite velocity has no heading: a neutral grey of the equator's lightness.
-  if (!(norm > 0) || !std::isfinite(norm)) return oklab_to_linear_srgb(kLightness, 0, 0);
-  return oklab_to_linear_srgb(kLightness + kLightnessRange * (z / norm), kChroma * (x / norm),
-                              kChroma * (y / norm));
+  if (!(norm > 0) || !std::isfinite(norm)) return oklab_to_linear_srgb(m.lightness, 0, 0);
+  return oklab_to_linear_srgb(m.lightness + m.lightness_range * (z / norm), m.chroma * (x / norm),
+                              m.chroma * (y / norm));
 }
 
 }  // namespace floc

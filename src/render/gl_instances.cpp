@@ -7,6 +7,7 @@
 #include <string>
 
 #include "render/color.h"
+#include "render/theme.h"
 
 namespace floc {
 
@@ -47,8 +48,8 @@ std::vector<Rgb> agent_colors(const FrameData& frame, const RenderSettings& sett
   for (std::size_t i = 0; i < n; ++i) {
     // Without velocities heading_color's zero-velocity grey is the honest answer.
     colors[i] = have_velocity ? heading_color(frame.velocity[3 * i], frame.velocity[3 * i + 1],
-                                              frame.velocity[3 * i + 2])
-                              : heading_color(0, 0, 0);
+                                              frame.velocity[3 * i + 2], settings.theme)
+                              : heading_color(0, 0, 0, settings.theme);
   }
   return colors;
 }
@@ -99,7 +100,7 @@ void build_cube_lines(double box, const RenderSettings& settings, float pixel_sc
                       std::vector<LineInstance>& out) {
   out.clear();
   const auto l = static_cast<float>(box);
-  const Rgb& c = settings.cube_color;
+  const Rgb c = frame_colors(settings).cube;
   if (settings.floor_grid) {
     // Ten cells a side, faint, thinner than the edges; the outermost lines are cube edges.
     constexpr int kCells = 10;

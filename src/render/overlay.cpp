@@ -11,6 +11,7 @@
 
 #include "plot/ticks.h"
 #include "render/color.h"
+#include "render/theme.h"
 
 // stb_truetype is compiled here, static to this file (so it cannot clash with the copy in
 // Debian's libstb), with its own warnings silenced: it is not written for -Wconversion.
@@ -159,9 +160,12 @@ void Font::append_text(const std::string& text, float x, float y, float scale,
 }
 
 float overlay_font_size(const RenderSettings& settings) {
-  const double size = settings.overlay.font_size > 0 && std::isfinite(settings.overlay.font_size)
-                          ? settings.overlay.font_size
-                          : settings.height / 45.0;
+  const double size =
+      settings.overlay.font_size > 0 && std::isfinite(settings.overlay.font_size)
+          ? settings.overlay.font_size
+          // A 45th of the height, but at least 11 px from 352 lines up
+          // (legible at 640x360); smaller frames a 32nd.
+          : std::max(settings.height / 45.0, std::min(11.0, settings.height / 32.0));
   return static_cast<float>(std::clamp(size, 1.0, 512.0));
 }
 
@@ -170,7 +174,6 @@ float overlay_font_size(const RenderSettings& settings) {
 
 namespace {
 
-using Rgba = std::array<float, 4>;
 struct Point {
   float x, y;
 };
@@ -182,13 +185,6 @@ struct Box {
 
 constexpr float kPi = 3.14159265358979f;
 
-// The look of a dark scientific figure: light grey type on dark translucent panels.
-constexpr Rgba kText{0.80f, 0.82f, 0.86f, 1.0f};
-constexpr Rgba kTextDim{0.56f, 0.59f, 0.65f, 1.0f};
-constexpr Rgba kAxis{0.52f, 0.55f, 0.61f, 1.0f};
-constexpr Rgba kGrid{0.52f, 0.55f, 0.61f, 0.16f};
-constexpr Rgba kCurve{0.98f, 0.62f, 0.20f, 1.0f};
-
 Rgba with_alpha(Rgba c, float a) {
   c[3] = a;
   return c;
@@ -197,13 +193,16 @@ Rgba with_alpha(Rgba c, float a) {
 /// Emits solid and text triangles in pixel coordinates.
 class Painter {
  public:
-  Painter(const Font& font, float font_px, std::vector<OverlayVertex>& out)
-      : font_(font), scale_(font_px / font.pixel_height()), out_(out) {
+  Painter(const Font& font, float font_px, const FrameColors& colors,
+          std::vector<OverlayVertex>& out)
+      : font_(font), scale_(font_px / font.pixel_height()), colors_(colors), out_(out) {
     const auto uv = font.white_uv();
     u_ = uv[0];
     v_ = uv[1];
   }
 
+  /// The frame's colours (the theme's, or the scene's own).
+  const FrameColors& colors() const { return colors_; }
   float em() const { return font_.pixel_height() * scale_; }
   float ascent() const { return font_.ascent() * scale_; }
   float descent() const { return font_.descent() * scale_; }
@@ -327,9 +326,21 @@ class Painter {
     }
   }
 
+  /// A circle outline: a polyline round it, back to its first point.
+  void circle(Point centre, float radius, float width, const Rgba& c) {
+    constexpr int kSteps = 48;
+    std::vector<Point> pts;
+    for (int i = 0; i <= kSteps; ++i) {
+      const float a = 2 * kPi * static_cast<float>(i) / kSteps;
+      pts.push_back({centre.x + radius * std::cos(a), centre.y + radius * std::sin(a)});
+    }
+    polyline(pts, width, c);
+  }
+
  private:
   const Font& font_;
   float scale_;
+  const FrameColors& colors_;
   std::vector<OverlayVertex>& out_;
   float u_ = 0, v_ = 0;
 };
@@ -371,11 +382,8 @@ AxisScale time_axis(const FrameData& frame, const OverlaySettings& s) {
   return axis;
 }
 
-void draw_panel(Painter& p, const Box& b, const RenderSettings& settings) {
-  // A darker shade of the background, so the panel belongs to the scene rather than sitting on
-  // it; translucent so trails behind it stay faintly visible.
-  const auto& bg = settings.background;
-  p.rounded_rect(b, 0.35f * p.em(), {0.5f * bg[0], 0.5f * bg[1], 0.5f * bg[2], 0.78f});
+void draw_panel(Painter& p, const Box& b) {
+  if (p.colors().panel[3] > 0) p.rounded_rect(b, 0.35f * p.em(), p.colors().panel);
 }
 
 /// Level of detail for a polyline in pixels: drops the points the line would pass within
@@ -440,27 +448,28 @@ void draw_plot_axes(Painter& p, const PlotFrame& f) {
   for (const Tick& t : x_ticks) {
     const float x = x_at(t.value);
     const bool major = !t.label.empty();
-    if (major) p.vline(x, area.y0, area.y1, line_w, kGrid);
-    p.vline(x, area.y1, area.y1 + (major ? tick : 0.6f * tick), line_w, kAxis);
-    if (major) p.text(t.label, x - 0.5f * p.text_width(t.label), label_baseline, kTextDim);
+    if (major) p.vline(x, area.y0, area.y1, line_w, p.colors().grid);
+    p.vline(x, area.y1, area.y1 + (major ? tick : 0.6f * tick), line_w, p.colors().axis);
+    if (major)
+      p.text(t.label, x - 0.5f * p.text_width(t.label), label_baseline, p.colors().text_dim);
   }
   for (const double e : {0.0, 0.25, 0.5, 0.75, 1.0}) {
     const float y = y_at(e);
     const bool major = e == 0.0 || e == 0.5 || e == 1.0;
-    if (major && e > 0) p.hline(area.x0, area.x1, y, line_w, kGrid);
-    p.hline(area.x0 - (major ? tick : 0.6f * tick), area.x0, y, line_w, kAxis);
+    if (major && e > 0) p.hline(area.x0, area.x1, y, line_w, p.colors().grid);
+    p.hline(area.x0 - (major ? tick : 0.6f * tick), area.x0, y, line_w, p.colors().axis);
     if (major) {
       const std::string label = e == 0.0 ? "0" : e == 1.0 ? "1" : "0.5";
       p.text(label, area.x0 - tick - gap - p.text_width(label),
-             y + 0.5f * (p.ascent() - p.descent()), kTextDim);
+             y + 0.5f * (p.ascent() - p.descent()), p.colors().text_dim);
     }
   }
-  p.vline(area.x0, area.y0, area.y1 + 0.5f * line_w, line_w, kAxis);
-  p.hline(area.x0 - 0.5f * line_w, area.x1, area.y1, line_w, kAxis);
+  p.vline(area.x0, area.y0, area.y1 + 0.5f * line_w, line_w, p.colors().axis);
+  p.hline(area.x0 - 0.5f * line_w, area.x1, area.y1, line_w, p.colors().axis);
   p.text(x_label, 0.5f * (area.x0 + area.x1 - p.text_width(x_label)),
-         label_baseline + p.descent() + gap + p.ascent(), kText);
+         label_baseline + p.descent() + gap + p.ascent(), p.colors().text);
   p.text(y_label, panel.x0 + pad, 0.5f * (area.y0 + area.y1) + 0.5f * (p.ascent() - p.descent()),
-         kText);
+         p.colors().text);
 }
 
 // The history curve, clipped to the axis.
@@ -511,7 +520,7 @@ void draw_history_curve(Painter& p, const PlotFrame& plot, const FrameData& fram
                         [](Point a, Point b) { return a.x == b.x && a.y == b.y; }),
             pts.end());
   simplify_polyline(pts, 0.25f);
-  p.polyline(pts, 2.0f * unit, kCurve);
+  p.polyline(pts, 2.0f * unit, p.colors().curve);
 }
 
 // The current value: a dot on the curve and its number beside it.
@@ -521,14 +530,16 @@ void draw_current_value(Painter& p, const PlotFrame& f, const FrameData& frame) 
   const double now_f = f.axis.fraction(frame.time);
   if (std::isfinite(frame.efficiency) && !std::isnan(now_f) && now_f <= 1 + 1e-9) {
     const Point dot{f.x_at(frame.time), f.y_at(frame.efficiency)};
-    p.disc(dot, dot_radius, kCurve);
+    p.disc(dot, dot_radius, p.colors().curve);
     char buf[16];
     std::snprintf(buf, sizeof buf, "%.3f", std::clamp(frame.efficiency, 0.0, 1.0));
-    // Centred on the dot, but inside the panel.
+    // Centred on the dot, but above the time axis (which would run through it) and inside
+    // the panel.
     const float baseline =
-        std::max(std::min(dot.y + 0.5f * (p.ascent() - p.descent()), panel.y1 - pad),
+        std::max(std::min({dot.y + 0.5f * (p.ascent() - p.descent()),
+                           f.area.y1 - 0.5f * f.line_w - p.descent() - 1, panel.y1 - pad}),
                  panel.y0 + pad + p.ascent());
-    p.text(buf, dot.x + dot_radius + gap, baseline, kText);
+    p.text(buf, dot.x + dot_radius + gap, baseline, p.colors().text);
   }
 }
 
@@ -539,7 +550,7 @@ void draw_plot(Painter& p, CornerLayout& layout, const FrameData& frame,
   const Box panel = layout.place(s.plot_corner, static_cast<float>(s.plot_width * settings.width),
                                  static_cast<float>(s.plot_height * settings.height));
   if (panel.width() <= 0 || panel.height() <= 0) return;
-  draw_panel(p, panel, settings);
+  draw_panel(p, panel);
 
   PlotFrame f;
   f.panel = panel;
@@ -590,11 +601,11 @@ void draw_text_block(Painter& p, CornerLayout& layout, const FrameData& frame,
   const float height =
       2 * pad + p.ascent() + p.descent() + static_cast<float>(lines.size() - 1) * p.line_height();
   const Box panel = layout.place(settings.overlay.text_corner, width + 2 * pad, height);
-  draw_panel(p, panel, settings);
+  draw_panel(p, panel);
   float baseline = panel.y0 + pad + p.ascent();
   for (const auto& l : lines) {
-    p.text(l.first, panel.x0 + pad, baseline, kTextDim);
-    p.text(l.second, panel.x0 + pad + p.text_width(l.first), baseline, kText);
+    p.text(l.first, panel.x0 + pad, baseline, p.colors().text_dim);
+    p.text(l.second, panel.x0 + pad + p.text_width(l.first), baseline, p.colors().text);
     baseline += p.line_height();
   }
 }
@@ -602,7 +613,7 @@ void draw_text_block(Painter& p, CornerLayout& layout, const FrameData& frame,
 /// The heading colour map as seen from above: the centre is straight up, the middle ring
 /// horizontal (azimuth around it, +x to the right, +y up) and the rim straight down: an
 /// azimuthal equidistant view of the whole sphere, so every colour a trail can have appears.
-void draw_heading_disc(Painter& p, Point centre, float radius) {
+void draw_heading_disc(Painter& p, Point centre, float radius, Theme theme) {
   constexpr int kRings = 8, kSectors = 40;
   auto point = [&](int ring, int sector) {
     const float rho = static_cast<float>(ring) / kRings;
@@ -613,7 +624,7 @@ void draw_heading_disc(Painter& p, Point centre, float radius) {
     const float polar = kPi * static_cast<float>(ring) / kRings;
     const float phi = 2 * kPi * static_cast<float>(sector) / kSectors;
     const auto c = heading_color(std::sin(polar) * std::cos(phi), std::sin(polar) * std::sin(phi),
-                                 std::cos(polar));
+                                 std::cos(polar), theme);
     return Rgba{c[0], c[1], c[2], 1.0f};
   };
   std::array<Rgba, kSectors + 1> inner, outer;
@@ -645,16 +656,33 @@ void draw_heading_disc(Painter& p, Point centre, float radius) {
 void draw_legend(Painter& p, CornerLayout& layout, const RenderSettings& settings) {
   const float em = p.em(), pad = 0.6f * em;
   if (settings.color_mode == ColorMode::kHeading) {
-    const std::string caption = "heading";
-    const float radius = 2.2f * em;
-    const float width = std::max(2 * radius + 2, p.text_width(caption)) + 2 * pad;
-    const float height = 2 * pad + 2 * radius + 2 + 0.5f * em + p.ascent() + p.descent();
+    // The disc with the directions marked: the level ring, +x and +y at the rim, and under
+    // it what the centre and the rim are, so a heading can be read off a still.
+    const std::string caption = "heading", note = "centre +z, rim -z";
+    const float radius = 2.2f * em, gap = 0.35f * em, tick = 0.2f * em;
+    const float mark = std::max(p.text_width("x"), p.text_width("y")) + gap;
+    const float width =
+        std::max({2 * (radius + 1 + mark), p.text_width(caption), p.text_width(note)}) + 2 * pad;
+    const float line = p.ascent() + p.descent();
+    const float height = 2 * pad + line + gap + 2 * radius + 2 + 0.5f * em + 2 * line + gap;
     const Box panel = layout.place(settings.overlay.legend_corner, width, height);
-    draw_panel(p, panel, settings);
-    const Point centre{0.5f * (panel.x0 + panel.x1), panel.y0 + pad + 1 + radius};
-    draw_heading_disc(p, centre, radius);
-    p.text(caption, centre.x - 0.5f * p.text_width(caption),
-           centre.y + radius + 1 + 0.5f * em + p.ascent(), kText);
+    draw_panel(p, panel);
+    const Point centre{0.5f * (panel.x0 + panel.x1), panel.y0 + pad + line + gap + 1 + radius};
+    draw_heading_disc(p, centre, radius, settings.theme);
+    const float w = std::max(1.0f, 0.06f * em);
+    Rgba ring = p.colors().text;
+    ring[3] = 0.55f;
+    p.circle(centre, 0.5f * radius, w, ring);
+    p.hline(centre.x + radius - tick, centre.x + radius + tick, centre.y, w, p.colors().text);
+    p.vline(centre.x, centre.y - radius - tick, centre.y - radius + tick, w, p.colors().text);
+    p.text("x", centre.x + radius + 1 + gap, centre.y + 0.5f * (p.ascent() - p.descent()),
+           p.colors().text);
+    p.text("y", centre.x - 0.5f * p.text_width("y"), centre.y - radius - 1 - gap - p.descent(),
+           p.colors().text);
+    float baseline = centre.y + radius + 1 + 0.5f * em + p.ascent();
+    p.text(caption, centre.x - 0.5f * p.text_width(caption), baseline, p.colors().text);
+    baseline += line + gap;
+    p.text(note, centre.x - 0.5f * p.text_width(note), baseline, p.colors().text_dim);
   } else {
     // One colour for every agent: a swatch of it and what it stands for.
     const std::string caption = "agents";
@@ -662,13 +690,14 @@ void draw_legend(Painter& p, CornerLayout& layout, const RenderSettings& setting
     const float width = 2 * pad + swatch + 0.5f * em + p.text_width(caption);
     const float height = 2 * pad + p.ascent() + p.descent();
     const Box panel = layout.place(settings.overlay.legend_corner, width, height);
-    draw_panel(p, panel, settings);
+    draw_panel(p, panel);
     const float mid = panel.y0 + pad + 0.5f * (p.ascent() + p.descent());
     const auto& c = settings.palette_color;
     p.rounded_rect(
         {panel.x0 + pad, mid - 0.5f * swatch, panel.x0 + pad + swatch, mid + 0.5f * swatch},
         0.2f * swatch, {c[0], c[1], c[2], 1.0f});
-    p.text(caption, panel.x0 + pad + swatch + 0.5f * em, panel.y0 + pad + p.ascent(), kText);
+    p.text(caption, panel.x0 + pad + swatch + 0.5f * em, panel.y0 + pad + p.ascent(),
+           p.colors().text);
   }
 }
 
@@ -685,7 +714,8 @@ std::vector<OverlayVertex> build_overlay(const FrameData& frame, const RenderSet
   // Sizes follow the frame height (a 1080-line frame is the reference), so small and large
   // frames look alike; lines keep at least a pixel.
   const float unit = height / 1080.0f;
-  Painter painter(font, overlay_font_size(settings), out);
+  const FrameColors colors = frame_colors(settings);
+  Painter painter(font, overlay_font_size(settings), colors, out);
   CornerLayout layout(width, height, 0.022f * height);
   if (s.plot) draw_plot(painter, layout, frame, settings, unit);
   if (s.text) draw_text_block(painter, layout, frame, settings);

@@ -68,9 +68,9 @@ class Font {
   std::vector<float> advance_;  // pen advance per glyph (pixels)
 };
 
-/// Pixel height the overlay sets its text at for `settings` (overlay.font_size, or the frame
-/// height / 45 when that is 0). Rasterise the Font at this size for the crispest text; any
-/// other size is scaled to it.
+/// Pixel height the overlay sets its text at for `settings` (overlay.font_size, or when that
+/// is 0 the frame height / 45, at least 11 px or height / 32 if that is less). Rasterise the Font
+/// at this size for the crispest text; any other size is scaled to it.
 float overlay_font_size(const RenderSettings& settings);
 
 /// Builds the overlays `settings.overlay` asks for, as triangles (3 vertices each).

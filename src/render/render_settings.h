@@ -4,6 +4,7 @@
 // edits it), so the renderer must read it per frame, not cache it at start-up.
 
 #include <array>
+#include <optional>
 #include <string>
 
 namespace floc {
@@ -13,6 +14,18 @@ enum class ColorMode { kHeading, kPalette };
 enum class HeadShape { kSphere, kDisc, kArrow, kNone };
 enum class TimeAxis { kLog, kLinear };
 enum class Corner { kTopLeft, kTopRight, kBottomLeft, kBottomRight };
+/// The look of a frame: light on near-black (a screen), or dark ink on white (print).
+enum class Theme { kDark, kPrint };
+
+using Rgb = std::array<float, 3>;
+/// A colour the scene may leave to the theme (std::nullopt: the theme's).
+using ThemedRgb = std::optional<Rgb>;
+/// An overlay panel's fill: the theme's, none, or a colour.
+struct PanelFill {
+  enum class Kind { kTheme, kNone, kColor } kind = Kind::kTheme;
+  Rgb color{};
+  bool operator==(const PanelFill&) const = default;
+};
 
 /// Camera looking at the centre of the cube.
 struct CameraSettings {
@@ -35,7 +48,10 @@ struct OverlaySettings {
   Corner text_corner = Corner::kTopLeft;
   bool legend = true;  ///< colour legend (heading sphere or palette)
   Corner legend_corner = Corner::kTopRight;
-  double font_size = 0;  ///< pixels; 0 = height / 45
+  double font_size = 0;   ///< pixels; 0 = height / 45, at least 11
+  ThemedRgb text_color;   ///< labels and values (the axes and ticks in a dimmer shade)
+  ThemedRgb curve_color;  ///< the E(t) curve and its current value
+  PanelFill panel;        ///< behind each overlay block
   /// Time range of the plot's x axis (s); plot_t_max <= 0 means "run duration".
   double plot_t_min = 1;
   double plot_t_max = 0;
@@ -53,9 +69,10 @@ struct RenderSettings {
   double head_size = 0.007;  ///< head radius as a fraction of L
   HeadShape head_shape = HeadShape::kSphere;
   ColorMode color_mode = ColorMode::kHeading;
-  std::array<float, 3> palette_color{0.95f, 0.55f, 0.15f};  ///< kPalette: one colour
-  std::array<float, 3> background{0.012f, 0.014f, 0.02f};   ///< linear RGB
-  std::array<float, 3> cube_color{0.55f, 0.6f, 0.7f};
+  Rgb palette_color{0.95f, 0.55f, 0.15f};  ///< kPalette: one colour (linear RGB)
+  Theme theme = Theme::kDark;
+  ThemedRgb background;     ///< linear RGB; the theme's unless given
+  ThemedRgb cube_color;     ///< edges, floor grid and faces
   bool cube_faces = false;  ///< faint translucent faces
   bool floor_grid = true;   ///< a faint grid on the z = 0 face
   CameraSettings camera;

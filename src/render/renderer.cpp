@@ -20,6 +20,7 @@
 #include "render/gl_instances.h"
 #include "render/gl_program.h"
 #include "render/overlay.h"
+#include "render/theme.h"
 #include "render/trail_geometry.h"
 
 namespace floc {
@@ -367,8 +368,9 @@ void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings
   gl.BindFramebuffer(GL_FRAMEBUFFER, samples > 1 ? msaa_target.fbo.get() : target.fbo.get());
   gl.Viewport(0, 0, width, height);
   gl.DepthMask(GL_TRUE);
-  gl.ClearColor(srgb_encode(settings.background[0]), srgb_encode(settings.background[1]),
-                srgb_encode(settings.background[2]), 1.0f);
+  const FrameColors colors = frame_colors(settings);
+  gl.ClearColor(srgb_encode(colors.background[0]), srgb_encode(colors.background[1]),
+                srgb_encode(colors.background[2]), 1.0f);
   gl.ClearDepth(1.0);
   gl.Clear(use_depth ? GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT : GL_COLOR_BUFFER_BIT);
   gl.Enable(GL_BLEND);
@@ -386,17 +388,17 @@ void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings
     gl.UniformMatrix4fv(face_program.uniform("u_view_projection"), 1, GL_FALSE,
                         glm::value_ptr(view_projection));
     gl.Uniform1f(face_program.uniform("u_box"), static_cast<float>(frame.box));
-    gl.Uniform4f(face_program.uniform("u_color"), srgb_encode(settings.cube_color[0]),
-                 srgb_encode(settings.cube_color[1]), srgb_encode(settings.cube_color[2]), 0.025f);
+    gl.Uniform4f(face_program.uniform("u_color"), srgb_encode(colors.cube[0]),
+                 srgb_encode(colors.cube[1]), srgb_encode(colors.cube[2]), 0.025f);
     gl.BindVertexArray(face_vao.get());
     gl.DrawArrays(GL_TRIANGLES, 0, face_vertices);
   }
 
   // Heads: with depth (arrows) drawn before the translucent lines and trails, which are then
   // hidden behind heads but never hide one another; without, drawn after them, far to near.
-  const std::vector<Rgb> colors = agent_colors(frame, settings);
+  const std::vector<Rgb> agent_rgb = agent_colors(frame, settings);
   auto draw_heads = [&] {
-    build_head_instances(frame, settings, colors, heads);
+    build_head_instances(frame, settings, agent_rgb, heads);
     if (!use_depth) {
       std::sort(heads.begin(), heads.end(), [&](const HeadInstance& a, const HeadInstance& b) {
         const glm::vec3 pa(a.centre[0], a.centre[1], a.centre[2]),
@@ -459,7 +461,7 @@ void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings
                           static_cast<float>(settings.trail_tolerance), 0.02f * max_age);
   }
   if (!segments.empty()) {
-    build_trail_instances(segments, colors, max_age,
+    build_trail_instances(segments, agent_rgb, max_age,
                           static_cast<float>(settings.trail_width) * pixel_scale, trails);
     set.trails.upload(gl, trails.data(), trails.size() * sizeof(TrailInstance));
     gl.UseProgram(trail_program.id());

@@ -204,34 +204,100 @@ Key text(std::string name, std::function<std::string&(Scene&)> ref, std::string 
   return k;
 }
 
+// [r, g, b] with each in [0, 1] into `out`; "" or what was wrong.
+std::string read_rgb(const toml::node& n, std::array<float, 3>& out) {
+  const toml::array* a = n.as_array();
+  if (!a || a->size() != 3) return "must be an array of 3 numbers";
+  std::array<float, 3> c{};
+  for (std::size_t i = 0; i < 3; ++i) {
+    const auto v = (*a)[i].value<double>();
+    if (!v || !(*v >= 0 && *v <= 1)) return "is out of range";
+    c[i] = static_cast<float>(*v);
+  }
+  out = c;
+  return "";
+}
+
+// Each float as the double of its shortest decimal (0.95, not 0.949999988079071), which reads
+// back to the same float.
+toml::array rgb_array(const std::array<float, 3>& c) {
+  auto as_written = [](float f) {
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, f);
+    return std::strtod(std::string(buf, r.ptr).c_str(), nullptr);
+  };
+  return toml::array{as_written(c[0]), as_written(c[1]), as_written(c[2])};
+}
+
+constexpr const char* kRgbAllowed = "[r, g, b] with 0 <= r, g, b <= 1";
+
 Key color(std::string name, std::function<std::array<float, 3>&(Scene&)> ref, std::string doc) {
   Key k;
-  k.allowed = "[r, g, b] with 0 <= r, g, b <= 1";
+  k.allowed = kRgbAllowed;
   k.doc = std::move(doc);
-  k.read = [ref](const toml::node& n, Scene& s) -> std::string {
-    const toml::array* a = n.as_array();
-    if (!a || a->size() != 3) return "must be an array of 3 numbers";
-    std::array<float, 3> c{};
-    for (std::size_t i = 0; i < 3; ++i) {
-      const auto v = (*a)[i].value<double>();
-      if (!v || !(*v >= 0 && *v <= 1)) return "is out of range";
-      c[i] = static_cast<float>(*v);
-    }
-    ref(s) = c;
-    return "";
-  };
+  k.read = [ref](const toml::node& n, Scene& s) { return read_rgb(n, ref(s)); };
   k.write = [ref](const Scene& s, toml::table& t, const std::string& key) {
-    const auto& c = ref(const_cast<Scene&>(s));
-    // Each float as the double of its shortest decimal (0.95, not 0.949999988079071), which
-    // reads back to the same float.
-    auto as_written = [](float f) {
-      char buf[32];
-      const auto r = std::to_chars(buf, buf + sizeof buf, f);
-      return std::strtod(std::string(buf, r.ptr).c_str(), nullptr);
-    };
-    put(t, key, toml::array{as_written(c[0]), as_written(c[1]), as_written(c[2])});
+    put(t, key, rgb_array(ref(const_cast<Scene&>(s))));
   };
   k.name = std::move(name);
+  return k;
+}
+
+// A colour that may be left to render.theme: [r, g, b], or "theme" (the default).
+Key themed_color(std::string name, std::function<ThemedRgb&(Scene&)> ref, std::string doc) {
+  Key k;
+  k.name = std::move(name);
+  k.allowed = std::string(kRgbAllowed) + ", or \"theme\" (render.theme's)";
+  k.doc = std::move(doc);
+  k.read = [ref](const toml::node& n, Scene& s) -> std::string {
+    if (const auto* word = n.as_string()) {
+      if (word->get() != "theme") return "is not a colour";
+      ref(s).reset();
+      return "";
+    }
+    std::array<float, 3> c{};
+    const std::string error = read_rgb(n, c);
+    if (error.empty()) ref(s) = c;
+    return error;
+  };
+  k.write = [ref](const Scene& s, toml::table& t, const std::string& key) {
+    const ThemedRgb& c = ref(const_cast<Scene&>(s));
+    if (c)
+      put(t, key, rgb_array(*c));
+    else
+      put(t, key, "theme");
+  };
+  return k;
+}
+
+// An overlay panel's fill: "theme", "none" or [r, g, b].
+Key panel_fill(std::string name, std::function<PanelFill&(Scene&)> ref, std::string doc) {
+  Key k;
+  k.name = std::move(name);
+  k.allowed = std::string("\"theme\", \"none\" or ") + kRgbAllowed;
+  k.doc = std::move(doc);
+  k.read = [ref](const toml::node& n, Scene& s) -> std::string {
+    if (const auto* word = n.as_string()) {
+      if (word->get() == "theme")
+        ref(s) = {};
+      else if (word->get() == "none")
+        ref(s) = {PanelFill::Kind::kNone, {}};
+      else
+        return "is not allowed";
+      return "";
+    }
+    std::array<float, 3> c{};
+    const std::string error = read_rgb(n, c);
+    if (error.empty()) ref(s) = {PanelFill::Kind::kColor, c};
+    return error;
+  };
+  k.write = [ref](const Scene& s, toml::table& t, const std::string& key) {
+    const PanelFill& f = ref(const_cast<Scene&>(s));
+    if (f.kind == PanelFill::Kind::kColor)
+      put(t, key, rgb_array(f.color));
+    else
+      put(t, key, f.kind == PanelFill::Kind::kNone ? "none" : "theme");
+  };
   return k;
 }
 
@@ -335,11 +401,11 @@ const std::vector<Key>& keys() {
         "start.min_distance", [](S& s) -> double& { return s.sim.start.min_distance; }, 0, 2, false,
         false, "placement: no pair closer than this * L * N^(-1/3)"));
     k.push_back(vectors(
-        "start.positions", [](S& s) -> auto& { return s.sim.start.positions; },
+        "start.positions", [](S & s) -> auto& { return s.sim.start.positions; },
         "agents placed by hand (m), one [x, y, z] per agent, wrapped into the cube; [] = random "
         "placement (start.min_distance)"));
     k.push_back(vectors(
-        "start.velocities", [](S& s) -> auto& { return s.sim.start.velocities; },
+        "start.velocities", [](S & s) -> auto& { return s.sim.start.velocities; },
         "velocities by hand (m/s), one [x, y, z] per agent; [] = speed v0 along start.state's "
         "headings"));
     k.push_back(text(
@@ -425,11 +491,17 @@ const std::vector<Key>& keys() {
         "render.palette_color",
         [](S& s) -> std::array<float, 3>& { return s.render.palette_color; },
         "agent colour in palette mode"));
-    k.push_back(color(
-        "render.background", [](S& s) -> std::array<float, 3>& { return s.render.background; },
+    k.push_back(choice<Theme>(
+        "render.theme", [](S& s) -> Theme& { return s.render.theme; },
+        {{"dark", Theme::kDark}, {"print", Theme::kPrint}},
+        "dark: light on near-black, for screens; print: dark ink on white, heading colours "
+        "darkened for contrast, overlay without panels (render.background, render.cube_color and "
+        "the overlay colours override it)"));
+    k.push_back(themed_color(
+        "render.background", [](S& s) -> ThemedRgb& { return s.render.background; },
         "background colour"));
-    k.push_back(color(
-        "render.cube_color", [](S& s) -> std::array<float, 3>& { return s.render.cube_color; },
+    k.push_back(themed_color(
+        "render.cube_color", [](S& s) -> ThemedRgb& { return s.render.cube_color; },
         "cube wireframe colour"));
     k.push_back(boolean(
         "render.cube_faces", [](S& s) -> bool& { return s.render.cube_faces; },
@@ -497,7 +569,17 @@ const std::vector<Key>& keys() {
         corners, "where the legend goes"));
     k.push_back(real(
         "overlay.font_size", [](S& s) -> double& { return s.render.overlay.font_size; }, 0, 512,
-        false, false, "text size in pixels; 0 = height/45"));
+        false, false, "text size in pixels; 0 = height/45, at least 11 (or height/32)"));
+    k.push_back(themed_color(
+        "overlay.text_color", [](S& s) -> ThemedRgb& { return s.render.overlay.text_color; },
+        "overlay text; labels, axes and ticks in a shade of it towards the background"));
+    k.push_back(themed_color(
+        "overlay.curve_color", [](S& s) -> ThemedRgb& { return s.render.overlay.curve_color; },
+        "the E(t) curve and its current value"));
+    k.push_back(panel_fill(
+        "overlay.panel", [](S& s) -> PanelFill& { return s.render.overlay.panel; },
+        "fill behind each overlay block (translucent); the dark theme's is a darker shade of "
+        "the background, print's none"));
     // output
     k.push_back(text(
         "output.movie", [](S& s) -> std::string& { return s.output.movie; },
@@ -593,7 +675,6 @@ const Key* find_key(const std::string& name) {
     if (k.name == name) return &k;
   return nullptr;
 }
-
 
 std::string unknown_key_message(const std::string& name) {
   std::string best;
@@ -736,8 +817,9 @@ Scene build(toml::table table, const std::string& origin, const std::vector<std:
     fail(what.substr(0, what.find(' ')), what);
   }
   if (s.output.structure && s.sim.model.agents < 2)
-    fail("output.structure", "output.structure = true needs model.agents >= 2 (the structure is "
-                             "of pairs and neighbours)");
+    fail("output.structure",
+         "output.structure = true needs model.agents >= 2 (the structure is "
+         "of pairs and neighbours)");
   if (s.render.width % 2 || s.render.height % 2)
     fail(s.render.width % 2 ? "render.width" : "render.height",
          "render.width x render.height = " + std::to_string(s.render.width) + "x" +
@@ -1028,9 +1110,9 @@ std::string resolved_toml(const Scene& scene) {
 }
 
 bool is_live_key(const std::string& key) {
-  static const std::set<std::string> model{"model.noise",  "model.delay",     "model.speed",
-                                           "model.cutoff", "model.repulsion", "render.trail",
-                                           "render.color"};
+  static const std::set<std::string> model{
+      "model.noise",  "model.delay",  "model.speed",  "model.cutoff",      "model.repulsion",
+      "render.trail", "render.color", "render.theme", "render.background", "render.cube_color"};
   return model.count(key) || key.rfind("camera.", 0) == 0 || key.rfind("overlay.", 0) == 0;
 }
 
@@ -1130,8 +1212,10 @@ std::string describe_keys(const std::string& prefix, bool live_only) {
   }
   const bool preset_live = is_live_key("camera.preset");
   if ((!live_only || preset_live) && matches("camera.preset"))
-    s << (section.empty() ? "" : "\n") << "  camera.preset = \"iso\" | \"front\" | \"top\" | \"side\""
-      << (preset_live ? "  (live)" : "") << "\n"
+    s << (section.empty() ? "" : "\n")
+      << "  camera.preset = \"iso\" | \"front\" | \"top\" | \"side\""
+      << (preset_live ? "  (live)" : "")
+      << "\n"
          "      sets camera.azimuth and camera.elevation (explicit keys win)\n";
   const std::string body = s.str();
   if (body.empty()) return {};

@@ -239,8 +239,9 @@ TEST(EglContextGLTest, NoDisplayGivesOneLineErrorWithInstallHint) {
   } catch (const std::invalid_argument& e) {  // devices listed: the index is the mistake
     const std::string message = e.what();
     EXPECT_NE(message.find("999 but there"), std::string::npos) << message;
-    EXPECT_NE(message.find("(allowed: auto, software, surfaceless, default, none or an index below "),
-              std::string::npos)
+    EXPECT_NE(
+        message.find("(allowed: auto, software, surfaceless, default, none or an index below "),
+        std::string::npos)
         << message;
     EXPECT_EQ(message.find("install"), std::string::npos) << message;
   } catch (const std::runtime_error& e) {  // none listed: then the installation is the question
@@ -669,6 +670,47 @@ TEST(RendererGLTest, GoldenArrowsOrbitNoMsaa) {
   s.overlay.plot_time_axis = TimeAxis::kLinear;
   expect_matches_golden("arrows_orbit_no_msaa", render_one(context, test_frame(), s, 4.0), kWidth,
                         kHeight, kMaxDifference, kMeanDifference);
+}
+
+// The print theme: white paper, dark ink, no panels; the dark theme's panels are there.
+TEST(RendererGLTest, PrintThemeIsDarkInkOnWhiteWithoutPanels) {
+  EglContext context;
+  RenderSettings s = small_settings();
+  s.width = 640;
+  s.height = 360;
+  auto darkest_in_text_block = [&](const std::vector<std::uint8_t>& rgba) {
+    int darkest = 255;
+    for (int y = 10; y < 120; ++y)
+      for (int x = 10; x < 100; ++x)
+        darkest = std::min(darkest, static_cast<int>(pixel(rgba, 640, x, y)[1]));
+    return darkest;
+  };
+  s.theme = Theme::kPrint;
+  const auto print = render_one(context, test_frame(), s);
+  EXPECT_EQ(pixel(print, 640, 0, 0), (std::array<int, 4>{255, 255, 255, 255}));
+  EXPECT_EQ(pixel(print, 640, 12, 12), (std::array<int, 4>{255, 255, 255, 255}));  // no panel
+  EXPECT_LT(darkest_in_text_block(print), 60);  // the text block's ink
+  s.theme = Theme::kDark;
+  const auto dark = render_one(context, test_frame(), s);
+  const auto corner = pixel(dark, 640, 0, 0), panel = pixel(dark, 640, 12, 12);
+  EXPECT_LT(corner[1], 40);
+  EXPECT_NE(panel, corner);  // the panel, darker than the background
+  // A colour the scene gives wins over the theme's.
+  s.theme = Theme::kPrint;
+  s.background = Rgb{0.2f, 0.0f, 0.05f};
+  EXPECT_EQ(pixel(render_one(context, test_frame(), s), 640, 0, 0),
+            (std::array<int, 4>{srgb_byte(0.2f), 0, srgb_byte(0.05f), 255}));
+}
+
+TEST(RendererGLTest, GoldenPrintTheme) {
+  EglContext context;
+  RenderSettings s = small_settings();
+  s.width = 640;
+  s.height = 360;
+  s.trail_width = 4;
+  s.theme = Theme::kPrint;
+  expect_matches_golden("print_theme_640x360", render_one(context, test_frame(), s), 640, 360,
+                        kMaxDifference, kMeanDifference);
 }
 
 }  // namespace

@@ -192,7 +192,15 @@ INSTANTIATE_TEST_SUITE_P(
         Broken{"[render]\nbackground = [0.1, 2, 0]\n",
                {},
                "bad.toml:2: render.background = [0.1, 2, 0] is out of range (allowed: [r, g, b] "
-               "with 0 <= r, g, b <= 1)"},
+               "with 0 <= r, g, b <= 1, or \"theme\" (render.theme's))"},
+        Broken{"[render]\ncube_color = \"black\"\n",
+               {},
+               "bad.toml:2: render.cube_color = \"black\" is not a colour (allowed: [r, g, b] "
+               "with 0 <= r, g, b <= 1, or \"theme\" (render.theme's))"},
+        Broken{"[overlay]\npanel = \"grey\"\n",
+               {},
+               "bad.toml:2: overlay.panel = \"grey\" is not allowed (allowed: \"theme\", \"none\" "
+               "or [r, g, b] with 0 <= r, g, b <= 1)"},
         Broken{"[render]\nschedule = \"log\"\nstart = 0\n",
                {},
                "bad.toml:3: render.start = 0 must be > 0 for render.schedule = \"log\""},
@@ -239,6 +247,30 @@ namespace floc {
 namespace {
 
 // `floc scene` prints resolved_toml(): floc reads it back to the very same scene.
+// Colours left to the theme say so ("theme"), read back as they were written, and a colour
+// given wins; the print theme is one key.
+TEST(Scene, ThemeAndThemedColoursRoundTrip) {
+  const Scene d = parse_scene("", "x.toml");
+  EXPECT_EQ(d.render.theme, Theme::kDark);
+  EXPECT_FALSE(d.render.background.has_value());
+  const std::string toml = resolved_toml(d);
+  EXPECT_NE(toml.find("background = \"theme\""), std::string::npos) << toml;
+  EXPECT_NE(toml.find("panel = \"theme\""), std::string::npos) << toml;
+  const Scene p = parse_scene(
+      "[render]\ntheme = \"print\"\ncube_color = [0, 0, 0.5]\n", "p.toml",
+      {"overlay.panel=none", "overlay.text_color=[0.1, 0.2, 0.3]", "render.background=theme"});
+  EXPECT_EQ(p.render.theme, Theme::kPrint);
+  EXPECT_EQ(p.render.cube_color, (Rgb{0, 0, 0.5f}));
+  EXPECT_FALSE(p.render.background.has_value());
+  EXPECT_EQ(p.render.overlay.panel.kind, PanelFill::Kind::kNone);
+  EXPECT_EQ(p.render.overlay.text_color, (Rgb{0.1f, 0.2f, 0.3f}));
+  const Scene q = parse_scene(resolved_toml(p), "q.toml");
+  EXPECT_EQ(resolved_toml(q), resolved_toml(p));
+  EXPECT_EQ(q.render.overlay.panel.kind, PanelFill::Kind::kNone);
+  const Scene c = parse_scene("[overlay]\npanel = [0.2, 0.2, 0.2]\n", "c.toml");
+  EXPECT_EQ(c.render.overlay.panel, (PanelFill{PanelFill::Kind::kColor, {0.2f, 0.2f, 0.2f}}));
+}
+
 TEST(SceneRoundTrip, ResolvedTomlReadsBackToTheSameScene) {
   for (const char* name : {"fig2.toml", "fig2-still.toml", "paper-n200.toml", "fig4-ordering.toml",
                            "fig6-noise-ordered.toml", "fig7-delay.toml"}) {
