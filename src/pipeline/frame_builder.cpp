@@ -1,5 +1,11 @@
 #include "pipeline/frame_builder.h"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "analysis/neighbourhood.h"
+
 namespace floc {
 
 TrailSample TrailSample::of(const Snapshot& state) {
@@ -32,7 +38,105 @@ void EfficiencyHistory::assign(std::vector<double> t, std::vector<double> e) {
   e_ = std::move(e);
 }
 
-FrameData FrameBuilder::build(const FrameInputs& in, const EfficiencyHistory& history) const {
+namespace {
+
+const char* quantity_label(ColorMode mode) {
+  switch (mode) {
+    case ColorMode::kSpeed:
+      return "speed (m/s)";
+    case ColorMode::kZ:
+      return "z (m)";
+    case ColorMode::kNeighbours:
+      return "neighbours within R";
+    case ColorMode::kLocalOrder:
+      return "local order";
+    case ColorMode::kNearest:
+      return "nearest neighbour (m)";
+    default:
+      return "";
+  }
+}
+
+// The finite values' smallest and largest; (0, 1) when there are none. A single value v is
+// widened to (v - 0.5, v + 0.5) so that it sits mid-scale.
+std::pair<double, double> span_of(const std::vector<float>& v) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (float x : v)
+    if (std::isfinite(x)) {
+      lo = std::min(lo, static_cast<double>(x));
+      hi = std::max(hi, static_cast<double>(x));
+    }
+  if (!(lo <= hi)) return {0, 1};
+  if (lo == hi) return {lo - 0.5, hi + 0.5};
+  return {lo, hi};
+}
+
+}  // namespace
+
+void FrameBuilder::color_agents(const FrameInputs& in, FrameData& frame) {
+  const AgentColoring& c = in.coloring;
+  if (!colors_by_quantity(c.mode) || in.trail.empty()) return;
+  const std::vector<float>& p = in.trail.back()->position;
+  const std::vector<float> none;
+  const std::vector<float>& v = in.velocity ? *in.velocity : none;
+  const auto n = static_cast<std::size_t>(agents_);
+  std::vector<float>& out = frame.color_value;
+  switch (c.mode) {
+    case ColorMode::kSpeed:
+      out.assign(n, std::numeric_limits<float>::quiet_NaN());
+      if (v.size() >= 3 * n)
+        for (std::size_t i = 0; i < n; ++i)
+          out[i] = std::sqrt(v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] +
+                             v[3 * i + 2] * v[3 * i + 2]);
+      break;
+    case ColorMode::kZ:
+      out.resize(n);
+      for (std::size_t i = 0; i < n; ++i) out[i] = p[3 * i + 2];
+      break;
+    case ColorMode::kNeighbours:
+      out = neighbour_counts(p, box_, c.cutoff);
+      break;
+    case ColorMode::kLocalOrder:
+      out = local_order(p, v, box_, c.cutoff);
+      break;
+    case ColorMode::kNearest:
+      out = nearest_distances(p, box_);
+      break;
+    default:
+      return;
+  }
+  ColorScale& scale = frame.color_scale;
+  scale.label = quantity_label(c.mode);
+  std::pair<double, double> range = span_of(out);
+  switch (c.range.kind) {
+    case ColorRange::Kind::kFixed:
+      range = {c.range.lo, c.range.hi};
+      break;
+    case ColorRange::Kind::kFrame:
+      scale.note = "range of this frame";
+      break;
+    case ColorRange::Kind::kFirst:
+      range = first_range_.try_emplace(c.mode, range).first->second;
+      scale.note = "range of the first frame";
+      break;
+    case ColorRange::Kind::kAuto:
+      if (c.mode == ColorMode::kZ) {
+        range = {0, box_};
+      } else if (c.mode == ColorMode::kLocalOrder) {
+        range = {0, 1};
+      } else if (c.mode == ColorMode::kNeighbours) {
+        range = {0, std::max(1.0, range.second)};
+        scale.note = "range of this frame";
+      } else {
+        scale.note = "range of this frame";
+      }
+      break;
+  }
+  scale.lo = range.first;
+  scale.hi = range.second;
+}
+
+FrameData FrameBuilder::build(const FrameInputs& in, const EfficiencyHistory& history) {
   FrameData frame;
   const auto n = static_cast<std::size_t>(agents_);
   const std::size_t S = in.trail.size();
@@ -58,6 +162,7 @@ FrameData FrameBuilder::build(const FrameInputs& in, const EfficiencyHistory& hi
     frame.history_e.push_back(in.efficiency.value);
   }
   frame.parameters = in.parameters;
+  color_agents(in, frame);
   return frame;
 }
 

@@ -5,12 +5,14 @@
 // history give the same FrameData, and the renderer the same pixels, in every command.
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "pipeline/pipeline.h"
 #include "render/frame_data.h"
+#include "render/render_settings.h"
 
 namespace floc {
 
@@ -41,6 +43,17 @@ class EfficiencyHistory {
   std::vector<double> t_, e_;
 };
 
+/// How the agents of a frame are coloured (render.color and its keys), with what the
+/// quantities need from the model.
+struct AgentColoring {
+  ColorMode mode = ColorMode::kHeading;
+  ColorRange range;
+  double cutoff = 0;  ///< R, for the neighbourhood quantities (m)
+  static AgentColoring of(const RenderSettings& render, double cutoff) {
+    return {render.color_mode, render.color_range, cutoff};
+  }
+};
+
 /// What one frame is made of, besides the history.
 struct FrameInputs {
   double time = 0;                               ///< the state's time (s)
@@ -49,18 +62,23 @@ struct FrameInputs {
   std::vector<float> age;                        ///< per trail sample, seconds before `time`
   const std::vector<float>* velocity = nullptr;  ///< N x 3 interleaved, the state's
   std::vector<std::pair<std::string, std::string>> parameters;  ///< the text block
+  AgentColoring coloring;
 };
 
 class FrameBuilder {
  public:
   /// `agents` and `box` of the source.
   FrameBuilder(int agents, double box) : agents_(agents), box_(box) {}
-  /// The frame of `in` whose plot curve is `history` plus this frame's own point.
-  FrameData build(const FrameInputs& in, const EfficiencyHistory& history) const;
+  /// The frame of `in` whose plot curve is `history` plus this frame's own point. Not const:
+  /// a colour range "of the first frame" is the first built frame's, kept per quantity.
+  FrameData build(const FrameInputs& in, const EfficiencyHistory& history);
 
  private:
+  void color_agents(const FrameInputs& in, FrameData& frame);
+
   int agents_;
   double box_;
+  std::map<ColorMode, std::pair<double, double>> first_range_;
 };
 
 }  // namespace floc

@@ -212,7 +212,6 @@ void FrameSink::emit(const Snapshot& now, std::vector<const TrailSample*> trail,
   in.age = std::move(age);
   in.velocity = &latest_velocity_;
   // Live sources: the model as the events left it at this frame; files: what they say.
-  // Live sources: the model as the events left it at this frame; files: what they say.
   in.parameters =
       info_.live && timeline_.size() > 0
           ? parameter_text(
@@ -221,7 +220,9 @@ void FrameSink::emit(const Snapshot& now, std::vector<const TrailSample*> trail,
   ++next_frame_;
   // Events that change camera.*, overlay.* and render.* keys take effect at the first frame
   // whose state is at or after their time.
-  out_.consume(builder_->build(in, history_), timeline_.at_time(now.time).render);
+  const Scene& in_force = timeline_.at_time(now.time);
+  in.coloring = AgentColoring::of(in_force.render, in_force.sim.model.cutoff);
+  out_.consume(builder_->build(in, history_), in_force.render);
 }
 
 void FrameSink::finish(JobEnd end) {

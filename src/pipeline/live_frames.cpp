@@ -26,7 +26,9 @@ LiveFrames::LiveFrames(const Scene& scene)
       logs_(log_schedule(scene)),
       builder_(scene.sim.model.agents, scene.sim.model.box) {}
 
-void LiveFrames::reset(const Scene& scene) { *this = LiveFrames(scene); }
+void LiveFrames::reset(const Scene& scene) {
+  *this = LiveFrames(scene);
+}
 
 bool LiveFrames::observe(const Simulation& sim) {
   const AgentState& state = sim.state();
@@ -41,7 +43,8 @@ std::int64_t LiveFrames::next_due(std::int64_t step) const {
   return std::min(trail_.next_sample(step), logs_.next(step + 1));
 }
 
-FrameData LiveFrames::frame(const Simulation& sim, const EfficiencyHistory& curve) const {
+FrameData LiveFrames::frame(const Simulation& sim, const EfficiencyHistory& curve,
+                            const RenderSettings& render) {
   const AgentState& st = sim.state();
   TrailSample current{sim.step(), sim.time(), {}};
   interleave(st.position, current.position);
@@ -52,6 +55,7 @@ FrameData LiveFrames::frame(const Simulation& sim, const EfficiencyHistory& curv
   trail_.frame_trail(current, in.trail, in.age);
   in.velocity = &velocity_;
   in.parameters = parameter_text(sim.config());
+  in.coloring = AgentColoring::of(render, sim.config().model.cutoff);
   return builder_.build(in, curve);
 }
 

@@ -29,9 +29,12 @@ class LiveFrames {
   /// stepped by hand must stop there (and observe) for its frames to be those of a render.
   std::int64_t next_due(std::int64_t step) const;
   /// The frame of the state `sim` is in, its plot curve `curve` (history(), or a
-  /// recording's own) plus this frame's point.
-  FrameData frame(const Simulation& sim, const EfficiencyHistory& curve) const;
-  FrameData frame(const Simulation& sim) const { return frame(sim, history_); }
+  /// recording's own) plus this frame's point, its agents coloured as `render` says.
+  FrameData frame(const Simulation& sim, const EfficiencyHistory& curve,
+                  const RenderSettings& render);
+  FrameData frame(const Simulation& sim, const RenderSettings& render) {
+    return frame(sim, history_, render);
+  }
 
   const EfficiencyHistory& history() const { return history_; }
   RollingTrail& trail() { return trail_; }
@@ -42,7 +45,7 @@ class LiveFrames {
   EfficiencyHistory history_;
   StepSchedule logs_;
   FrameBuilder builder_;
-  mutable std::vector<float> velocity_;
+  std::vector<float> velocity_;
 };
 
 }  // namespace floc

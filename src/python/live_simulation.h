@@ -64,6 +64,7 @@ class LiveSimulation {
   /// The scene as given, with its events.
   const Scene& given() const { return scene_; }
   const LiveFrames& frames() const { return *frames_; }
+  LiveFrames& frames() { return *frames_; }
   /// The render settings a frame of the current state is drawn with (the scene in force;
   /// the plot's time axis as in the scene's movie).
   RenderSettings render_settings() const;

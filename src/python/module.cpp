@@ -8,12 +8,12 @@
 
 #include <algorithm>
 #include <atomic>
-#include <limits>
 #include <cmath>
-#include <cstring>
-#include <functional>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -44,10 +44,18 @@ std::string quoted(const std::string& s) {
   std::string out = "\"";
   for (const char c : s) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           char buf[8];
@@ -98,14 +106,15 @@ py::array_t<double> to_array(const Vec3Array& v) {
 
 // An (N, 3) array of finite numbers, as a Vec3Array; ValueError naming `what` otherwise.
 Vec3Array from_array(const py::handle& obj, int agents, const char* what) {
-  if (obj.is_none()) throw py::type_error(std::string(what) + " must be an array of numbers, not None");
+  if (obj.is_none())
+    throw py::type_error(std::string(what) + " must be an array of numbers, not None");
   const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
   if (!a) throw py::type_error(std::string(what) + " must be an array of numbers");
   if (a.ndim() != 2 || a.shape(0) != agents || a.shape(1) != 3)
     throw py::value_error(std::string(what) + " must have shape (" + std::to_string(agents) +
                           ", 3) (model.agents x 3), not " +
-                          std::string(py::str(py::tuple(py::cast(std::vector<py::ssize_t>(
-                              a.shape(), a.shape() + a.ndim()))))));
+                          std::string(py::str(py::tuple(py::cast(
+                              std::vector<py::ssize_t>(a.shape(), a.shape() + a.ndim()))))));
   const auto r = a.unchecked<2>();
   Vec3Array v;
   v.resize(agents);
@@ -162,8 +171,8 @@ struct PyScene {
   Scene scene;
 };
 
-Scene changed(const Scene& scene, const std::string& key, const py::handle& value,
-              bool live_only, const char* origin) {
+Scene changed(const Scene& scene, const std::string& key, const py::handle& value, bool live_only,
+              const char* origin) {
   return apply_changes(scene, {{key, toml_text(value)}}, origin, live_only);
 }
 
@@ -197,8 +206,8 @@ class PySimulation {
     if (n < 0) throw py::value_error("n = " + std::to_string(n) + " (allowed: n >= 0)");
     const std::int64_t now = live().sim().step();
     if (n > std::numeric_limits<std::int64_t>::max() / 2 - now)
-      throw py::value_error("n = " + std::to_string(n) + " steps from step " +
-                            std::to_string(now) + " (allowed: at most 2^62 steps in all)");
+      throw py::value_error("n = " + std::to_string(n) + " steps from step " + std::to_string(now) +
+                            " (allowed: at most 2^62 steps in all)");
     go_to(now + n);
   }
   void run(double until) {
@@ -243,9 +252,9 @@ class PyRenderer {
     const Scene& s = scene.scene;
     const auto [w, h] = size.value_or(std::pair{s.render.width, s.render.height});
     // The same limits as render.width and render.height.
-    Scene sized = apply_changes(s, {{"render.width", std::to_string(w)},
-                                    {"render.height", std::to_string(h)}},
-                                "Renderer size", false);
+    Scene sized = apply_changes(
+        s, {{"render.width", std::to_string(w)}, {"render.height", std::to_string(h)}},
+        "Renderer size", false);
     width_ = sized.render.width;
     height_ = sized.render.height;
     if (const std::string problem = egl_device_problem(egl_device); !problem.empty())
@@ -255,9 +264,8 @@ class PyRenderer {
     renderer_ = std::make_unique<Renderer>(*context_, width_, height_, msaa);
   }
 
-  py::array_t<std::uint8_t> render(const PySimulation& sim, const py::dict& set,
-                                   double movie_time) {
-    const LiveSimulation& live = sim.live();
+  py::array_t<std::uint8_t> render(PySimulation& sim, const py::dict& set, double movie_time) {
+    LiveSimulation& live = sim.live();
     RenderSettings settings = live.render_settings();
     if (!set.empty()) {
       std::vector<std::pair<std::string, std::string>> changes;
@@ -269,7 +277,7 @@ class PyRenderer {
     settings.width = width_;
     settings.height = height_;
     settings.samples = renderer_->samples();
-    const FrameData frame = live.frames().frame(live.sim());
+    const FrameData frame = live.frames().frame(live.sim(), settings);
     std::vector<std::uint8_t> rgba;
     int w = 0, h = 0;
     {
@@ -310,18 +318,17 @@ class PyMovie {
     recorder_ = std::make_unique<Recorder>(scene_, egl_device, true);
     writing([&] { recorder_->open(dir_); });
   }
-  void add(const PySimulation& sim) {
+  void add(PySimulation& sim) {
     if (!recorder_) throw py::value_error("the movie " + path_ + " is closed");
-    const LiveSimulation& live = sim.live();
+    LiveSimulation& live = sim.live();
     if (live.sim().config().model.agents != scene_.sim.model.agents)
-      throw py::value_error("the simulation has " +
-                            std::to_string(live.sim().config().model.agents) +
-                            " agents, the movie's scene " +
-                            std::to_string(scene_.sim.model.agents));
+      throw py::value_error(
+          "the simulation has " + std::to_string(live.sim().config().model.agents) +
+          " agents, the movie's scene " + std::to_string(scene_.sim.model.agents));
     RenderSettings settings = live.render_settings();
     settings.width = scene_.render.width;
     settings.height = scene_.render.height;
-    FrameData frame = live.frames().frame(live.sim());
+    FrameData frame = live.frames().frame(live.sim(), settings);
     writing([&] {
       py::gil_scoped_release release;
       recorder_->consume(std::move(frame), settings);
@@ -453,9 +460,10 @@ class PyTrajectoryWriter {
     if (!std::isfinite(time))
       throw py::value_error("time = " + shortest_float_text(time) + " (allowed: a finite time)");
     if (frames_ > 0 && !(time > last_time_))
-      throw py::value_error("time = " + shortest_float_text(time) + " s is not after the last "
-                            "state's " + shortest_float_text(last_time_) +
-                            " s (allowed: increasing times)");
+      throw py::value_error("time = " + shortest_float_text(time) +
+                            " s is not after the last "
+                            "state's " +
+                            shortest_float_text(last_time_) + " s (allowed: increasing times)");
   }
   std::string path_;
   int agents_ = 0;
@@ -522,17 +530,20 @@ PYBIND11_MODULE(_core, m) {
       .def(
           "get", [](const PyScene& s, const std::string& key) { return scene_value(s.scene, key); },
           py::arg("key"), "A key's value in the resolved scene.")
-      .def("toml", [](const PyScene& s) { return resolved_toml(s.scene); },
-           "The resolved scene as TOML (every key, its events).")
+      .def(
+          "toml", [](const PyScene& s) { return resolved_toml(s.scene); },
+          "The resolved scene as TOML (every key, its events).")
       .def_property_readonly("name", [](const PyScene& s) { return s.scene.name; })
       .def_property_readonly("file", [](const PyScene& s) { return s.scene.file; })
-      .def_static("keys", [] { return scene_key_names(); }, "Every key's name, as `floc keys`.")
+      .def_static(
+          "keys", [] { return scene_key_names(); }, "Every key's name, as `floc keys`.")
       .def("copy", [](const PyScene& s) { return PyScene{s.scene}; });
 
   m.def("describe_keys", &describe_keys, py::arg("prefix") = "", py::arg("live_only") = false,
         "`floc keys`: each key with its default, range and meaning; (live) keys marked.");
   m.def("live_keys", &live_key_names, "The keys Simulation.set and [[events]] may change.");
-  m.def("shipped_scene_dir", [] { return data_directory("scenes", "FLOC_SCENE_DIR", FLOC_SCENE_DIR); });
+  m.def("shipped_scene_dir",
+        [] { return data_directory("scenes", "FLOC_SCENE_DIR", FLOC_SCENE_DIR); });
 
   py::class_<PySimulation>(m, "Simulation")
       .def(py::init<const PyScene&>(), py::arg("scene"),
@@ -548,10 +559,10 @@ PYBIND11_MODULE(_core, m) {
            "Advances to the step nearest the time `until` (s).")
       .def_property_readonly("time", [](const PySimulation& s) { return s.live().sim().time(); })
       .def_property_readonly("steps", [](const PySimulation& s) { return s.live().sim().step(); })
-      .def_property_readonly("agents",
-                             [](const PySimulation& s) { return s.live().sim().config().model.agents; })
-      .def_property_readonly("box",
-                             [](const PySimulation& s) { return s.live().sim().config().model.box; })
+      .def_property_readonly(
+          "agents", [](const PySimulation& s) { return s.live().sim().config().model.agents; })
+      .def_property_readonly(
+          "box", [](const PySimulation& s) { return s.live().sim().config().model.box; })
       .def_property_readonly(
           "positions",
           [](const PySimulation& s) { return to_array(s.live().sim().state().position); },
@@ -563,7 +574,8 @@ PYBIND11_MODULE(_core, m) {
       .def(
           "set_positions",
           [](PySimulation& s, const py::handle& a) {
-            s.live().set_positions(from_array(a, s.live().sim().config().model.agents, "positions"));
+            s.live().set_positions(
+                from_array(a, s.live().sim().config().model.agents, "positions"));
           },
           py::arg("positions"), "(N, 3) finite numbers; wrapped into the cube.")
       .def(
@@ -573,8 +585,9 @@ PYBIND11_MODULE(_core, m) {
                 from_array(a, s.live().sim().config().model.agents, "velocities"));
           },
           py::arg("velocities"), "(N, 3) finite numbers.")
-      .def("efficiency", [](const PySimulation& s) { return s.live().sim().efficiency().value; },
-           "E = |sum v| / (N v0).")
+      .def(
+          "efficiency", [](const PySimulation& s) { return s.live().sim().efficiency().value; },
+          "E = |sum v| / (N v0).")
       .def(
           "heading",
           [](const PySimulation& s) {
@@ -591,12 +604,14 @@ PYBIND11_MODULE(_core, m) {
           },
           py::arg("key"), py::arg("value"), "Changes a live key from now on, as an [[event]].")
       .def(
-          "get", [](const PySimulation& s, const std::string& key) {
+          "get",
+          [](const PySimulation& s, const std::string& key) {
             return scene_value(s.live().scene(), key);
           },
           py::arg("key"), "A key's value in the scene in force now.")
-      .def_property_readonly("scene", [](const PySimulation& s) { return PyScene{s.live().scene()}; },
-                             "The scene in force now (a copy).")
+      .def_property_readonly(
+          "scene", [](const PySimulation& s) { return PyScene{s.live().scene()}; },
+          "The scene in force now (a copy).")
       .def(
           "save_checkpoint",
           [](const PySimulation& s, const std::string& path) {
@@ -645,8 +660,8 @@ PYBIND11_MODULE(_core, m) {
                              [](const PyTrajectory& t) { return t.header().scene_toml; });
 
   py::class_<PyTrajectoryWriter>(m, "TrajectoryWriter")
-      .def(py::init<const std::string&, const PyScene&, bool>(), py::arg("path"),
-           py::arg("scene"), py::arg("compress") = true)
+      .def(py::init<const std::string&, const PyScene&, bool>(), py::arg("path"), py::arg("scene"),
+           py::arg("compress") = true)
       .def("write", &PyTrajectoryWriter::write_simulation, py::arg("sim"))
       .def("write_arrays", &PyTrajectoryWriter::write_arrays, py::arg("step"), py::arg("time"),
            py::arg("positions"), py::arg("velocities"))
@@ -657,12 +672,11 @@ PYBIND11_MODULE(_core, m) {
       [](const py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>& a) {
         if (a.ndim() != 3 || a.shape(2) != 4 || a.shape(0) < 1 || a.shape(1) < 1)
           throw py::value_error("an image is an (H, W, 4) uint8 array with H, W >= 1");
-        const std::string png = encode_png(static_cast<int>(a.shape(1)),
-                                           static_cast<int>(a.shape(0)), a.data(), false);
+        const std::string png =
+            encode_png(static_cast<int>(a.shape(1)), static_cast<int>(a.shape(0)), a.data(), false);
         return py::bytes(png);
       },
       py::arg("rgba"), "PNG bytes of an (H, W, 4) RGBA image.");
   m.attr("version") = FLOC_VERSION;
   m.attr("built_exe") = FLOC_BUILT_EXE;  // the build tree's floc, for the jobs
-
 }

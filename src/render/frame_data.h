@@ -8,6 +8,13 @@
 
 namespace floc {
 
+/// The scale of a per-agent quantity that colours the agents, for the colour bar.
+struct ColorScale {
+  std::string label;      ///< the quantity and its unit, "speed (m/s)"
+  double lo = 0, hi = 1;  ///< the values at the two ends of the colormap
+  std::string note;       ///< how the range was chosen when it changes ("range of this frame")
+};
+
 /// One frame's worth of simulation output.
 struct FrameData {
   double time = 0;  ///< simulated time of the frame (s)
@@ -23,6 +30,10 @@ struct FrameData {
   std::vector<float> trail_age;
   /// Current velocity of each agent (N x 3), m/s.
   std::vector<float> velocity;
+  /// With render.color = a quantity: its value per agent (N; NaN = none, drawn grey) and the
+  /// range the colormap spans. Empty otherwise.
+  std::vector<float> color_value;
+  ColorScale color_scale;
 
   double efficiency = 0;            ///< E = |sum v| / (N v0) at `time`
   std::array<double, 3> heading{};  ///< unit vector of sum v (0 when E = 0)

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "render/color.h"
+#include "render/colormap.h"
 #include "render/theme.h"
 
 namespace floc {
@@ -44,6 +45,17 @@ std::vector<Rgb> agent_colors(const FrameData& frame, const RenderSettings& sett
   const auto n = static_cast<std::size_t>(std::max(frame.agents, 0));
   std::vector<Rgb> colors(n, settings.palette_color);
   if (settings.color_mode == ColorMode::kPalette) return colors;
+  if (colors_by_quantity(settings.color_mode)) {
+    // A frame built without the values (by hand) has every agent grey: no value.
+    const ColorScale& scale = frame.color_scale;
+    const double span = scale.hi - scale.lo;
+    for (std::size_t i = 0; i < n; ++i) {
+      const float v = i < frame.color_value.size() ? frame.color_value[i] : NAN;
+      const float t = span != 0 ? static_cast<float>((v - scale.lo) / span) : 0.5f;
+      colors[i] = colormap_color(settings.colormap, std::isfinite(v) ? t : NAN);
+    }
+    return colors;
+  }
   const bool have_velocity = frame.velocity.size() >= 3 * n;
   for (std::size_t i = 0; i < n; ++i) {
     // Without velocities heading_color's zero-velocity grey is the honest answer.

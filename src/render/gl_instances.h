@@ -50,7 +50,8 @@ void check_frame_data(const FrameData& frame);
 /// sRGB encoding of a linear channel in [0, 1] (the renderer's output space; see common.glsl).
 float srgb_encode(float linear);
 
-/// Colour of each agent (N): heading_color(velocity) or the palette colour.
+/// Colour of each agent (N): heading_color(velocity), the palette colour, or the frame's
+/// color_value on settings.colormap over its color_scale (grey where there is no value).
 std::vector<Rgb> agent_colors(const FrameData& frame, const RenderSettings& settings);
 
 /// Opacity of a trail point `age` seconds old on a trail `max_age` long: 1 now, 0 at the end.

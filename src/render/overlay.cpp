@@ -11,6 +11,7 @@
 
 #include "plot/ticks.h"
 #include "render/color.h"
+#include "render/colormap.h"
 #include "render/theme.h"
 
 // stb_truetype is compiled here, static to this file (so it cannot clash with the copy in
@@ -653,7 +654,59 @@ void draw_heading_disc(Painter& p, Point centre, float radius, Theme theme) {
   }
 }
 
-void draw_legend(Painter& p, CornerLayout& layout, const RenderSettings& settings) {
+std::string scale_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+/// The colour bar of a per-agent quantity: its name and unit above, the colormap as a bar with
+/// its ends' values (and the middle's) below, how the range was chosen under them.
+void draw_color_bar(Painter& p, CornerLayout& layout, const FrameData& frame,
+                    const RenderSettings& settings) {
+  const ColorScale& scale = frame.color_scale;
+  const float em = p.em(), pad = 0.6f * em, gap = 0.3f * em, line = p.ascent() + p.descent();
+  const std::string lo = scale_number(scale.lo), hi = scale_number(scale.hi),
+                    mid = scale_number(0.5 * (scale.lo + scale.hi));
+  const float bar_w = std::max({8.0f * em, p.text_width(scale.label),
+                                p.text_width(lo) + p.text_width(mid) + p.text_width(hi) + 2 * em});
+  const float bar_h = 0.9f * em, tick = 0.25f * em;
+  const bool note = !scale.note.empty();
+  const float width = std::max(bar_w, note ? p.text_width(scale.note) : 0.0f) + 2 * pad;
+  const float height =
+      2 * pad + line + gap + bar_h + tick + gap + line + (note ? gap + line : 0.0f);
+  const Box panel = layout.place(settings.overlay.legend_corner, width, height);
+  draw_panel(p, panel);
+  const float x0 = panel.x0 + pad, x1 = x0 + bar_w;
+  float y = panel.y0 + pad + p.ascent();
+  p.text(scale.label, x0, y, p.colors().text);
+  const float top = y + p.descent() + gap, bottom = top + bar_h;
+  constexpr int kSteps = 48;
+  for (int k = 0; k < kSteps; ++k) {
+    const float t0 = static_cast<float>(k) / kSteps, t1 = static_cast<float>(k + 1) / kSteps;
+    const Rgb a = colormap_color(settings.colormap, t0), b = colormap_color(settings.colormap, t1);
+    const Rgba ca{a[0], a[1], a[2], 1}, cb{b[0], b[1], b[2], 1};
+    const float xa = x0 + t0 * bar_w, xb = x0 + t1 * bar_w;
+    p.quad({xa, top}, {xb, top}, {xb, bottom}, {xa, bottom}, ca, cb, cb, ca);
+  }
+  const float w = std::max(1.0f, 0.06f * em);
+  const float label_y = bottom + tick + gap + p.ascent();
+  const std::array<std::pair<float, const std::string*>, 3> ticks{
+      {{x0, &lo}, {0.5f * (x0 + x1), &mid}, {x1, &hi}}};
+  for (std::size_t k = 0; k < ticks.size(); ++k) {
+    const float x = ticks[k].first;
+    const std::string& text = *ticks[k].second;
+    p.vline(x, bottom, bottom + tick, w, p.colors().axis);
+    // The end labels stay inside the bar's width; the middle one is centred.
+    const float tw = p.text_width(text);
+    const float left = k == 0 ? x : k == 2 ? x - tw : x - 0.5f * tw;
+    p.text(text, left, label_y, p.colors().text_dim);
+  }
+  if (note) p.text(scale.note, x0, label_y + p.descent() + gap + p.ascent(), p.colors().text_dim);
+}
+
+void draw_legend(Painter& p, CornerLayout& layout, const FrameData& frame,
+                 const RenderSettings& settings) {
   const float em = p.em(), pad = 0.6f * em;
   if (settings.color_mode == ColorMode::kHeading) {
     // The disc with the directions marked: the level ring, +x and +y at the rim, and under
@@ -683,6 +736,8 @@ void draw_legend(Painter& p, CornerLayout& layout, const RenderSettings& setting
     p.text(caption, centre.x - 0.5f * p.text_width(caption), baseline, p.colors().text);
     baseline += line + gap;
     p.text(note, centre.x - 0.5f * p.text_width(note), baseline, p.colors().text_dim);
+  } else if (colors_by_quantity(settings.color_mode)) {
+    draw_color_bar(p, layout, frame, settings);
   } else {
     // One colour for every agent: a swatch of it and what it stands for.
     const std::string caption = "agents";
@@ -719,7 +774,7 @@ std::vector<OverlayVertex> build_overlay(const FrameData& frame, const RenderSet
   CornerLayout layout(width, height, 0.022f * height);
   if (s.plot) draw_plot(painter, layout, frame, settings, unit);
   if (s.text) draw_text_block(painter, layout, frame, settings);
-  if (s.legend) draw_legend(painter, layout, settings);
+  if (s.legend) draw_legend(painter, layout, frame, settings);
   // Panels too large for a tiny frame are squeezed rather than drawn off it.
   for (auto& v : out) {
     v.x = std::clamp(v.x, 0.0f, width);

@@ -10,7 +10,21 @@
 namespace floc {
 
 enum class Projection { kPerspective, kOrthographic };
-enum class ColorMode { kHeading, kPalette };
+/// What colours the agents: their heading, one colour, or a per-agent quantity on a colormap.
+enum class ColorMode { kHeading, kPalette, kSpeed, kZ, kNeighbours, kLocalOrder, kNearest };
+enum class Colormap { kViridis, kCividis, kMagma, kCoolwarm };
+/// The values a colormap spans: the quantity's own range where it has one (z: 0..L, local
+/// order: 0..1, neighbours: from 0), else each frame's; each frame's; the first frame's; or
+/// fixed.
+struct ColorRange {
+  enum class Kind { kAuto, kFrame, kFirst, kFixed } kind = Kind::kAuto;
+  double lo = 0, hi = 1;  ///< kFixed
+  bool operator==(const ColorRange&) const = default;
+};
+/// True for the modes that colour by a quantity on a colormap.
+inline bool colors_by_quantity(ColorMode m) {
+  return m != ColorMode::kHeading && m != ColorMode::kPalette;
+}
 enum class HeadShape { kSphere, kDisc, kArrow, kNone };
 enum class TimeAxis { kLog, kLinear };
 enum class Corner { kTopLeft, kTopRight, kBottomLeft, kBottomRight };
@@ -69,6 +83,8 @@ struct RenderSettings {
   double head_size = 0.007;  ///< head radius as a fraction of L
   HeadShape head_shape = HeadShape::kSphere;
   ColorMode color_mode = ColorMode::kHeading;
+  Colormap colormap = Colormap::kViridis;  ///< for a quantity
+  ColorRange color_range;
   Rgb palette_color{0.95f, 0.55f, 0.15f};  ///< kPalette: one colour (linear RGB)
   Theme theme = Theme::kDark;
   ThemedRgb background;     ///< linear RGB; the theme's unless given

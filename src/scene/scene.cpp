@@ -301,6 +301,54 @@ Key panel_fill(std::string name, std::function<PanelFill&(Scene&)> ref, std::str
   return k;
 }
 
+// render.color_range: "auto", "frame", "first" or [lo, hi] with lo < hi.
+Key color_range(std::string name, std::function<ColorRange&(Scene&)> ref, std::string doc) {
+  Key k;
+  k.name = std::move(name);
+  k.allowed = "\"auto\", \"frame\", \"first\" or [lo, hi] with lo < hi";
+  k.doc = std::move(doc);
+  k.read = [ref](const toml::node& n, Scene& s) -> std::string {
+    using Kind = ColorRange::Kind;
+    if (const auto* word = n.as_string()) {
+      const std::string w = word->get();
+      if (w == "auto")
+        ref(s) = {Kind::kAuto};
+      else if (w == "frame")
+        ref(s) = {Kind::kFrame};
+      else if (w == "first")
+        ref(s) = {Kind::kFirst};
+      else
+        return "is not allowed";
+      return "";
+    }
+    const toml::array* a = n.as_array();
+    if (!a || a->size() != 2 || !(*a)[0].is_number() || !(*a)[1].is_number())
+      return "must be a word or an array of 2 numbers";
+    const double lo = number((*a)[0]), hi = number((*a)[1]);
+    if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo < hi)) return "is not allowed";
+    ref(s) = {Kind::kFixed, lo, hi};
+    return "";
+  };
+  k.write = [ref](const Scene& s, toml::table& t, const std::string& key) {
+    const ColorRange& r = ref(const_cast<Scene&>(s));
+    switch (r.kind) {
+      case ColorRange::Kind::kFixed:
+        put(t, key, toml::array{r.lo, r.hi});
+        break;
+      case ColorRange::Kind::kFrame:
+        put(t, key, "frame");
+        break;
+      case ColorRange::Kind::kFirst:
+        put(t, key, "first");
+        break;
+      case ColorRange::Kind::kAuto:
+        put(t, key, "auto");
+        break;
+    }
+  };
+  return k;
+}
+
 // An array of [x, y, z] numbers (start.positions, start.velocities); [] = none.
 Key vectors(std::string name, std::function<std::vector<std::array<double, 3>>&(Scene&)> ref,
             std::string doc) {
@@ -485,8 +533,29 @@ const std::vector<Key>& keys() {
         "agent head marker"));
     k.push_back(choice<ColorMode>(
         "render.color", [](S& s) -> ColorMode& { return s.render.color_mode; },
-        {{"heading", ColorMode::kHeading}, {"palette", ColorMode::kPalette}},
-        "colour by heading, or one palette colour"));
+        {{"heading", ColorMode::kHeading},
+         {"palette", ColorMode::kPalette},
+         {"speed", ColorMode::kSpeed},
+         {"z", ColorMode::kZ},
+         {"neighbours", ColorMode::kNeighbours},
+         {"order", ColorMode::kLocalOrder},
+         {"nearest", ColorMode::kNearest}},
+        "colour by heading, one palette colour, or a quantity on render.colormap: speed |v|, "
+        "height z, neighbours within R, local order (|mean heading| of those neighbours; grey "
+        "without any), distance to the nearest neighbour"));
+    k.push_back(choice<Colormap>(
+        "render.colormap", [](S& s) -> Colormap& { return s.render.colormap; },
+        {{"viridis", Colormap::kViridis},
+         {"cividis", Colormap::kCividis},
+         {"magma", Colormap::kMagma},
+         {"coolwarm", Colormap::kCoolwarm}},
+        "the map of a quantity's colours: perceptually uniform viridis, cividis (also for "
+        "red-green colour blindness) and magma, or the diverging coolwarm"));
+    k.push_back(color_range(
+        "render.color_range", [](S& s) -> ColorRange& { return s.render.color_range; },
+        "the values the colormap spans: auto (0..L for z, 0..1 for order, 0..most for "
+        "neighbours, else each frame's), frame (each frame's smallest to largest), first (the "
+        "first frame's, then fixed), or [lo, hi]"));
     k.push_back(color(
         "render.palette_color",
         [](S& s) -> std::array<float, 3>& { return s.render.palette_color; },

@@ -83,20 +83,20 @@ std::string reserve_recording(const std::string& dir) {
 // start: every `every` steps, a multiple of the trail's sample spacing. Its frames are those
 // `floc render` makes of the replay scene written beside the movie (live-N.toml).
 struct Recording {
-  std::string name;        // live-N.mp4
-  Scene scene;             // the session's scene at the start, writing only the movie
+  std::string name;  // live-N.mp4
+  Scene scene;       // the session's scene at the start, writing only the movie
   std::unique_ptr<Recorder> recorder;
-  EfficiencyHistory history;  // the plot's curve as the replay's frame maker keeps it
-  std::int64_t every = 1;     // steps between frames
-  std::int64_t next = 0;      // the step of the next frame
+  EfficiencyHistory history;           // the plot's curve as the replay's frame maker keeps it
+  std::int64_t every = 1;              // steps between frames
+  std::int64_t next = 0;               // the step of the next frame
   std::int64_t first = -1, last = -1;  // the steps of the first and the last frame
   bool due = false;  // a frame of the current step waits for the commands of that step
 };
 
 // The replay scene of a finished recording: the session's start and events, run to the
 // last frame, with the recording's frames.
-std::string replay_toml(Scene scene, const std::vector<SceneEvent>& events,
-                        const Recording& r, int frames) {
+std::string replay_toml(Scene scene, const std::vector<SceneEvent>& events, const Recording& r,
+                        int frames) {
   const double dt = scene.sim.integrator.dt;
   scene.events = events;
   scene.run.duration = static_cast<double>(r.last) * dt;
@@ -266,7 +266,9 @@ void LiveSession::Impl::run() {
     }
   };
   // The frame of the state reached, made as every command makes it.
-  auto make_frame = [&](const EfficiencyHistory& curve) { return view.frame(*sim, curve); };
+  auto make_frame = [&](const EfficiencyHistory& curve) {
+    return view.frame(*sim, curve, now.render);
+  };
   // A new simulation's frames: no trail or curve yet, the log steps from its start.
   auto new_frames = [&] {
     view.reset(now);
@@ -354,9 +356,11 @@ void LiveSession::Impl::run() {
       return;
     }
     // The caps: the movie's length, the file's size so far.
-    const double minutes = rec->recorder->frames_in() / static_cast<double>(rec->scene.frames.fps) / 60;
+    const double minutes =
+        rec->recorder->frames_in() / static_cast<double>(rec->scene.frames.fps) / 60;
     std::error_code size_error;
-    const auto size = std::filesystem::file_size(record_dir + "/" + rec->name + ".part", size_error);
+    const auto size =
+        std::filesystem::file_size(record_dir + "/" + rec->name + ".part", size_error);
     const double mib = size_error ? 0 : static_cast<double>(size) / (1 << 20);
     if (minutes >= limits.max_recording_minutes)
       end_recording("ended at the cap of " + shortest_float_text(limits.max_recording_minutes) +
@@ -456,7 +460,8 @@ void LiveSession::Impl::run() {
           // as many per simulated second as the run speed at the start gives at frames.fps.
           const std::int64_t grid = view.trail().every();
           const double per_frame = speed / r->scene.frames.fps / now.sim.integrator.dt;
-          r->every = grid * std::max<std::int64_t>(1, std::llround(per_frame / static_cast<double>(grid)));
+          r->every =
+              grid * std::max<std::int64_t>(1, std::llround(per_frame / static_cast<double>(grid)));
           r->next = (sim->step() + grid - 1) / grid * grid;
           r->history = view.history();
           r->recorder = std::make_unique<Recorder>(r->scene, device, true);

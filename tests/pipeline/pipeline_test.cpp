@@ -339,6 +339,53 @@ TEST(FrameBuilder, LaysTrailsOutAgentMajorAndEndsTheCurveAtTheFrame) {
   EXPECT_EQ(f.parameters.size(), 1u);
 }
 
+// Colouring by a quantity: its values per agent and the range the colormap spans, as
+// render.color_range says; a range "of the first frame" stays for later frames.
+TEST(FrameBuilder, ColoursByAQuantityOverTheRangeAsked) {
+  TrailSample now{0, 1.0, {1, 2, 3, 4, 5, 45, 30, 30, 30}};
+  const std::vector<float> velocity{3, 4, 0, 0, 0, 1, 0, 2, 0};
+  FrameInputs in;
+  in.time = 1;
+  in.trail = {&now};
+  in.age = {0.0f};
+  in.velocity = &velocity;
+  FrameBuilder builder(3, 50);
+  const EfficiencyHistory history;
+  in.coloring = {ColorMode::kSpeed, {ColorRange::Kind::kAuto}, 10};
+  FrameData f = builder.build(in, history);
+  EXPECT_EQ(f.color_value, (std::vector<float>{5, 1, 2}));
+  EXPECT_EQ(f.color_scale.label, "speed (m/s)");
+  EXPECT_EQ(f.color_scale.lo, 1);
+  EXPECT_EQ(f.color_scale.hi, 5);
+  EXPECT_EQ(f.color_scale.note, "range of this frame");
+  in.coloring.mode = ColorMode::kZ;  // auto: the cube's height
+  f = builder.build(in, history);
+  EXPECT_EQ(f.color_value, (std::vector<float>{3, 45, 30}));
+  EXPECT_EQ(f.color_scale.lo, 0);
+  EXPECT_EQ(f.color_scale.hi, 50);
+  EXPECT_EQ(f.color_scale.note, "");
+  in.coloring.mode = ColorMode::kNeighbours;  // agents 0 and 1: 42 m apart, 8 through z = 0
+  f = builder.build(in, history);
+  EXPECT_EQ(f.color_value, (std::vector<float>{1, 1, 0}));
+  in.coloring.range = {ColorRange::Kind::kFixed, -1, 7};
+  f = builder.build(in, history);
+  EXPECT_EQ(f.color_scale.lo, -1);
+  EXPECT_EQ(f.color_scale.hi, 7);
+  // The first frame's range holds when the values change.
+  in.coloring = {ColorMode::kSpeed, {ColorRange::Kind::kFirst}, 10};
+  f = builder.build(in, history);
+  EXPECT_EQ(f.color_scale.hi, 5);
+  const std::vector<float> faster{30, 40, 0, 0, 0, 1, 0, 2, 0};
+  in.velocity = &faster;
+  f = builder.build(in, history);
+  EXPECT_EQ(f.color_value[0], 50);
+  EXPECT_EQ(f.color_scale.hi, 5);
+  EXPECT_EQ(f.color_scale.note, "range of the first frame");
+  // Heading and palette frames carry no values.
+  in.coloring.mode = ColorMode::kHeading;
+  EXPECT_TRUE(builder.build(in, history).color_value.empty());
+}
+
 // The frame sink asks for each frame's step and its trail samples' steps, and hands on one
 // frame per frame time with the trail ages the samples have.
 TEST(FrameSink, AsksForFramesAndTrailSamplesAndHandsOnEachFrame) {

@@ -238,6 +238,21 @@ def test_a_frame_is_the_frame_floc_snapshot_draws(tmp_path):
     assert np.array_equal(floc.Renderer(scene).render(sim), image)
 
 
+def test_a_frame_coloured_by_a_quantity_is_the_snapshot_too(tmp_path):
+    # The neighbourhood quantities and their colour bar come from the one frame builder.
+    for colour, colormap in (("neighbours", "magma"), ("order", "cividis")):
+        scene = small_scene(tmp_path, SMALL.replace(
+            "[render]\n", f'[render]\ncolor = "{colour}"\ncolormap = "{colormap}"\n'
+            'theme = "print"\n'))
+        sim = floc.Simulation(scene)
+        sim.run(until=3.0)
+        ours = tmp_path / f"{colour}.png"
+        ours.write_bytes(floc.encode_png(floc.Renderer(scene).render(sim)))
+        snap = tmp_path / f"{colour}-snap.png"
+        floc_cli("snapshot", str(tmp_path / "small.toml"), "--at", "3", "-o", str(snap), "-q")
+        assert floc.compare(str(snap), str(ours))
+
+
 def test_frames_inline(tmp_path):
     sim = floc.Simulation(small_scene(tmp_path))
     png = sim._repr_png_()

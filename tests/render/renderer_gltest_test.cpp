@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <tuple>
+
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -711,6 +713,32 @@ TEST(RendererGLTest, GoldenPrintTheme) {
   s.theme = Theme::kPrint;
   expect_matches_golden("print_theme_640x360", render_one(context, test_frame(), s), 640, 360,
                         kMaxDifference, kMeanDifference);
+}
+
+// Colour by a quantity, one golden per colormap: heads and trails coloured by the values the
+// frame carries (one agent without a value, grey), the colour bar with the scale's ends.
+TEST(RendererGLTest, GoldenColourByQuantityPerColormap) {
+  EglContext context;
+  const std::array<std::tuple<Colormap, ColorMode, const char*>, 4> cases{{
+      {Colormap::kViridis, ColorMode::kZ, "color_z_viridis"},
+      {Colormap::kCividis, ColorMode::kLocalOrder, "color_order_cividis"},
+      {Colormap::kMagma, ColorMode::kSpeed, "color_speed_magma"},
+      {Colormap::kCoolwarm, ColorMode::kNearest, "color_nearest_coolwarm"},
+  }};
+  for (const auto& [map, mode, name] : cases) {
+    FrameData frame = test_frame();
+    frame.color_value.resize(static_cast<std::size_t>(frame.agents));
+    for (std::size_t i = 0; i < frame.color_value.size(); ++i)
+      frame.color_value[i] = static_cast<float>(i) / 11.0f * 8.0f - 1.0f;
+    frame.color_value[3] = NAN;
+    frame.color_scale = {"quantity (unit)", -1, 7, "range of this frame"};
+    RenderSettings s = small_settings();
+    s.color_mode = mode;
+    s.colormap = map;
+    s.overlay.text = false;
+    expect_matches_golden(name, render_one(context, frame, s), kWidth, kHeight, kMaxDifference,
+                          kMeanDifference);
+  }
 }
 
 }  // namespace

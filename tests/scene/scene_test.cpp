@@ -197,6 +197,14 @@ INSTANTIATE_TEST_SUITE_P(
                {},
                "bad.toml:2: render.cube_color = \"black\" is not a colour (allowed: [r, g, b] "
                "with 0 <= r, g, b <= 1, or \"theme\" (render.theme's))"},
+        Broken{"[render]\ncolor_range = [3, 1]\n",
+               {},
+               "bad.toml:2: render.color_range = [3, 1] is not allowed (allowed: \"auto\", "
+               "\"frame\", \"first\" or [lo, hi] with lo < hi)"},
+        Broken{"[render]\ncolor = \"sped\"\n",
+               {},
+               "bad.toml:2: render.color = \"sped\" is not allowed (allowed: one of \"heading\", "
+               "\"palette\", \"speed\", \"z\", \"neighbours\", \"order\", \"nearest\")"},
         Broken{"[overlay]\npanel = \"grey\"\n",
                {},
                "bad.toml:2: overlay.panel = \"grey\" is not allowed (allowed: \"theme\", \"none\" "
@@ -267,6 +275,14 @@ TEST(Scene, ThemeAndThemedColoursRoundTrip) {
   const Scene q = parse_scene(resolved_toml(p), "q.toml");
   EXPECT_EQ(resolved_toml(q), resolved_toml(p));
   EXPECT_EQ(q.render.overlay.panel.kind, PanelFill::Kind::kNone);
+  const Scene r = parse_scene("[render]\ncolor = \"order\"\ncolormap = \"magma\"\n", "r.toml",
+                              {"render.color_range=[-1, 2.5]"});
+  EXPECT_EQ(r.render.color_mode, ColorMode::kLocalOrder);
+  EXPECT_EQ(r.render.colormap, Colormap::kMagma);
+  EXPECT_EQ(r.render.color_range, (ColorRange{ColorRange::Kind::kFixed, -1, 2.5}));
+  EXPECT_EQ(parse_scene(resolved_toml(r), "r2.toml").render.color_range, r.render.color_range);
+  EXPECT_EQ(parse_scene("", "x.toml", {"render.color_range=first"}).render.color_range.kind,
+            ColorRange::Kind::kFirst);
   const Scene c = parse_scene("[overlay]\npanel = [0.2, 0.2, 0.2]\n", "c.toml");
   EXPECT_EQ(c.render.overlay.panel, (PanelFill{PanelFill::Kind::kColor, {0.2f, 0.2f, 0.2f}}));
 }
