@@ -71,7 +71,83 @@ std::pair<double, double> span_of(const std::vector<float>& v) {
   return {lo, hi};
 }
 
+using Vec3d = std::array<double, 3>;
+
+// The mean over the agents of each one's minimum-image step from `a` to `b` (N x 3 each).
+Vec3d mean_step(const std::vector<float>& a, const std::vector<float>& b, double box) {
+  Vec3d sum{};
+  const std::size_t n = std::min(a.size(), b.size()) / 3;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t c = 0; c < 3; ++c) {
+      const double d = static_cast<double>(b[3 * i + c]) - a[3 * i + c];
+      sum[c] += d - box * std::round(d / box);
+    }
+  for (double& x : sum) x /= static_cast<double>(std::max<std::size_t>(n, 1));
+  return sum;
+}
+
 }  // namespace
+
+void FrameBuilder::move_with_flock(const FrameInputs& in, FrameData& frame) {
+  const std::size_t S = in.trail.size();
+  if (S == 0) return;
+  const TrailSample& now = *in.trail.back();
+  const auto n = static_cast<std::size_t>(agents_);
+  // Where the flock was at each trail sample relative to now: the samples are close in time
+  // (every agent's step between two is far less than half the box), so minimum images add up
+  // to the flock's path.
+  std::vector<Vec3d> rel(S);
+  for (std::size_t s = S - 1; s-- > 0;) {
+    const Vec3d d = mean_step(in.trail[s]->position, in.trail[s + 1]->position, box_);
+    for (std::size_t c = 0; c < 3; ++c) rel[s][c] = rel[s + 1][c] - d[c];
+  }
+  Vec3d velocity{};
+  double fastest = 0;
+  if (in.velocity && in.velocity->size() >= 3 * n) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const float* v = in.velocity->data() + 3 * i;
+      for (std::size_t c = 0; c < 3; ++c) velocity[c] += v[c] / static_cast<double>(n);
+      fastest = std::max(
+          fastest, std::sqrt(static_cast<double>(v[0]) * v[0] + static_cast<double>(v[1]) * v[1] +
+                             static_cast<double>(v[2]) * v[2]));
+    }
+  }
+  // The displacement since the first frame, at "now": from the last frame's, through this
+  // frame's trail when it reaches back to the last frame's "now"; across a gap wider than the
+  // trail by minimum images when no agent can have moved half the box, else by the mean
+  // velocities at both ends (an ordered flock's hardly changes).
+  Vec3d offset{};
+  if (track_ && track_->time <= now.time) {
+    std::size_t k = S;
+    for (std::size_t s = 0; s < S; ++s)
+      if (in.trail[s]->time == track_->time) k = s;
+    if (k < S) {
+      for (std::size_t c = 0; c < 3; ++c) offset[c] = track_->offset[c] - rel[k][c];
+    } else {
+      const TrailSample& first = *in.trail.front();
+      const double gap = first.time - track_->time;
+      Vec3d d{};
+      if (gap * fastest < 0.45 * box_) {
+        d = mean_step(track_->position, first.position, box_);
+      } else {
+        for (std::size_t c = 0; c < 3; ++c) d[c] = 0.5 * gap * (track_->velocity[c] + velocity[c]);
+      }
+      for (std::size_t c = 0; c < 3; ++c) offset[c] = track_->offset[c] + d[c] - rel[0][c];
+    }
+  }
+  for (double& x : offset) x -= box_ * std::floor(x / box_);
+  track_ = FlockTrack{now.time, now.position, velocity, offset};
+  // Every sample moved back by where the flock was then, and wrapped into the cube again.
+  const auto box = static_cast<float>(box_);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t s = 0; s < S; ++s)
+      for (std::size_t c = 0; c < 3; ++c) {
+        float& p = frame.trail[(i * S + s) * 3 + c];
+        const double q = static_cast<double>(p) - (offset[c] + rel[s][c]);
+        const auto w = static_cast<float>(q - box_ * std::floor(q / box_));
+        p = w < box ? w : 0.0f;
+      }
+}
 
 void FrameBuilder::color_agents(const FrameInputs& in, FrameData& frame) {
   const AgentColoring& c = in.coloring;
@@ -162,7 +238,11 @@ FrameData FrameBuilder::build(const FrameInputs& in, const EfficiencyHistory& hi
     frame.history_e.push_back(in.efficiency.value);
   }
   frame.parameters = in.parameters;
-  color_agents(in, frame);
+  color_agents(in, frame);  // of the agents where they are, before any change of frame
+  if (in.view == CameraFrame::kFlock)
+    move_with_flock(in, frame);
+  else
+    track_.reset();  // a later switch to the flock frame starts from that frame
   return frame;
 }
 

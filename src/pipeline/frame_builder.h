@@ -4,8 +4,10 @@
 // `floc snapshot` and `floc serve` all make their frames here, so the same state, trail and
 // history give the same FrameData, and the renderer the same pixels, in every command.
 
+#include <array>
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -63,6 +65,7 @@ struct FrameInputs {
   const std::vector<float>* velocity = nullptr;  ///< N x 3 interleaved, the state's
   std::vector<std::pair<std::string, std::string>> parameters;  ///< the text block
   AgentColoring coloring;
+  CameraFrame view = CameraFrame::kLab;  ///< camera.frame
 };
 
 class FrameBuilder {
@@ -70,15 +73,25 @@ class FrameBuilder {
   /// `agents` and `box` of the source.
   FrameBuilder(int agents, double box) : agents_(agents), box_(box) {}
   /// The frame of `in` whose plot curve is `history` plus this frame's own point. Not const:
-  /// a colour range "of the first frame" is the first built frame's, kept per quantity.
+  /// a colour range "of the first frame" is the first built frame's, kept per quantity, and
+  /// the flock frame follows the flock from the first frame built on.
   FrameData build(const FrameInputs& in, const EfficiencyHistory& history);
 
  private:
   void color_agents(const FrameInputs& in, FrameData& frame);
+  void move_with_flock(const FrameInputs& in, FrameData& frame);
 
   int agents_;
   double box_;
   std::map<ColorMode, std::pair<double, double>> first_range_;
+  /// The flock frame: the last frame's "now" sample, the flock's mean velocity then and its
+  /// mean displacement since the first frame (m, modulo the box).
+  struct FlockTrack {
+    double time = 0;
+    std::vector<float> position;
+    std::array<double, 3> velocity{}, offset{};
+  };
+  std::optional<FlockTrack> track_;
 };
 
 }  // namespace floc

@@ -222,6 +222,7 @@ void FrameSink::emit(const Snapshot& now, std::vector<const TrailSample*> trail,
   // whose state is at or after their time.
   const Scene& in_force = timeline_.at_time(now.time);
   in.coloring = AgentColoring::of(in_force.render, in_force.sim.model.cutoff);
+  in.view = in_force.render.camera.frame;
   out_.consume(builder_->build(in, history_), in_force.render);
 }
 

@@ -56,6 +56,7 @@ FrameData LiveFrames::frame(const Simulation& sim, const EfficiencyHistory& curv
   in.velocity = &velocity_;
   in.parameters = parameter_text(sim.config());
   in.coloring = AgentColoring::of(render, sim.config().model.cutoff);
+  in.view = render.camera.frame;
   return builder_.build(in, curve);
 }
 

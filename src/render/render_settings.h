@@ -41,8 +41,13 @@ struct PanelFill {
   bool operator==(const PanelFill&) const = default;
 };
 
+/// The frame positions are drawn in: the cube's (lab), or moving with the flock's mean
+/// displacement since the first frame, so an ordered flock stands still.
+enum class CameraFrame { kLab, kFlock };
+
 /// Camera looking at the centre of the cube.
 struct CameraSettings {
+  CameraFrame frame = CameraFrame::kLab;
   Projection projection = Projection::kPerspective;
   double azimuth = 35;    ///< degrees, about the z axis, 0 looks along +y
   double elevation = 25;  ///< degrees above the xy plane

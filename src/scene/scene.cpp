@@ -579,6 +579,12 @@ const std::vector<Key>& keys() {
         "render.floor_grid", [](S& s) -> bool& { return s.render.floor_grid; },
         "faint grid on the z = 0 face"));
     // camera
+    k.push_back(choice<CameraFrame>(
+        "camera.frame", [](S& s) -> CameraFrame& { return s.render.camera.frame; },
+        {{"lab", CameraFrame::kLab}, {"flock", CameraFrame::kFlock}},
+        "lab: the cube as it is; flock: every position moved back by the flock's mean "
+        "displacement since the first frame (and wrapped into the cube), trails too, so an "
+        "ordered flock stands still and its inner structure shows"));
     k.push_back(choice<Projection>(
         "camera.projection", [](S& s) -> Projection& { return s.render.camera.projection; },
         {{"perspective", Projection::kPerspective}, {"orthographic", Projection::kOrthographic}},

@@ -57,6 +57,33 @@ TEST(RenderGLTest, WritesMovieFramesStillAndRunJson) {
   EXPECT_EQ(test::read_text(dir / "efficiency.tsv"), test::read_text(plain / "efficiency.tsv"));
 }
 
+// camera.frame = "flock": an ordered flock stands still, so two frames a second apart differ
+// far less than in the lab frame, where it streams through the cube.
+TEST(RenderGLTest, TheFlockFrameHoldsAnOrderedFlockStill) {
+  auto rms_between_frames = [](const std::string& frame) {
+    const auto dir = test::scratch("render-frame-" + frame);
+    const auto r = floc("render " + test::scene_path("fig2.toml") + " -o " + dir.string() +
+                        " --set render.width=320 --set render.height=180 --set render.frames=3"
+                        " --set run.duration=4 --set render.start=2 --set output.png=true"
+                        " --set output.movie= --set start.state=ordered"
+                        " --set start.equilibration=0 --set render.trail=0.5"
+                        " --set overlay.plot=false --set overlay.text=false"
+                        " --set overlay.legend=false --set camera.orbit_rate=0"
+                        " --set render.schedule=linear -q --set camera.frame=" +
+                        frame);
+    EXPECT_EQ(r.code, 0) << r.out;
+    const auto c = floc("compare " + (dir / "frames" / "frame_000001.png").string() + " " +
+                        (dir / "frames" / "frame_000002.png").string() + " --rms 255");
+    const auto at = c.out.find("rms ");
+    EXPECT_NE(at, std::string::npos) << c.out;
+    return at == std::string::npos ? -1.0 : std::stod(c.out.substr(at + 4));
+  };
+  const double lab = rms_between_frames("lab"), flock = rms_between_frames("flock");
+  std::printf("rms between frames 1 s apart: lab %.3f, flock %.3f\n", lab, flock);
+  EXPECT_GT(lab, 2.0);
+  EXPECT_LT(flock, 0.25 * lab);  // measured: 11.5 and 2.0 (what is left: repulsion)
+}
+
 // No EGL display: a one-line error, a non-zero exit, and nothing written. `floc run`
 // does not need EGL at all.
 TEST(RenderWithoutEgl, OneLineErrorAndNothingWritten) {

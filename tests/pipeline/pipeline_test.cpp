@@ -386,6 +386,44 @@ TEST(FrameBuilder, ColoursByAQuantityOverTheRangeAsked) {
   EXPECT_TRUE(builder.build(in, history).color_value.empty());
 }
 
+// The flock frame: positions moved back by the flock's mean displacement since the first
+// frame, through the trail, across a gap no wider than the trail can tell (minimum images),
+// and across a wide one (the mean velocities).
+TEST(FrameBuilder, TheFlockFrameMovesWithTheFlock) {
+  // Two agents moving together at (1, 0, 0) m/s, through the x = 10 face.
+  auto at = [](double t) {
+    const auto x = [&](double x0) { return static_cast<float>(std::fmod(x0 + t, 10.0)); };
+    return TrailSample{static_cast<std::int64_t>(t * 10), t, {x(2), 1, 1, x(7), 2, 2}};
+  };
+  const std::vector<float> velocity{1, 0, 0, 1, 0, 0};
+  FrameBuilder builder(2, 10);
+  const EfficiencyHistory history;
+  auto frame = [&](std::vector<double> times) {
+    std::vector<TrailSample> samples;
+    for (double t : times) samples.push_back(at(t));
+    FrameInputs in;
+    in.time = times.back();
+    for (const TrailSample& s : samples) in.trail.push_back(&s);
+    for (double t : times) in.age.push_back(static_cast<float>(times.back() - t));
+    in.velocity = &velocity;
+    in.view = CameraFrame::kFlock;
+    return builder.build(in, history).trail;
+  };
+  // The first frame's "now" stays where it is; its trail is moved onto it.
+  const std::vector<float> first = frame({0.0, 0.5, 1.0});
+  EXPECT_NEAR(first[0], 3.0f, 1e-5f);  // agent 0's oldest sample (it was at x = 2)
+  EXPECT_NEAR(first[6], 3.0f, 1e-5f);  // agent 0 now
+  EXPECT_NEAR(first[9], 8.0f, 1e-5f);  // agent 1's oldest sample
+  for (const auto& times : {std::vector<double>{1.5, 2.0}, {4.0, 4.5}, {30.0, 30.5}}) {
+    const std::vector<float> f = frame(times);
+    EXPECT_NEAR(f[0], 3.0f, 1e-4f) << times.back();  // agent 0, both samples
+    EXPECT_NEAR(f[3], 3.0f, 1e-4f) << times.back();
+    EXPECT_NEAR(f[6], 8.0f, 1e-4f) << times.back();  // agent 1, both samples
+    EXPECT_NEAR(f[9], 8.0f, 1e-4f) << times.back();
+    EXPECT_EQ(f[1], 1.0f);
+  }
+}
+
 // The frame sink asks for each frame's step and its trail samples' steps, and hands on one
 // frame per frame time with the trail ages the samples have.
 TEST(FrameSink, AsksForFramesAndTrailSamplesAndHandsOnEachFrame) {
