@@ -1186,8 +1186,9 @@ std::string resolved_toml(const Scene& scene) {
 
 bool is_live_key(const std::string& key) {
   static const std::set<std::string> model{
-      "model.noise",  "model.delay",  "model.speed",  "model.cutoff",      "model.repulsion",
-      "render.trail", "render.color", "render.theme", "render.background", "render.cube_color"};
+      "model.noise",       "model.delay",       "model.speed",     "model.cutoff",
+      "model.repulsion",   "render.trail",      "render.color",    "render.theme",
+      "render.background", "render.cube_color", "render.colormap", "render.color_range"};
   return model.count(key) || key.rfind("camera.", 0) == 0 || key.rfind("overlay.", 0) == 0;
 }
 

@@ -283,6 +283,10 @@ TEST(Scene, ThemeAndThemedColoursRoundTrip) {
   EXPECT_EQ(parse_scene(resolved_toml(r), "r2.toml").render.color_range, r.render.color_range);
   EXPECT_EQ(parse_scene("", "x.toml", {"render.color_range=first"}).render.color_range.kind,
             ColorRange::Kind::kFirst);
+  // floc serve's page changes each of these while a run goes on.
+  for (const char* key : {"render.theme", "render.background", "render.colormap",
+                          "render.color_range", "render.color", "camera.frame", "overlay.panel"})
+    EXPECT_TRUE(is_live_key(key)) << key;
   const Scene c = parse_scene("[overlay]\npanel = [0.2, 0.2, 0.2]\n", "c.toml");
   EXPECT_EQ(c.render.overlay.panel, (PanelFill{PanelFill::Kind::kColor, {0.2f, 0.2f, 0.2f}}));
 }
