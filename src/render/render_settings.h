@@ -6,6 +6,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace floc {
 
@@ -45,9 +46,23 @@ struct PanelFill {
 /// displacement since the first frame, so an ordered flock stands still.
 enum class CameraFrame { kLab, kFlock };
 
-/// Camera looking at the centre of the cube.
+/// A camera keyframe: the values it gives at its time. Each value is interpolated between
+/// the keys that give it (a key may give only some); before the first and after the last it
+/// holds.
+struct CameraKey {
+  double time = 0;  ///< s, of movie or of simulation (CameraSettings::key_clock)
+  std::optional<double> azimuth, elevation, distance, fov;
+  std::optional<double> ortho;                  ///< 0 perspective .. 1 orthographic
+  std::optional<std::array<double, 3>> target;  ///< the point looked at (m)
+  bool operator==(const CameraKey&) const = default;
+};
+enum class KeyClock { kMovie, kSimulated };
+
+/// Camera looking at the centre of the cube (or, with keys, at their target).
 struct CameraSettings {
   CameraFrame frame = CameraFrame::kLab;
+  std::vector<CameraKey> keys;  ///< in time order; empty: the values below
+  KeyClock key_clock = KeyClock::kMovie;
   Projection projection = Projection::kPerspective;
   double azimuth = 35;    ///< degrees, about the z axis, 0 looks along +y
   double elevation = 25;  ///< degrees above the xy plane

@@ -346,7 +346,8 @@ void Renderer::Impl::allocate_targets(int w, int h, int msaa) {
 
 void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings, double movie_time,
                           std::size_t index) {
-  const Camera camera = make_camera(settings.camera, frame.box, width, height, movie_time);
+  const Camera camera =
+      make_camera(settings.camera, frame.box, width, height, movie_time, frame.time);
   // Flipping y in clip space makes GL's bottom-up rows come out top-down: the readback is
   // then in image order with no copy. Triangle winding flips too; nothing here is culled.
   const glm::mat4 projection =

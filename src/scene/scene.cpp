@@ -349,6 +349,99 @@ Key color_range(std::string name, std::function<ColorRange&(Scene&)> ref, std::s
   return k;
 }
 
+// [[camera.keys]]: tables of time and any of azimuth, elevation, distance, fov, ortho, target.
+Key camera_keys(std::string name, std::function<std::vector<CameraKey>&(Scene&)> ref,
+                std::string doc) {
+  Key k;
+  k.name = std::move(name);
+  k.allowed =
+      "[[camera.keys]] tables in time order, each with time (s) and any of azimuth (degrees), "
+      "elevation (-90..90), distance (0.5..100, units of L), fov (1..120), ortho (0..1), "
+      "target ([x, y, z] m)";
+  k.doc = std::move(doc);
+  k.read = [ref](const toml::node& n, Scene& s) -> std::string {
+    const toml::array* list = n.as_array();
+    if (!list) return "must be an array of tables";
+    std::vector<CameraKey> keys;
+    for (const toml::node& item : *list) {
+      const toml::table* t = item.as_table();
+      const std::string which = "key " + std::to_string(keys.size() + 1);
+      if (!t) return "has a " + which + " that is not a table";
+      CameraKey key;
+      bool timed = false;
+      for (const auto& [field, value] : *t) {
+        const std::string f(field.str());
+        if (f == "target") {
+          const toml::array* a = value.as_array();
+          if (!a || a->size() != 3) return "has a " + which + " whose target is not [x, y, z]";
+          std::array<double, 3> p{};
+          for (std::size_t c = 0; c < 3; ++c) {
+            if (!(*a)[c].is_number()) return "has a " + which + " whose target is not [x, y, z]";
+            p[c] = number((*a)[c]);
+            if (!std::isfinite(p[c])) return "has a " + which + " whose target is not finite";
+          }
+          key.target = p;
+          continue;
+        }
+        struct Field {
+          const char* name;
+          double lo, hi;
+          std::optional<double> CameraKey::*member;
+        };
+        static const Field fields[] = {{"azimuth", -1e6, 1e6, &CameraKey::azimuth},
+                                       {"elevation", -90, 90, &CameraKey::elevation},
+                                       {"distance", 0.5, 100, &CameraKey::distance},
+                                       {"fov", 1, 120, &CameraKey::fov},
+                                       {"ortho", 0, 1, &CameraKey::ortho}};
+        if (f != "time" && std::none_of(std::begin(fields), std::end(fields),
+                                        [&](const Field& x) { return f == x.name; }))
+          return "has a " + which + " with an unknown value '" + f + "'";
+        if (!value.is_number()) return "has a " + which + " whose " + f + " is not a number";
+        const double v = number(value);
+        if (f == "time") {
+          if (!(v >= 0) || !std::isfinite(v)) return "has a " + which + " at time < 0";
+          key.time = v;
+          timed = true;
+          continue;
+        }
+        for (const Field& x : fields)
+          if (f == x.name) {
+            if (!(v >= x.lo && v <= x.hi))
+              return "has a " + which + " whose " + f + " = " + format_number(v) +
+                     " is out of range";
+            key.*(x.member) = v;
+          }
+      }
+      if (!timed) return "has a " + which + " without a time";
+      if (!keys.empty() && !(key.time > keys.back().time))
+        return "has a " + which + " at time " + format_number(key.time) +
+               " that is not after the key before it (keys go in time order)";
+      keys.push_back(key);
+    }
+    ref(s) = std::move(keys);
+    return "";
+  };
+  k.write = [ref](const Scene& s, toml::table& t, const std::string& key) {
+    toml::array list;
+    for (const CameraKey& c : ref(const_cast<Scene&>(s))) {
+      toml::table entry{{"time", c.time}};
+      auto add = [&](const char* f, const std::optional<double>& v) {
+        if (v) entry.insert(f, *v);
+      };
+      add("azimuth", c.azimuth);
+      add("elevation", c.elevation);
+      add("distance", c.distance);
+      add("fov", c.fov);
+      add("ortho", c.ortho);
+      if (c.target)
+        entry.insert("target", toml::array{(*c.target)[0], (*c.target)[1], (*c.target)[2]});
+      list.push_back(std::move(entry));
+    }
+    put(t, key, std::move(list));
+  };
+  return k;
+}
+
 // An array of [x, y, z] numbers (start.positions, start.velocities); [] = none.
 Key vectors(std::string name, std::function<std::vector<std::array<double, 3>>&(Scene&)> ref,
             std::string doc) {
@@ -601,6 +694,15 @@ const std::vector<Key>& keys() {
     k.push_back(real(
         "camera.fov", [](S& s) -> double& { return s.render.camera.fov; }, 1, 120, false, false,
         "vertical field of view (degrees)"));
+    k.push_back(camera_keys(
+        "camera.keys", [](S& s) -> std::vector<CameraKey>& { return s.render.camera.keys; },
+        "camera keyframes: each value eases from key to key (monotone cubic: smooth, exact at "
+        "the keys, no overshoot; azimuth the shorter way round), keys may give only some "
+        "values, the others come from the camera.* keys; the orbit adds to the azimuth"));
+    k.push_back(choice<KeyClock>(
+        "camera.key_clock", [](S& s) -> KeyClock& { return s.render.camera.key_clock; },
+        {{"movie", KeyClock::kMovie}, {"simulated", KeyClock::kSimulated}},
+        "what camera.keys' times count: seconds of movie, or simulated seconds"));
     k.push_back(real(
         "camera.orbit_rate", [](S& s) -> double& { return s.render.camera.orbit_rate; }, -3600,
         3600, false, false, "azimuth change per second of movie (degrees/s)"));
@@ -771,9 +873,15 @@ std::string value_text(const toml::node& n) {
     s << '"' << n.value<std::string>().value() << '"';
   else if (n.is_floating_point())
     s << shortest_float_text(n.value<double>().value());
-  else if (n.is_table())
-    s << "a table";
-  else if (const toml::array* a = n.as_array()) {
+  else if (const toml::table* t = n.as_table()) {
+    s << "{";
+    bool first = true;
+    for (const auto& [k, v] : *t) {
+      s << (first ? "" : ", ") << k.str() << " = " << value_text(v);
+      first = false;
+    }
+    s << "}";
+  } else if (const toml::array* a = n.as_array()) {
     // Long arrays (start.positions of many agents) shortened to stay one readable line.
     const std::size_t shown = a->size() > 6 ? 3 : a->size();
     s << "[";
@@ -1116,6 +1224,17 @@ nlohmann::ordered_json to_json(const toml::node& n) {
 // A TOML value as floc writes it: doubles in their shortest exact form (toml++ prints 17
 // digits), always with a point or an exponent so that they read back as floats.
 void toml_value(std::ostream& out, const toml::node& n) {
+  if (const toml::table* t = n.as_table()) {  // inline: { a = 1, b = 2 }
+    out << "{ ";
+    bool first = true;
+    for (const auto& [k, v] : *t) {
+      out << (first ? "" : ", ") << k.str() << " = ";
+      toml_value(out, v);
+      first = false;
+    }
+    out << " }";
+    return;
+  }
   if (const toml::array* a = n.as_array()) {
     out << "[ ";
     for (std::size_t i = 0; i < a->size(); ++i) {

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
+#include <vector>
 
 namespace floc {
 namespace {
@@ -80,6 +82,73 @@ TEST(CameraTest, TheWholeCubeIsBetweenNearAndFar) {
     EXPECT_GT(clip.z, -clip.w) << corner;
     EXPECT_LT(clip.z, clip.w) << corner;
   }
+}
+
+// Keyframes: exact at the keys, continuous in value and slope everywhere (flat at the ends,
+// where the value holds), never beyond the two keys around (no overshoot).
+TEST(CameraKeys, InterpolationIsSmoothExactAndDoesNotOvershoot) {
+  const std::vector<double> t{0, 1, 1.5, 4, 6}, v{3, 1.2, 1.0, 8, 8};
+  for (std::size_t k = 0; k < t.size(); ++k) EXPECT_EQ(interpolate_keys(t, v, t[k]), v[k]);
+  EXPECT_EQ(interpolate_keys(t, v, -1), 3);
+  EXPECT_EQ(interpolate_keys(t, v, 9), 8);
+  auto f = [&](double x) { return interpolate_keys(t, v, x); };
+  const double h = 1e-6;
+  for (double x : {0.0, 1.0, 1.5, 4.0, 6.0, 0.3, 2.7}) {
+    EXPECT_NEAR(f(x - h), f(x + h), 1e-5) << x;  // value
+    const double left = (f(x) - f(x - h)) / h, right = (f(x + h) - f(x)) / h;
+    EXPECT_NEAR(left, right, 1e-3 * std::max(1.0, std::abs(left))) << x;  // slope
+  }
+  EXPECT_NEAR((f(h) - f(0)) / h, 0, 1e-4);  // eases out of the first key
+  for (std::size_t k = 0; k + 1 < t.size(); ++k)
+    for (int i = 0; i <= 100; ++i) {
+      const double x = t[k] + (t[k + 1] - t[k]) * i / 100.0;
+      EXPECT_GE(f(x), std::min(v[k], v[k + 1]) - 1e-12) << x;
+      EXPECT_LE(f(x), std::max(v[k], v[k + 1]) + 1e-12) << x;
+    }
+}
+
+TEST(CameraKeys, APoseTakesEachValueFromTheKeysThatGiveIt) {
+  CameraSettings s;
+  s.keys = {
+      {0, 350.0, std::nullopt, 3.0, std::nullopt, std::nullopt, std::nullopt},
+      {2, 20.0, 10.0, std::nullopt, std::nullopt, std::nullopt, std::array<double, 3>{10, 10, 10}}};
+  // Azimuth 350 -> 20 goes the short way, through 360 (not back through 180).
+  const CameraPose mid = camera_pose(s, 50, 1, 0);
+  EXPECT_NEAR(std::remainder(mid.azimuth, 360.0), 5, 1e-9);
+  EXPECT_EQ(mid.elevation, 10);  // one key gives it: held
+  EXPECT_EQ(mid.distance, 3);    // likewise
+  EXPECT_EQ(mid.fov, s.fov);     // none: the camera's own
+  EXPECT_EQ(mid.target.x, 10);   // one key: held from the start
+  EXPECT_EQ(camera_pose(s, 50, 5, 0).azimuth, 380);
+  // The orbit adds; simulated-time keys follow the frame's time, not the movie's.
+  s.orbit_rate = 10;
+  EXPECT_EQ(camera_pose(s, 50, 5, 0).azimuth, 380 + 50);
+  s.orbit_rate = 0;
+  s.key_clock = KeyClock::kSimulated;
+  EXPECT_EQ(camera_pose(s, 50, 5, 0).azimuth, 350);
+  EXPECT_EQ(camera_pose(s, 50, 0, 5).azimuth, 380);
+}
+
+TEST(CameraKeys, WithoutKeysTheCameraIsAsBeforeAndOrthoIsADollyZoom) {
+  CameraSettings s;
+  s.azimuth = 20;
+  s.elevation = 30;
+  const Camera plain = make_camera(s, 50, 320, 240, 0);
+  CameraSettings keyed = s;
+  keyed.keys = {{0, std::nullopt, std::nullopt, std::nullopt, std::nullopt, 0.0, std::nullopt}};
+  const Camera same = make_camera(keyed, 50, 320, 240, 0);
+  EXPECT_EQ(same.view, plain.view);
+  EXPECT_EQ(same.projection, plain.projection);
+  // Half way to orthographic: the eye twice as far, the target's plane the same size.
+  keyed.keys[0].ortho = 0.5;
+  const Camera half = make_camera(keyed, 50, 320, 240, 0);
+  EXPECT_NEAR(glm::length(half.eye - glm::vec3(25)), 2 * glm::length(plain.eye - glm::vec3(25)),
+              1e-3);
+  EXPECT_NEAR(half.pixels_per_metre(glm::vec3(25)), plain.pixels_per_metre(glm::vec3(25)), 1e-3);
+  keyed.keys[0].ortho = 1.0;
+  const Camera ortho = make_camera(keyed, 50, 320, 240, 0);
+  EXPECT_TRUE(ortho.orthographic);
+  EXPECT_NEAR(ortho.pixels_per_metre(glm::vec3(25)), plain.pixels_per_metre(glm::vec3(25)), 1e-3);
 }
 
 }  // namespace

@@ -205,6 +205,13 @@ INSTANTIATE_TEST_SUITE_P(
                {},
                "bad.toml:2: render.color = \"sped\" is not allowed (allowed: one of \"heading\", "
                "\"palette\", \"speed\", \"z\", \"neighbours\", \"order\", \"nearest\")"},
+        Broken{"[[camera.keys]]\ntime = 2\n[[camera.keys]]\ntime = 1\nazimuth = 3\n",
+               {},
+               "bad.toml:1: camera.keys = [{time = 2}, {azimuth = 3, time = 1}] has a key 2 at "
+               "time 1 that is not after the key before it (keys go in time order) (allowed: "
+               "[[camera.keys]] tables in time order, each with time (s) and any of azimuth "
+               "(degrees), elevation (-90..90), distance (0.5..100, units of L), fov (1..120), "
+               "ortho (0..1), target ([x, y, z] m))"},
         Broken{"[overlay]\npanel = \"grey\"\n",
                {},
                "bad.toml:2: overlay.panel = \"grey\" is not allowed (allowed: \"theme\", \"none\" "
@@ -283,6 +290,20 @@ TEST(Scene, ThemeAndThemedColoursRoundTrip) {
   EXPECT_EQ(parse_scene(resolved_toml(r), "r2.toml").render.color_range, r.render.color_range);
   EXPECT_EQ(parse_scene("", "x.toml", {"render.color_range=first"}).render.color_range.kind,
             ColorRange::Kind::kFirst);
+  // Camera keys read back as written, from a file or from --set.
+  const Scene k = parse_scene(
+      "[[camera.keys]]\ntime = 0\nazimuth = 10\n[[camera.keys]]\ntime = 4\ndistance = 1.5\n"
+      "target = [1, 2, 3]\northo = 0.5\n",
+      "k.toml", {"camera.key_clock=simulated"});
+  ASSERT_EQ(k.render.camera.keys.size(), 2u);
+  EXPECT_EQ(k.render.camera.keys[1].target, (std::array<double, 3>{1, 2, 3}));
+  EXPECT_FALSE(k.render.camera.keys[1].azimuth.has_value());
+  EXPECT_EQ(k.render.camera.key_clock, KeyClock::kSimulated);
+  const Scene k2 = parse_scene(resolved_toml(k), "k2.toml");
+  EXPECT_EQ(k2.render.camera.keys, k.render.camera.keys);
+  EXPECT_EQ(
+      parse_scene("", "x.toml", {"camera.keys=[{time = 1, fov = 20}]"}).render.camera.keys[0].fov,
+      20);
   // floc serve's page changes each of these while a run goes on.
   for (const char* key : {"render.theme", "render.background", "render.colormap",
                           "render.color_range", "render.color", "camera.frame", "overlay.panel"})
