@@ -70,11 +70,11 @@ CameraPose camera_pose(const CameraSettings& settings, double box, double movie_
 }
 
 Camera make_camera(const CameraSettings& settings, double box, int width, int height,
-                   double movie_time, double sim_time) {
-  return make_camera(camera_pose(settings, box, movie_time, sim_time), box, width, height);
+                   double movie_time, double sim_time, double reach) {
+  return make_camera(camera_pose(settings, box, movie_time, sim_time), box, width, height, reach);
 }
 
-Camera make_camera(const CameraPose& pose, double box, int width, int height) {
+Camera make_camera(const CameraPose& pose, double box, int width, int height, double reach_boxes) {
   const double azimuth = glm::radians(pose.azimuth);
   const double elevation = glm::radians(std::clamp(pose.elevation, -90.0, 90.0));
   const double ortho = std::clamp(pose.ortho, 0.0, 1.0);
@@ -105,9 +105,10 @@ Camera make_camera(const CameraPose& pose, double box, int width, int height) {
   camera.view = glm::mat4(glm::lookAt(eye, centre, up));
 
   const double aspect = static_cast<double>(camera.width) / camera.height;
-  // Near and far enclose the cube wherever the target is: its farthest corner is at most
-  // the distance from the target to the cube's centre plus the half diagonal (< 0.9 L).
-  const double reach = 0.9 * box + glm::length(centre - glm::dvec3(0.5 * box));
+  // Near and far enclose what is drawn wherever the target is: its farthest point is at most
+  // the distance from the target to the cube's centre plus `reach_boxes` L (the cube's half
+  // diagonal is < 0.9 L).
+  const double reach = reach_boxes * box + glm::length(centre - glm::dvec3(0.5 * box));
   if (camera.orthographic) {
     const double half_height = base_distance * std::tan(half_fov0);
     const double half_width = half_height * aspect;

@@ -50,11 +50,13 @@ double interpolate_keys(const std::vector<double>& t, const std::vector<double>&
 /// degrees above the xy plane (90 looks straight down; the image's up is then the azimuth
 /// direction), `distance` in units of `box` from the cube centre. Orthographic views show
 /// the same extent at the cube centre as the perspective `fov` would.
+/// `reach`: how far from the cube's centre anything is drawn, in units of `box` (the near and
+/// far planes enclose it): the cube's half diagonal, or more with periodic images.
 Camera make_camera(const CameraSettings& settings, double box, int width, int height,
-                   double movie_time, double sim_time = 0);
+                   double movie_time, double sim_time = 0, double reach = 0.9);
 /// The camera of a resolved pose. An `ortho` between 0 and 1 moves the eye back and narrows
 /// the field of view so that the target's plane keeps its size (a dolly zoom); from 0.98 on
 /// it is orthographic.
-Camera make_camera(const CameraPose& pose, double box, int width, int height);
+Camera make_camera(const CameraPose& pose, double box, int width, int height, double reach = 0.9);
 
 }  // namespace floc

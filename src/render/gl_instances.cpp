@@ -66,6 +66,54 @@ std::vector<Rgb> agent_colors(const FrameData& frame, const RenderSettings& sett
   return colors;
 }
 
+namespace {
+
+// Calls f(dx, dy, dz) for the 26 shifts of whole box lengths around the cube.
+template <class F>
+void each_image(float box, F&& f) {
+  for (int i = -1; i <= 1; ++i)
+    for (int j = -1; j <= 1; ++j)
+      for (int k = -1; k <= 1; ++k)
+        if (i || j || k)
+          f(Vec3f{static_cast<float>(i) * box, static_cast<float>(j) * box,
+                  static_cast<float>(k) * box});
+}
+
+Vec3f shifted(const Vec3f& p, const Vec3f& d) { return {p[0] + d[0], p[1] + d[1], p[2] + d[2]}; }
+
+}  // namespace
+
+void add_periodic_images(std::vector<HeadInstance>& heads, float box, const Rgb& background,
+                         float fade) {
+  const std::size_t n = heads.size();
+  heads.reserve(27 * n);
+  each_image(box, [&](const Vec3f& d) {
+    for (std::size_t i = 0; i < n; ++i) {
+      HeadInstance h = heads[i];
+      h.centre = shifted(h.centre, d);
+      for (std::size_t c = 0; c < 3; ++c) h.color[c] += fade * (background[c] - h.color[c]);
+      heads.push_back(h);
+    }
+  });
+}
+
+void add_periodic_images(std::vector<TrailInstance>& trails, float box, float fade) {
+  const std::size_t n = trails.size();
+  trails.reserve(27 * n);
+  each_image(box, [&](const Vec3f& d) {
+    for (std::size_t i = 0; i < n; ++i) {
+      TrailInstance t = trails[i];
+      t.prev = shifted(t.prev, d);
+      t.start = shifted(t.start, d);
+      t.end = shifted(t.end, d);
+      t.next = shifted(t.next, d);
+      t.fade[0] *= 1 - fade;
+      t.fade[1] *= 1 - fade;
+      trails.push_back(t);
+    }
+  });
+}
+
 float trail_alpha(float age, float max_age) {
   if (!(max_age > 0)) return 1.0f;
   const float fresh = std::clamp(1.0f - age / max_age, 0.0f, 1.0f);

@@ -111,6 +111,8 @@ struct RenderSettings {
   ThemedRgb cube_color;     ///< edges, floor grid and faces
   bool cube_faces = false;  ///< faint translucent faces
   bool floor_grid = true;   ///< a faint grid on the z = 0 face
+  /// 1: also the 26 periodic images of the cube's contents around it, faded (render.images).
+  int images = 0;
   CameraSettings camera;
   OverlaySettings overlay;
 };

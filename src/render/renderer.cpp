@@ -346,8 +346,11 @@ void Renderer::Impl::allocate_targets(int w, int h, int msaa) {
 
 void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings, double movie_time,
                           std::size_t index) {
+  // With periodic images the farthest thing drawn is an image's far corner.
+  const double reach = settings.images ? 0.9 + std::sqrt(3.0) : 0.9;
   const Camera camera =
-      make_camera(settings.camera, frame.box, width, height, movie_time, frame.time);
+      make_camera(settings.camera, frame.box, width, height, movie_time, frame.time, reach);
+  constexpr float kImageFade = 0.6f;  // how far images fade towards the background
   // Flipping y in clip space makes GL's bottom-up rows come out top-down: the readback is
   // then in image order with no copy. Triangle winding flips too; nothing here is culled.
   const glm::mat4 projection =
@@ -400,6 +403,8 @@ void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings
   const std::vector<Rgb> agent_rgb = agent_colors(frame, settings);
   auto draw_heads = [&] {
     build_head_instances(frame, settings, agent_rgb, heads);
+    if (settings.images)
+      add_periodic_images(heads, static_cast<float>(frame.box), colors.background, kImageFade);
     if (!use_depth) {
       std::sort(heads.begin(), heads.end(), [&](const HeadInstance& a, const HeadInstance& b) {
         const glm::vec3 pa(a.centre[0], a.centre[1], a.centre[2]),
@@ -464,6 +469,7 @@ void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings
   if (!segments.empty()) {
     build_trail_instances(segments, agent_rgb, max_age,
                           static_cast<float>(settings.trail_width) * pixel_scale, trails);
+    if (settings.images) add_periodic_images(trails, static_cast<float>(frame.box), kImageFade);
     set.trails.upload(gl, trails.data(), trails.size() * sizeof(TrailInstance));
     gl.UseProgram(trail_program.id());
     gl.UniformMatrix4fv(trail_program.uniform("u_view_projection"), 1, GL_FALSE,

@@ -668,6 +668,10 @@ const std::vector<Key>& keys() {
     k.push_back(boolean(
         "render.cube_faces", [](S& s) -> bool& { return s.render.cube_faces; },
         "faint translucent cube faces"));
+    k.push_back(int_key(
+        "render.images", [](S& s) -> int& { return s.render.images; }, 0, 1,
+        "1: also draw the 26 periodic images of the cube's contents around it, faded, so that "
+        "structure across the faces shows (about 27 times the heads and trails to draw)"));
     k.push_back(boolean(
         "render.floor_grid", [](S& s) -> bool& { return s.render.floor_grid; },
         "faint grid on the z = 0 face"));
@@ -1307,7 +1311,8 @@ bool is_live_key(const std::string& key) {
   static const std::set<std::string> model{
       "model.noise",       "model.delay",       "model.speed",     "model.cutoff",
       "model.repulsion",   "render.trail",      "render.color",    "render.theme",
-      "render.background", "render.cube_color", "render.colormap", "render.color_range"};
+      "render.background", "render.cube_color", "render.colormap", "render.color_range",
+      "render.images"};
   return model.count(key) || key.rfind("camera.", 0) == 0 || key.rfind("overlay.", 0) == 0;
 }
 

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include <cmath>
 #include <stdexcept>
 #include <vector>
@@ -139,6 +141,32 @@ TEST(MeshesTest, ConeAndCubeFacesAreClosedTriangleLists) {
     EXPECT_NEAR(n, 1.0f, 1e-5f) << "unit normals";
   }
   EXPECT_EQ(unit_cube_faces().size(), 6u * 6 * 3);
+}
+
+// Periodic images: 26 copies around the cube, each shifted by whole box lengths, heads faded
+// towards the background, trails made fainter; the originals untouched and first.
+TEST(GlInstances, PeriodicImagesSurroundTheCubeFaded) {
+  std::vector<HeadInstance> heads{{{1, 2, 3}, {1, 0, 0}, {1, 0, 0}, 0.5f}};
+  add_periodic_images(heads, 10, {0, 0, 1}, 0.5f);
+  ASSERT_EQ(heads.size(), 27u);
+  EXPECT_EQ(heads[0].centre, (Vec3f{1, 2, 3}));
+  std::set<std::array<float, 3>> centres;
+  for (std::size_t i = 1; i < heads.size(); ++i) {
+    centres.insert(heads[i].centre);
+    EXPECT_EQ(heads[i].color, (Rgb{0.5f, 0, 0.5f}));
+    for (int c = 0; c < 3; ++c) {
+      const float d = heads[i].centre[static_cast<std::size_t>(c)] -
+                      heads[0].centre[static_cast<std::size_t>(c)];
+      EXPECT_TRUE(d == -10 || d == 0 || d == 10) << d;
+    }
+  }
+  EXPECT_EQ(centres.size(), 26u);  // each image once
+  std::vector<TrailInstance> trails{
+      {{0, 0, 0}, {1, 1, 1}, {2, 2, 2}, {3, 3, 3}, {1, 1, 1}, {0.8f, 0.4f, 3, 2}}};
+  add_periodic_images(trails, 10, 0.5f);
+  ASSERT_EQ(trails.size(), 27u);
+  EXPECT_EQ(trails[26].start, (Vec3f{11, 11, 11}));
+  EXPECT_EQ(trails[26].fade, (std::array<float, 4>{0.4f, 0.2f, 3, 2}));
 }
 
 }  // namespace

@@ -741,5 +741,29 @@ TEST(RendererGLTest, GoldenColourByQuantityPerColormap) {
   }
 }
 
+// render.images = 1: heads appear outside the cube, where without images there is only the
+// background.
+TEST(RendererGLTest, PeriodicImagesFillTheViewAroundTheCube) {
+  EglContext context;
+  RenderSettings s = small_settings();
+  s.overlay.plot = s.overlay.text = s.overlay.legend = false;
+  s.camera.distance = 6;
+  s.head_size = 0.04;
+  auto lit_outside = [&](const std::vector<std::uint8_t>& rgba) {
+    // The frame's outer band: the cube, at 6 L, covers only the middle third or so.
+    int lit = 0;
+    const auto bg = pixel(rgba, kWidth, 0, 0);
+    for (int y = 0; y < kHeight; ++y)
+      for (int x = 0; x < kWidth; ++x)
+        if ((x < kWidth / 5 || x >= kWidth * 4 / 5) && pixel(rgba, kWidth, x, y) != bg) ++lit;
+    return lit;
+  };
+  const int without = lit_outside(render_one(context, test_frame(), s));
+  s.images = 1;
+  const int with = lit_outside(render_one(context, test_frame(), s));
+  EXPECT_EQ(without, 0);
+  EXPECT_GT(with, 100);
+}
+
 }  // namespace
 }  // namespace floc
