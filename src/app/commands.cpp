@@ -89,22 +89,22 @@ void check_film_only(const Scene& scene, const RenderOptions& options, const Sou
     const std::string section = key.substr(0, key.find('.'));
     if (section != "model" && section != "integrator" && section != "start" && section != "run")
       continue;
-    const bool asked = std::any_of(options.sets.begin(), options.sets.end(), [&](const auto& s) {
-      return s.rfind(key + "=", 0) == 0;
-    });
+    const bool asked = std::any_of(options.sets.begin(), options.sets.end(),
+                                   [&](const auto& s) { return s.rfind(key + "=", 0) == 0; });
     if (asked)
       throw SceneError("floc render --from: " + key +
                        " does not apply (the trajectory fixes N, the box and the motion; only "
                        "camera, render, overlay and output keys do): remove it");
     if (key == "model.agents" && file.agents > 0 && scene.sim.model.agents != file.agents)
-      throw SceneError(options.scene_path + ": model.agents = " +
-                       std::to_string(scene.sim.model.agents) + " but " + options.from +
-                       " holds " + std::to_string(file.agents) +
+      throw SceneError(options.scene_path +
+                       ": model.agents = " + std::to_string(scene.sim.model.agents) + " but " +
+                       options.from + " holds " + std::to_string(file.agents) +
                        " agents (allowed: the trajectory's scene, or a scene without model keys)");
-    if (key == "model.box" && file.box > 0 && std::abs(scene.sim.model.box - file.box) > 1e-9 * file.box)
-      throw SceneError(options.scene_path + ": model.box = " +
-                       shortest_float_text(scene.sim.model.box) + " but " + options.from +
-                       " has a box of " + shortest_float_text(file.box) +
+    if (key == "model.box" && file.box > 0 &&
+        std::abs(scene.sim.model.box - file.box) > 1e-9 * file.box)
+      throw SceneError(options.scene_path +
+                       ": model.box = " + shortest_float_text(scene.sim.model.box) + " but " +
+                       options.from + " has a box of " + shortest_float_text(file.box) +
                        " (allowed: the trajectory's scene, or a scene without model keys)");
     if (key != "model.agents" && key != "model.box") unused.push_back(key);
   }
@@ -186,6 +186,7 @@ int render_job_of(Scene scene, const RenderOptions& options, const CheckpointSec
         scene.output.trajectory.clear();
     }
     scene.run.duration = file->info().end_time;
+    file->fit_scene(scene);
     source = std::move(file);
   }
   if (scene.render.overlay.plot_t_max <= 0) scene.render.overlay.plot_t_max = scene.run.duration;
@@ -251,6 +252,7 @@ int snapshot_command(const Scene& scene_in, const SnapshotOptions& o) {
       scene.name = name;
     }
     scene.run.duration = file->info().end_time;
+    file->fit_scene(scene);
     if (scene.render.overlay.plot_t_max <= 0) scene.render.overlay.plot_t_max = scene.run.duration;
     source = std::move(file);
   }

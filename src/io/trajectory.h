@@ -40,6 +40,14 @@ struct TrajectoryHeader {
   std::string scene_toml;  ///< floc's resolved scene of that run, "" when absent
   /// The run's log-spaced efficiency series (t, E), when stored (H5MD from floc).
   std::vector<std::pair<double, double>> efficiency_log;
+  /// Where the velocities come from: "stored"; "momenta / masses"; "momenta" (no masses
+  /// column: masses taken as 1); "displacement" (positions only: finite differences of the
+  /// stored states, minimum image, centred inside, one-sided at the ends); "none" (one
+  /// state, positions only: zero).
+  std::string velocities = "stored";
+  /// The times are step numbers times the dt given (a LAMMPS dump without ITEM: TIME), or
+  /// times 1 s when none was given.
+  bool times_from_steps = false;
 };
 
 class TrajectoryReader {

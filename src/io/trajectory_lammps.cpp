@@ -108,6 +108,7 @@ class LammpsReader : public TextTrajectoryReader {
     }
     f.step = step;
     f.time = has_time ? time : static_cast<double>(step) * dt_;
+    if (frame_ == 0) header_.times_from_steps = !has_time;
     if (frame_ > 0 && !(f.time > last_time_))
       fail("time " + std::to_string(f.time) + " is not after the previous frame's " +
            std::to_string(last_time_) + " (times must increase)");
@@ -131,10 +132,15 @@ class LammpsReader : public TextTrajectoryReader {
       }
     }
     if (id < 0) fail("ITEM: ATOMS has no id column");
-    for (int d = 0; d < 3; ++d) {
+    for (int d = 0; d < 3; ++d)
       if (pos[d] < 0) fail("ITEM: ATOMS has no x, y, z (or xu/xs) columns");
-      if (vel[d] < 0) fail("ITEM: ATOMS has no vx, vy, vz columns: E(t) needs them");
-    }
+    // Without vx vy vz: positions only (the reader's caller estimates the velocities).
+    const bool has_velocity = vel[0] >= 0 && vel[1] >= 0 && vel[2] >= 0;
+    if (frame_ == 0)
+      header_.velocities = has_velocity ? "stored" : "displacement";
+    else if (has_velocity != (header_.velocities == "stored"))
+      fail(has_velocity ? "has vx, vy, vz columns where the first frame had none"
+                        : "has no vx, vy, vz columns where the first frame had them");
     const int columns = static_cast<int>(words.size()) - 1;
     const double box = hi[0] - lo[0];
     std::vector<std::int64_t> ids(static_cast<std::size_t>(n));
@@ -153,7 +159,7 @@ class LammpsReader : public TextTrajectoryReader {
       for (int d = 0; d < 3; ++d) {
         double p = 0, q = 0;
         if (!text::parse_number(v[static_cast<std::size_t>(pos[d])], p) ||
-            !text::parse_number(v[static_cast<std::size_t>(vel[d])], q))
+            (has_velocity && !text::parse_number(v[static_cast<std::size_t>(vel[d])], q)))
           fail("atom " + std::to_string(ids[u]) +
                ": a position or velocity is not a finite number");
         raw[6 * u + static_cast<std::size_t>(d)] = scaled ? p * box : p - lo[d];

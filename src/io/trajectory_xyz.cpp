@@ -187,8 +187,8 @@ class XyzReader : public TextTrajectoryReader {
     if (header_.box != 0 && box != header_.box) fail("the box changed (floc needs a fixed box)");
     // The columns.
     const auto props = kv.find("Properties");
-    if (props == kv.end()) fail("no Properties=... (need pos:R:3 and velo:R:3)");
-    int column = 0, pos = -1, vel = -1;
+    if (props == kv.end()) fail("no Properties=... (need pos:R:3, and velo:R:3 or momenta:R:3)");
+    int column = 0, pos = -1, vel = -1, momenta = -1, masses = -1;
     {
       std::string p = props->second;
       std::vector<std::string> parts;
@@ -208,11 +208,16 @@ class XyzReader : public TextTrajectoryReader {
         if (parts[i] == "pos" && cnt == 3) pos = column;
         if ((parts[i] == "velo" || parts[i] == "vel" || parts[i] == "velocities") && cnt == 3)
           vel = column;
+        if (parts[i] == "momenta" && cnt == 3) momenta = column;  // ASE
+        if (parts[i] == "masses" && cnt == 1) masses = column;
         column += static_cast<int>(cnt);
       }
     }
     if (pos < 0) fail("Properties has no pos:R:3");
-    if (vel < 0) fail("Properties has no velocities (velo:R:3): E(t) needs them");
+    // Velocities: stored, or ASE's momenta (over the masses where given), or none (then
+    // positions only, and the reader's caller estimates them).
+    const bool from_momenta = vel < 0 && momenta >= 0;
+    if (from_momenta) vel = momenta;
     // Time, step.
     double time = static_cast<double>(frame_);
     std::int64_t step = frame_;
@@ -242,13 +247,21 @@ class XyzReader : public TextTrajectoryReader {
       header_.has_steps = has_step;
       header_.dt = has_step && dt > 0 ? dt : 0;
       if (auto it = kv.find("v0"); it != kv.end()) text::parse_number(it->second, header_.speed);
+      header_.times_from_steps = kv.find("Time") == kv.end();
+      header_.velocities = vel < 0         ? "displacement"
+                           : !from_momenta ? "stored"
+                           : masses >= 0   ? "momenta / masses"
+                                           : "momenta";
     }
+    if (frame_ > 0 && (vel < 0) != (header_.velocities == "displacement"))
+      fail(vel < 0 ? "Properties has no velocities where the first frame had them"
+                   : "Properties has velocities where the first frame had none");
     // The atoms.
     f.step = step;
     f.time = time;
     f.position.resize(static_cast<int>(n));
     f.velocity.resize(static_cast<int>(n));
-    const int need = std::max(pos, vel) + 3;
+    const int need = std::max(std::max(pos, vel) + 3, masses + 1);
     for (std::int64_t i = 0; i < n; ++i) {
       if (!in_.next(line))
         fail("truncated: " + std::to_string(i) + " of " + std::to_string(n) + " atom lines");
@@ -256,11 +269,17 @@ class XyzReader : public TextTrajectoryReader {
       if (static_cast<int>(cols.size()) < need)
         fail("atom " + std::to_string(i) + " has " + std::to_string(cols.size()) +
              " columns, Properties needs " + std::to_string(column));
-      double c[6];
+      double c[6] = {};
       for (int k = 0; k < 3; ++k) {
         if (!text::parse_number(cols[static_cast<std::size_t>(pos + k)], c[k]) ||
-            !text::parse_number(cols[static_cast<std::size_t>(vel + k)], c[3 + k]))
+            (vel >= 0 && !text::parse_number(cols[static_cast<std::size_t>(vel + k)], c[3 + k])))
           fail("atom " + std::to_string(i) + ": a position or velocity is not a finite number");
+      }
+      if (from_momenta && masses >= 0) {
+        double mass = 0;
+        if (!text::parse_number(cols[static_cast<std::size_t>(masses)], mass) || !(mass > 0))
+          fail("atom " + std::to_string(i) + ": its mass is not a number > 0");
+        for (int k = 3; k < 6; ++k) c[k] /= mass;
       }
       const auto u = static_cast<std::size_t>(i);
       f.position.x[u] = text::wrap_into(c[0], box);

@@ -1,7 +1,9 @@
 #include "pipeline/file_source.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iostream>
 
 #include "pipeline/live_source.h"
 #include "pipeline/run_info.h"
@@ -12,12 +14,32 @@ FileSource::FileSource(const std::string& path, double dt) : path_(path), dt_(dt
   auto reader = open_trajectory(path, dt);
   const TrajectoryHeader& h = reader->header();
   TrajectoryFrame frame;
-  double first = 0;
+  std::vector<double> times;
   while (reader->next(frame)) {
-    if (frames_ == 0) first = frame.time;
+    times.push_back(frame.time);
     last_time_ = frame.time;
     ++frames_;
   }
+  velocities_ = h.velocities;
+  spacing_ = spacing_of(times);
+  first_time_ = times.empty() ? 0 : times.front();
+  // What was assumed about the file, said once.
+  if (h.velocities == "displacement")
+    std::cerr << "floc: warning: " << path
+              << " has no velocities: they are taken from the displacement between stored "
+                 "states (minimum image), for E(t) and the heading colours\n";
+  else if (h.velocities == "none")
+    std::cerr << "floc: warning: " << path
+              << " holds one state and no velocities: headings are unknown (grey) and the "
+                 "E(t) plot is left out\n";
+  else if (h.velocities == "momenta")
+    std::cerr << "floc: warning: " << path
+              << " has momenta but no masses: the velocities are the momenta (masses taken "
+                 "as 1)\n";
+  if (h.times_from_steps && !(dt > 0) && frames_ > 1)
+    std::cerr << "floc: warning: " << path << " has no times ("
+              << (h.format == "lammps" ? "ITEM: TIME" : "Time=")
+              << "): t is the step number in seconds; give the seconds per step with --dt\n";
   format_ = h.format;
   info_.live = false;
   info_.dt = h.dt;
@@ -43,7 +65,37 @@ FileSource::FileSource(const std::string& path, double dt) : path_(path), dt_(dt
     std::snprintf(box, sizeof box, "%g m", h.box);
     info_.parameters = {{"N", std::to_string(h.agents)}, {"L", box}};
   }
-  (void)first;
+}
+
+FileSource::Spacing FileSource::spacing_of(const std::vector<double>& t) {
+  if (t.size() < 3) return Spacing::kOther;
+  // Linear: every interval within 1% of the mean; log: every ratio within 1% of the mean.
+  const double mean = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
+  bool linear = mean > 0, log = t.front() > 0;
+  const double ratio =
+      log ? std::pow(t.back() / t.front(), 1.0 / static_cast<double>(t.size() - 1)) : 0;
+  for (std::size_t k = 1; k < t.size(); ++k) {
+    linear = linear && std::abs((t[k] - t[k - 1]) - mean) <= 0.01 * mean;
+    log = log && std::abs(t[k] / t[k - 1] - ratio) <= 0.01 * (ratio - 1);
+  }
+  return linear ? Spacing::kLinear : log ? Spacing::kLog : Spacing::kOther;
+}
+
+void FileSource::fit_scene(Scene& scene) const {
+  OverlaySettings& o = scene.render.overlay;
+  if (velocities_ == "none") o.plot = false;
+  // A file floc wrote keeps its own scene's plot (a re-render is the same movie). Others: the
+  // plot's time axis as the states are spaced, over their times, unless the scene says.
+  if (!scene_toml_.empty()) return;
+  auto given = [&](const char* key) {
+    return std::find(scene.given.begin(), scene.given.end(), key) != scene.given.end();
+  };
+  if (!given("overlay.time_axis") && spacing_ != Spacing::kOther)
+    o.plot_time_axis = spacing_ == Spacing::kLinear ? TimeAxis::kLinear : TimeAxis::kLog;
+  if (!given("overlay.plot_t_min") && (o.plot_time_axis == TimeAxis::kLinear || first_time_ > 0) &&
+      first_time_ < last_time_)
+    o.plot_t_min = first_time_;
+  if (!given("overlay.plot_t_max") && last_time_ > o.plot_t_min) o.plot_t_max = last_time_;
 }
 
 Efficiency FileSource::efficiency_of(const Vec3Array& v) const {

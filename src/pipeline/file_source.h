@@ -8,6 +8,7 @@
 
 #include "io/trajectory.h"
 #include "pipeline/pipeline.h"
+#include "scene/scene.h"
 
 namespace floc {
 
@@ -26,8 +27,15 @@ class FileSource : public Source {
   std::string summary() const override;
   /// The resolved scene of the floc run that wrote the file, "" if it has none.
   const std::string& scene_toml() const { return scene_toml_; }
+  /// Fits `scene` (the one the file is rendered with) to what the file holds: no E(t) plot
+  /// for a single state without velocities; for files floc did not write, the plot's time
+  /// axis linear or log as the states are spaced and over their times (keys the scene gives
+  /// stay as given).
+  void fit_scene(Scene& scene) const;
 
  private:
+  enum class Spacing { kLinear, kLog, kOther };
+  static Spacing spacing_of(const std::vector<double>& times);
   Efficiency efficiency_of(const Vec3Array& velocity) const;
 
   std::string path_;
@@ -38,6 +46,9 @@ class FileSource : public Source {
   double last_time_ = 0, last_e_ = 0;
   std::string message_;
   std::string scene_toml_;
+  std::string velocities_;  ///< TrajectoryHeader::velocities
+  Spacing spacing_ = Spacing::kOther;
+  double first_time_ = 0;
 };
 
 }  // namespace floc

@@ -2,8 +2,10 @@
 // Suites named *GLTest need EGL (llvmpipe is enough).
 
 #include <gtest/gtest.h>
+
 #include <signal.h>
 #include <unistd.h>
+#include <cmath>
 
 #include <chrono>
 #include <thread>
@@ -89,6 +91,49 @@ TEST(RenderFromGLTest, LammpsDumpFilmsWithOneCoarseTrailWarning) {
   const std::string json = test::read_text(dir / "run.json");
   EXPECT_NE(json.find("\"trajectory_format\": \"lammps\""), std::string::npos) << json;
   EXPECT_NE(json.find("\"trajectory_frames\": 20"), std::string::npos) << json;
+}
+
+// Any trajectory renders: a dump of positions and an extra column, without ITEM: TIME, gets
+// its velocities from the displacement and says so, says what it took the times to be, and
+// its E(t) axis fits the file's times (linear, as they are spaced). One warning each.
+TEST(RenderFromGLTest, APositionsOnlyDumpWithoutTimesRendersAndSaysWhatWasAssumed) {
+  const auto dir = test::scratch("from-positions");
+  fs::create_directories(dir);
+  const fs::path dump = dir.parent_path() / "from-positions.dump";
+  {
+    std::ofstream out(dump);
+    for (int k = 0; k < 12; ++k) {
+      out << "ITEM: TIMESTEP\n"
+          << 50 * k << "\nITEM: NUMBER OF ATOMS\n20\n"
+          << "ITEM: BOX BOUNDS pp pp pp\n0 20\n0 20\n0 20\nITEM: ATOMS id type x y z c_pe\n";
+      for (int i = 1; i <= 20; ++i)
+        out << i << " 1 " << std::fmod(i * 0.91 + 0.2 * k, 20.0) << " " << i * 0.37 << " "
+            << i * 0.53 << " -" << i << "\n";
+    }
+  }
+  const auto r = floc("render --from " + dump.string() + " -o " + dir.string() +
+                      " --set render.width=320 --set render.height=240 --set render.frames=4"
+                      " --set output.movie= --set output.png=true -q");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("from-positions.dump has no velocities: they are taken from the "
+                       "displacement between stored states"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("has no times (ITEM: TIME): t is the step number in seconds; give the "
+                       "seconds per step with --dt"),
+            std::string::npos)
+      << r.out;
+  EXPECT_TRUE(fs::exists(dir / "frames/frame_000003.png"));
+  const std::string json = test::read_text(dir / "run.json");
+  EXPECT_NE(json.find("\"time_axis\": \"linear\""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"plot_t_min\": 0.0"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"plot_t_max\": 550.0"), std::string::npos) << json;
+  // With --dt the times are known: no word about them.
+  const auto d = floc("render --from " + dump.string() + " --dt 0.01 -o " + dir.string() +
+                      " --force --set render.width=320 --set render.height=240"
+                      " --set render.frames=2 --set output.movie= -q");
+  ASSERT_EQ(d.code, 0) << d.out;
+  EXPECT_EQ(d.out.find("has no times"), std::string::npos) << d.out;
 }
 
 // Broken files: one line naming the file, the frame and what is wrong; exit 2; nothing
@@ -184,9 +229,9 @@ TEST(RenderFromGLTest, TheScenesOwnFileIsTakenAndItsMotionKeysNamed) {
   r = floc("render --from " + (base / "run/t.xyz").string() + " " + (base / "other.toml").string() +
            " -q -o " + (base / "other").string());
   EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("model.agents = 300 but " + (base / "run/t.xyz").string() +
-                       " holds 200 agents"),
-            std::string::npos)
+  EXPECT_NE(
+      r.out.find("model.agents = 300 but " + (base / "run/t.xyz").string() + " holds 200 agents"),
+      std::string::npos)
       << r.out;
   EXPECT_FALSE(fs::exists(base / "other"));
 }
@@ -212,13 +257,13 @@ TEST(RunCommand, TrajectoryPeriodAndFormats) {
 
 TEST(RenderGLTest, InterruptKeepsAPlayableMovieOfTheFramesSoFar) {
   const auto dir = test::scratch("render-interrupt-playable");
-  EXPECT_EQ(test::floc_interrupted("render " + test::scene_path("fig2.toml") + " -o " +
-                                       dir.string() +
-                                       " --set render.width=320 --set render.height=240 -q"
-                                       " --set run.duration=100000 --set render.frames=100000"
-                                       " --set render.schedule=linear --set render.start=0",
-                                   dir / "fig2.mp4.part", SIGINT, std::chrono::milliseconds(1500)),
-            130);
+  EXPECT_EQ(
+      test::floc_interrupted("render " + test::scene_path("fig2.toml") + " -o " + dir.string() +
+                                 " --set render.width=320 --set render.height=240 -q"
+                                 " --set run.duration=100000 --set render.frames=100000"
+                                 " --set render.schedule=linear --set render.start=0",
+                             dir / "fig2.mp4.part", SIGINT, std::chrono::milliseconds(1500)),
+      130);
   EXPECT_FALSE(fs::exists(dir / "fig2.mp4"));  // not the name of a complete movie
   EXPECT_FALSE(fs::exists(dir / "fig2.mp4.part"));
   ASSERT_TRUE(fs::exists(dir / "fig2.partial.mp4"));

@@ -193,5 +193,76 @@ TEST(Trajectory, H5mdEfficiencyLogBeyondTheLimitIsRefused) {
   }
 }
 
+// Files without velocities (ASE writes momenta, many dumps hold positions only) are read:
+// velocities from the momenta over the masses, or from the displacement between states.
+TEST(Trajectory, PositionsOnlyXyzGetsVelocitiesFromTheDisplacement) {
+  const fs::path dir = test::scratch_dir("io");
+  const std::string path = (dir / "positions.xyz").string();
+  {
+    std::ofstream out(path);
+    // Agent 0 moves +1 m/s in x through the x = 10 face; agent 1 -2 m/s in y.
+    const double x0[3] = {8.5, 9.5, 0.5}, y1[3] = {5, 3, 1};
+    for (int k = 0; k < 3; ++k)
+      out << "2\nLattice=\"10 0 0 0 10 0 0 0 10\" Properties=species:S:1:pos:R:3 Time=" << k
+          << "\nA " << x0[k] << " 1 1\nA 4 " << y1[k] << " 4\n";
+  }
+  auto r = open_trajectory(path);
+  EXPECT_EQ(r->header().velocities, "displacement");
+  TrajectoryFrame f;
+  for (int k = 0; k < 3; ++k) {
+    ASSERT_TRUE(r->next(f)) << k;
+    EXPECT_NEAR(f.velocity.x[0], 1.0, 1e-12) << k;  // minimum image across the face
+    EXPECT_NEAR(f.velocity.y[1], -2.0, 1e-12) << k;
+    EXPECT_EQ(f.velocity.z[0], 0.0);
+  }
+  EXPECT_FALSE(r->next(f));
+  // One state: no motion to see, zero velocities, and the header says so.
+  const std::string one = (dir / "one.xyz").string();
+  std::ofstream(one) << "1\nLattice=\"10 0 0 0 10 0 0 0 10\" Properties=pos:R:3\n1 2 3\n";
+  auto single = open_trajectory(one);
+  EXPECT_EQ(single->header().velocities, "none");
+  ASSERT_TRUE(single->next(f));
+  EXPECT_EQ(f.velocity.x[0], 0.0);
+  EXPECT_FALSE(single->next(f));
+}
+
+TEST(Trajectory, AseMomentaAreDividedByTheMasses) {
+  const fs::path dir = test::scratch_dir("io");
+  const std::string path = (dir / "ase.xyz").string();
+  std::ofstream(path) << "1\nLattice=\"10 0 0 0 10 0 0 0 10\" "
+                         "Properties=species:S:1:pos:R:3:masses:R:1:momenta:R:3 pbc=\"T T T\"\n"
+                         "Ar 1 2 3 4.0 8 -4 2\n";
+  auto r = open_trajectory(path);
+  EXPECT_EQ(r->header().velocities, "momenta / masses");
+  TrajectoryFrame f;
+  ASSERT_TRUE(r->next(f));
+  EXPECT_EQ(f.velocity.x[0], 2.0);
+  EXPECT_EQ(f.velocity.y[0], -1.0);
+  EXPECT_EQ(f.velocity.z[0], 0.5);
+}
+
+TEST(Trajectory, LammpsDumpOfPositionsWithoutTimes) {
+  const fs::path dir = test::scratch_dir("io");
+  const std::string path = (dir / "xyz-only.dump").string();
+  {
+    std::ofstream out(path);
+    for (int k = 0; k < 2; ++k)
+      out << "ITEM: TIMESTEP\n"
+          << 100 * k
+          << "\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS pp pp pp\n0 10\n0 10\n0 10\n"
+             "ITEM: ATOMS id type x y z c_pe\n1 1 "
+          << 1 + k << " 1 1 -3.5\n";
+  }
+  auto r = open_trajectory(path, 0.01);
+  EXPECT_EQ(r->header().velocities, "displacement");
+  EXPECT_TRUE(r->header().times_from_steps);
+  TrajectoryFrame f;
+  ASSERT_TRUE(r->next(f));
+  EXPECT_EQ(f.time, 0.0);
+  EXPECT_NEAR(f.velocity.x[0], 1.0, 1e-12);  // 1 m over 100 steps of 0.01 s
+  ASSERT_TRUE(r->next(f));
+  EXPECT_EQ(f.time, 1.0);
+}
+
 }  // namespace
 }  // namespace floc
