@@ -79,18 +79,30 @@ void each_image(float box, F&& f) {
                   static_cast<float>(k) * box});
 }
 
-Vec3f shifted(const Vec3f& p, const Vec3f& d) { return {p[0] + d[0], p[1] + d[1], p[2] + d[2]}; }
+Vec3f shifted(const Vec3f& p, const Vec3f& d) {
+  return {p[0] + d[0], p[1] + d[1], p[2] + d[2]};
+}
+
+// Images are drawn within this fraction of the box beyond each face: enough to see the
+// structure continue across the faces, without images filling the space up to the camera.
+constexpr float kImageMargin = 0.35f;
+
+bool near_the_cube(const Vec3f& p, float box) {
+  const float lo = -kImageMargin * box, hi = (1 + kImageMargin) * box;
+  return p[0] >= lo && p[0] <= hi && p[1] >= lo && p[1] <= hi && p[2] >= lo && p[2] <= hi;
+}
 
 }  // namespace
 
 void add_periodic_images(std::vector<HeadInstance>& heads, float box, const Rgb& background,
                          float fade) {
   const std::size_t n = heads.size();
-  heads.reserve(27 * n);
+  heads.reserve(5 * n);
   each_image(box, [&](const Vec3f& d) {
     for (std::size_t i = 0; i < n; ++i) {
       HeadInstance h = heads[i];
       h.centre = shifted(h.centre, d);
+      if (!near_the_cube(h.centre, box)) continue;
       for (std::size_t c = 0; c < 3; ++c) h.color[c] += fade * (background[c] - h.color[c]);
       heads.push_back(h);
     }
@@ -99,10 +111,12 @@ void add_periodic_images(std::vector<HeadInstance>& heads, float box, const Rgb&
 
 void add_periodic_images(std::vector<TrailInstance>& trails, float box, float fade) {
   const std::size_t n = trails.size();
-  trails.reserve(27 * n);
+  trails.reserve(5 * n);
   each_image(box, [&](const Vec3f& d) {
     for (std::size_t i = 0; i < n; ++i) {
       TrailInstance t = trails[i];
+      if (!near_the_cube(shifted(t.start, d), box) && !near_the_cube(shifted(t.end, d), box))
+        continue;
       t.prev = shifted(t.prev, d);
       t.start = shifted(t.start, d);
       t.end = shifted(t.end, d);

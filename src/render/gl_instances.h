@@ -50,11 +50,12 @@ void check_frame_data(const FrameData& frame);
 /// sRGB encoding of a linear channel in [0, 1] (the renderer's output space; see common.glsl).
 float srgb_encode(float linear);
 
-/// Appends the 26 periodic images of the heads (the cube's contents shifted by whole box
-/// lengths), their colours taken `fade` of the way to `background` (heads are opaque).
+/// Appends the periodic images of the heads (the cube's contents shifted by whole box lengths)
+/// that lie within 0.35 box lengths of the cube, their colours taken `fade` of the way to
+/// `background` (heads are opaque).
 void add_periodic_images(std::vector<HeadInstance>& heads, float box, const Rgb& background,
                          float fade);
-/// Likewise for trail pieces, their opacity scaled by 1 - `fade`.
+/// Likewise for trail pieces (those with an end that near), their opacity scaled by 1 - `fade`.
 void add_periodic_images(std::vector<TrailInstance>& trails, float box, float fade);
 
 /// Colour of each agent (N): heading_color(velocity), the palette colour, or the frame's

@@ -347,7 +347,7 @@ void Renderer::Impl::allocate_targets(int w, int h, int msaa) {
 void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings, double movie_time,
                           std::size_t index) {
   // With periodic images the farthest thing drawn is an image's far corner.
-  const double reach = settings.images ? 0.9 + std::sqrt(3.0) : 0.9;
+  const double reach = settings.images ? 0.9 + 0.35 * std::sqrt(3.0) : 0.9;
   const Camera camera =
       make_camera(settings.camera, frame.box, width, height, movie_time, frame.time, reach);
   constexpr float kImageFade = 0.6f;  // how far images fade towards the background

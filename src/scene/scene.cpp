@@ -670,8 +670,9 @@ const std::vector<Key>& keys() {
         "faint translucent cube faces"));
     k.push_back(int_key(
         "render.images", [](S& s) -> int& { return s.render.images; }, 0, 1,
-        "1: also draw the 26 periodic images of the cube's contents around it, faded, so that "
-        "structure across the faces shows (about 27 times the heads and trails to draw)"));
+        "1: also draw the periodic images of the cube's contents within 0.35 L of its faces, "
+        "faded, so that structure across the faces shows (about 4 times the heads and trails "
+        "to draw)"));
     k.push_back(boolean(
         "render.floor_grid", [](S& s) -> bool& { return s.render.floor_grid; },
         "faint grid on the z = 0 face"));

@@ -143,12 +143,16 @@ TEST(MeshesTest, ConeAndCubeFacesAreClosedTriangleLists) {
   EXPECT_EQ(unit_cube_faces().size(), 6u * 6 * 3);
 }
 
-// Periodic images: 26 copies around the cube, each shifted by whole box lengths, heads faded
-// towards the background, trails made fainter; the originals untouched and first.
+// Periodic images: copies shifted by whole box lengths, those within 0.35 L of the cube, heads
+// faded towards the background, trails made fainter; the originals untouched and first.
 TEST(GlInstances, PeriodicImagesSurroundTheCubeFaded) {
+  // A head near the corner (0, 0, 0) has an image across each face, edge and corner there.
+  std::vector<HeadInstance> far{{{5, 5, 5}, {1, 0, 0}, {1, 0, 0}, 0.5f}};
+  add_periodic_images(far, 10, {0, 0, 1}, 0.5f);
+  EXPECT_EQ(far.size(), 1u);  // the middle of the cube: every image more than 0.35 L away
   std::vector<HeadInstance> heads{{{1, 2, 3}, {1, 0, 0}, {1, 0, 0}, 0.5f}};
   add_periodic_images(heads, 10, {0, 0, 1}, 0.5f);
-  ASSERT_EQ(heads.size(), 27u);
+  ASSERT_EQ(heads.size(), 8u);
   EXPECT_EQ(heads[0].centre, (Vec3f{1, 2, 3}));
   std::set<std::array<float, 3>> centres;
   for (std::size_t i = 1; i < heads.size(); ++i) {
@@ -160,13 +164,14 @@ TEST(GlInstances, PeriodicImagesSurroundTheCubeFaded) {
       EXPECT_TRUE(d == -10 || d == 0 || d == 10) << d;
     }
   }
-  EXPECT_EQ(centres.size(), 26u);  // each image once
+  EXPECT_EQ(centres.size(), 7u);  // each image once
+  EXPECT_EQ(centres.count({11, 12, 13}), 1u);
   std::vector<TrailInstance> trails{
       {{0, 0, 0}, {1, 1, 1}, {2, 2, 2}, {3, 3, 3}, {1, 1, 1}, {0.8f, 0.4f, 3, 2}}};
   add_periodic_images(trails, 10, 0.5f);
-  ASSERT_EQ(trails.size(), 27u);
-  EXPECT_EQ(trails[26].start, (Vec3f{11, 11, 11}));
-  EXPECT_EQ(trails[26].fade, (std::array<float, 4>{0.4f, 0.2f, 3, 2}));
+  ASSERT_EQ(trails.size(), 8u);
+  EXPECT_EQ(trails[7].start, (Vec3f{11, 11, 11}));
+  EXPECT_EQ(trails[7].fade, (std::array<float, 4>{0.4f, 0.2f, 3, 2}));
 }
 
 }  // namespace

@@ -747,15 +747,25 @@ TEST(RendererGLTest, PeriodicImagesFillTheViewAroundTheCube) {
   EglContext context;
   RenderSettings s = small_settings();
   s.overlay.plot = s.overlay.text = s.overlay.legend = false;
-  s.camera.distance = 6;
+  s.camera.distance = 5;
   s.head_size = 0.04;
+  // The cube's outline on the frame: its corners' pixel box, and a pixel more.
+  const Camera camera = make_camera(s.camera, 50, kWidth, kHeight, 0);
+  float x0 = 1e9f, x1 = -1e9f, y0 = 1e9f, y1 = -1e9f;
+  for (int c = 0; c < 8; ++c) {
+    const glm::vec3 p =
+        camera.to_pixels({(c & 1) ? 50.0f : 0.0f, (c & 2) ? 50.0f : 0.0f, (c & 4) ? 50.0f : 0.0f});
+    x0 = std::min(x0, p.x - 2), x1 = std::max(x1, p.x + 2);
+    y0 = std::min(y0, p.y - 2), y1 = std::max(y1, p.y + 2);
+  }
   auto lit_outside = [&](const std::vector<std::uint8_t>& rgba) {
-    // The frame's outer band: the cube, at 6 L, covers only the middle third or so.
     int lit = 0;
     const auto bg = pixel(rgba, kWidth, 0, 0);
     for (int y = 0; y < kHeight; ++y)
-      for (int x = 0; x < kWidth; ++x)
-        if ((x < kWidth / 5 || x >= kWidth * 4 / 5) && pixel(rgba, kWidth, x, y) != bg) ++lit;
+      for (int x = 0; x < kWidth; ++x) {
+        const auto fx = static_cast<float>(x), fy = static_cast<float>(y);
+        if ((fx < x0 || fx > x1 || fy < y0 || fy > y1) && pixel(rgba, kWidth, x, y) != bg) ++lit;
+      }
     return lit;
   };
   const int without = lit_outside(render_one(context, test_frame(), s));
