@@ -238,6 +238,13 @@ FrameData FrameBuilder::build(const FrameInputs& in, const EfficiencyHistory& hi
     frame.history_e.push_back(in.efficiency.value);
   }
   frame.parameters = in.parameters;
+  if (!in.highlight.empty()) {
+    frame.highlighted.assign(n, 0);
+    for (int i : in.highlight)
+      if (i >= 0 && static_cast<std::size_t>(i) < n)
+        frame.highlighted[static_cast<std::size_t>(i)] = 1;
+    frame.others_trail = static_cast<float>(in.others_trail);
+  }
   color_agents(in, frame);  // of the agents where they are, before any change of frame
   if (in.view == CameraFrame::kFlock)
     move_with_flock(in, frame);

@@ -66,6 +66,8 @@ struct FrameInputs {
   std::vector<std::pair<std::string, std::string>> parameters;  ///< the text block
   AgentColoring coloring;
   CameraFrame view = CameraFrame::kLab;  ///< camera.frame
+  std::vector<int> highlight;            ///< highlighted agents (sorted indices)
+  double others_trail = 0;               ///< with highlights: the others' trail (s)
 };
 
 class FrameBuilder {

@@ -47,8 +47,10 @@ void FrameSink::start(const SourceInfo& info) {
       frame_time_.push_back(t);
     }
   }
-  max_trail_ = scene_.frames.trail;
-  for (double t : frame_time_) max_trail_ = std::max(max_trail_, timeline_.at_time(t).frames.trail);
+  // The trail kept: render.trail, or longer for highlighted agents (trail_window).
+  max_trail_ = trail_window(scene_).length;
+  for (double t : frame_time_)
+    max_trail_ = std::max(max_trail_, trail_window(timeline_.at_time(t)).length);
   if (!info.live) return;
   frames_ = StepSchedule(frame_step_);
   std::vector<std::int64_t> sample;
@@ -60,7 +62,7 @@ void FrameSink::start(const SourceInfo& info) {
 }
 
 double FrameSink::trail_of(int frame) const {
-  return timeline_.at_time(frame_time_[static_cast<std::size_t>(frame)]).frames.trail;
+  return trail_window(timeline_.at_time(frame_time_[static_cast<std::size_t>(frame)])).length;
 }
 
 std::vector<std::int64_t> FrameSink::sample_steps(int frame) const {
@@ -70,7 +72,7 @@ std::vector<std::int64_t> FrameSink::sample_steps(int frame) const {
 std::vector<std::int64_t> FrameSink::sample_steps(std::int64_t frame_step, double trail) const {
   std::vector<std::int64_t> steps;
   for (double t :
-       trail_times(static_cast<double>(frame_step) * dt_, trail, scene_.frames.trail_samples, 0.0))
+       trail_times(static_cast<double>(frame_step) * dt_, trail, trail_window(scene_).samples, 0.0))
     steps.push_back(std::min<std::int64_t>(frame_step, std::llround(t / dt_)));
   return steps;
 }
@@ -165,10 +167,10 @@ void FrameSink::emit_from_file(const Snapshot& now) {
     // The stored states in the trail window nearest to the wanted sample times.
     trail.clear();
     age.clear();
-    const FrameSettings& f = scene_.frames;
+    const TrailWindow f = trail_window(scene_);
     const double trail_length = trail_of(next_frame_);
     const double window_start = now.time - trail_length * (1 + 1e-9) - 1e-12;
-    for (double t : trail_times(now.time, trail_length, f.trail_samples, -1e300)) {
+    for (double t : trail_times(now.time, trail_length, f.samples, -1e300)) {
       const TrailSample* best = nullptr;
       for (auto it = trail_.begin(); it != end; ++it) {
         if (it->time < window_start) continue;
@@ -180,14 +182,14 @@ void FrameSink::emit_from_file(const Snapshot& now) {
         age.push_back(static_cast<float>(now.time - best->time));
       }
     }
-    if (trail_length > 0 && f.trail_samples >= 2 &&
-        static_cast<int>(trail.size()) < std::max(2, f.trail_samples / 2)) {
+    if (trail_length > 0 && f.samples >= 2 &&
+        static_cast<int>(trail.size()) < std::max(2, f.samples / 2)) {
       ++coarse_frames_;
       if (!warned_coarse_) {
         std::cerr << "floc: warning: the trajectory has only " << trail.size()
                   << " state(s) in the " << trail_length
                   << " s trail window of the frame at t = " << now.time
-                  << " s (render.trail_samples = " << f.trail_samples
+                  << " s (render.trail_samples = " << scene_.frames.trail_samples
                   << "): trails are drawn from what is there\n";
         warned_coarse_ = true;
       }
@@ -222,6 +224,9 @@ void FrameSink::emit(const Snapshot& now, std::vector<const TrailSample*> trail,
   // whose state is at or after their time.
   const Scene& in_force = timeline_.at_time(now.time);
   in.coloring = AgentColoring::of(in_force.render, in_force.sim.model.cutoff);
+  in.highlight =
+      highlighted_agents(in_force.render.highlight, info_.agents, in_force.sim.start.seed);
+  in.others_trail = in_force.frames.trail;
   in.view = in_force.render.camera.frame;
   out_.consume(builder_->build(in, history_), in_force.render);
 }

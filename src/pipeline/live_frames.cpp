@@ -21,10 +21,13 @@ StepSchedule log_schedule(const Scene& scene) {
 }  // namespace
 
 LiveFrames::LiveFrames(const Scene& scene)
-    : trail_(scene.sim.integrator.dt, scene.frames.trail, scene.frames.trail_samples,
+    : trail_(scene.sim.integrator.dt, trail_window(scene).length, trail_window(scene).samples,
              scene.sim.model.agents),
       logs_(log_schedule(scene)),
-      builder_(scene.sim.model.agents, scene.sim.model.box) {}
+      builder_(scene.sim.model.agents, scene.sim.model.box),
+      highlight_(
+          highlighted_agents(scene.render.highlight, scene.sim.model.agents, scene.sim.start.seed)),
+      others_trail_(scene.frames.trail) {}
 
 void LiveFrames::reset(const Scene& scene) {
   *this = LiveFrames(scene);
@@ -57,6 +60,8 @@ FrameData LiveFrames::frame(const Simulation& sim, const EfficiencyHistory& curv
   in.parameters = parameter_text(sim.config());
   in.coloring = AgentColoring::of(render, sim.config().model.cutoff);
   in.view = render.camera.frame;
+  in.highlight = highlight_;
+  in.others_trail = others_trail_;
   return builder_.build(in, curve);
 }
 

@@ -38,6 +38,11 @@ class LiveFrames {
 
   const EfficiencyHistory& history() const { return history_; }
   RollingTrail& trail() { return trail_; }
+  /// render.trail changed while the view runs (the highlighted agents' trail stays).
+  void set_trail(const Scene& scene) {
+    others_trail_ = scene.frames.trail;
+    trail_.set_trail(trail_window(scene).length);
+  }
   const RollingTrail& trail() const { return trail_; }
 
  private:
@@ -45,6 +50,8 @@ class LiveFrames {
   EfficiencyHistory history_;
   StepSchedule logs_;
   FrameBuilder builder_;
+  std::vector<int> highlight_;  // render.highlight, resolved at the start
+  double others_trail_ = 0;     // render.trail (the kept trail may be longer)
   std::vector<float> velocity_;
 };
 

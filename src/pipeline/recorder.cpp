@@ -147,10 +147,7 @@ struct Recorder::Impl {
   }
 
   Impl(const Scene& s, bool q)
-      : scene(s),
-        quiet(q),
-        width(s.render.width),
-        height(s.render.height) {}
+      : scene(s), quiet(q), width(s.render.width), height(s.render.height) {}
 
   std::string movie_path() const { return dir + "/" + scene.output.movie; }
   std::string segment(int k) const { return movie_path() + ".seg" + std::to_string(k); }

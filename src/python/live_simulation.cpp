@@ -90,7 +90,7 @@ void LiveSimulation::apply_due_events() {
   while (applied_ < event_steps_.size() && event_steps_[applied_] <= sim_->step()) {
     const double trail = now_.frames.trail;
     now_ = apply_changes(now_, scene_.events[applied_].set, scene_.file);
-    if (now_.frames.trail != trail) frames_->trail().set_trail(now_.frames.trail);
+    if (now_.frames.trail != trail) frames_->set_trail(now_);
     ++applied_;
     changed = true;
   }
@@ -138,7 +138,7 @@ void LiveSimulation::set(const std::string& key, const std::string& toml_value) 
   Scene next = apply_changes(now_, {{key, toml_value}}, "Simulation.set", true);
   sim_->set_model(next.sim.model);
   now_ = std::move(next);
-  if (now_.frames.trail != trail) frames_->trail().set_trail(now_.frames.trail);
+  if (now_.frames.trail != trail) frames_->set_trail(now_);
 }
 
 void LiveSimulation::set_positions(const Vec3Array& position) {
@@ -146,7 +146,7 @@ void LiveSimulation::set_positions(const Vec3Array& position) {
   state.position = position;
   sim_->set_state(state);
   // The trail does not jump from the old places to the new.
-  frames_->trail().reset(now_.frames.trail);
+  frames_->trail().reset(trail_window(now_).length);
   frames_->observe(*sim_);
 }
 

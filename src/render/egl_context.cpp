@@ -418,8 +418,9 @@ EglContext::EglContext(const std::string& device) {
         found += (i ? ", " : "") + std::to_string(i) + ": " + list.names[i];
       throw std::invalid_argument(
           "EGL: " + source + "=" + choice + " but there " +
-          (list.devices.size() == 1 ? std::string("is 1 EGL device")
-                                    : "are " + std::to_string(list.devices.size()) + " EGL devices") +
+          (list.devices.size() == 1
+               ? std::string("is 1 EGL device")
+               : "are " + std::to_string(list.devices.size()) + " EGL devices") +
           " (" + found +
           ") (allowed: auto, software, surfaceless, default, none or an index below " +
           std::to_string(list.devices.size()) + ")");

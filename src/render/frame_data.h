@@ -3,6 +3,7 @@
 // the simulation and the renderer, like MuJoCo's mjvScene). No behaviour.
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,10 @@ struct FrameData {
   /// range the colormap spans. Empty otherwise.
   std::vector<float> color_value;
   ColorScale color_scale;
+  /// With render.highlight: 1 for each highlighted agent (N), whose trail is all of
+  /// trail_age, while the others' is the last `others_trail` seconds. Empty otherwise.
+  std::vector<std::uint8_t> highlighted;
+  float others_trail = 0;
 
   double efficiency = 0;            ///< E = |sum v| / (N v0) at `time`
   std::array<double, 3> heading{};  ///< unit vector of sum v (0 when E = 0)

@@ -91,6 +91,14 @@ struct OverlaySettings {
   double plot_t_max = 0;
 };
 
+/// Agents picked out (render.highlight): by index, or `random` of them chosen by the seed.
+struct Highlight {
+  std::vector<int> ids;
+  int random = 0;
+  bool empty() const { return ids.empty() && random == 0; }
+  bool operator==(const Highlight&) const = default;
+};
+
 /// Everything about drawing a frame.
 struct RenderSettings {
   int width = 1280;
@@ -113,6 +121,9 @@ struct RenderSettings {
   bool floor_grid = true;   ///< a faint grid on the z = 0 face
   /// 1: also the 26 periodic images of the cube's contents around it, faded (render.images).
   int images = 0;
+  Highlight highlight;
+  double highlight_trail = 0;  ///< s of trail for highlighted agents; 0 = render.trail
+  double others_alpha = 0.25;  ///< with highlights: the others' opacity
   CameraSettings camera;
   OverlaySettings overlay;
 };

@@ -137,7 +137,7 @@ struct Renderer::Impl {
 
   // Scratch kept between frames so steady-state frames allocate nothing.
   std::vector<TrailSegment> segments;
-  std::vector<TrailInstance> trails;
+  std::vector<TrailInstance> trails, trail_piece;
   std::vector<LineInstance> lines;
   std::vector<HeadInstance> heads;
 
@@ -403,6 +403,15 @@ void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings
   const std::vector<Rgb> agent_rgb = agent_colors(frame, settings);
   auto draw_heads = [&] {
     build_head_instances(frame, settings, agent_rgb, heads);
+    if (frame.highlighted.size() == heads.size()) {
+      // The others fade towards the background (heads are opaque).
+      const auto keep = static_cast<float>(settings.others_alpha);
+      for (std::size_t i = 0; i < heads.size(); ++i)
+        if (!frame.highlighted[i])
+          for (std::size_t c = 0; c < 3; ++c)
+            heads[i].color[c] =
+                colors.background[c] + keep * (heads[i].color[c] - colors.background[c]);
+    }
     if (settings.images)
       add_periodic_images(heads, static_cast<float>(frame.box), colors.background, kImageFade);
     if (!use_depth) {
@@ -455,20 +464,41 @@ void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings
   gl.BindVertexArray(set.line_vao.get());
   gl.DrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(lines.size()));
 
-  segments.clear();
   const float max_age = frame.trail_age.empty()
                             ? 0.0f
                             : *std::max_element(frame.trail_age.begin(), frame.trail_age.end());
-  if (max_age > 0) build_trail_segments(frame, max_age, segments);
-  if (settings.trail_tolerance > 0) {
-    // Trails a few pixels long need a few quads, not one per sample: on llvmpipe every
-    // primitive costs its set-up whatever its size.
-    merge_subpixel_pieces(segments, view_projection, width, height,
-                          static_cast<float>(settings.trail_tolerance), 0.02f * max_age);
+  // The trails of `age` seconds of the agents `pick` selects, `alpha` as strong, appended to
+  // `trails`.
+  trails.clear();
+  auto add_trails = [&](float age, const std::vector<std::uint8_t>* pick, std::uint8_t want,
+                        float alpha) {
+    segments.clear();
+    if (age > 0) build_trail_segments(frame, age, segments, pick, want);
+    if (settings.trail_tolerance > 0) {
+      // Trails a few pixels long need a few quads, not one per sample: on llvmpipe every
+      // primitive costs its set-up whatever its size.
+      merge_subpixel_pieces(segments, view_projection, width, height,
+                            static_cast<float>(settings.trail_tolerance), 0.02f * age);
+    }
+    if (segments.empty()) return;
+    build_trail_instances(segments, agent_rgb, age,
+                          static_cast<float>(settings.trail_width) * pixel_scale, trail_piece);
+    for (TrailInstance& t : trail_piece) {
+      t.fade[0] *= alpha;
+      t.fade[1] *= alpha;
+    }
+    trails.insert(trails.end(), trail_piece.begin(), trail_piece.end());
+  };
+  const bool picked = frame.highlighted.size() == static_cast<std::size_t>(frame.agents);
+  if (picked) {
+    // Highlights: the others' shorter, fainter trails first, the highlighted ones over them.
+    add_trails(std::min(frame.others_trail, max_age), &frame.highlighted, 0,
+               static_cast<float>(settings.others_alpha));
+    add_trails(max_age, &frame.highlighted, 1, 1.0f);
+  } else {
+    add_trails(max_age, nullptr, 1, 1.0f);
   }
-  if (!segments.empty()) {
-    build_trail_instances(segments, agent_rgb, max_age,
-                          static_cast<float>(settings.trail_width) * pixel_scale, trails);
+  if (!trails.empty()) {
     if (settings.images) add_periodic_images(trails, static_cast<float>(frame.box), kImageFade);
     set.trails.upload(gl, trails.data(), trails.size() * sizeof(TrailInstance));
     gl.UseProgram(trail_program.id());

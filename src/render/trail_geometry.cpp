@@ -133,7 +133,8 @@ void append_pieces(const Vec3& p, const Vec3& q, double age_p, double age_q, dou
 
 }  // namespace
 
-void build_trail_segments(const FrameData& frame, float max_age, std::vector<TrailSegment>& out) {
+void build_trail_segments(const FrameData& frame, float max_age, std::vector<TrailSegment>& out,
+                          const std::vector<std::uint8_t>* pick, std::uint8_t want) {
   check_frame(frame);
   const int samples = frame.samples;
   if (frame.agents == 0 || samples < 2) return;
@@ -162,6 +163,9 @@ void build_trail_segments(const FrameData& frame, float max_age, std::vector<Tra
   const auto fbox = static_cast<float>(box), half_box = 0.5f * fbox;
   auto inside = [fbox](float x) { return x >= 0 && x <= fbox; };
   for (int agent = 0; agent < frame.agents; ++agent) {
+    if (pick && static_cast<std::size_t>(agent) < pick->size() &&
+        (*pick)[static_cast<std::size_t>(agent)] != want)
+      continue;
     const float* w = frame.trail.data() +
                      static_cast<std::size_t>(agent) * static_cast<std::size_t>(samples) * 3;
     for (int s = begin; s + 1 < samples; ++s) {

@@ -2,6 +2,7 @@
 // Periodic-aware trail geometry, computed on the CPU without GL.
 
 #include <array>
+#include <cstdint>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -26,7 +27,9 @@ struct TrailSegment {
 /// segment that crosses no face is copied bit for bit; an agent that did not move between two
 /// samples adds nothing for them. Ages are interpolated linearly along cut segments. Throws
 /// std::invalid_argument if the array sizes do not match `agents` and `samples`, or box <= 0.
-void build_trail_segments(const FrameData& frame, float max_age, std::vector<TrailSegment>& out);
+/// With `pick`, only the agents whose entry in it equals `want` (render.highlight).
+void build_trail_segments(const FrameData& frame, float max_age, std::vector<TrailSegment>& out,
+                          const std::vector<std::uint8_t>* pick = nullptr, std::uint8_t want = 1);
 
 /// True when `q` continues the polyline of `p`: the same agent, and q starts where p ends (to
 /// rounding: cuts at faces compute the shared point from the same arithmetic).

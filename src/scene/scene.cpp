@@ -12,6 +12,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <random>
 #include <set>
 #include <sstream>
 
@@ -442,6 +443,51 @@ Key camera_keys(std::string name, std::function<std::vector<CameraKey>&(Scene&)>
   return k;
 }
 
+// render.highlight: [i, j, ...] (agent indices) or "random:K".
+Key highlight_key(std::string name, std::function<Highlight&(Scene&)> ref, std::string doc) {
+  Key k;
+  k.name = std::move(name);
+  k.allowed = "[] (none), [i, j, ...] (agents 0 to N-1), or \"random:K\" (K agents by start.seed)";
+  k.doc = std::move(doc);
+  k.read = [ref](const toml::node& n, Scene& s) -> std::string {
+    if (const auto* word = n.as_string()) {
+      const std::string w = word->get();
+      std::int64_t count = 0;
+      const std::string digits = w.rfind("random:", 0) == 0 ? w.substr(7) : "";
+      const auto r = std::from_chars(digits.data(), digits.data() + digits.size(), count);
+      if (digits.empty() || r.ec != std::errc() || r.ptr != digits.data() + digits.size() ||
+          count < 1 || count > 100000000)
+        return "is not allowed";
+      ref(s) = {{}, static_cast<int>(count)};
+      return "";
+    }
+    const toml::array* a = n.as_array();
+    if (!a) return "is not allowed";
+    Highlight h;
+    for (const toml::node& v : *a) {
+      const auto id = v.value<std::int64_t>();
+      if (!v.is_integer() || !id || *id < 0 || *id > 100000000)
+        return "has an entry that is not an agent index";
+      h.ids.push_back(static_cast<int>(*id));
+    }
+    std::sort(h.ids.begin(), h.ids.end());
+    h.ids.erase(std::unique(h.ids.begin(), h.ids.end()), h.ids.end());
+    ref(s) = std::move(h);
+    return "";
+  };
+  k.write = [ref](const Scene& s, toml::table& t, const std::string& key) {
+    const Highlight& h = ref(const_cast<Scene&>(s));
+    if (h.random > 0) {
+      put(t, key, "random:" + std::to_string(h.random));
+      return;
+    }
+    toml::array ids;
+    for (int i : h.ids) ids.push_back(static_cast<std::int64_t>(i));
+    put(t, key, std::move(ids));
+  };
+  return k;
+}
+
 // An array of [x, y, z] numbers (start.positions, start.velocities); [] = none.
 Key vectors(std::string name, std::function<std::vector<std::array<double, 3>>&(Scene&)> ref,
             std::string doc) {
@@ -673,6 +719,17 @@ const std::vector<Key>& keys() {
         "1: also draw the periodic images of the cube's contents within 0.35 L of its faces, "
         "faded, so that structure across the faces shows (about 4 times the heads and trails "
         "to draw)"));
+    k.push_back(highlight_key(
+        "render.highlight", [](S& s) -> Highlight& { return s.render.highlight; },
+        "agents picked out: drawn at full strength with render.highlight_trail, while the "
+        "others fade to render.others_alpha (agents by index: a floc file's order, a LAMMPS "
+        "dump's sorted by id)"));
+    k.push_back(real(
+        "render.highlight_trail", [](S& s) -> double& { return s.render.highlight_trail; }, 0, 1000,
+        false, false, "trail of the highlighted agents (s); 0 = render.trail"));
+    k.push_back(real(
+        "render.others_alpha", [](S& s) -> double& { return s.render.others_alpha; }, 0, 1, false,
+        false, "with render.highlight: how strongly the other agents are drawn"));
     k.push_back(boolean(
         "render.floor_grid", [](S& s) -> bool& { return s.render.floor_grid; },
         "faint grid on the z = 0 face"));
@@ -1008,6 +1065,14 @@ Scene build(toml::table table, const std::string& origin, const std::vector<std:
     fail("output.structure",
          "output.structure = true needs model.agents >= 2 (the structure is "
          "of pairs and neighbours)");
+  if (!s.render.highlight.ids.empty() && s.render.highlight.ids.back() >= s.sim.model.agents)
+    fail("render.highlight",
+         "render.highlight names agent " + std::to_string(s.render.highlight.ids.back()) +
+             " (allowed: 0 to model.agents - 1 = " + std::to_string(s.sim.model.agents - 1) + ")");
+  if (s.render.highlight.random > s.sim.model.agents)
+    fail("render.highlight",
+         "render.highlight = \"random:" + std::to_string(s.render.highlight.random) +
+             "\" is more than " + "model.agents = " + std::to_string(s.sim.model.agents));
   if (s.render.width % 2 || s.render.height % 2)
     fail(s.render.width % 2 ? "render.width" : "render.height",
          "render.width x render.height = " + std::to_string(s.render.width) + "x" +
@@ -1315,6 +1380,41 @@ bool is_live_key(const std::string& key) {
       "render.background", "render.cube_color", "render.colormap", "render.color_range",
       "render.images"};
   return model.count(key) || key.rfind("camera.", 0) == 0 || key.rfind("overlay.", 0) == 0;
+}
+
+TrailWindow trail_window(const Scene& scene) {
+  const FrameSettings& f = scene.frames;
+  const RenderSettings& r = scene.render;
+  TrailWindow w{f.trail, f.trail_samples};
+  if (!r.highlight.empty() && r.highlight_trail > f.trail && f.trail > 0) {
+    const double per_second = (f.trail_samples - 1) / f.trail;
+    w.length = r.highlight_trail;
+    w.samples = static_cast<int>(std::min(4096.0, std::ceil(per_second * w.length) + 1));
+  }
+  return w;
+}
+
+std::vector<int> highlighted_agents(const Highlight& highlight, int agents, std::uint64_t seed) {
+  std::vector<int> out;
+  for (int i : highlight.ids)
+    if (i < agents) out.push_back(i);
+  if (highlight.random > 0) {
+    // A partial Fisher-Yates shuffle on a 64-bit Mersenne twister (its output is fixed by the
+    // standard; the distributions are not, so none is used).
+    std::vector<int> all(static_cast<std::size_t>(agents));
+    for (int i = 0; i < agents; ++i) all[static_cast<std::size_t>(i)] = i;
+    std::mt19937_64 rng(seed ^ 0x686967686c696768ull);
+    const int k = std::min(highlight.random, agents);
+    for (int i = 0; i < k; ++i) {
+      const auto j = static_cast<std::size_t>(i) +
+                     static_cast<std::size_t>(rng() % static_cast<std::uint64_t>(agents - i));
+      std::swap(all[static_cast<std::size_t>(i)], all[j]);
+    }
+    out.assign(all.begin(), all.begin() + k);
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
 }
 
 std::vector<std::string> live_key_names() {

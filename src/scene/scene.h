@@ -55,7 +55,7 @@ struct OutputSettings {
   std::string trajectory;              ///< "" = none; .h5 (H5MD) or .xyz (extended XYZ)
   double trajectory_every = 0;         ///< simulated seconds between states; 0 = "render"
   bool trajectory_compression = true;  ///< H5MD: deflate the positions and velocities
-  bool structure = false;  ///< structure.tsv and gr.tsv (experiment/structure.h)
+  bool structure = false;              ///< structure.tsv and gr.tsv (experiment/structure.h)
 };
 
 /// A start from a stored state instead of placement (and equilibration).
@@ -89,6 +89,19 @@ struct Scene {
   /// Scheduled changes, in time order (ties in file order).
   std::vector<SceneEvent> events;
 };
+
+/// The trail the frames keep: render.trail with render.trail_samples, or, with highlighted
+/// agents and a longer render.highlight_trail, that long at the same sample spacing (at most
+/// 4096 samples).
+struct TrailWindow {
+  double length = 0;  ///< s
+  int samples = 2;
+};
+TrailWindow trail_window(const Scene& scene);
+
+/// The highlighted agents' indices, sorted: render.highlight's ids, or its random ones drawn
+/// by start.seed (the same on every machine).
+std::vector<int> highlighted_agents(const Highlight& highlight, int agents, std::uint64_t seed);
 
 /// Keys that may change while a run goes on (events, `floc serve`): model.noise, model.delay,
 /// model.speed, model.cutoff, model.repulsion, render.trail, render.color, camera.* and

@@ -417,7 +417,7 @@ void LiveSession::Impl::run() {
           const int keep_samples = settings.samples;
           settings = now.render;
           settings.samples = keep_samples;
-          view.trail().set_trail(now.frames.trail);
+          view.set_trail(now);
         }
         break;
       }

@@ -32,6 +32,7 @@
 #include "render/gl_functions.h"
 #include "render/render_settings.h"
 #include "render/renderer.h"
+#include "render/theme.h"
 #include "render/trail_geometry.h"
 
 namespace floc {
@@ -773,6 +774,41 @@ TEST(RendererGLTest, PeriodicImagesFillTheViewAroundTheCube) {
   const int with = lit_outside(render_one(context, test_frame(), s));
   EXPECT_EQ(without, 0);
   EXPECT_GT(with, 100);
+}
+
+// render.highlight: the highlighted agent keeps its whole trail at full strength, the others'
+// trails are shorter and fainter and their heads fade: fewer pixels stand out, and those of
+// the highlighted agent's oldest trail stay.
+TEST(RendererGLTest, HighlightedAgentsStandOutAndTheOthersFade) {
+  EglContext context;
+  RenderSettings s = small_settings();
+  s.overlay.plot = s.overlay.text = s.overlay.legend = false;
+  s.floor_grid = false;
+  s.cube_color = frame_colors(s).background;  // only the agents stand out
+  FrameData frame = test_frame();
+  const auto plain = render_one(context, frame, s);
+  frame.highlighted.assign(static_cast<std::size_t>(frame.agents), 0);
+  frame.highlighted[0] = 1;
+  frame.others_trail = 0.5f;
+  s.others_alpha = 0.25;
+  const auto picked = render_one(context, frame, s);
+  // Pixels that stand out from the background.
+  auto inked = [&](const std::vector<std::uint8_t>& rgba) {
+    int n = 0;
+    for (std::size_t i = 0; i < rgba.size(); i += 4)
+      n += std::abs(rgba[i] - rgba[0]) + std::abs(rgba[i + 1] - rgba[1]) +
+               std::abs(rgba[i + 2] - rgba[2]) >
+           60;
+    return n;
+  };
+  EXPECT_LT(inked(picked), inked(plain) * 6 / 10);
+  // Agent 0's oldest trail sample: drawn as brightly as without highlights.
+  const Camera camera = make_camera(s.camera, frame.box, kWidth, kHeight, 0, frame.time);
+  const glm::vec3 p = camera.to_pixels({frame.trail[3], frame.trail[4], frame.trail[5]});
+  const auto at = [&](const std::vector<std::uint8_t>& rgba) {
+    return pixel(rgba, kWidth, static_cast<int>(p.x), static_cast<int>(p.y));
+  };
+  EXPECT_EQ(at(picked), at(plain));
 }
 
 }  // namespace

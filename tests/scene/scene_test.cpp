@@ -212,6 +212,14 @@ INSTANTIATE_TEST_SUITE_P(
                "[[camera.keys]] tables in time order, each with time (s) and any of azimuth "
                "(degrees), elevation (-90..90), distance (0.5..100, units of L), fov (1..120), "
                "ortho (0..1), target ([x, y, z] m))"},
+        Broken{"[render]\nhighlight = [3, 250]\n",
+               {},
+               "bad.toml:2: render.highlight names agent 250 (allowed: 0 to model.agents - 1 = "
+               "199)"},
+        Broken{"[render]\nhighlight = \"random:x\"\n",
+               {},
+               "bad.toml:2: render.highlight = \"random:x\" is not allowed (allowed: [] (none), "
+               "[i, j, ...] (agents 0 to N-1), or \"random:K\" (K agents by start.seed))"},
         Broken{"[overlay]\npanel = \"grey\"\n",
                {},
                "bad.toml:2: overlay.panel = \"grey\" is not allowed (allowed: \"theme\", \"none\" "
@@ -310,6 +318,26 @@ TEST(Scene, ThemeAndThemedColoursRoundTrip) {
     EXPECT_TRUE(is_live_key(key)) << key;
   const Scene c = parse_scene("[overlay]\npanel = [0.2, 0.2, 0.2]\n", "c.toml");
   EXPECT_EQ(c.render.overlay.panel, (PanelFill{PanelFill::Kind::kColor, {0.2f, 0.2f, 0.2f}}));
+}
+
+// Highlighted agents: by index or drawn by the seed (the same set on every machine), with a
+// longer trail kept at the same sample spacing.
+TEST(Scene, HighlightsAndTheTrailTheyKeep) {
+  const Scene s =
+      parse_scene("[render]\nhighlight = [17, 3, 3]\nhighlight_trail = 4.0\n", "h.toml");
+  EXPECT_EQ(s.render.highlight.ids, (std::vector<int>{3, 17}));
+  EXPECT_EQ(highlighted_agents(s.render.highlight, 200, 1), (std::vector<int>{3, 17}));
+  const TrailWindow w = trail_window(s);  // render.trail: 0.4 s in 48 samples; 10 times as long
+  EXPECT_EQ(w.length, 4.0);
+  EXPECT_EQ(w.samples, 471);
+  EXPECT_EQ(trail_window(parse_scene("", "x.toml")).samples, 48);
+  const Scene r = parse_scene("", "r.toml", {"render.highlight=\"random:5\""});
+  const auto a = highlighted_agents(r.render.highlight, 200, 7);
+  EXPECT_EQ(a.size(), 5u);
+  EXPECT_EQ(highlighted_agents(r.render.highlight, 200, 7), a);
+  EXPECT_NE(highlighted_agents(r.render.highlight, 200, 8), a);
+  EXPECT_EQ(parse_scene(resolved_toml(r), "r2.toml").render.highlight, r.render.highlight);
+  for (int i : a) EXPECT_LT(i, 200);
 }
 
 TEST(SceneRoundTrip, ResolvedTomlReadsBackToTheSameScene) {
