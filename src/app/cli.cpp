@@ -94,9 +94,8 @@ CLI::Validator find_scene() {
         if (path.empty() || std::filesystem::exists(path, ec) ||
             path.find('/') != std::string::npos)
           return {};
-        const std::string name = path.size() > 5 && path.substr(path.size() - 5) == ".toml"
-                                     ? path
-                                     : path + ".toml";
+        const std::string name =
+            path.size() > 5 && path.substr(path.size() - 5) == ".toml" ? path : path + ".toml";
         const std::string shipped = shipped_scenes() + "/" + name;
         if (std::filesystem::is_regular_file(shipped, ec)) {
           std::cerr << "floc: " << path << " is not a file here: using the shipped scene "
@@ -150,9 +149,9 @@ std::string size_problem(const std::string& size) {
       size.find('x', x + 1) != std::string::npos)
     return "got " + size + " (allowed: WIDTHxHEIGHT in pixels, e.g. 640x360)";
   try {
-    (void)apply_changes(Scene{},
-                        {{"render.width", size.substr(0, x)}, {"render.height", size.substr(x + 1)}},
-                        "--size", false);
+    (void)apply_changes(
+        Scene{}, {{"render.width", size.substr(0, x)}, {"render.height", size.substr(x + 1)}},
+        "--size", false);
   } catch (const SceneError& e) {
     const std::string what = e.what();
     const auto colon = what.find(": ");
@@ -402,8 +401,9 @@ Command register_keys(CLI::App& parent) {
   };
   auto st = std::make_shared<State>();
   CLI::App* cmd = parent.add_subcommand(
-      "keys", "list the scene keys with their defaults and ranges; (live) marks those that can "
-              "change during a run");
+      "keys",
+      "list the scene keys with their defaults and ranges; (live) marks those that can "
+      "change during a run");
   cmd->add_option("prefix", st->prefix,
                   "only this section (e.g. render) or the keys that start so (e.g. model.no)");
   cmd->add_flag("--live", st->live, "only the keys that can change during a run");
@@ -413,10 +413,9 @@ Command register_keys(CLI::App& parent) {
               std::vector<std::string> names = scene_key_names();
               const std::vector<std::string> sections = key_sections();
               names.insert(names.end(), sections.begin(), sections.end());
-              throw SceneError("no scene key starts with " + st->prefix +
-                               suggestion(st->prefix, names) +
-                               " (allowed: a section: " + joined(sections) +
-                               ", or the start of a key)");
+              throw SceneError(
+                  "no scene key starts with " + st->prefix + suggestion(st->prefix, names) +
+                  " (allowed: a section: " + joined(sections) + ", or the start of a key)");
             }
             std::cout << text;
             return int{kExitOk};
@@ -473,11 +472,14 @@ std::string bash_completion(CLI::App& app) {
       "    case \"${COMP_WORDS[i]}\" in\n"
       "      -*) ;;\n"
       "      *) if [ -z \"$cmd\" ]; then cmd=\"${COMP_WORDS[i]}\";\n"
-      "         elif [ \"$cmd\" = experiment ] && [ -z \"$sub\" ]; then sub=\"${COMP_WORDS[i]}\"; fi ;;\n"
+      "         elif [ \"$cmd\" = experiment ] && [ -z \"$sub\" ]; then sub=\"${COMP_WORDS[i]}\"; "
+      "fi ;;\n"
       "    esac\n"
       "  done\n"
       "  if [ \"$prev\" = --set ]; then\n"
-      "    COMPREPLY=($(compgen -W \"" + keys.substr(1) + "\" -- \"$cur\"))\n"
+      "    COMPREPLY=($(compgen -W \"" +
+      keys.substr(1) +
+      "\" -- \"$cur\"))\n"
       "    compopt -o nospace 2>/dev/null\n"
       "    return\n"
       "  fi\n"
@@ -495,12 +497,13 @@ std::string bash_completion(CLI::App& app) {
       names += " " + s->get_name();
       cases += "        " + s->get_name() + ") words=\"" + option_words(s) + "\" ;;\n";
     }
-    out += "    " + cmd->get_name() + ")\n      case \"$sub\" in\n        \"\")\n          COMPREPLY=($(compgen -W \"" +
-           names.substr(1) + "\" -- \"$cur\"))\n          return ;;\n" + cases +
-           "      esac ;;\n";
+    out += "    " + cmd->get_name() +
+           ")\n      case \"$sub\" in\n        \"\")\n          COMPREPLY=($(compgen -W \"" +
+           names.substr(1) + "\" -- \"$cur\"))\n          return ;;\n" + cases + "      esac ;;\n";
   }
   out += "    \"\")\n      COMPREPLY=($(compgen -W \"" + commands.substr(1) + " " +
-         option_words(&app) + "\" -- \"$cur\"))\n      return ;;\n"
+         option_words(&app) +
+         "\" -- \"$cur\"))\n      return ;;\n"
          "  esac\n"
          "  if [[ \"$cur\" == -* ]]; then\n"
          "    COMPREPLY=($(compgen -W \"$words\" -- \"$cur\"))\n"
@@ -515,10 +518,12 @@ std::string bash_completion(CLI::App& app) {
 Command register_completion(CLI::App& parent) {
   auto shell = std::make_shared<std::string>();
   CLI::App* cmd = parent.add_subcommand(
-      "completion", "print the shell completion script: floc completion bash (installed with "
-                    "floc into bash-completion's folder)");
-  cmd->add_option("shell", *shell, "the shell (allowed: bash)")->required()->check(
-      CLI::IsMember({"bash"}));
+      "completion",
+      "print the shell completion script: floc completion bash (installed with "
+      "floc into bash-completion's folder)");
+  cmd->add_option("shell", *shell, "the shell (allowed: bash)")
+      ->required()
+      ->check(CLI::IsMember({"bash"}));
   CLI::App* root = &parent;
   // The action holds `shell`, the option's value, so that it lives as long as the option.
   return {cmd, [root, shell] {
@@ -583,6 +588,13 @@ Command experiment_command(CLI::App* cmd, const char* own_scene, const char* def
                            std::shared_ptr<std::pair<Common, Options>> st,
                            int (*run)(const Options&)) {
   add_common(cmd, st->first, false);
+  // An experiment's runs take one thread each (--jobs sets how many at once), and it resumes
+  // in its own directory or refuses another's: --threads and --force would do nothing, so
+  // they are not offered, and given they say what to use instead.
+  CLI::Option* threads = cmd->get_option("--threads");
+  CLI::Option* force = cmd->get_option("--force");
+  threads->group("");
+  force->group("");
   cmd->get_option("scene")->description(std::string("scene file (default: floc's scenes/") +
                                         own_scene + ")");
   cmd->get_option("-o")->description(std::string("output directory (default: ") + default_out +
@@ -593,8 +605,17 @@ Command experiment_command(CLI::App* cmd, const char* own_scene, const char* def
       ->check(problem_check(figure_size_problem));
   cmd->add_option("--dpi", st->second.figure.dpi, "the PNG figures' pixels per inch (default 216)")
       ->check(within(30, 1200, "pixels per inch"));
-  cmd->add_option("--title", st->second.figure.title, "one title for every figure (default: their own)");
-  return {cmd, [st, own_scene, run, size] {
+  cmd->add_option("--title", st->second.figure.title,
+                  "one title for every figure (default: their own)");
+  return {cmd, [st, own_scene, run, size, threads, force] {
+            if (threads->count() > 0)
+              throw SceneError(
+                  "--threads does not apply to an experiment: each of its runs takes one thread "
+                  "(allowed: --jobs N, how many runs at once)");
+            if (force->count() > 0)
+              throw SceneError(
+                  "--force does not apply to an experiment: it resumes in its own directory and "
+                  "refuses another's (allowed: a new -o DIR)");
             Options& o = st->second;
             if (!size->empty()) {  // (checked by figure_size_problem)
               const auto x = size->find('x');

@@ -209,17 +209,27 @@ TEST(CommandLine, MistakesGetOneLineWithASuggestionAndTheCommandsHelp) {
        "floc: runn is not a command (did you mean run?) (allowed: run, render, keys, snapshot, "
        "compare, scene, serve, scenes, experiment, completion)",
        "Usage: floc [OPTIONS] [SUBCOMMAND]"},
-      {"run " + scene + " --treads 2", "floc run: unknown option --treads (did you mean --threads?)",
+      {"run " + scene + " --treads 2",
+       "floc run: unknown option --treads (did you mean --threads?)",
        "Usage: floc run [OPTIONS] [scene]"},
       {"experiment bogus",
        "floc experiment: bogus is not an experiment (allowed: ensemble, noise, delay, encounter, "
        "structure)",
        "Usage: floc experiment [OPTIONS] SUBCOMMAND"},
-      {"experiment noisy", "floc experiment: noisy is not an experiment (did you mean noise?) "
-                           "(allowed: ensemble, noise, delay, encounter, structure)",
+      {"experiment noisy",
+       "floc experiment: noisy is not an experiment (did you mean noise?) "
+       "(allowed: ensemble, noise, delay, encounter, structure)",
        "Usage: floc experiment"},
       {"experiment", "floc experiment needs one of: ensemble, noise, delay, encounter, structure",
        "Usage: floc experiment"},
+      {"experiment noise --quick --threads 2",
+       "floc: --threads does not apply to an experiment: each of its runs takes one thread "
+       "(allowed: --jobs N, how many runs at once)",
+       ""},
+      {"experiment delay --force",
+       "floc: --force does not apply to an experiment: it resumes in its own directory and "
+       "refuses another's (allowed: a new -o DIR)",
+       ""},
       {"snapshot " + scene + " --at -1", "floc snapshot: --at: got -1 (allowed: 0 to 1e+12 s)",
        "Usage: floc snapshot [OPTIONS] [scene]"},
       {"run " + scene + " --threads 0",
@@ -228,8 +238,9 @@ TEST(CommandLine, MistakesGetOneLineWithASuggestionAndTheCommandsHelp) {
        "floc snapshot: --size: got 100x8: render.height = 8 is out of range (allowed: 16 <= "
        "height <= 8192)",
        "Usage: floc snapshot"},
-      {"snapshot " + scene + " --at 1 --size 64", "floc snapshot: --size: got 64 (allowed: "
-                                                  "WIDTHxHEIGHT in pixels, e.g. 640x360)",
+      {"snapshot " + scene + " --at 1 --size 64",
+       "floc snapshot: --size: got 64 (allowed: "
+       "WIDTHxHEIGHT in pixels, e.g. 640x360)",
        "Usage: floc snapshot"},
       {"render " + scene + " --egl-device gpu",
        "floc render: --egl-device: got 'gpu' (allowed: auto, software, surfaceless, default, "
@@ -252,8 +263,9 @@ TEST(CommandLine, MistakesGetOneLineWithASuggestionAndTheCommandsHelp) {
 TEST(CommandLine, AShippedSceneByNameAndTheList) {
   auto r = test::floc("scenes");
   ASSERT_EQ(r.code, 0) << r.out;
-  EXPECT_NE(r.out.find("\nfig2                    The default demo: the paper's Fig. 2 as a movie."),
-            std::string::npos)
+  EXPECT_NE(
+      r.out.find("\nfig2                    The default demo: the paper's Fig. 2 as a movie."),
+      std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("\npaper-n200              "), std::string::npos) << r.out;
   r = test::floc("scene fig2 --set model.noise=7");
