@@ -119,7 +119,7 @@ struct RenderSettings {
   ThemedRgb cube_color;     ///< edges, floor grid and faces
   bool cube_faces = false;  ///< faint translucent faces
   bool floor_grid = true;   ///< a faint grid on the z = 0 face
-  /// 1: also the 26 periodic images of the cube's contents around it, faded (render.images).
+  /// 1: also the periodic images of the cube's contents within 0.35 L of its faces, faded.
   int images = 0;
   Highlight highlight;
   double highlight_trail = 0;  ///< s of trail for highlighted agents; 0 = render.trail
