@@ -20,7 +20,8 @@ namespace {
 
 // A reader of positions only, given velocities: finite differences of the stored states
 // (minimum image), centred between the states before and after, one-sided at the first and
-// the last; zero for a file of one state. One state is read ahead.
+// the last; zero for a file of one state. One state is read ahead. Each frame's per-agent
+// columns go out with it as read.
 class DisplacementVelocities : public TrajectoryReader {
  public:
   explicit DisplacementVelocities(std::unique_ptr<TrajectoryReader> in) : in_(std::move(in)) {
@@ -38,8 +39,10 @@ class DisplacementVelocities : public TrajectoryReader {
     const TrajectoryFrame* before = have_before_ ? &before_ : nullptr;
     const TrajectoryFrame* after = have_after_ ? &after_ : nullptr;
     estimate(before ? *before : f, after ? *after : f, f);
-    // Shift: the frame handed out is the next one's "before".
-    before_ = f;
+    // Shift: the frame handed out is the next one's "before" (its time and positions are
+    // all the estimate needs of it).
+    before_.time = f.time;
+    before_.position = f.position;
     have_before_ = true;
     have_next_ = have_after_;
     if (have_after_) {

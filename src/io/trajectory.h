@@ -27,7 +27,23 @@ struct TrajectoryFrame {
   double time = 0;        ///< s
   Vec3Array position;     ///< wrapped into [0, L) (N x 3)
   Vec3Array velocity;     ///< N x 3
+  /// Values of header().columns: columns.size() x N, column-major by column (column k's
+  /// values for agents 0..N-1 at [k * N, (k + 1) * N)), agents in id order like the
+  /// positions. Stored as the file has them: nan and inf included.
+  std::vector<double> columns;
 };
+
+/// The most per-agent columns a reader keeps: the first 64 in file order, and no more than
+/// keep N x columns within 2^25 values a frame (256 MiB), so none at all past 2^25 agents.
+/// Columns past these are left out, without an error.
+inline constexpr int kTrajectoryMaxColumns = 64;
+inline constexpr std::int64_t kTrajectoryMaxColumnValues = std::int64_t{1} << 25;
+/// How many columns a reader keeps for `agents` agents.
+inline int trajectory_column_limit(std::int64_t agents) {
+  if (agents < 1) return kTrajectoryMaxColumns;
+  const std::int64_t fit = kTrajectoryMaxColumnValues / agents;
+  return static_cast<int>(fit < kTrajectoryMaxColumns ? fit : kTrajectoryMaxColumns);
+}
 
 /// What a file says about itself (what a reader knows after open()).
 struct TrajectoryHeader {
@@ -48,6 +64,19 @@ struct TrajectoryHeader {
   /// The times are step numbers times the dt given (a LAMMPS dump without ITEM: TIME), or
   /// times 1 s when none was given.
   bool times_from_steps = false;
+  /// The file's own per-agent scalar columns besides ids, positions and velocities, in file
+  /// order, fixed by the first frame; every frame carries one value per agent for each
+  /// (TrajectoryFrame::columns). LAMMPS: the ITEM: ATOMS columns other than id, the
+  /// positions and the velocities read (`type`, `mol`, `q`, `fx`, `c_pe`, `v_q`, ...), less
+  /// those whose first atom's value is text (`element`, type labels); a later frame that
+  /// lacks one is refused. Extended XYZ: the Properties of type R or I with one column
+  /// (`energy:R:1`, `tag:I:1`, `masses:R:1`; not `id`, not S or L ones such as species); a
+  /// later frame that lacks one is refused. H5MD: the numeric elements under the particle
+  /// group other than position, velocity, box, id and image whose value is [frames, N] or
+  /// [frames, N, 1] with position's number of frames, or a fixed [N] or [N, 1] dataset (the
+  /// same values every frame), in name order; others are left out. At most
+  /// trajectory_column_limit(N) are kept.
+  std::vector<std::string> columns;
 };
 
 class TrajectoryReader {

@@ -3,6 +3,8 @@
 //   /particles/flock/box       dimension = 3, boundary = periodic x 3; edges = [L, L, L]
 //   /particles/flock/position  step [T], time [T], value [T, N, 3]  (chunked, deflate)
 //   /particles/flock/velocity  step and time linked to position's; value [T, N, 3]
+//   (read, besides: the group's other per-particle scalar elements, such as charge with
+//   value [T, N] or [T, N, 1], or a fixed [N] dataset, as per-agent columns)
 //   /observables/efficiency    step, time, value [T']: the run's log-spaced E(t)
 //   /observables/flock_heading value [T', 3] (step and time linked to efficiency's)
 //   /parameters                floc_scene (the resolved scene, TOML), dt, speed
@@ -402,6 +404,7 @@ class H5mdReader : public TrajectoryReader {
     if (velocity_.frames != position_.frames)
       fail_open(g + "/velocity has " + std::to_string(velocity_.frames) + " frames, position " +
                 std::to_string(position_.frames));
+    open_columns(g);
     header_.has_steps = true;
     if (H5Lexists(f, "parameters", H5P_DEFAULT) > 0) {
       Handle parameters(H5Gopen2(f, "parameters", H5P_DEFAULT), H5Gclose);
@@ -473,6 +476,7 @@ class H5mdReader : public TrajectoryReader {
       f.velocity.y[i] = r[1];
       f.velocity.z[i] = r[2];
     }
+    read_columns(k, f.columns);
     f.step = steps_[b];
     f.time = time;
     ++next_;
@@ -484,6 +488,103 @@ class H5mdReader : public TrajectoryReader {
     Handle value, step, time;
     hsize_t frames = 0;
   };
+  // A per-agent column: a time series (value [frames, N] or [frames, N, 1]) or, when value
+  // is not open, a fixed dataset's values.
+  struct Column {
+    Handle value;
+    std::vector<double> fixed;
+  };
+
+  // The dimensions of a dataset of numbers (integer or floating point) of rank 1 to 3; empty
+  // if it is not one.
+  static std::vector<hsize_t> numeric_dims(hid_t set) {
+    Handle type(H5Dget_type(set), H5Tclose);
+    const H5T_class_t cls = H5Tget_class(type.get());
+    if (cls != H5T_INTEGER && cls != H5T_FLOAT) return {};
+    Handle space(H5Dget_space(set), H5Sclose);
+    const int rank = H5Sget_simple_extent_ndims(space.get());
+    if (rank < 1 || rank > 3) return {};
+    std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+    if (H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr) < 0) return {};
+    return dims;
+  }
+
+  // The per-agent scalar elements of the particle group `g`, in name order: time series
+  // with as many frames as position, and fixed datasets of N values (see
+  // TrajectoryHeader::columns). Anything else in the group is left out.
+  void open_columns(const std::string& g) {
+    Handle group(H5Gopen2(file_.get(), g.c_str(), H5P_DEFAULT), H5Gclose);
+    H5G_info_t info{};
+    if (!group.ok() || H5Gget_info(group.get(), &info) < 0) return;
+    const auto n = static_cast<hsize_t>(header_.agents);
+    const auto limit = static_cast<std::size_t>(trajectory_column_limit(header_.agents));
+    const hsize_t links = std::min<hsize_t>(info.nlinks, 4096);
+    for (hsize_t i = 0; i < links && columns_.size() < limit; ++i) {
+      char buf[256] = {};
+      const ssize_t size = H5Lget_name_by_idx(group.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, buf,
+                                              sizeof buf, H5P_DEFAULT);
+      if (size < 1 || size >= static_cast<ssize_t>(sizeof buf)) continue;
+      const std::string name(buf, static_cast<std::size_t>(size));
+      if (name == "position" || name == "velocity" || name == "box" || name == "id" ||
+          name == "image")
+        continue;
+      // Hard links only: an external link would open another file.
+      H5L_info_t link{};
+      if (H5Lget_info_by_idx(group.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, &link, H5P_DEFAULT) <
+              0 ||
+          link.type != H5L_TYPE_HARD)
+        continue;
+      Handle object(H5Oopen(group.get(), name.c_str(), H5P_DEFAULT), H5Oclose);
+      if (!object.ok()) continue;
+      Column c;
+      const H5I_type_t kind = H5Iget_type(object.get());
+      if (kind == H5I_GROUP) {
+        if (H5Lexists(object.get(), "value", H5P_DEFAULT) <= 0 ||
+            H5Lget_info(object.get(), "value", &link, H5P_DEFAULT) < 0 ||
+            link.type != H5L_TYPE_HARD)
+          continue;
+        c.value = Handle(H5Dopen2(object.get(), "value", H5P_DEFAULT), H5Dclose);
+        if (!c.value.ok()) continue;
+        const auto dims = numeric_dims(c.value.get());
+        if (dims.size() < 2 || dims[0] != position_.frames || dims[1] != n ||
+            (dims.size() == 3 && dims[2] != 1))
+          continue;
+      } else if (kind == H5I_DATASET) {
+        const auto dims = numeric_dims(object.get());
+        if (dims.empty() || dims[0] != n || (dims.size() == 2 && dims[1] != 1) || dims.size() > 2)
+          continue;
+        c.fixed.resize(static_cast<std::size_t>(n));
+        if (H5Dread(object.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT,
+                    c.fixed.data()) < 0)
+          fail_open("cannot read " + g + "/" + name + " (truncated or damaged?)");
+      } else {
+        continue;
+      }
+      header_.columns.push_back(name);
+      columns_.push_back(std::move(c));
+    }
+  }
+
+  // Frame k of every column into `out` (column-major by column).
+  void read_columns(std::size_t k, std::vector<double>& out) {
+    const auto n = static_cast<hsize_t>(header_.agents);
+    out.resize(static_cast<std::size_t>(n) * columns_.size());
+    for (std::size_t j = 0; j < columns_.size(); ++j) {
+      const Column& c = columns_[j];
+      double* to = out.data() + j * static_cast<std::size_t>(n);
+      if (!c.value.ok()) {
+        std::copy(c.fixed.begin(), c.fixed.end(), to);
+        continue;
+      }
+      Handle file_space(H5Dget_space(c.value.get()), H5Sclose);
+      const hsize_t start[3] = {next_, 0, 0}, count[3] = {1, n, 1};
+      H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr);
+      Handle mem(H5Screate_simple(1, &n, nullptr), H5Sclose);
+      if (H5Dread(c.value.get(), H5T_NATIVE_DOUBLE, mem.get(), file_space.get(), H5P_DEFAULT, to) <
+          0)
+        fail_frame(k, "cannot read the " + header_.columns[j] + " column (truncated or damaged?)");
+    }
+  }
 
   [[noreturn]] void fail_open(const std::string& what) const {
     throw TrajectoryError(path_ + ": " + what);
@@ -660,6 +761,7 @@ class H5mdReader : public TrajectoryReader {
   Handle file_;
   TrajectoryHeader header_;
   Element position_, velocity_;
+  std::vector<Column> columns_;      // of header_.columns
   std::vector<std::int64_t> steps_;  // of frames block_start_ ..
   std::vector<double> times_;
   hsize_t block_start_ = 0;

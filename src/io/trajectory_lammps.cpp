@@ -2,7 +2,8 @@
 //   ITEM: TIMESTEP / step / ITEM: NUMBER OF ATOMS / N / ITEM: BOX BOUNDS pp pp pp /
 //   3 lines "lo hi" / ITEM: ATOMS id ... / N lines,
 // optionally preceded by ITEM: TIME (dump_modify time yes). Positions may be x/y/z,
-// unwrapped xu/yu/zu or scaled xs/ys/zs; atoms are sorted by id.
+// unwrapped xu/yu/zu or scaled xs/ys/zs; atoms are sorted by id. The other columns (type,
+// mol, q, c_pe, ...) are kept as per-agent columns, those of text (element) left out.
 
 #include <algorithm>
 #include <cerrno>
@@ -143,8 +144,39 @@ class LammpsReader : public TextTrajectoryReader {
                         : "has no vx, vy, vz columns where the first frame had them");
     const int columns = static_cast<int>(words.size()) - 1;
     const double box = hi[0] - lo[0];
+    // The per-agent columns: the first frame names them (those its first atom has a number
+    // in); a later frame finds them by name, wherever they stand.
+    std::vector<int> extra;  // of each kept column, where it stands in this frame's lines
+    std::vector<std::string_view> candidates;
+    if (frame_ == 0) {
+      auto used = [&](std::string_view w) {
+        if (w == words[static_cast<std::size_t>(id) + 1]) return true;
+        for (int d = 0; d < 3; ++d)
+          if (w == words[static_cast<std::size_t>(pos[d]) + 1] ||
+              (has_velocity && w == words[static_cast<std::size_t>(vel[d]) + 1]))
+            return true;
+        return false;
+      };
+      for (int c = 0; c < columns; ++c) {
+        const auto w = words[static_cast<std::size_t>(c) + 1];
+        if (used(w) || std::find(candidates.begin(), candidates.end(), w) != candidates.end())
+          continue;
+        candidates.push_back(w);
+        extra.push_back(c);
+      }
+    } else {
+      for (const std::string& name : header_.columns) {
+        int at = -1;
+        for (int c = 0; c < columns && at < 0; ++c)
+          if (words[static_cast<std::size_t>(c) + 1] == name) at = c;
+        if (at < 0) fail("ITEM: ATOMS has no " + name + " column, which the first frame has");
+        extra.push_back(at);
+      }
+    }
     std::vector<std::int64_t> ids(static_cast<std::size_t>(n));
     std::vector<double> raw(static_cast<std::size_t>(n) * 6);
+    std::vector<double> values;  // atom-major: the kept columns of atom 0, atom 1, ...
+    if (frame_ > 0) values.resize(static_cast<std::size_t>(n) * extra.size());
     for (std::int64_t i = 0; i < n; ++i) {
       std::string line;
       if (!in_.next(line))
@@ -156,6 +188,24 @@ class LammpsReader : public TextTrajectoryReader {
       const auto u = static_cast<std::size_t>(i);
       if (!text::parse_integer(v[static_cast<std::size_t>(id)], ids[u]))
         fail("an atom id is not an integer");
+      if (frame_ == 0 && i == 0) {
+        // Columns of text (element, type labels) are not scalars: left out.
+        std::size_t kept = 0;
+        const auto limit = static_cast<std::size_t>(trajectory_column_limit(n));
+        for (std::size_t j = 0; j < extra.size(); ++j) {
+          double x = 0;
+          if (kept == limit || !text::parse_value(v[static_cast<std::size_t>(extra[j])], x))
+            continue;
+          header_.columns.emplace_back(candidates[j]);
+          extra[kept++] = extra[j];
+        }
+        extra.resize(kept);
+        values.resize(static_cast<std::size_t>(n) * extra.size());
+      }
+      for (std::size_t j = 0; j < extra.size(); ++j)
+        if (!text::parse_value(v[static_cast<std::size_t>(extra[j])], values[u * extra.size() + j]))
+          fail("atom " + std::to_string(ids[u]) + ": its " + header_.columns[j] +
+               " is not a number");
       for (int d = 0; d < 3; ++d) {
         double p = 0, q = 0;
         if (!text::parse_number(v[static_cast<std::size_t>(pos[d])], p) ||
@@ -184,6 +234,11 @@ class LammpsReader : public TextTrajectoryReader {
       f.velocity.y[k] = r[4];
       f.velocity.z[k] = r[5];
     }
+    const std::size_t count = extra.size(), agents = order.size();
+    f.columns.resize(count * agents);
+    for (std::size_t k = 0; k < agents; ++k)
+      for (std::size_t j = 0; j < count; ++j)
+        f.columns[j * agents + k] = values[order[k] * count + j];
   }
 
   double dt_;

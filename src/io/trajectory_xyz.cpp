@@ -3,7 +3,9 @@
 //   200
 //   Lattice="50 0 0 0 50 0 0 0 50" Properties=species:S:1:pos:R:3:velo:R:3 Time=1.5 Step=300 ...
 //   X 12.5 3.25 40.125 4.9 -0.3 0.8      (X: the dummy species ASE and OVITO know)
-// Numbers are written in the shortest form that reads back exactly.
+// Numbers are written in the shortest form that reads back exactly. Read: the Properties
+// of type R or I with one column besides pos (energy:R:1, tag:I:1, ...) are kept as
+// per-agent columns.
 
 #include <cerrno>
 #include <cstdio>
@@ -189,6 +191,7 @@ class XyzReader : public TextTrajectoryReader {
     const auto props = kv.find("Properties");
     if (props == kv.end()) fail("no Properties=... (need pos:R:3, and velo:R:3 or momenta:R:3)");
     int column = 0, pos = -1, vel = -1, momenta = -1, masses = -1;
+    std::vector<std::pair<std::string, int>> scalars;  // R or I, one column: where it stands
     {
       std::string p = props->second;
       std::vector<std::string> parts;
@@ -210,6 +213,8 @@ class XyzReader : public TextTrajectoryReader {
           vel = column;
         if (parts[i] == "momenta" && cnt == 3) momenta = column;  // ASE
         if (parts[i] == "masses" && cnt == 1) masses = column;
+        if ((parts[i + 1] == "R" || parts[i + 1] == "I") && cnt == 1 && parts[i] != "id")
+          scalars.emplace_back(parts[i], column);
         column += static_cast<int>(cnt);
       }
     }
@@ -256,12 +261,36 @@ class XyzReader : public TextTrajectoryReader {
     if (frame_ > 0 && (vel < 0) != (header_.velocities == "displacement"))
       fail(vel < 0 ? "Properties has no velocities where the first frame had them"
                    : "Properties has velocities where the first frame had none");
+    // The per-agent columns: the first frame names them; a later frame finds them by name.
+    auto find_scalar = [&](const std::string& name) {
+      for (const auto& [key, at] : scalars)
+        if (key == name) return at;
+      return -1;
+    };
+    std::vector<int> extra;  // of each kept column, where it stands in this frame's lines
+    if (frame_ == 0) {
+      const auto limit = static_cast<std::size_t>(trajectory_column_limit(n));
+      for (const auto& [key, at] : scalars)
+        if (header_.columns.size() < limit && find_scalar(key) == at) {
+          header_.columns.push_back(key);
+          extra.push_back(at);
+        }
+    } else {
+      for (const std::string& name : header_.columns) {
+        const int at = find_scalar(name);
+        if (at < 0) fail("Properties has no " + name + ":R:1 (or :I:1), which the first frame has");
+        extra.push_back(at);
+      }
+    }
     // The atoms.
     f.step = step;
     f.time = time;
     f.position.resize(static_cast<int>(n));
     f.velocity.resize(static_cast<int>(n));
-    const int need = std::max(std::max(pos, vel) + 3, masses + 1);
+    int need = std::max(std::max(pos, vel) + 3, masses + 1);
+    for (int at : extra) need = std::max(need, at + 1);
+    const auto agents = static_cast<std::size_t>(n);
+    f.columns.resize(extra.size() * agents);
     for (std::int64_t i = 0; i < n; ++i) {
       if (!in_.next(line))
         fail("truncated: " + std::to_string(i) + " of " + std::to_string(n) + " atom lines");
@@ -282,6 +311,9 @@ class XyzReader : public TextTrajectoryReader {
         for (int k = 3; k < 6; ++k) c[k] /= mass;
       }
       const auto u = static_cast<std::size_t>(i);
+      for (std::size_t j = 0; j < extra.size(); ++j)
+        if (!text::parse_value(cols[static_cast<std::size_t>(extra[j])], f.columns[j * agents + u]))
+          fail("atom " + std::to_string(i) + ": its " + header_.columns[j] + " is not a number");
       f.position.x[u] = text::wrap_into(c[0], box);
       f.position.y[u] = text::wrap_into(c[1], box);
       f.position.z[u] = text::wrap_into(c[2], box);

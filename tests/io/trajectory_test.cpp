@@ -8,6 +8,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include <hdf5.h>
 
@@ -262,6 +264,256 @@ TEST(Trajectory, LammpsDumpOfPositionsWithoutTimes) {
   EXPECT_NEAR(f.velocity.x[0], 1.0, 1e-12);  // 1 m over 100 steps of 0.01 s
   ASSERT_TRUE(r->next(f));
   EXPECT_EQ(f.time, 1.0);
+}
+
+// The file's other per-agent scalars come with every frame, as columns in id order.
+TEST(Trajectory, LammpsExtraColumnsInIdOrder) {
+  const fs::path dir = test::scratch_dir("io");
+  const std::string path = (dir / "columns.lammpstrj").string();
+  {
+    std::ofstream out(path);
+    for (int k = 0; k < 2; ++k) {
+      out << "ITEM: TIMESTEP\n"
+          << 10 * k << "\nITEM: NUMBER OF ATOMS\n3\n"
+          << "ITEM: BOX BOUNDS pp pp pp\n0 10\n0 10\n0 10\n"
+          << "ITEM: ATOMS id type x y z vx vy vz c_pe\n"
+          << "3 2 1 1 1 0 0 0 " << -3 - k << "\n"
+          << "1 1 2 2 2 0 0 0 " << -1 - k << "\n"
+          << "2 1 3 3 3 0 0 0 nan\n";
+    }
+  }
+  auto r = open_trajectory(path);
+  EXPECT_EQ(r->header().columns, (std::vector<std::string>{"type", "c_pe"}));
+  TrajectoryFrame f;
+  for (int k = 0; k < 2; ++k) {
+    ASSERT_TRUE(r->next(f)) << k;
+    ASSERT_EQ(f.columns.size(), 6u);
+    EXPECT_EQ(f.position.x[0], 2.0);  // id 1 first
+    // type of ids 1, 2, 3, then c_pe of ids 1, 2, 3.
+    EXPECT_EQ(f.columns[0], 1.0);
+    EXPECT_EQ(f.columns[1], 1.0);
+    EXPECT_EQ(f.columns[2], 2.0);
+    EXPECT_EQ(f.columns[3], -1.0 - k);
+    EXPECT_TRUE(std::isnan(f.columns[4]));  // kept as the file has it
+    EXPECT_EQ(f.columns[5], -3.0 - k);
+  }
+  EXPECT_FALSE(r->next(f));
+}
+
+// A column of text (LAMMPS's element) is no scalar: left out; a column's bad number is an
+// error.
+TEST(Trajectory, LammpsTextColumnsAreLeftOutBadNumbersRefused) {
+  const fs::path dir = test::scratch_dir("io");
+  const std::string path = (dir / "element.dump").string();
+  auto frame = [](std::ostream& out, int step, const char* q) {
+    out << "ITEM: TIMESTEP\n"
+        << step << "\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS pp pp pp\n0 10\n0 10\n0 10\n"
+        << "ITEM: ATOMS id element x y z q\n1 Ar 1 1 1 0.5\n2 Ar 2 2 2 " << q << "\n";
+  };
+  {
+    std::ofstream out(path);
+    frame(out, 0, "inf");
+    frame(out, 1, "0.2x");
+  }
+  // Positions only: the reader reads a frame ahead, so the error comes at open.
+  try {
+    open_trajectory(path);
+    FAIL() << "accepted";
+  } catch (const TrajectoryError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": frame 1 (line 22): atom 2: its q is not a number");
+  }
+  {
+    std::ofstream out(path);
+    frame(out, 0, "inf");
+  }
+  auto r = open_trajectory(path);
+  EXPECT_EQ(r->header().columns, std::vector<std::string>{"q"});
+  TrajectoryFrame f;
+  ASSERT_TRUE(r->next(f));
+  EXPECT_EQ(f.columns, (std::vector<double>{0.5, HUGE_VAL}));
+}
+
+// Positions only: the velocities are estimated from the displacement, each frame keeps its
+// own columns.
+TEST(Trajectory, LammpsPositionsOnlyKeepTheirColumns) {
+  const fs::path dir = test::scratch_dir("io");
+  const std::string path = (dir / "positions.dump").string();
+  {
+    std::ofstream out(path);
+    for (int k = 0; k < 4; ++k)
+      out << "ITEM: TIMESTEP\n"
+          << k << "\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS pp pp pp\n0 10\n0 10\n0 10\n"
+          << "ITEM: ATOMS id x y z v_q\n2 5 5 5 " << 20 + k << "\n1 " << 1 + k << " 1 1 " << 10 + k
+          << "\n";
+  }
+  auto r = open_trajectory(path, 1.0);
+  EXPECT_EQ(r->header().velocities, "displacement");
+  EXPECT_EQ(r->header().columns, std::vector<std::string>{"v_q"});
+  TrajectoryFrame f;
+  for (int k = 0; k < 4; ++k) {
+    ASSERT_TRUE(r->next(f)) << k;
+    EXPECT_EQ(f.step, k);
+    EXPECT_NEAR(f.velocity.x[0], 1.0, 1e-12) << k;
+    EXPECT_EQ(f.columns, (std::vector<double>{10.0 + k, 20.0 + k})) << k;
+  }
+  EXPECT_FALSE(r->next(f));
+  // One state: the same.
+  const std::string one = (dir / "one.dump").string();
+  std::ofstream(one) << "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS pp pp pp\n"
+                        "0 10\n0 10\n0 10\nITEM: ATOMS id x y z v_q\n1 1 1 1 7\n";
+  auto single = open_trajectory(one);
+  EXPECT_EQ(single->header().velocities, "none");
+  ASSERT_TRUE(single->next(f));
+  EXPECT_EQ(f.columns, std::vector<double>{7.0});
+}
+
+TEST(Trajectory, LammpsFrameLackingAColumnIsRefused) {
+  const fs::path dir = test::scratch_dir("io");
+  const std::string path = (dir / "lacking.dump").string();
+  {
+    std::ofstream out(path);
+    const char* atoms[2] = {"id type x y z c_pe", "id x y z type"};
+    for (int k = 0; k < 2; ++k)
+      out << "ITEM: TIMESTEP\n"
+          << k << "\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS pp pp pp\n0 10\n0 10\n0 10\n"
+          << "ITEM: ATOMS " << atoms[k] << "\n"
+          << (k == 0 ? "1 1 1 1 1 -2\n" : "1 1 1 1 3\n");
+  }
+  try {
+    auto r = open_trajectory(path);  // positions only: two frames read at open
+    TrajectoryFrame f;
+    while (r->next(f)) {
+    }
+    FAIL() << "accepted";
+  } catch (const TrajectoryError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              path +
+                  ": frame 1 (line 19): ITEM: ATOMS has no c_pe column, which the first "
+                  "frame has");
+  }
+  // The first frame alone: its columns.
+  EXPECT_EQ(open_lammps(path, 0)->header().columns, (std::vector<std::string>{"type", "c_pe"}));
+}
+
+TEST(Trajectory, ExtendedXyzScalarPropertiesAreColumns) {
+  const fs::path dir = test::scratch_dir("io");
+  const std::string path = (dir / "props.xyz").string();
+  {
+    std::ofstream out(path);
+    for (int k = 0; k < 2; ++k)
+      out << "2\nLattice=\"10 0 0 0 10 0 0 0 10\" "
+             "Properties=species:S:1:pos:R:3:velo:R:3:energy:R:1:tag:I:1 Time="
+          << k << "\nH 1 1 1 0 0 0 " << -0.5 * k << " 7\nO 2 2 2 0 0 0 1.5 " << 8 + k << "\n";
+  }
+  auto r = open_trajectory(path);
+  EXPECT_EQ(r->header().columns, (std::vector<std::string>{"energy", "tag"}));
+  TrajectoryFrame f;
+  for (int k = 0; k < 2; ++k) {
+    ASSERT_TRUE(r->next(f)) << k;
+    EXPECT_EQ(f.columns, (std::vector<double>{-0.5 * k, 1.5, 7.0, 8.0 + k})) << k;
+  }
+  EXPECT_FALSE(r->next(f));
+  // A later frame without one of them is refused.
+  const std::string lacking = (dir / "lacking.xyz").string();
+  std::ofstream(lacking)
+      << "1\nLattice=\"10 0 0 0 10 0 0 0 10\" Properties=pos:R:3:velo:R:3:energy:R:1 Time=0\n"
+         "1 1 1 0 0 0 2\n"
+         "1\nLattice=\"10 0 0 0 10 0 0 0 10\" Properties=pos:R:3:velo:R:3:charge:R:1 Time=1\n"
+         "1 1 1 0 0 0 2\n";
+  auto l = open_trajectory(lacking);
+  EXPECT_EQ(l->header().columns, std::vector<std::string>{"energy"});
+  try {
+    while (l->next(f)) {
+    }
+    FAIL() << "accepted";
+  } catch (const TrajectoryError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              lacking +
+                  ": frame 1 (line 5): Properties has no energy:R:1 (or :I:1), which the first "
+                  "frame has");
+  }
+}
+
+// A file of many columns keeps the first 64 of them.
+TEST(Trajectory, AtMostSixtyFourColumnsAreKept) {
+  const fs::path dir = test::scratch_dir("io");
+  const std::string path = (dir / "wide.xyz").string();
+  {
+    std::ofstream out(path);
+    out << "1\nLattice=\"10 0 0 0 10 0 0 0 10\" Properties=pos:R:3";
+    for (int c = 0; c < 100; ++c) out << ":c" << c << ":R:1";
+    out << "\n1 1 1";
+    for (int c = 0; c < 100; ++c) out << ' ' << c;
+    out << '\n';
+  }
+  auto r = open_trajectory(path);
+  ASSERT_EQ(r->header().columns.size(), 64u);
+  EXPECT_EQ(r->header().columns[63], "c63");
+  TrajectoryFrame f;
+  ASSERT_TRUE(r->next(f));
+  ASSERT_EQ(f.columns.size(), 64u);
+  EXPECT_EQ(f.columns[63], 63.0);
+  EXPECT_EQ(trajectory_column_limit(1000000), 33);
+  EXPECT_EQ(trajectory_column_limit(100000000), 0);
+}
+
+// H5MD: the particle group's other scalar elements, time series and fixed; floc's own files
+// have none.
+TEST(Trajectory, H5mdScalarElementsAreColumns) {
+  const fs::path dir = test::scratch_dir("io");
+  const std::string path = (dir / "charge.h5").string();
+  {
+    auto w = open_trajectory_writer(path, {3, 10.0, 0.01, 1.0, "", "x"});
+    for (int k = 0; k < 2; ++k) w->write(k, 0.01 * k, filled(3, k, 10), filled(3, -k, 1), 0.1);
+    w->close(path);
+  }
+  EXPECT_TRUE(open_trajectory(path)->header().columns.empty());
+  {
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    const hid_t flock = H5Gopen2(f, "particles/flock", H5P_DEFAULT);
+    ASSERT_GE(flock, 0);
+    auto dataset = [](hid_t where, const char* name, hid_t type, std::vector<hsize_t> dims,
+                      const void* data, hid_t mem_type) {
+      const hid_t space = H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr);
+      const hid_t set = H5Dcreate2(where, name, type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+      H5Dwrite(set, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
+      H5Dclose(set);
+      H5Sclose(space);
+    };
+    // charge: [frames, N]; energy: [frames, N, 1] of floats; mass: a fixed [N] of integers;
+    // force: [frames, N, 3], no scalar; id: left out.
+    const double charge[6] = {1, 2, 3, 4, 5, NAN};
+    const float energy[6] = {-1, -2, -3, -4, -5, -6};
+    const int mass[3] = {7, 8, 9};
+    const double force[18] = {};
+    const hid_t c = H5Gcreate2(flock, "charge", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    dataset(c, "value", H5T_IEEE_F64LE, {2, 3}, charge, H5T_NATIVE_DOUBLE);
+    H5Lcreate_hard(flock, "position/step", c, "step", H5P_DEFAULT, H5P_DEFAULT);
+    const hid_t e = H5Gcreate2(flock, "energy", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    dataset(e, "value", H5T_IEEE_F32LE, {2, 3, 1}, energy, H5T_NATIVE_FLOAT);
+    const hid_t fo = H5Gcreate2(flock, "force", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    dataset(fo, "value", H5T_IEEE_F64LE, {2, 3, 3}, force, H5T_NATIVE_DOUBLE);
+    const hid_t id = H5Gcreate2(flock, "id", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    dataset(id, "value", H5T_STD_I32LE, {2, 3}, charge, H5T_NATIVE_DOUBLE);
+    dataset(flock, "mass", H5T_STD_I32LE, {3}, mass, H5T_NATIVE_INT);
+    for (hid_t g : {c, e, fo, id}) H5Gclose(g);
+    H5Gclose(flock);
+    H5Fclose(f);
+  }
+  auto r = open_trajectory(path);
+  EXPECT_EQ(r->header().columns, (std::vector<std::string>{"charge", "energy", "mass"}));
+  TrajectoryFrame fr;
+  ASSERT_TRUE(r->next(fr));
+  EXPECT_EQ(fr.position.x, filled(3, 0, 10).x);
+  EXPECT_EQ(fr.columns, (std::vector<double>{1, 2, 3, -1, -2, -3, 7, 8, 9}));
+  ASSERT_TRUE(r->next(fr));
+  ASSERT_EQ(fr.columns.size(), 9u);
+  EXPECT_EQ(fr.columns[0], 4.0);
+  EXPECT_TRUE(std::isnan(fr.columns[2]));
+  EXPECT_EQ(fr.columns[3], -4.0);
+  EXPECT_EQ(fr.columns[8], 9.0);
+  EXPECT_FALSE(r->next(fr));
 }
 
 }  // namespace
