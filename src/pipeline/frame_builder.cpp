@@ -212,7 +212,25 @@ void FrameBuilder::color_agents(const FrameInputs& in, FrameData& frame) {
   scale.hi = range.second;
 }
 
-FrameData FrameBuilder::build(const FrameInputs& in, const EfficiencyHistory& history) {
+FrameData FrameBuilder::build(const FrameInputs& given, const EfficiencyHistory& history) {
+  // A sample taken twice (a trail of 0 s, or samples closer together than the states kept)
+  // draws nothing the first one does not: each state once.
+  const FrameInputs* inputs = &given;
+  FrameInputs unique;
+  for (std::size_t s = 1; s < given.trail.size(); ++s)
+    if (given.trail[s] == given.trail[s - 1]) {
+      unique = given;
+      unique.trail.clear();
+      unique.age.clear();
+      for (std::size_t k = 0; k < given.trail.size(); ++k)
+        if (k == 0 || given.trail[k] != given.trail[k - 1]) {
+          unique.trail.push_back(given.trail[k]);
+          unique.age.push_back(given.age[k]);
+        }
+      inputs = &unique;
+      break;
+    }
+  const FrameInputs& in = *inputs;
   FrameData frame;
   const auto n = static_cast<std::size_t>(agents_);
   const std::size_t S = in.trail.size();

@@ -339,6 +339,24 @@ TEST(FrameBuilder, LaysTrailsOutAgentMajorAndEndsTheCurveAtTheFrame) {
   EXPECT_EQ(f.parameters.size(), 1u);
 }
 
+// A state sampled twice in a row (a trail of 0 s: every sample is "now"; samples closer than
+// the states kept) is laid out once: a copy draws nothing, and at 10^5 agents and 48 samples
+// the copies cost a dense movie most of its frame time.
+TEST(FrameBuilder, EachStateOnceWhenTheTrailSamplesItTwice) {
+  TrailSample s0{0, 0.0, {1, 2, 3}}, s1{1, 0.5, {4, 5, 6}};
+  FrameInputs in;
+  in.time = 0.5;
+  in.trail = {&s0, &s0, &s1, &s1, &s1};
+  in.age = {0.5f, 0.5f, 0.0f, 0.0f, 0.0f};
+  const FrameData f = FrameBuilder(1, 10).build(in, EfficiencyHistory{});
+  EXPECT_EQ(f.samples, 2);
+  EXPECT_EQ(f.trail, (std::vector<float>{1, 2, 3, 4, 5, 6}));
+  EXPECT_EQ(f.trail_age, (std::vector<float>{0.5f, 0.0f}));
+  in.trail = {&s1, &s1, &s1};
+  in.age = {0, 0, 0};
+  EXPECT_EQ(FrameBuilder(1, 10).build(in, EfficiencyHistory{}).samples, 1);
+}
+
 // Colouring by a quantity: its values per agent and the range the colormap spans, as
 // render.color_range says; a range "of the first frame" stays for later frames.
 TEST(FrameBuilder, ColoursByAQuantityOverTheRangeAsked) {
