@@ -18,5 +18,5 @@ void main() {
   vec3 light = normalize(kLight);
   float diffuse = max(dot(normal, light), 0.0);
   float specular = pow(max(dot(reflect(-light, normal), view), 0.0), 28.0);
-  frag_color = vec4(to_srgb(v_color * (0.32 + 0.78 * diffuse) + vec3(0.3 * specular)), 1.0);
+  frag_color = vec4(to_srgb_fast(v_color * (0.32 + 0.78 * diffuse) + vec3(0.3 * specular)), 1.0);
 }

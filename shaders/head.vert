@@ -11,7 +11,11 @@ uniform mat4 u_projection;
 uniform int u_orthographic;
 uniform float u_pixels_per_metre_at_unit_depth;  // perspective: at depth 1; orthographic: all
 
+#ifdef HEAD_POINT
+flat out float v_half;  // half the point's side (m)
+#else
 out vec3 v_eye;  // eye-space position on the quad
+#endif
 flat out vec3 v_centre;
 flat out vec3 v_color;
 flat out float v_radius;
@@ -26,10 +30,16 @@ void main() {
   float pixel = u_orthographic == 1 ? 1.0 / u_pixels_per_metre_at_unit_depth
                                     : depth / u_pixels_per_metre_at_unit_depth;
   float half_size = a_radius * stretch * 1.02 + pixel;
+#ifdef HEAD_POINT
+  gl_Position = u_projection * vec4(centre, 1.0);
+  gl_PointSize = 2.0 * half_size / pixel;
+  v_half = half_size;
+#else
   vec2 corner = vec2((gl_VertexID & 1) == 1 ? 1.0 : -1.0, gl_VertexID >= 2 ? 1.0 : -1.0);
   vec3 eye = centre + vec3(corner * half_size, 0.0);
   gl_Position = u_projection * vec4(eye, 1.0);
   v_eye = eye;
+#endif
   v_centre = centre;
   v_color = a_color;
   v_radius = a_radius;

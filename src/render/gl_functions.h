@@ -17,6 +17,7 @@ namespace floc {
 #define FLOC_GL_FUNCTIONS(X)                                                 \
   X(PFNGLGETSTRINGPROC, GetString)                                           \
   X(PFNGLGETINTEGERVPROC, GetIntegerv)                                       \
+  X(PFNGLGETFLOATVPROC, GetFloatv)                                       \
   X(PFNGLGETERRORPROC, GetError)                                             \
   X(PFNGLENABLEPROC, Enable)                                                 \
   X(PFNGLDISABLEPROC, Disable)                                               \

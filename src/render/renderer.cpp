@@ -19,6 +19,7 @@
 #include "render/gl_handle.h"
 #include "render/gl_instances.h"
 #include "render/gl_program.h"
+#include "render/head_order.h"
 #include "render/overlay.h"
 #include "render/theme.h"
 #include "render/trail_geometry.h"
@@ -49,7 +50,7 @@ struct StreamBuffer {
 /// Per-frame vertex data of one frame in flight, with the vertex arrays that read it.
 struct StreamSet {
   StreamBuffer lines, trails, heads, overlay;
-  GlVertexArray line_vao, trail_vao, head_vao, arrow_vao, overlay_vao;
+  GlVertexArray line_vao, trail_vao, head_vao, arrow_vao, overlay_vao, point_vao;
 };
 
 /// Points attribute `index` of the bound VAO at `components` floats at byte `offset` of the
@@ -124,6 +125,12 @@ struct Renderer::Impl {
   Target msaa_target;
   std::array<Target, 2> targets{};
 
+  // Heads as points, one vertex each where a quad takes four and two triangles: llvmpipe's
+  // cost per head, whatever its size, is most of a dense frame's.
+  GlProgram sphere_point_program, disc_point_program;
+  float max_point_size = 1;  // GL_POINT_SIZE_RANGE
+  HeadOrderScratch head_scratch;
+  bool cull_hidden_heads = true;  // FLOC_HEAD_CULL=off draws every head (for the tests)
   GlProgram line_program, trail_program, sphere_program, disc_program, arrow_program, face_program,
       overlay_program, overlay_solid_program;
   std::array<StreamSet, kReadbackRing> streams{};
@@ -172,10 +179,20 @@ bool use_direct_readback(const EglContext& context) {
 
 Renderer::Impl::Impl(EglContext& ctx, int w, int h, int msaa)
     : context(ctx), gl(gl_functions()), direct_readback(use_direct_readback(ctx)) {
+  const char* cull = std::getenv("FLOC_HEAD_CULL");
+  cull_hidden_heads = !(cull != nullptr && std::strcmp(cull, "off") == 0);
+  // Point sizes come from head.vert; FLOC_HEAD_POINTS=off keeps quads (for the tests).
+  const char* points = std::getenv("FLOC_HEAD_POINTS");
+  if (!(points != nullptr && std::strcmp(points, "off") == 0)) {
+    GLfloat range[2] = {1, 1};
+    gl.GetFloatv(GL_POINT_SIZE_RANGE, range);
+    max_point_size = range[1];
+  }
   gl.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
   create_pipelines();
   allocate_targets(w, h, msaa);
   for (ReadbackSlot& slot : ring) slot.pbo = gl_generate<GlBuffer>(gl.GenBuffers);
+  gl.Enable(GL_PROGRAM_POINT_SIZE);
   gl.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
   gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
   gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
@@ -188,6 +205,9 @@ void Renderer::Impl::create_pipelines() {
   sphere_program = GlProgram(gl, "head.vert", "head.frag");
   // A separate build rather than a uniform branch: llvmpipe would run both sides.
   disc_program = GlProgram(gl, "head.vert", "head.frag", "#define HEAD_DISC\n");
+  sphere_point_program = GlProgram(gl, "head.vert", "head.frag", "#define HEAD_POINT\n");
+  disc_point_program =
+      GlProgram(gl, "head.vert", "head.frag", "#define HEAD_POINT\n#define HEAD_DISC\n");
   arrow_program = GlProgram(gl, "arrow.vert", "arrow.frag");
   face_program = GlProgram(gl, "face.vert", "face.frag");
   overlay_program = GlProgram(gl, "overlay.vert", "overlay.frag");
@@ -219,8 +239,8 @@ void Renderer::Impl::create_pipelines() {
     for (StreamBuffer* stream : {&set.lines, &set.trails, &set.heads, &set.overlay}) {
       stream->buffer = gl_generate<GlBuffer>(gl.GenBuffers);
     }
-    for (GlVertexArray* vao :
-         {&set.line_vao, &set.trail_vao, &set.head_vao, &set.arrow_vao, &set.overlay_vao}) {
+    for (GlVertexArray* vao : {&set.line_vao, &set.trail_vao, &set.head_vao, &set.arrow_vao,
+                               &set.overlay_vao, &set.point_vao}) {
       *vao = gl_generate<GlVertexArray>(gl.GenVertexArrays);
     }
 
@@ -248,6 +268,11 @@ void Renderer::Impl::create_pipelines() {
     float_attribute(gl, 0, 3, kHead, offsetof(HeadInstance, centre), 1);
     float_attribute(gl, 1, 3, kHead, offsetof(HeadInstance, color), 1);
     float_attribute(gl, 2, 1, kHead, offsetof(HeadInstance, radius), 1);
+
+    gl.BindVertexArray(set.point_vao.get());
+    float_attribute(gl, 0, 3, kHead, offsetof(HeadInstance, centre), 0);
+    float_attribute(gl, 1, 3, kHead, offsetof(HeadInstance, color), 0);
+    float_attribute(gl, 2, 1, kHead, offsetof(HeadInstance, radius), 0);
 
     gl.BindVertexArray(set.arrow_vao.get());
     gl.BindBuffer(GL_ARRAY_BUFFER, arrow_mesh.get());
@@ -401,6 +426,8 @@ void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings
   // Heads: with depth (arrows) drawn before the translucent lines and trails, which are then
   // hidden behind heads but never hide one another; without, drawn after them, far to near.
   const std::vector<Rgb> agent_rgb = agent_colors(frame, settings);
+  const float pixels_per_metre_at_unit_depth =
+      0.5f * viewport_h * std::abs(camera.projection[1][1]);
   auto draw_heads = [&] {
     build_head_instances(frame, settings, agent_rgb, heads);
     if (frame.highlighted.size() == heads.size()) {
@@ -414,41 +441,55 @@ void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings
     }
     if (settings.images)
       add_periodic_images(heads, static_cast<float>(frame.box), colors.background, kImageFade);
+    // Spheres and discs: far to near, without the heads nothing would show of, as points
+    // when every one fits in the frame (see head_order.h).
+    HeadOrder order;
     if (!use_depth) {
-      std::sort(heads.begin(), heads.end(), [&](const HeadInstance& a, const HeadInstance& b) {
-        const glm::vec3 pa(a.centre[0], a.centre[1], a.centre[2]),
-            pb(b.centre[0], b.centre[1], b.centre[2]);
-        return glm::dot(pa - camera.eye, camera.forward) >
-               glm::dot(pb - camera.eye, camera.forward);
-      });
+      HeadView hv;
+      hv.view = camera.view;
+      hv.projection = projection;
+      hv.eye = camera.eye;
+      hv.forward = camera.forward;
+      hv.orthographic = camera.orthographic;
+      hv.width = width;
+      hv.height = height;
+      hv.pixels_per_metre_at_unit_depth = pixels_per_metre_at_unit_depth;
+      // Multisampled points are rasterised as squares of samples whose gl_PointCoord does not
+      // follow the quad's (llvmpipe): points only for single-sample frames, software GL's.
+      hv.max_point_size = samples == 1 ? max_point_size : 1.0f;
+      order = order_heads(heads, hv, cull_hidden_heads, head_scratch);
     }
-    if (!heads.empty()) {
-      gl.DepthMask(use_depth ? GL_TRUE : GL_FALSE);
-      set.heads.upload(gl, heads.data(), heads.size() * sizeof(HeadInstance));
-      const auto count = static_cast<GLsizei>(heads.size());
-      const int orthographic = camera.orthographic ? 1 : 0;
-      if (settings.head_shape == HeadShape::kArrow) {
-        gl.UseProgram(arrow_program.id());
-        gl.UniformMatrix4fv(arrow_program.uniform("u_view"), 1, GL_FALSE,
-                            glm::value_ptr(camera.view));
-        gl.UniformMatrix4fv(arrow_program.uniform("u_projection"), 1, GL_FALSE,
-                            glm::value_ptr(projection));
-        gl.Uniform1i(arrow_program.uniform("u_orthographic"), orthographic);
-        gl.BindVertexArray(set.arrow_vao.get());
-        gl.DrawArraysInstanced(GL_TRIANGLES, 0, arrow_vertices, count);
-      } else {
-        const GlProgram& program =
-            settings.head_shape == HeadShape::kDisc ? disc_program : sphere_program;
-        gl.UseProgram(program.id());
-        gl.UniformMatrix4fv(program.uniform("u_view"), 1, GL_FALSE, glm::value_ptr(camera.view));
-        gl.UniformMatrix4fv(program.uniform("u_projection"), 1, GL_FALSE,
-                            glm::value_ptr(projection));
-        gl.Uniform1i(program.uniform("u_orthographic"), orthographic);
-        gl.Uniform1f(program.uniform("u_pixels_per_metre_at_unit_depth"),
-                     0.5f * viewport_h * std::abs(camera.projection[1][1]));
-        gl.BindVertexArray(set.head_vao.get());
-        gl.DrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, count);
-      }
+    if (heads.empty()) return;
+    gl.DepthMask(use_depth ? GL_TRUE : GL_FALSE);
+    set.heads.upload(gl, heads.data(), heads.size() * sizeof(HeadInstance));
+    const auto count = static_cast<GLsizei>(heads.size());
+    const int orthographic = camera.orthographic ? 1 : 0;
+    if (settings.head_shape == HeadShape::kArrow) {
+      gl.UseProgram(arrow_program.id());
+      gl.UniformMatrix4fv(arrow_program.uniform("u_view"), 1, GL_FALSE,
+                          glm::value_ptr(camera.view));
+      gl.UniformMatrix4fv(arrow_program.uniform("u_projection"), 1, GL_FALSE,
+                          glm::value_ptr(projection));
+      gl.Uniform1i(arrow_program.uniform("u_orthographic"), orthographic);
+      gl.BindVertexArray(set.arrow_vao.get());
+      gl.DrawArraysInstanced(GL_TRIANGLES, 0, arrow_vertices, count);
+      return;
+    }
+    const bool disc = settings.head_shape == HeadShape::kDisc;
+    const GlProgram& program = order.points ? (disc ? disc_point_program : sphere_point_program)
+                                            : (disc ? disc_program : sphere_program);
+    gl.UseProgram(program.id());
+    gl.UniformMatrix4fv(program.uniform("u_view"), 1, GL_FALSE, glm::value_ptr(camera.view));
+    gl.UniformMatrix4fv(program.uniform("u_projection"), 1, GL_FALSE, glm::value_ptr(projection));
+    gl.Uniform1i(program.uniform("u_orthographic"), orthographic);
+    gl.Uniform1f(program.uniform("u_pixels_per_metre_at_unit_depth"),
+                 pixels_per_metre_at_unit_depth);
+    if (order.points) {
+      gl.BindVertexArray(set.point_vao.get());
+      gl.DrawArrays(GL_POINTS, 0, count);
+    } else {
+      gl.BindVertexArray(set.head_vao.get());
+      gl.DrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, count);
     }
   };
   if (use_depth) draw_heads();

@@ -19,6 +19,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -635,6 +636,80 @@ TEST(RendererGLTest, TrailLevelOfDetailLooksTheSameWithFarFewerPieces) {
                         0.02f * 0.39f);
   std::printf("pieces: %zu -> %zu\n", before, segments.size());
   EXPECT_LT(segments.size() * 4, before);
+}
+
+/// A dense flock for the head order tests: `n` agents at random in a 50 m cube, no trails.
+FrameData crowd(int n, unsigned seed) {
+  FrameData f;
+  f.box = 50;
+  f.agents = n;
+  f.samples = 1;
+  f.time = 1;
+  f.trail_age = {0};
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> at(0, 50), heading(-1, 1);
+  for (int i = 0; i < n; ++i) {
+    for (int c = 0; c < 3; ++c) f.trail.push_back(at(rng));
+    for (int c = 0; c < 3; ++c) f.velocity.push_back(5 * heading(rng));
+  }
+  return f;
+}
+
+// Heads that nothing of would show are left out, and the others drawn as points where they
+// fit the frame (head_order.h): neither may change what is seen. Leaving heads out changes no
+// pixel at all; points move a pixel's colour by at most 2 of 255 (the same sphere, its pixels'
+// positions found by a different path). Views where heads cross the frame's edge or come
+// close to the eye, and multisampled frames, draw quads, and must equal them exactly.
+TEST(RendererGLTest, LeavingHiddenHeadsOutAndPointsChangeNothingSeen) {
+  EglContext context;
+  struct View {
+    const char* name;
+    RenderSettings s;
+    bool quads = false;  // heads cross the frame's edge, or multisampling
+  };
+  std::vector<View> views;
+  RenderSettings base = small_settings();
+  base.samples = 1;
+  base.overlay.plot = base.overlay.text = base.overlay.legend = false;
+  views.push_back({"perspective", base});
+  RenderSettings ortho = base;
+  ortho.camera.projection = Projection::kOrthographic;
+  views.push_back({"orthographic", ortho});
+  RenderSettings disc = base;
+  disc.head_shape = HeadShape::kDisc;
+  views.push_back({"discs", disc});
+  RenderSettings images = base;
+  images.images = true;
+  views.push_back({"periodic images", images, true});
+  RenderSettings close = base;
+  close.camera.distance = 0.6;  // inside the cube: heads cross the edges and pass the eye
+  views.push_back({"close", close, true});
+  RenderSettings msaa = base;
+  msaa.samples = 4;
+  views.push_back({"4x MSAA", msaa, true});
+  const FrameData frame = crowd(3000, 7);
+  for (const View& v : views) {
+    std::vector<std::uint8_t> every, culled, points;
+    {
+      ScopedEnv cull("FLOC_HEAD_CULL", "off"), quads("FLOC_HEAD_POINTS", "off");
+      every = render_one(context, frame, v.s);
+    }
+    {
+      ScopedEnv quads("FLOC_HEAD_POINTS", "off");
+      culled = render_one(context, frame, v.s);
+    }
+    points = render_one(context, frame, v.s);
+    ASSERT_EQ(every.size(), culled.size());
+    EXPECT_TRUE(every == culled) << v.name << ": leaving hidden heads out changed pixels";
+    const ImageDifference d = compare_frames(every, points);
+    std::printf("%s: points vs quads: max difference %d, mean %.4f\n", v.name, d.max, d.mean);
+    EXPECT_LE(d.max, 2) << v.name;
+    if (v.quads) {
+      EXPECT_TRUE(every == points) << v.name << ": quads expected";
+    } else {
+      EXPECT_GT(d.differing, 0) << v.name << ": points expected";
+    }
+  }
 }
 
 // Golden images. They are the product's face: view them after an update.
