@@ -11,11 +11,12 @@ vec3 to_srgb(vec3 linear) {
 
 // The same encoding for a fragment shader, without pow(): llvmpipe computes each pow() as a
 // polynomial log2 and exp2, which made it a fifth of a dense frame. Above the linear segment
-// a fit in c, c^(1/2), c^(1/4) and c^(1/8), within 0.008/255 of the exact curve on [0, 1].
+// a fit in s = c^(1/2) and t = c^(1/4), within 0.013/255 of the exact curve on [0, 1].
 vec3 to_srgb_fast(vec3 linear) {
   vec3 c = clamp(linear, 0.0, 1.0);
   vec3 s = sqrt(c);
   vec3 t = sqrt(s);
-  vec3 curve = -0.0201888 * c + 0.65398989 * s + 0.6887017 * t - 0.31846451 * sqrt(t) - 0.0040696;
+  vec3 curve = 1.06942774 * s + 0.2100142 * t + 0.02630655 * c * t - 0.23974122 * s * t -
+               0.06595987;
   return mix(c * 12.92, curve, step(vec3(0.0031308), c));
 }

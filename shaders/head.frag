@@ -11,9 +11,9 @@ in vec3 v_eye;
 flat in vec3 v_centre;
 flat in vec3 v_color;
 flat in float v_radius;
+flat in float v_pixels_per_metre;  // at the centre's depth
 
 uniform int u_orthographic;  // 1: rays parallel to -z
-uniform float u_pixels_per_metre_at_unit_depth;
 
 out vec4 frag_color;
 
@@ -29,11 +29,9 @@ void main() {
   vec3 ray = u_orthographic == 1 ? vec3(0.0, 0.0, -1.0) : normalize(v_eye);
   vec3 to_centre = v_centre - origin;
   float along = dot(to_centre, ray);
-  // Distance of the ray from the centre, and how many pixels a metre spans there.
+  // Distance of the ray from the centre, in pixels where it passes.
   float miss = length(to_centre - along * ray);
-  float pixels_per_metre = u_pixels_per_metre_at_unit_depth /
-                           (u_orthographic == 1 ? 1.0 : max(-v_centre.z, 1e-6));
-  float coverage = clamp((v_radius - miss) * pixels_per_metre + 0.5, 0.0, 1.0);
+  float coverage = clamp((v_radius - miss) * v_pixels_per_metre + 0.5, 0.0, 1.0);
   if (coverage <= 0.0) discard;
 
 #ifdef HEAD_DISC

@@ -19,17 +19,19 @@ out vec3 v_eye;  // eye-space position on the quad
 flat out vec3 v_centre;
 flat out vec3 v_color;
 flat out float v_radius;
+flat out float v_pixels_per_metre;  // at the centre's depth
 
 void main() {
   vec3 centre = (u_view * vec4(a_centre, 1.0)).xyz;
   // Off the view axis a sphere's perspective outline is an ellipse, longer by 1/cos of the
-  // angle off the axis (|c| / -c.z) than the radius, on the quad through its centre; plus
-  // a pixel for the anti-aliased rim. Tight, because every pixel of the quad is shaded.
+  // angle off the axis (|c| / -c.z) than the radius, on the quad through its centre, and so is
+  // the half pixel of the anti-aliased rim beyond it; 2% and a twentieth of a pixel more for
+  // the stretch across the quad. Tight, because every pixel of the quad is shaded.
   float depth = max(-centre.z, 1e-6);
   float stretch = u_orthographic == 1 ? 1.0 : length(centre) / depth;
   float pixel = u_orthographic == 1 ? 1.0 / u_pixels_per_metre_at_unit_depth
                                     : depth / u_pixels_per_metre_at_unit_depth;
-  float half_size = a_radius * stretch * 1.02 + pixel;
+  float half_size = (a_radius * 1.02 + 0.5 * pixel) * stretch + 0.05 * pixel;
 #ifdef HEAD_POINT
   gl_Position = u_projection * vec4(centre, 1.0);
   gl_PointSize = 2.0 * half_size / pixel;
@@ -43,4 +45,5 @@ void main() {
   v_centre = centre;
   v_color = a_color;
   v_radius = a_radius;
+  v_pixels_per_metre = u_pixels_per_metre_at_unit_depth / (u_orthographic == 1 ? 1.0 : depth);
 }

@@ -45,21 +45,12 @@ class CoverageMask {
   int width_, height_, words_;
 };
 
-/// Where a head lands on the frame, in pixels (GL window coordinates: pixel (i, j) has its
-/// centre at (i + 0.5, j + 0.5)).
-struct Footprint {
-  float x = 0, y = 0;
-  float visible = 0;  ///< pixels farther than this from (x, y) are never drawn
-  float opaque = 0;   ///< pixels whose centres are this close to (x, y) are drawn opaque
-  float point = 0;    ///< the side of head.vert's point or quad
-};
-
 /// How far the pixel positions computed here may be from the rasteriser's (its sub-pixel
 /// snapping is 1/256 px on llvmpipe, 1/16 px or finer on GPUs), in pixels.
 constexpr float kMargin = 0.1f;
 
 /// False for a head too close to the eye (or behind it) to project.
-bool footprint_of(const HeadInstance& h, const HeadView& v, Footprint& out) {
+bool footprint_of(const HeadInstance& h, const HeadView& v, HeadFootprint& out) {
   const glm::vec4 c = v.view * glm::vec4(h.centre[0], h.centre[1], h.centre[2], 1.0f);
   const float depth = -c.z;
   if (!(depth > 1e-3f)) return false;
@@ -83,9 +74,10 @@ bool footprint_of(const HeadInstance& h, const HeadView& v, Footprint& out) {
     reach = k * glm::length(glm::vec3(c)) / (depth - k);
   }
   out.visible = reach * ppm + kMargin;
-  // head.vert's quad: the radius stretched off the axis by |C| / depth, 2% more, and a pixel.
+  // head.vert's quad: 2% more than the radius and half a pixel, stretched off the axis by
+  // |C| / depth, and a twentieth of a pixel.
   const float stretch = v.orthographic ? 1.0f : glm::length(glm::vec3(c)) / depth;
-  out.point = 2 * (h.radius * stretch * 1.02f * ppm + 1.0f);
+  out.point = 2 * ((h.radius * 1.02f * ppm + 0.5f) * stretch + 0.05f);
   return std::isfinite(out.x) && std::isfinite(out.y) && std::isfinite(out.visible) &&
          std::isfinite(out.point);
 }
@@ -94,7 +86,7 @@ bool footprint_of(const HeadInstance& h, const HeadView& v, Footprint& out) {
 /// discards what lies farther than radius + 0.5 px from the centre along the ray, and off the
 /// view axis a ray passes the centre at no less than its point's distance on the quad divided
 /// by the stretch (|point| / depth), so the pixels that can show lie within `visible` of it.
-bool hidden(const Footprint& f, const CoverageMask& mask) {
+bool hidden(const HeadFootprint& f, const CoverageMask& mask) {
   const float r = f.visible;
   const float y0 = std::floor(f.y - r - 0.5f), y1 = std::ceil(f.y + r - 0.5f);
   const float x0 = std::floor(f.x - r - 0.5f), x1 = std::ceil(f.x + r - 0.5f);
@@ -103,6 +95,13 @@ bool hidden(const Footprint& f, const CoverageMask& mask) {
     return true;
   const int j0 = std::max(0, static_cast<int>(y0));
   const int j1 = std::min(mask.height() - 1, static_cast<int>(y1));
+  // Most heads of a dense frame lie deep under others: their whole bounding square is
+  // covered, which takes no more than a word or two per row to see.
+  const int b0 = std::max(0, static_cast<int>(x0)),
+            b1 = std::min(mask.width() - 1, static_cast<int>(x1));
+  bool square = true;
+  for (int j = j0; j <= j1 && square; ++j) square = mask.row_full(j, b0, b1);
+  if (square) return true;
   for (int j = j0; j <= j1; ++j) {
     // The pixels of this row whose centres are within r of (x, y).
     const float dy = static_cast<float>(j) + 0.5f - f.y;
@@ -115,7 +114,7 @@ bool hidden(const Footprint& f, const CoverageMask& mask) {
   return true;
 }
 
-void mark_opaque(const Footprint& f, CoverageMask& mask) {
+void mark_opaque(const HeadFootprint& f, CoverageMask& mask) {
   const float r = f.opaque;
   if (!(r >= 0.5f)) return;
   const int j0 = std::max(0, static_cast<int>(std::ceil(f.y - r - 0.5f)));
@@ -134,10 +133,15 @@ void mark_opaque(const Footprint& f, CoverageMask& mask) {
 HeadOrder order_heads(std::vector<HeadInstance>& heads, const HeadView& v, bool cull,
                       HeadOrderScratch& s) {
   const std::size_t n = heads.size();
+  // Each head's depth and place on the frame, in agent order (memory order: the sorted order
+  // below visits them at random).
   s.key.resize(n);
+  s.footprint.resize(n);
+  s.projects.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const glm::vec3 p(heads[i].centre[0], heads[i].centre[1], heads[i].centre[2]);
     s.key[i] = glm::dot(p - v.eye, v.forward);
+    s.projects[i] = footprint_of(heads[i], v, s.footprint[i]) ? 1 : 0;
   }
   // Far to near, equal depths in agent order (so the order never depends on the sort): a
   // stable radix sort on keys that order as unsigned integers the way the floats order,
@@ -173,8 +177,8 @@ HeadOrder order_heads(std::vector<HeadInstance>& heads, const HeadView& v, bool 
   // Near to far: a head is tested against the interiors of those drawn after it.
   for (std::size_t k = n; k-- > 0;) {
     const std::uint32_t i = s.index[k];
-    Footprint f;
-    if (!footprint_of(heads[i], v, f)) {
+    const HeadFootprint& f = s.footprint[i];
+    if (!s.projects[i]) {
       result.points = false;
       continue;
     }

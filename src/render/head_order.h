@@ -37,11 +37,21 @@ struct HeadOrder {
   bool points = false;
 };
 
+/// Where a head lands on the frame, in pixels (GL window coordinates: pixel (i, j) has its
+/// centre at (i + 0.5, j + 0.5)).
+struct HeadFootprint {
+  float x = 0, y = 0;
+  float visible = 0;  ///< pixels farther than this from (x, y) are never drawn
+  float opaque = 0;   ///< pixels whose centres are this close to (x, y) are drawn opaque
+  float point = 0;    ///< the side of head.vert's point or quad
+};
+
 /// Scratch memory of order_heads(), kept between frames.
 struct HeadOrderScratch {
   std::vector<float> key;
   std::vector<std::uint32_t> index, swap_index, radix, swap_radix;
-  std::vector<std::uint8_t> keep;
+  std::vector<std::uint8_t> keep, projects;
+  std::vector<HeadFootprint> footprint;
   std::vector<std::uint64_t> covered;  ///< one bit per pixel, rows of whole words
   std::vector<HeadInstance> sorted;
 };
