@@ -169,6 +169,7 @@ int render_job_of(Scene scene, const RenderOptions& options, const CheckpointSec
   std::unique_ptr<Source> source;
   std::optional<SceneTimeline> timeline;
   if (options.from.empty()) {
+    check_color_columns(scene, nullptr, "");
     sim = start_simulation(scene, !resume);
   } else {
     auto file = std::make_unique<FileSource>(options.from, options.from_dt);
@@ -187,6 +188,7 @@ int render_job_of(Scene scene, const RenderOptions& options, const CheckpointSec
     }
     scene.run.duration = file->info().end_time;
     file->fit_scene(scene);
+    check_color_columns(scene, &file->info().columns, options.from);
     source = std::move(file);
   }
   if (scene.render.overlay.plot_t_max <= 0) scene.render.overlay.plot_t_max = scene.run.duration;
@@ -241,6 +243,7 @@ int snapshot_command(const Scene& scene_in, const SnapshotOptions& o) {
     // The plot's time axis as in the scene's movie; the run only as long as the frame needs.
     if (scene.render.overlay.plot_t_max <= 0) scene.render.overlay.plot_t_max = scene.run.duration;
     scene.run.duration = o.at;
+    check_color_columns(scene, nullptr, "");
     sim = start_simulation(scene);
   } else {
     auto file = std::make_unique<FileSource>(options.from, options.from_dt);
@@ -253,6 +256,7 @@ int snapshot_command(const Scene& scene_in, const SnapshotOptions& o) {
     }
     scene.run.duration = file->info().end_time;
     file->fit_scene(scene);
+    check_color_columns(scene, &file->info().columns, options.from);
     if (scene.render.overlay.plot_t_max <= 0) scene.render.overlay.plot_t_max = scene.run.duration;
     source = std::move(file);
   }

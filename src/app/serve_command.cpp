@@ -25,6 +25,7 @@ int serve_command(const Scene& scene, const ServeOptions& options) {
     if (const std::string why = host_name_problem(name); !why.empty())
       throw std::invalid_argument("--host: " + why);
   check_fits_in_memory(scene, true);
+  check_color_columns(scene, nullptr, "");
   const std::string dir = output_dir(scene, options.job);
   install_stop_handlers();
   set_ffmpeg_log_verbose(false);

@@ -49,6 +49,7 @@ FileSource::FileSource(const std::string& path, double dt) : path_(path), dt_(dt
   info_.speed = h.speed;
   info_.end_time = last_time_;
   info_.efficiency_log = h.efficiency_log;
+  info_.columns = h.columns;
   info_.description = "trajectory " + path + " (" + h.format + ")";
   scene_toml_ = h.scene_toml;
   if (!h.scene_toml.empty()) {
@@ -115,8 +116,9 @@ JobEnd FileSource::run(std::vector<Sink*>& sinks, const std::function<bool()>& k
   TrajectoryFrame frame;
   const double span = std::max(info_.end_time, 1e-300);
   while (reader->next(frame)) {
-    Snapshot snap{frame.step, frame.time, &frame.position, &frame.velocity,
-                  efficiency_of(frame.velocity)};
+    Snapshot snap{
+        frame.step,    frame.time, &frame.position, &frame.velocity, efficiency_of(frame.velocity),
+        &frame.columns};
     for (Sink* s : sinks) s->observe(snap);
     ++shown_;
     last_e_ = snap.efficiency.value;

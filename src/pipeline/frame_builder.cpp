@@ -178,12 +178,20 @@ void FrameBuilder::color_agents(const FrameInputs& in, FrameData& frame) {
     case ColorMode::kNearest:
       out = nearest_distances(p, box_);
       break;
+    case ColorMode::kColumn:
+      out.assign(n, std::numeric_limits<float>::quiet_NaN());
+      if (in.column && in.column->size() >= n)
+        std::copy(in.column->begin(), in.column->begin() + static_cast<std::ptrdiff_t>(n),
+                  out.begin());
+      break;
     default:
       return;
   }
   ColorScale& scale = frame.color_scale;
-  scale.label = quantity_label(c.mode);
+  scale.label = c.mode == ColorMode::kColumn ? c.column : quantity_label(c.mode);
   std::pair<double, double> range = span_of(out);
+  // A range per quantity, and per column of a file.
+  const std::pair<int, std::string> which{static_cast<int>(c.mode), c.column};
   switch (c.range.kind) {
     case ColorRange::Kind::kFixed:
       range = {c.range.lo, c.range.hi};
@@ -192,7 +200,7 @@ void FrameBuilder::color_agents(const FrameInputs& in, FrameData& frame) {
       scale.note = "range of this frame";
       break;
     case ColorRange::Kind::kFirst:
-      range = first_range_.try_emplace(c.mode, range).first->second;
+      range = first_range_.try_emplace(which, range).first->second;
       scale.note = "range of the first frame";
       break;
     case ColorRange::Kind::kAuto:

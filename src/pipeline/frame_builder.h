@@ -50,9 +50,10 @@ class EfficiencyHistory {
 struct AgentColoring {
   ColorMode mode = ColorMode::kHeading;
   ColorRange range;
-  double cutoff = 0;  ///< R, for the neighbourhood quantities (m)
+  double cutoff = 0;   ///< R, for the neighbourhood quantities (m)
+  std::string column;  ///< kColumn: the file's column, for the colour bar
   static AgentColoring of(const RenderSettings& render, double cutoff) {
-    return {render.color_mode, render.color_range, cutoff};
+    return {render.color_mode, render.color_range, cutoff, render.color_column};
   }
 };
 
@@ -63,6 +64,8 @@ struct FrameInputs {
   std::vector<const TrailSample*> trail;         ///< oldest first, the last one "now"
   std::vector<float> age;                        ///< per trail sample, seconds before `time`
   const std::vector<float>* velocity = nullptr;  ///< N x 3 interleaved, the state's
+  /// kColumn: the state's values of the file's column (N); none: every agent grey.
+  const std::vector<float>* column = nullptr;
   std::vector<std::pair<std::string, std::string>> parameters;  ///< the text block
   AgentColoring coloring;
   CameraFrame view = CameraFrame::kLab;  ///< camera.frame
@@ -85,7 +88,7 @@ class FrameBuilder {
 
   int agents_;
   double box_;
-  std::map<ColorMode, std::pair<double, double>> first_range_;
+  std::map<std::pair<int, std::string>, std::pair<double, double>> first_range_;
   /// The flock frame: the last frame's "now" sample, the flock's mean velocity then and its
   /// mean displacement since the first frame (m, modulo the box).
   struct FlockTrack {

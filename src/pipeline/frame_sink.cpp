@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <limits>
 
 #include "sim/schedule.h"
 #include "sim/serialize.h"
@@ -51,6 +52,15 @@ void FrameSink::start(const SourceInfo& info) {
   max_trail_ = trail_window(scene_).length;
   for (double t : frame_time_)
     max_trail_ = std::max(max_trail_, trail_window(timeline_.at_time(t)).length);
+  // The file's columns any frame is coloured by.
+  auto want_column = [&](const RenderSettings& r) {
+    if (r.color_mode != ColorMode::kColumn) return;
+    const auto at = std::find(info.columns.begin(), info.columns.end(), r.color_column);
+    if (at != info.columns.end())
+      latest_columns_[r.color_column].first = static_cast<std::size_t>(at - info.columns.begin());
+  };
+  want_column(scene_.render);
+  for (double t : frame_time_) want_column(timeline_.at_time(t).render);
   if (!info.live) return;
   frames_ = StepSchedule(frame_step_);
   std::vector<std::int64_t> sample;
@@ -100,6 +110,13 @@ void FrameSink::observe(const Snapshot& s) {
   trail_.push_back(TrailSample::of(s));
   latest_ = trail_.back();
   interleave(*s.velocity, latest_velocity_);
+  const auto n = static_cast<std::size_t>(info_.agents);
+  for (auto& [name, column] : latest_columns_) {
+    column.second.assign(n, std::numeric_limits<float>::quiet_NaN());
+    if (s.columns && s.columns->size() >= (column.first + 1) * n)
+      for (std::size_t i = 0; i < n; ++i)
+        column.second[i] = static_cast<float>((*s.columns)[column.first * n + i]);
+  }
   latest_efficiency_ = s.efficiency;
   have_latest_ = true;
   if (info_.efficiency_log.empty()) history_.log(s.time, s.efficiency.value);
@@ -224,6 +241,10 @@ void FrameSink::emit(const Snapshot& now, std::vector<const TrailSample*> trail,
   // whose state is at or after their time.
   const Scene& in_force = timeline_.at_time(now.time);
   in.coloring = AgentColoring::of(in_force.render, in_force.sim.model.cutoff);
+  if (in_force.render.color_mode == ColorMode::kColumn) {
+    const auto column = latest_columns_.find(in_force.render.color_column);
+    if (column != latest_columns_.end()) in.column = &column->second.second;
+  }
   in.highlight =
       highlighted_agents(in_force.render.highlight, info_.agents, in_force.sim.start.seed);
   in.others_trail = in_force.frames.trail;

@@ -10,6 +10,7 @@
 // output.trajectory_every = "render" gives the very FrameData of the live run.
 
 #include <deque>
+#include <map>
 #include <optional>
 #include <vector>
 
@@ -81,6 +82,9 @@ class FrameSink : public Sink {
   // File sources: the latest state shown (the frame's "now").
   TrailSample latest_;
   std::vector<float> latest_velocity_;
+  // The file's columns that a frame is coloured by (render.color = "column:NAME"), by name:
+  // their index in SourceInfo::columns and the latest state's values.
+  std::map<std::string, std::pair<std::size_t, std::vector<float>>> latest_columns_;
   Efficiency latest_efficiency_;
   bool have_latest_ = false;
   EfficiencyHistory history_;

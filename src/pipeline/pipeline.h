@@ -34,6 +34,8 @@ struct Snapshot {
   const Vec3Array* position = nullptr;  ///< wrapped into [0, L) (N x 3)
   const Vec3Array* velocity = nullptr;  ///< m/s (N x 3)
   Efficiency efficiency;                ///< E and the flock heading at this state
+  /// File sources: the values of SourceInfo::columns, column after column (N each).
+  const std::vector<double>* columns = nullptr;
 };
 
 /// What sinks may know of the source before the first state.
@@ -50,6 +52,8 @@ struct SourceInfo {
   /// The text block's (label, value) pairs: the model parameters as far as they are known.
   std::vector<std::pair<std::string, std::string>> parameters;
   std::string description;  ///< "simulation" or "trajectory FILE (format)"
+  /// File sources: the file's own per-agent columns (TrajectoryHeader::columns).
+  std::vector<std::string> columns;
 };
 
 /// How a job ended, as sinks are told in finish().

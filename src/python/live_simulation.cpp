@@ -40,6 +40,7 @@ LiveSimulation::LiveSimulation(const Scene& scene, const KeepGoing& keep_going,
     : scene_(scene), now_(scene) {
   now_.events.clear();
   check_fits_in_memory(scene, false);
+  check_color_columns(scene, nullptr, "");
   sim_ = start_simulation(scene);
   for (const SceneEvent& e : scene.events)
     event_steps_.push_back(event_step(e.time, scene.sim.integrator.dt));
@@ -136,6 +137,7 @@ std::int64_t LiveSimulation::step_of(double time) const {
 void LiveSimulation::set(const std::string& key, const std::string& toml_value) {
   const double trail = now_.frames.trail;
   Scene next = apply_changes(now_, {{key, toml_value}}, "Simulation.set", true);
+  check_color_columns(next, nullptr, "");
   sim_->set_model(next.sim.model);
   now_ = std::move(next);
   if (now_.frames.trail != trail) frames_->set_trail(now_);

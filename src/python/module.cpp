@@ -271,6 +271,7 @@ class PyRenderer {
       std::vector<std::pair<std::string, std::string>> changes;
       for (const auto& [key, value] : set) changes.emplace_back(py::str(key), toml_text(value));
       Scene s = apply_changes(live.scene(), changes, "Renderer.render", true);
+      check_color_columns(s, nullptr, "");
       settings = s.render;
       if (settings.overlay.plot_t_max <= 0) settings.overlay.plot_t_max = s.run.duration;
     }

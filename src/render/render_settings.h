@@ -12,7 +12,16 @@ namespace floc {
 
 enum class Projection { kPerspective, kOrthographic };
 /// What colours the agents: their heading, one colour, or a per-agent quantity on a colormap.
-enum class ColorMode { kHeading, kPalette, kSpeed, kZ, kNeighbours, kLocalOrder, kNearest };
+enum class ColorMode {
+  kHeading,
+  kPalette,
+  kSpeed,
+  kZ,
+  kNeighbours,
+  kLocalOrder,
+  kNearest,
+  kColumn,  ///< a per-agent column of the trajectory rendered (RenderSettings::color_column)
+};
 enum class Colormap { kViridis, kCividis, kMagma, kCoolwarm };
 /// The values a colormap spans: the quantity's own range where it has one (z: 0..L, local
 /// order: 0..1, neighbours: from 0), else each frame's; each frame's; the first frame's; or
@@ -111,6 +120,7 @@ struct RenderSettings {
   double head_size = 0.007;  ///< head radius as a fraction of L
   HeadShape head_shape = HeadShape::kSphere;
   ColorMode color_mode = ColorMode::kHeading;
+  std::string color_column;                ///< kColumn: the column's name, as the file has it
   Colormap colormap = Colormap::kViridis;  ///< for a quantity
   ColorRange color_range;
   Rgb palette_color{0.95f, 0.55f, 0.15f};  ///< kPalette: one colour (linear RGB)

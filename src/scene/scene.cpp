@@ -303,6 +303,51 @@ Key panel_fill(std::string name, std::function<PanelFill&(Scene&)> ref, std::str
 }
 
 // render.color_range: "auto", "frame", "first" or [lo, hi] with lo < hi.
+// render.color: a ColorMode by name, or "column:NAME" for a trajectory's own column.
+Key color_mode(std::string name, std::string doc) {
+  static const std::vector<std::pair<std::string, ColorMode>> kModes = {
+      {"heading", ColorMode::kHeading},       {"palette", ColorMode::kPalette},
+      {"speed", ColorMode::kSpeed},           {"z", ColorMode::kZ},
+      {"neighbours", ColorMode::kNeighbours}, {"order", ColorMode::kLocalOrder},
+      {"nearest", ColorMode::kNearest}};
+  Key k;
+  for (std::size_t i = 0; i < kModes.size(); ++i)
+    k.allowed += (i ? ", " : "") + ("\"" + kModes[i].first + "\"");
+  k.allowed = "one of " + k.allowed + ", or \"column:NAME\"";
+  k.doc = std::move(doc);
+  k.read = [](const toml::node& n, Scene& s) -> std::string {
+    if (!n.is_string()) return "must be a string";
+    const std::string v = n.value<std::string>().value();
+    for (const auto& [label, mode] : kModes)
+      if (label == v) {
+        s.render.color_mode = mode;
+        s.render.color_column.clear();
+        return "";
+      }
+    const std::string prefix = "column:";
+    if (v.rfind(prefix, 0) == 0) {
+      const std::string column = v.substr(prefix.size());
+      if (column.empty() || column.size() > 256 ||
+          std::any_of(column.begin(), column.end(), [](unsigned char c) { return c <= ' '; }))
+        return "names no column";
+      s.render.color_mode = ColorMode::kColumn;
+      s.render.color_column = column;
+      return "";
+    }
+    return "is not allowed";
+  };
+  k.write = [](const Scene& s, toml::table& t, const std::string& key) {
+    if (s.render.color_mode == ColorMode::kColumn) {
+      put(t, key, "column:" + s.render.color_column);
+      return;
+    }
+    for (const auto& [label, mode] : kModes)
+      if (mode == s.render.color_mode) put(t, key, label);
+  };
+  k.name = std::move(name);
+  return k;
+}
+
 Key color_range(std::string name, std::function<ColorRange&(Scene&)> ref, std::string doc) {
   Key k;
   k.name = std::move(name);
@@ -670,18 +715,13 @@ const std::vector<Key>& keys() {
          {"arrow", HeadShape::kArrow},
          {"none", HeadShape::kNone}},
         "agent head marker"));
-    k.push_back(choice<ColorMode>(
-        "render.color", [](S& s) -> ColorMode& { return s.render.color_mode; },
-        {{"heading", ColorMode::kHeading},
-         {"palette", ColorMode::kPalette},
-         {"speed", ColorMode::kSpeed},
-         {"z", ColorMode::kZ},
-         {"neighbours", ColorMode::kNeighbours},
-         {"order", ColorMode::kLocalOrder},
-         {"nearest", ColorMode::kNearest}},
+    k.push_back(color_mode(
+        "render.color",
         "colour by heading, one palette colour, or a quantity on render.colormap: speed |v|, "
         "height z, neighbours within R, local order (|mean heading| of those neighbours; grey "
-        "without any), distance to the nearest neighbour"));
+        "without any), distance to the nearest neighbour; with render --from, \"column:NAME\" "
+        "colours by the file's own per-agent column NAME (a LAMMPS dump's c_pe or type, an "
+        "extended XYZ property, an H5MD particle element)"));
     k.push_back(choice<Colormap>(
         "render.colormap", [](S& s) -> Colormap& { return s.render.colormap; },
         {{"viridis", Colormap::kViridis},
@@ -1202,6 +1242,29 @@ Scene load_scene_onto(const std::string& base_toml, const std::string& base_orig
   Scene s = build(std::move(table), origin, overrides);
   s.name = std::filesystem::path(path.empty() ? base_origin : path).stem().string();
   return s;
+}
+
+void check_color_columns(const Scene& scene, const std::vector<std::string>* file,
+                         const std::string& from) {
+  std::vector<const RenderSettings*> renders{&scene.render};
+  std::vector<Scene> later;
+  for (const SceneEvent& e : scene.events) later.push_back(scene_at(scene, e.time));
+  for (const Scene& s : later) renders.push_back(&s.render);
+  for (const RenderSettings* r : renders) {
+    if (r->color_mode != ColorMode::kColumn) continue;
+    const std::string key = "render.color = \"column:" + r->color_column + "\"";
+    if (!file)
+      throw SceneError(key +
+                       " colours by a trajectory's own column: it needs floc render --from FILE "
+                       "(allowed here: heading, palette, speed, z, neighbours, order, nearest)");
+    if (std::find((*file).begin(), (*file).end(), r->color_column) != (*file).end()) continue;
+    std::string have;
+    for (const std::string& c : (*file)) have += (have.empty() ? "" : ", ") + c;
+    throw SceneError(key + ": " + from + " has no per-agent column " + r->color_column +
+                     (have.empty() ? std::string(" (it has none besides ids, positions and "
+                                                 "velocities)")
+                                   : " (allowed: " + have + ")"));
+  }
 }
 
 void check_fits_in_memory(const Scene& scene, bool renders) {

@@ -128,6 +128,12 @@ Scene scene_at(const Scene& scene, double t);
 /// when it is not valid TOML). Throws SceneError.
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {});
 
+/// Throws SceneError when render.color = "column:NAME" (in the scene or an event) names no
+/// per-agent column of the trajectory rendered: `file_columns` are its columns (`from` its
+/// path), or null for a simulation, which has none.
+void check_color_columns(const Scene& scene, const std::vector<std::string>* file_columns,
+                         const std::string& from);
+
 /// Throws SceneError, with the estimate and the keys that drive it, when a job of `scene`
 /// would not fit in this machine's memory (`renders`: with frames and trails). Called before
 /// anything starts.

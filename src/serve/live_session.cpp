@@ -655,6 +655,7 @@ std::uint64_t LiveSession::set(const std::vector<std::pair<std::string, std::str
   if (!scene_changes.empty()) {
     Scene next = apply_changes(d.validated, scene_changes, "POST /api/set", false);
     check_fits_in_memory(next, true);
+    check_color_columns(next, nullptr, "");
     d.validated = std::move(next);
   }
   d.validated_speed = speed;

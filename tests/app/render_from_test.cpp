@@ -8,9 +8,11 @@
 #include <cmath>
 
 #include <chrono>
+#include <fstream>
 #include <thread>
 
 #include "cli_util.h"
+#include "record/image_compare.h"
 
 namespace floc {
 namespace {
@@ -134,6 +136,61 @@ TEST(RenderFromGLTest, APositionsOnlyDumpWithoutTimesRendersAndSaysWhatWasAssume
                       " --set render.frames=2 --set output.movie= -q");
   ASSERT_EQ(d.code, 0) << d.out;
   EXPECT_EQ(d.out.find("has no times"), std::string::npos) << d.out;
+}
+
+// render.color = "column:NAME": the file's own per-agent column (here a LAMMPS dump's c_pe)
+// coloured on the colormap, and in the colour bar's name; a column the file lacks, or one
+// asked of a simulation, is refused in one line naming what there is (exit 2).
+TEST(RenderFromGLTest, ADumpsOwnColumnColoursItsAgents) {
+  const auto dir = test::scratch("from-column");
+  fs::create_directories(dir);
+  const fs::path dump = dir / "pe.dump";
+  {
+    // Agent 1 on the left with c_pe = -1, agent 2 on the right with c_pe = +1 (ids out of
+    // order in the file: the values follow the ids).
+    std::ofstream out(dump);
+    for (int k = 0; k < 3; ++k)
+      out << "ITEM: TIMESTEP\n"
+          << 10 * k << "\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS pp pp pp\n0 50\n0 50\n0 50\n"
+          << "ITEM: ATOMS id type x y z vx vy vz c_pe\n"
+          << "2 1 " << 40 + 0.05 * k << " 25 25 5 0 0 1\n"
+          << "1 1 " << 10 + 0.05 * k << " 25 25 5 0 0 -1\n";
+  }
+  const std::string view =
+      " --set render.width=320 --set render.height=240 --set camera.elevation=90"
+      " --set camera.azimuth=0 --set camera.projection=\"orthographic\" --set render.head_size=0.04"
+      " --set render.colormap=\"coolwarm\" --set render.color_range=[-1,1] --set render.trail=0"
+      " --set overlay.plot=false --set overlay.text=false --force";
+  const fs::path png = dir / "pe.png";
+  const auto r = floc("snapshot --from " + dump.string() + " --dt 0.001 --at 0.02 -o " +
+                      png.string() + " --set render.color=\"column:c_pe\"" + view);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const Image image = read_png(png.string());
+  // Blue (the cold end) and red (the warm end) pixels in the cube, left of the legend.
+  double blue_x = 0, red_x = 0;
+  int blue = 0, red = 0;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width * 3 / 4; ++x) {
+      const std::uint8_t* p = &image.rgba[(static_cast<std::size_t>(y) * image.width + x) * 4];
+      if (p[2] > p[0] + 80) blue_x += x, ++blue;
+      if (p[0] > p[2] + 80) red_x += x, ++red;
+    }
+  ASSERT_GT(blue, 20);
+  ASSERT_GT(red, 20);
+  EXPECT_LT(blue_x / blue + 50, red_x / red) << "c_pe -1 (agent 1, left) blue; +1 red";
+  // The wrong name and a simulation: one line each, exit 2.
+  const auto missing = floc("snapshot --from " + dump.string() + " --dt 0.001 --at 0.02 -o " +
+                            png.string() + " --set render.color=\"column:pe\"" + view);
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.out.find("render.color = \"column:pe\": " + dump.string() +
+                             " has no per-agent column pe (allowed: type, c_pe)"),
+            std::string::npos)
+      << missing.out;
+  const auto simulated =
+      floc("snapshot fig2 --at 0.02 --force -o " + png.string() + " --set render.color=\"column:c_pe\"");
+  EXPECT_EQ(simulated.code, 2);
+  EXPECT_NE(simulated.out.find("it needs floc render --from FILE"), std::string::npos)
+      << simulated.out;
 }
 
 // Broken files: one line naming the file, the frame and what is wrong; exit 2; nothing

@@ -369,7 +369,7 @@ TEST(FrameBuilder, ColoursByAQuantityOverTheRangeAsked) {
   in.velocity = &velocity;
   FrameBuilder builder(3, 50);
   const EfficiencyHistory history;
-  in.coloring = {ColorMode::kSpeed, {ColorRange::Kind::kAuto}, 10};
+  in.coloring = {ColorMode::kSpeed, {ColorRange::Kind::kAuto}, 10, ""};
   FrameData f = builder.build(in, history);
   EXPECT_EQ(f.color_value, (std::vector<float>{5, 1, 2}));
   EXPECT_EQ(f.color_scale.label, "speed (m/s)");
@@ -390,7 +390,7 @@ TEST(FrameBuilder, ColoursByAQuantityOverTheRangeAsked) {
   EXPECT_EQ(f.color_scale.lo, -1);
   EXPECT_EQ(f.color_scale.hi, 7);
   // The first frame's range holds when the values change.
-  in.coloring = {ColorMode::kSpeed, {ColorRange::Kind::kFirst}, 10};
+  in.coloring = {ColorMode::kSpeed, {ColorRange::Kind::kFirst}, 10, ""};
   f = builder.build(in, history);
   EXPECT_EQ(f.color_scale.hi, 5);
   const std::vector<float> faster{30, 40, 0, 0, 0, 1, 0, 2, 0};

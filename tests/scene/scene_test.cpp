@@ -204,7 +204,13 @@ INSTANTIATE_TEST_SUITE_P(
         Broken{"[render]\ncolor = \"sped\"\n",
                {},
                "bad.toml:2: render.color = \"sped\" is not allowed (allowed: one of \"heading\", "
-               "\"palette\", \"speed\", \"z\", \"neighbours\", \"order\", \"nearest\")"},
+               "\"palette\", \"speed\", \"z\", \"neighbours\", \"order\", \"nearest\", or "
+               "\"column:NAME\")"},
+        Broken{"[render]\ncolor = \"column:\"\n",
+               {},
+               "bad.toml:2: render.color = \"column:\" names no column (allowed: one of "
+               "\"heading\", \"palette\", \"speed\", \"z\", \"neighbours\", \"order\", "
+               "\"nearest\", or \"column:NAME\")"},
         Broken{"[[camera.keys]]\ntime = 2\n[[camera.keys]]\ntime = 1\nazimuth = 3\n",
                {},
                "bad.toml:1: camera.keys = [{time = 2}, {azimuth = 3, time = 1}] has a key 2 at "
