@@ -23,15 +23,28 @@ flat out float v_pixels_per_metre;  // at the centre's depth
 
 void main() {
   vec3 centre = (u_view * vec4(a_centre, 1.0)).xyz;
-  // Off the view axis a sphere's perspective outline is an ellipse, longer by 1/cos of the
-  // angle off the axis (|c| / -c.z) than the radius, on the quad through its centre, and so is
-  // the half pixel of the anti-aliased rim beyond it; 2% and a twentieth of a pixel more for
-  // the stretch across the quad. Tight, because every pixel of the quad is shaded.
+  // The quad through the centre, facing the eye, must hold every pixel whose ray passes the
+  // centre closer than k, the radius and the anti-aliased rim's half pixel: where the cone
+  // from the eye around the sphere of radius k meets the quad's plane. Off the view axis by an
+  // angle a, with the cone's half angle b (sin b = k / |c|), that reaches from the centre
+  // depth (tan(a + b) - tan a) outwards, farther than across or inwards; orthographic rays are
+  // parallel, and it is k. A twentieth of a pixel more for rounding. Tight, because every
+  // pixel of the quad is shaded.
   float depth = max(-centre.z, 1e-6);
-  float stretch = u_orthographic == 1 ? 1.0 : length(centre) / depth;
   float pixel = u_orthographic == 1 ? 1.0 / u_pixels_per_metre_at_unit_depth
                                     : depth / u_pixels_per_metre_at_unit_depth;
-  float half_size = (a_radius * 1.02 + 0.5 * pixel) * stretch + 0.05 * pixel;
+  float k = a_radius + 0.5 * pixel;
+  float half_size = k;
+  if (u_orthographic != 1) {
+    float dist = length(centre);
+    float cos_a = depth / dist;
+    float tan_a = sqrt(max(1.0 - cos_a * cos_a, 0.0)) / cos_a;
+    float sin_b = min(k / dist, 0.999);
+    float tan_b = sin_b / sqrt(1.0 - sin_b * sin_b);
+    float turn = 1.0 - tan_a * tan_b;  // tan(a + b) = (tan a + tan b) / turn
+    half_size = turn > 1e-4 ? depth * ((tan_a + tan_b) / turn - tan_a) : 1e4 * dist;
+  }
+  half_size += 0.05 * pixel;
 #ifdef HEAD_POINT
   gl_Position = u_projection * vec4(centre, 1.0);
   gl_PointSize = 2.0 * half_size / pixel;

@@ -49,7 +49,8 @@ class CoverageMask {
 /// snapping is 1/256 px on llvmpipe, 1/16 px or finer on GPUs), in pixels.
 constexpr float kMargin = 0.1f;
 
-/// False for a head too close to the eye (or behind it) to project.
+/// False for a head too close to the eye (or behind it) to project, or clipped by the near
+/// or far plane.
 bool footprint_of(const HeadInstance& h, const HeadView& v, HeadFootprint& out) {
   const glm::vec4 c = v.view * glm::vec4(h.centre[0], h.centre[1], h.centre[2], 1.0f);
   const float depth = -c.z;
@@ -58,6 +59,8 @@ bool footprint_of(const HeadInstance& h, const HeadView& v, HeadFootprint& out) 
       v.orthographic ? v.pixels_per_metre_at_unit_depth : v.pixels_per_metre_at_unit_depth / depth;
   const glm::vec4 clip = v.projection * c;
   if (!(clip.w > 0)) return false;
+  // A quad at or near the near or far plane may be clipped away whole: it hides nothing.
+  if (!(std::abs(clip.z) < clip.w * (1 - 1e-4f))) return false;
   out.x = (clip.x / clip.w * 0.5f + 0.5f) * static_cast<float>(v.width);
   out.y = (clip.y / clip.w * 0.5f + 0.5f) * static_cast<float>(v.height);
   // head.frag draws opaque (coverage 1) where the ray passes within radius - 0.5 px of the
@@ -74,10 +77,11 @@ bool footprint_of(const HeadInstance& h, const HeadView& v, HeadFootprint& out) 
     reach = k * glm::length(glm::vec3(c)) / (depth - k);
   }
   out.visible = reach * ppm + kMargin;
-  // head.vert's quad: 2% more than the radius and half a pixel, stretched off the axis by
-  // |C| / depth, and a twentieth of a pixel.
-  const float stretch = v.orthographic ? 1.0f : glm::length(glm::vec3(c)) / depth;
-  out.point = 2 * ((h.radius * 1.02f * ppm + 0.5f) * stretch + 0.05f);
+  // head.vert's quad reaches as far as the ray's k does, no farther than `visible`.
+  out.point = 2 * (out.visible + 0.05f);
+  // A head larger than a few frames is at the eye: kept as it is. (Every pixel bound of the
+  // others then converts to int: a head that is not off the frame is within this of it.)
+  if (!(out.visible <= 4.0f * static_cast<float>(v.width + v.height))) return false;
   return std::isfinite(out.x) && std::isfinite(out.y) && std::isfinite(out.visible) &&
          std::isfinite(out.point);
 }

@@ -687,7 +687,20 @@ TEST(RendererGLTest, LeavingHiddenHeadsOutAndPointsChangeNothingSeen) {
   RenderSettings msaa = base;
   msaa.samples = 4;
   views.push_back({"4x MSAA", msaa, true});
-  const FrameData frame = crowd(3000, 7);
+  // Small heads and the eye inside the cube, one head just in front of the eye: nearer than
+  // the near plane, it is clipped away, and must not hide the heads behind it.
+  RenderSettings near_plane = base;
+  near_plane.head_size = 0.003;
+  near_plane.camera.distance = 0.6;
+  views.push_back({"a head nearer than the near plane", near_plane, true});
+  FrameData frame = crowd(3000, 7);
+  {
+    const Camera camera = make_camera(near_plane.camera, frame.box, base.width, base.height, 0);
+    const glm::vec3 p = camera.eye + 0.008f * static_cast<float>(frame.box) * camera.forward;
+    for (int c = 0; c < 3; ++c) frame.trail.push_back(p[c]);
+    for (int c = 0; c < 3; ++c) frame.velocity.push_back(1);
+    ++frame.agents;
+  }
   for (const View& v : views) {
     std::vector<std::uint8_t> every, culled, points;
     {
