@@ -611,6 +611,38 @@ void draw_text_block(Painter& p, CornerLayout& layout, const FrameData& frame,
   }
 }
 
+/// One label: a panel with its text in a corner, or next to its agent's head (up and to the
+/// right of it, by the head's radius and a little more), when the agent is in front of the
+/// eye and on the frame.
+void draw_label(Painter& p, CornerLayout& layout, const FrameData& frame,
+                const RenderSettings& settings, const OverlayLabel& label, const Camera* camera) {
+  const float pad = 0.4f * p.em();
+  const float w = p.text_width(label.text) + 2 * pad;
+  const float h = p.ascent() + p.descent() + 2 * pad;
+  Box box;
+  if (label.agent < 0) {
+    box = layout.place(label.corner, w, h);
+  } else {
+    const auto i = static_cast<std::size_t>(label.agent);
+    const auto n = static_cast<std::size_t>(std::max(frame.agents, 0));
+    const auto samples = static_cast<std::size_t>(std::max(frame.samples, 0));
+    if (!camera || i >= n || samples == 0 || frame.trail.size() < n * samples * 3) return;
+    const float* q = frame.trail.data() + (i * samples + samples - 1) * 3;
+    const glm::vec3 at(q[0], q[1], q[2]);
+    const glm::vec3 px = camera->to_pixels(at);
+    if (!(px.z > 0)) return;  // behind the eye
+    const float head =
+        static_cast<float>(settings.head_size * frame.box) * camera->pixels_per_metre(at);
+    const float gap = 0.7071f * head + 0.3f * p.em();
+    box = {px.x + gap, px.y - gap - h, px.x + gap + w, px.y - gap};
+    const auto width = static_cast<float>(settings.width),
+               height = static_cast<float>(settings.height);
+    if (box.x1 < 0 || box.y1 < 0 || box.x0 > width || box.y0 > height) return;
+  }
+  draw_panel(p, box);
+  p.text(label.text, box.x0 + pad, box.y0 + pad + p.ascent(), p.colors().text);
+}
+
 /// The heading colour map as seen from above: the centre is straight up, the middle ring
 /// horizontal (azimuth around it, +x to the right, +y up) and the rim straight down: an
 /// azimuthal equidistant view of the whole sphere, so every colour a trail can have appears.
@@ -758,11 +790,18 @@ void draw_legend(Painter& p, CornerLayout& layout, const FrameData& frame,
 
 }  // namespace
 
+bool overlay_shown(const OverlaySettings& s, double frame_time) {
+  return s.plot || s.text || s.legend ||
+         std::any_of(s.labels.begin(), s.labels.end(), [&](const OverlayLabel& l) {
+           return l.from <= frame_time && frame_time < l.to;
+         });
+}
+
 std::vector<OverlayVertex> build_overlay(const FrameData& frame, const RenderSettings& settings,
-                                         const Font& font) {
+                                         const Font& font, const Camera* camera) {
   std::vector<OverlayVertex> out;
   const OverlaySettings& s = settings.overlay;
-  if (settings.width <= 0 || settings.height <= 0 || !(s.plot || s.text || s.legend)) return out;
+  if (settings.width <= 0 || settings.height <= 0 || !overlay_shown(s, frame.time)) return out;
   out.reserve(16384);
   const auto width = static_cast<float>(settings.width);
   const auto height = static_cast<float>(settings.height);
@@ -775,6 +814,9 @@ std::vector<OverlayVertex> build_overlay(const FrameData& frame, const RenderSet
   if (s.plot) draw_plot(painter, layout, frame, settings, unit);
   if (s.text) draw_text_block(painter, layout, frame, settings);
   if (s.legend) draw_legend(painter, layout, frame, settings);
+  for (const OverlayLabel& label : s.labels)
+    if (label.from <= frame.time && frame.time < label.to)
+      draw_label(painter, layout, frame, settings, label, camera);
   // Panels too large for a tiny frame are squeezed rather than drawn off it.
   for (auto& v : out) {
     v.x = std::clamp(v.x, 0.0f, width);

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "render/camera.h"
 #include "render/frame_data.h"
 #include "render/render_settings.h"
 
@@ -73,8 +74,12 @@ class Font {
 /// at this size for the crispest text; any other size is scaled to it.
 float overlay_font_size(const RenderSettings& settings);
 
-/// Builds the overlays `settings.overlay` asks for, as triangles (3 vertices each).
+/// True when `settings.overlay` draws anything at `frame_time` (s): a panel, or a label then.
+bool overlay_shown(const OverlaySettings& settings, double frame_time);
+
+/// Builds the overlays `settings.overlay` asks for, as triangles (3 vertices each). Labels
+/// pinned to an agent need the frame's `camera` (none: they are left out).
 std::vector<OverlayVertex> build_overlay(const FrameData& frame, const RenderSettings& settings,
-                                         const Font& font);
+                                         const Font& font, const Camera* camera = nullptr);
 
 }  // namespace floc

@@ -81,6 +81,16 @@ struct CameraSettings {
 };
 
 /// Overlays drawn into the same frame.
+/// A text shown from `from` to `to` (simulated s): in a corner (stacked with the other panels
+/// there), or next to agent `agent`'s head when agent >= 0.
+struct OverlayLabel {
+  std::string text;
+  double from = 0, to = 1e300;
+  Corner corner = Corner::kBottomLeft;
+  int agent = -1;
+  bool operator==(const OverlayLabel&) const = default;
+};
+
 struct OverlaySettings {
   bool plot = true;  ///< the E(t) plot
   Corner plot_corner = Corner::kBottomRight;
@@ -98,6 +108,7 @@ struct OverlaySettings {
   /// Time range of the plot's x axis (s); plot_t_max <= 0 means "run duration".
   double plot_t_min = 1;
   double plot_t_max = 0;
+  std::vector<OverlayLabel> labels;  ///< [[overlay.labels]]
 };
 
 /// Agents picked out (render.highlight): by index, or `random` of them chosen by the seed.

@@ -157,7 +157,8 @@ struct Renderer::Impl {
   void release_targets();
   void draw(const FrameData& frame, const RenderSettings& settings, double movie_time,
             std::size_t index);
-  void draw_overlay(const FrameData& frame, const RenderSettings& settings, StreamSet& set);
+  void draw_overlay(const FrameData& frame, const RenderSettings& settings, StreamSet& set,
+                    const Camera& camera);
   void resolve_and_queue(std::size_t target);
   void copy_out(ReadbackSlot& slot);
   void copy_out_newest();
@@ -554,15 +555,14 @@ void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings
 
   // 4. The overlay on top, in pixel space.
   gl.Disable(GL_DEPTH_TEST);
-  draw_overlay(frame, settings, set);
+  draw_overlay(frame, settings, set, camera);
   gl.DepthMask(GL_TRUE);
   gl.BindVertexArray(0);
 }
 
 void Renderer::Impl::draw_overlay(const FrameData& frame, const RenderSettings& settings,
-                                  StreamSet& set) {
-  const OverlaySettings& o = settings.overlay;
-  if (!o.plot && !o.text && !o.legend) return;
+                                  StreamSet& set, const Camera& camera) {
+  if (!overlay_shown(settings.overlay, frame.time)) return;
   // build_overlay lays out for settings.width x height; the targets have that size already.
   const float size = overlay_font_size(settings);
   if (!font || font->pixel_height() != size) {
@@ -571,7 +571,7 @@ void Renderer::Impl::draw_overlay(const FrameData& frame, const RenderSettings& 
     gl.TexImage2D(GL_TEXTURE_2D, 0, GL_R8, font->atlas_width(), font->atlas_height(), 0, GL_RED,
                   GL_UNSIGNED_BYTE, font->atlas().data());
   }
-  const std::vector<OverlayVertex> vertices = build_overlay(frame, settings, *font);
+  const std::vector<OverlayVertex> vertices = build_overlay(frame, settings, *font, &camera);
   if (vertices.empty()) return;
   set.overlay.upload(gl, vertices.data(), vertices.size() * sizeof(OverlayVertex));
   for (const GlProgram* program : {&overlay_solid_program, &overlay_program}) {

@@ -395,6 +395,87 @@ Key color_range(std::string name, std::function<ColorRange&(Scene&)> ref, std::s
   return k;
 }
 
+// [[overlay.labels]]: tables of text and any of from, to (s), corner, agent.
+Key overlay_labels(std::string name, std::function<std::vector<OverlayLabel>&(Scene&)> ref,
+                   std::vector<std::pair<std::string, Corner>> corners, std::string doc) {
+  Key k;
+  k.name = std::move(name);
+  k.allowed =
+      "[[overlay.labels]] tables, each with text (1..200 printable ASCII characters) and any of "
+      "from and to (simulated s, from < to), corner (top-left, top-right, bottom-left, "
+      "bottom-right) or agent (an agent's index, to pin the text to it)";
+  k.doc = std::move(doc);
+  k.read = [ref, corners](const toml::node& n, Scene& s) -> std::string {
+    const toml::array* list = n.as_array();
+    if (!list) return "must be an array of tables";
+    if (list->size() > 64) return "has more than 64 labels";
+    std::vector<OverlayLabel> labels;
+    for (const toml::node& item : *list) {
+      const toml::table* t = item.as_table();
+      const std::string which = "label " + std::to_string(labels.size() + 1);
+      if (!t) return "has a " + which + " that is not a table";
+      OverlayLabel label;
+      bool has_text = false, has_corner = false;
+      for (const auto& [field, value] : *t) {
+        const std::string f(field.str());
+        if (f == "text") {
+          if (!value.is_string()) return "has a " + which + " whose text is not a string";
+          label.text = value.value<std::string>().value();
+          if (label.text.empty() || label.text.size() > 200 ||
+              std::any_of(label.text.begin(), label.text.end(),
+                          [](unsigned char c) { return c < ' ' || c > '~'; }))
+            return "has a " + which + " whose text is not 1..200 printable ASCII characters";
+          has_text = true;
+        } else if (f == "from" || f == "to") {
+          if (!value.is_number()) return "has a " + which + " whose " + f + " is not a number";
+          const double v = number(value);
+          if (!(v >= 0) || std::isnan(v)) return "has a " + which + " whose " + f + " is < 0";
+          (f == "from" ? label.from : label.to) = v;
+        } else if (f == "corner") {
+          const std::string c = value.is_string() ? value.value<std::string>().value() : "";
+          const auto at = std::find_if(corners.begin(), corners.end(),
+                                       [&](const auto& x) { return x.first == c; });
+          if (at == corners.end()) return "has a " + which + " whose corner is not allowed";
+          label.corner = at->second;
+          has_corner = true;
+        } else if (f == "agent") {
+          if (!value.is_integer()) return "has a " + which + " whose agent is not an integer";
+          const std::int64_t a = value.value<std::int64_t>().value();
+          if (a < 0 || a > 100000000) return "has a " + which + " whose agent is < 0";
+          label.agent = static_cast<int>(a);
+        } else {
+          return "has a " + which + " with an unknown value '" + f + "'";
+        }
+      }
+      if (!has_text) return "has a " + which + " without a text";
+      if (has_corner && label.agent >= 0)
+        return "has a " + which + " with both a corner and an agent (one place each)";
+      if (!(label.from < label.to)) return "has a " + which + " whose from is not before its to";
+      labels.push_back(std::move(label));
+    }
+    ref(s) = std::move(labels);
+    return "";
+  };
+  k.write = [ref, corners](const Scene& s, toml::table& t, const std::string& key) {
+    toml::array list;
+    for (const OverlayLabel& l : ref(const_cast<Scene&>(s))) {
+      toml::table row;
+      row.insert("text", l.text);
+      if (l.from > 0) row.insert("from", l.from);
+      if (l.to < 1e300) row.insert("to", l.to);
+      if (l.agent >= 0) {
+        row.insert("agent", static_cast<std::int64_t>(l.agent));
+      } else {
+        for (const auto& [label, corner] : corners)
+          if (corner == l.corner) row.insert("corner", label);
+      }
+      list.push_back(std::move(row));
+    }
+    put(t, key, std::move(list));
+  };
+  return k;
+}
+
 // [[camera.keys]]: tables of time and any of azimuth, elevation, distance, fov, ortho, target.
 Key camera_keys(std::string name, std::function<std::vector<CameraKey>&(Scene&)> ref,
                 std::string doc) {
@@ -859,6 +940,12 @@ const std::vector<Key>& keys() {
         "overlay.panel", [](S& s) -> PanelFill& { return s.render.overlay.panel; },
         "fill behind each overlay block (translucent); the dark theme's is a darker shade of "
         "the background, print's none"));
+    k.push_back(overlay_labels(
+        "overlay.labels",
+        [](S& s) -> std::vector<OverlayLabel>& { return s.render.overlay.labels; }, corners,
+        "texts shown between two simulated times, in a corner (bottom-left unless given; "
+        "stacked with the panels there) or next to an agent's head (agent = its index, as "
+        "render.highlight names agents); an agent past N is not drawn"));
     // output
     k.push_back(text(
         "output.movie", [](S& s) -> std::string& { return s.output.movie; },

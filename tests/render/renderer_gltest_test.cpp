@@ -725,6 +725,59 @@ TEST(RendererGLTest, LeavingHiddenHeadsOutAndPointsChangeNothingSeen) {
   }
 }
 
+// [[overlay.labels]]: a label shows from its `from` to its `to` (simulated s), in its corner
+// or up and to the right of its agent's head. Pixels are compared with the same frame drawn
+// without labels, so whatever differs is a label's.
+TEST(RendererGLTest, LabelsShowBetweenTheirTimesInACornerOrByTheirAgent) {
+  EglContext context;
+  RenderSettings plain = small_settings();
+  plain.samples = 1;
+  plain.overlay.plot = plain.overlay.text = plain.overlay.legend = false;
+  RenderSettings labelled = plain;
+  OverlayLabel corner{"LABEL", 10, 30, Corner::kBottomLeft, -1};
+  OverlayLabel pinned{"PIN", 0, 1e300, Corner::kBottomLeft, 4};
+  OverlayLabel late{"LATE", 25, 1e300, Corner::kTopRight, -1};
+  labelled.overlay.labels = {corner, pinned, late};
+  FrameData frame = test_frame();  // t = 20
+  // Where each pixel differs from the frame without labels, in a box of the frame.
+  auto differs_in = [&](const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b,
+                        int x0, int y0, int x1, int y1) {
+    int count = 0;
+    for (int y = std::max(y0, 0); y < std::min(y1, kHeight); ++y)
+      for (int x = std::max(x0, 0); x < std::min(x1, kWidth); ++x)
+        for (int c = 0; c < 3; ++c)
+          if (pixel(a, kWidth, x, y)[c] != pixel(b, kWidth, x, y)[c]) {
+            ++count;
+            break;
+          }
+    return count;
+  };
+  const std::vector<std::uint8_t> without = render_one(context, frame, plain);
+  const std::vector<std::uint8_t> with = render_one(context, frame, labelled);
+  const int all = differs_in(with, without, 0, 0, kWidth, kHeight);
+  // The corner label, bottom left.
+  const int bottom_left = differs_in(with, without, 0, kHeight * 3 / 4, kWidth / 3, kHeight);
+  EXPECT_GT(bottom_left, 30);
+  // The pinned one: just up and to the right of agent 4's head.
+  const Camera camera = make_camera(plain.camera, frame.box, kWidth, kHeight, 0, frame.time);
+  const std::size_t s = static_cast<std::size_t>(frame.samples);
+  const float* q = frame.trail.data() + (4 * s + s - 1) * 3;
+  const glm::vec3 head = camera.to_pixels(glm::vec3(q[0], q[1], q[2]));
+  const int px = static_cast<int>(head.x), py = static_cast<int>(head.y);
+  const int by_agent = differs_in(with, without, px, py - kHeight / 6, px + kWidth / 4, py + 1);
+  EXPECT_GT(by_agent, 20) << "agent 4 at " << px << ", " << py;
+  // Nothing else: "LATE" starts after this frame.
+  EXPECT_EQ(all, bottom_left + by_agent);
+  EXPECT_EQ(differs_in(with, without, kWidth * 2 / 3, 0, kWidth, kHeight / 4), 0);
+  // After the corner label's `to` only the pinned one is left.
+  frame.time = 30;
+  const std::vector<std::uint8_t> after = render_one(context, frame, labelled);
+  const std::vector<std::uint8_t> after_plain = render_one(context, frame, plain);
+  EXPECT_EQ(differs_in(after, after_plain, 0, kHeight * 3 / 4, kWidth / 3, kHeight), 0);
+  EXPECT_GT(differs_in(after, after_plain, kWidth * 2 / 3, 0, kWidth, kHeight / 4), 20)
+      << "LATE, top right, from t = 25";
+}
+
 // Golden images. They are the product's face: view them after an update.
 
 TEST(RendererGLTest, GoldenPerspectiveWithOverlay) {

@@ -206,6 +206,15 @@ INSTANTIATE_TEST_SUITE_P(
                "bad.toml:2: render.color = \"sped\" is not allowed (allowed: one of \"heading\", "
                "\"palette\", \"speed\", \"z\", \"neighbours\", \"order\", \"nearest\", or "
                "\"column:NAME\")"},
+        Broken{"[[overlay.labels]]\nfrom = 1\n",
+               {},
+               "bad.toml:1: overlay.labels = [{from = 1}] has a label 1 without a text (allowed: [[overlay.labels]] tables, each with text (1..200 printable ASCII characters) and any of from and to (simulated s, from < to), corner (top-left, top-right, bottom-left, bottom-right) or agent (an agent's index, to pin the text to it))"},
+        Broken{"[[overlay.labels]]\ntext = \"a\"\nagent = 2\ncorner = \"top-left\"\n",
+               {},
+               "bad.toml:1: overlay.labels = [{agent = 2, corner = \"top-left\", text = \"a\"}] has a label 1 with both a corner and an agent (one place each) (allowed: [[overlay.labels]] tables, each with text (1..200 printable ASCII characters) and any of from and to (simulated s, from < to), corner (top-left, top-right, bottom-left, bottom-right) or agent (an agent's index, to pin the text to it))"},
+        Broken{"[[overlay.labels]]\ntext = \"a\"\nfrom = 3\nto = 2\n",
+               {},
+               "bad.toml:1: overlay.labels = [{from = 3, text = \"a\", to = 2}] has a label 1 whose from is not before its to (allowed: [[overlay.labels]] tables, each with text (1..200 printable ASCII characters) and any of from and to (simulated s, from < to), corner (top-left, top-right, bottom-left, bottom-right) or agent (an agent's index, to pin the text to it))"},
         Broken{"[render]\ncolor = \"column:\"\n",
                {},
                "bad.toml:2: render.color = \"column:\" names no column (allowed: one of "
