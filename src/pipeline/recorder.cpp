@@ -1,5 +1,7 @@
 #include "pipeline/recorder.h"
 
+#include <array>
+#include <cmath>
 #include <condition_variable>
 #include <cstdlib>
 #include <cstring>
@@ -17,7 +19,10 @@
 #include "record/mp4_encoder.h"
 #include "record/png_writer.h"
 #include "render/egl_context.h"
+#include "render/gl_instances.h"
+#include "render/overlay.h"
 #include "render/renderer.h"
+#include "render/theme.h"
 #include "sim/serialize.h"
 
 namespace floc {
@@ -77,16 +82,40 @@ class FirstError {
   std::atomic<bool> any_{false};
 };
 
-// The first and last frame side by side, as in Fig. 2's bottom row.
+// The first and last frame side by side, as in Fig. 2's bottom row: with output.still_gap
+// pixels of background between them, and with output.still_letters "(a)" and "(b)" in a
+// strip of background above each, as a figure in a paper has them.
 void write_still(const std::string& path, const Pixels& left, const Pixels& right, int width,
-                 int height) {
-  Pixels both(static_cast<std::size_t>(width) * 2 * static_cast<std::size_t>(height) * 4);
+                 int height, const Scene& scene) {
+  const int gap = scene.output.still_gap;
+  const bool letters = scene.output.still_letters;
+  const FrameColors colors = frame_colors(scene.render);
+  const float font_px = std::round(1.25f * overlay_font_size(scene.render));
+  const int strip = letters ? static_cast<int>(std::ceil(1.7f * font_px)) : 0;
+  const int w = 2 * width + gap, h = height + strip;
+  Pixels both(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4);
+  std::array<std::uint8_t, 4> fill{};
+  for (std::size_t c = 0; c < 3; ++c)
+    fill[c] = static_cast<std::uint8_t>(std::lround(255 * srgb_encode(colors.background[c])));
+  fill[3] = 255;
+  for (std::size_t p = 0; p < both.size(); p += 4) std::memcpy(&both[p], fill.data(), 4);
   const std::size_t row = static_cast<std::size_t>(width) * 4;
+  const std::size_t out_row = static_cast<std::size_t>(w) * 4;
   for (std::size_t y = 0; y < static_cast<std::size_t>(height); ++y) {
-    std::memcpy(both.data() + y * 2 * row, left.data() + y * row, row);
-    std::memcpy(both.data() + y * 2 * row + row, right.data() + y * row, row);
+    std::uint8_t* to = both.data() + (y + static_cast<std::size_t>(strip)) * out_row;
+    std::memcpy(to, left.data() + y * row, row);
+    std::memcpy(to + row + static_cast<std::size_t>(gap) * 4, right.data() + y * row, row);
   }
-  write_png(path, width * 2, height, both.data(), false);
+  if (letters) {
+    const Font font(overlay_font_path(), font_px);
+    const float margin = 0.022f * static_cast<float>(height);
+    const float baseline = std::round(0.5f * (static_cast<float>(strip) + font.ascent()));
+    const Rgb ink{colors.text[0], colors.text[1], colors.text[2]};
+    draw_text_rgba(both, w, h, font, "(a)", margin, baseline, ink);
+    draw_text_rgba(both, w, h, font, "(b)", static_cast<float>(width + gap) + margin, baseline,
+                   ink);
+  }
+  write_png(path, w, h, both.data(), false);
 }
 
 std::string partial_name(const std::string& movie) {
@@ -469,7 +498,7 @@ void Recorder::finish(JobEnd end) {
   if (m.complete && !out.movie.empty())
     std::remove((m.dir + "/" + partial_name(out.movie)).c_str());
   if (m.complete && out.still && m.encoded > 0)
-    write_still(m.dir + "/still.png", m.first, m.last, m.width, m.height);
+    write_still(m.dir + "/still.png", m.first, m.last, m.width, m.height, m.scene);
 }
 
 void Recorder::commit() {

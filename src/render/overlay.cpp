@@ -12,6 +12,8 @@
 #include "plot/ticks.h"
 #include "render/color.h"
 #include "render/colormap.h"
+#include "render/data_dir.h"
+#include "render/gl_instances.h"
 #include "render/theme.h"
 
 // stb_truetype is compiled here, static to this file (so it cannot clash with the copy in
@@ -789,6 +791,60 @@ void draw_legend(Painter& p, CornerLayout& layout, const FrameData& frame,
 }
 
 }  // namespace
+
+std::string overlay_font_path() {
+  return data_directory("assets", "FLOC_ASSET_DIR", FLOC_ASSET_DIR) + "/DejaVuSansMono.ttf";
+}
+
+void draw_text_rgba(std::vector<std::uint8_t>& rgba, int width, int height, const Font& font,
+                    const std::string& text, float x, float y, const std::array<float, 3>& rgb) {
+  if (width <= 0 || height <= 0 ||
+      rgba.size() < static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 4)
+    return;
+  std::vector<OverlayVertex> quads;
+  font.append_text(text, x, y, {rgb[0], rgb[1], rgb[2], 1}, quads);
+  const int aw = font.atlas_width(), ah = font.atlas_height();
+  const std::vector<std::uint8_t>& atlas = font.atlas();
+  auto texel = [&](int u, int v) {
+    u = std::clamp(u, 0, aw - 1);
+    v = std::clamp(v, 0, ah - 1);
+    return static_cast<float>(atlas[static_cast<std::size_t>(v) * static_cast<std::size_t>(aw) +
+                                    static_cast<std::size_t>(u)]) /
+           255.0f;
+  };
+  std::array<float, 3> ink{};
+  for (std::size_t c = 0; c < 3; ++c) ink[c] = 255.0f * srgb_encode(rgb[c]);
+  // Two triangles a glyph: its top-left corner first, its bottom-right third.
+  for (std::size_t g = 0; g + 5 < quads.size(); g += 6) {
+    const OverlayVertex& a = quads[g];
+    const OverlayVertex& b = quads[g + 2];
+    if (!(b.x > a.x) || !(b.y > a.y)) continue;
+    const int x0 = std::max(0, static_cast<int>(std::floor(a.x)));
+    const int x1 = std::min(width - 1, static_cast<int>(std::ceil(b.x)));
+    const int y0 = std::max(0, static_cast<int>(std::floor(a.y)));
+    const int y1 = std::min(height - 1, static_cast<int>(std::ceil(b.y)));
+    for (int py = y0; py <= y1; ++py)
+      for (int px = x0; px <= x1; ++px) {
+        const float fx = (static_cast<float>(px) + 0.5f - a.x) / (b.x - a.x);
+        const float fy = (static_cast<float>(py) + 0.5f - a.y) / (b.y - a.y);
+        if (fx < 0 || fx > 1 || fy < 0 || fy > 1) continue;
+        // Bilinear, as GL_LINEAR samples the atlas on the GPU path.
+        const float tu = (a.u + fx * (b.u - a.u)) * static_cast<float>(aw) - 0.5f;
+        const float tv = (a.v + fy * (b.v - a.v)) * static_cast<float>(ah) - 0.5f;
+        const int u = static_cast<int>(std::floor(tu)), v = static_cast<int>(std::floor(tv));
+        const float du = tu - static_cast<float>(u), dv = tv - static_cast<float>(v);
+        const float cover = (1 - du) * (1 - dv) * texel(u, v) + du * (1 - dv) * texel(u + 1, v) +
+                            (1 - du) * dv * texel(u, v + 1) + du * dv * texel(u + 1, v + 1);
+        if (cover <= 0) continue;
+        std::uint8_t* p = &rgba[(static_cast<std::size_t>(py) * static_cast<std::size_t>(width) +
+                                 static_cast<std::size_t>(px)) *
+                                4];
+        for (std::size_t c = 0; c < 3; ++c)
+          p[c] = static_cast<std::uint8_t>(
+              std::lround(static_cast<float>(p[c]) + cover * (ink[c] - static_cast<float>(p[c]))));
+      }
+  }
+}
 
 bool overlay_shown(const OverlaySettings& s, double frame_time) {
   return s.plot || s.text || s.legend ||

@@ -74,6 +74,15 @@ class Font {
 /// at this size for the crispest text; any other size is scaled to it.
 float overlay_font_size(const RenderSettings& settings);
 
+/// The overlay's font file (assets/DejaVuSansMono.ttf where floc finds its data).
+std::string overlay_font_path();
+
+/// Draws `text` on the CPU onto an RGBA image (rows top-down, sRGB-encoded as the renderer
+/// reads frames back), its baseline starting at (x, y), in linear colour `rgb`: each glyph's
+/// atlas coverage sampled bilinearly at the pixel centres, blended over what is there.
+void draw_text_rgba(std::vector<std::uint8_t>& rgba, int width, int height, const Font& font,
+                    const std::string& text, float x, float y, const std::array<float, 3>& rgb);
+
 /// True when `settings.overlay` draws anything at `frame_time` (s): a panel, or a label then.
 bool overlay_shown(const OverlaySettings& settings, double frame_time);
 

@@ -964,6 +964,13 @@ const std::vector<Key>& keys() {
     k.push_back(boolean(
         "output.still", [](S& s) -> bool& { return s.output.still; },
         "write still.png: first and last frame side by side (Fig. 2 style)"));
+    k.push_back(boolean(
+        "output.still_letters", [](S& s) -> bool& { return s.output.still_letters; },
+        "still.png: the panel letters (a) and (b) above the two frames, in a strip of "
+        "background, as a figure in a paper has them"));
+    k.push_back(int_key(
+        "output.still_gap", [](S& s) -> int& { return s.output.still_gap; }, 0, 1000,
+        "still.png: pixels of background between the two frames"));
     k.push_back(int_key(
         "output.crf", [](S& s) -> int& { return s.output.crf; }, 0, 51,
         "x264 constant rate factor (lower = better)"));

@@ -51,6 +51,8 @@ struct OutputSettings {
   std::string preset = "veryfast";     ///< x264 preset
   std::string codec = "auto";          ///< "auto" (libx264, else built-in), "libx264", "mpeg4"
   bool still = false;                  ///< write still.png: early and late frames side by side
+  bool still_letters = false;          ///< "(a)" and "(b)" above the still's panels
+  int still_gap = 0;                   ///< pixels of background between the still's panels
   int png_compression = 1;             ///< zlib level of the PNG frames (0-9)
   std::string trajectory;              ///< "" = none; .h5 (H5MD) or .xyz (extended XYZ)
   double trajectory_every = 0;         ///< simulated seconds between states; 0 = "render"

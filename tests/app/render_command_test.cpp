@@ -8,9 +8,12 @@
 #include <algorithm>
 
 #include <chrono>
+#include <cstring>
+#include <fstream>
 #include <thread>
 
 #include "cli_util.h"
+#include "record/image_compare.h"
 
 namespace floc {
 namespace {
@@ -55,6 +58,48 @@ TEST(RenderGLTest, WritesMovieFramesStillAndRunJson) {
   ASSERT_EQ(floc("run " + test::scene_path("fig2.toml") + " -o " + plain.string() + kSmall).code,
             0);
   EXPECT_EQ(test::read_text(dir / "efficiency.tsv"), test::read_text(plain / "efficiency.tsv"));
+}
+
+// The still as a figure: output.still_gap pixels of background between the first and the
+// last frame, and output.still_letters "(a)" and "(b)" in a strip of background above each.
+TEST(RenderGLTest, TheStillCarriesPanelLettersAndAGap) {
+  const auto dir = test::scratch("render-still-letters");
+  const auto r = floc("render " + test::scene_path("fig2.toml") + " -o " + dir.string() + kSmall +
+                      " --set output.png=true --set output.still=true --set output.movie="
+                      " --set output.still_letters=true --set output.still_gap=20");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const Image still = read_png((dir / "still.png").string());
+  const Image first = read_png((dir / "frames" / "frame_000000.png").string());
+  const Image last = read_png((dir / "frames" / "frame_000011.png").string());
+  ASSERT_EQ(still.width, 2 * 320 + 20);
+  const int strip = still.height - 240;
+  ASSERT_GT(strip, 8);
+  auto at = [](const Image& im, int x, int y) {
+    return &im.rgba[(static_cast<std::size_t>(y) * static_cast<std::size_t>(im.width) +
+                     static_cast<std::size_t>(x)) *
+                    4];
+  };
+  // The frames as they are, below the strip, either side of the gap.
+  int wrong = 0;
+  for (int y = 0; y < 240; ++y)
+    for (int x = 0; x < 320; ++x) {
+      wrong += std::memcmp(at(still, x, y + strip), at(first, x, y), 4) != 0;
+      wrong += std::memcmp(at(still, x + 340, y + strip), at(last, x, y), 4) != 0;
+    }
+  EXPECT_EQ(wrong, 0);
+  // The gap and the strip are background (the corner pixel of a frame is background), but
+  // for the letters at the left of each panel's strip.
+  const std::uint8_t* bg = at(first, 0, 0);
+  auto ink_in = [&](int x0, int x1, int y0, int y1) {
+    int n = 0;
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x) n += std::memcmp(at(still, x, y), bg, 3) != 0;
+    return n;
+  };
+  EXPECT_EQ(ink_in(320, 340, strip, still.height), 0) << "the gap";
+  EXPECT_GT(ink_in(0, 60, 0, strip), 10) << "(a)";
+  EXPECT_GT(ink_in(340, 400, 0, strip), 10) << "(b)";
+  EXPECT_EQ(ink_in(80, 320, 0, strip) + ink_in(420, 660, 0, strip), 0) << "nothing else";
 }
 
 // camera.frame = "flock": an ordered flock stands still, so two frames a second apart differ
