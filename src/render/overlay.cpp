@@ -363,12 +363,15 @@ class CornerLayout {
     const float x0 = left ? margin_ : width_ - margin_ - w;
     const float y0 = top ? margin_ + used_[i] : height_ - margin_ - used_[i] - h;
     used_[i] += h + 0.5f * margin_;
+    placed_.push_back({x0, y0, x0 + w, y0 + h});
     return {x0, y0, x0 + w, y0 + h};
   }
+  const std::vector<std::array<float, 4>>& placed() const { return placed_; }
 
  private:
   float width_, height_, margin_;
   std::array<float, 4> used_{};
+  std::vector<std::array<float, 4>> placed_;
 };
 
 // ----- the three overlays
@@ -853,8 +856,12 @@ bool overlay_shown(const OverlaySettings& s, double frame_time) {
          });
 }
 
-std::vector<OverlayVertex> build_overlay(const FrameData& frame, const RenderSettings& settings,
-                                         const Font& font, const Camera* camera) {
+namespace {
+
+// build_overlay's work; `panels` gets the corner boxes it placed.
+std::vector<OverlayVertex> lay_out(const FrameData& frame, const RenderSettings& settings,
+                                   const Font& font, const Camera* camera,
+                                   std::vector<std::array<float, 4>>* panels) {
   std::vector<OverlayVertex> out;
   const OverlaySettings& s = settings.overlay;
   if (settings.width <= 0 || settings.height <= 0 || !overlay_shown(s, frame.time)) return out;
@@ -873,12 +880,88 @@ std::vector<OverlayVertex> build_overlay(const FrameData& frame, const RenderSet
   for (const OverlayLabel& label : s.labels)
     if (label.from <= frame.time && frame.time < label.to)
       draw_label(painter, layout, frame, settings, label, camera);
+  if (panels) *panels = layout.placed();
   // Panels too large for a tiny frame are squeezed rather than drawn off it.
   for (auto& v : out) {
     v.x = std::clamp(v.x, 0.0f, width);
     v.y = std::clamp(v.y, 0.0f, height);
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<OverlayVertex> build_overlay(const FrameData& frame, const RenderSettings& settings,
+                                         const Font& font, const Camera* camera) {
+  return lay_out(frame, settings, font, camera, nullptr);
+}
+
+std::vector<std::array<float, 4>> overlay_panels(const FrameData& frame,
+                                                 const RenderSettings& settings, const Font& font) {
+  std::vector<std::array<float, 4>> panels;
+  lay_out(frame, settings, font, nullptr, &panels);
+  return panels;
+}
+
+Camera fit_clear_of(const Camera& camera, double box,
+                    const std::vector<std::array<float, 4>>& panels) {
+  const auto w = static_cast<float>(camera.width), h = static_cast<float>(camera.height);
+  // The cube's outline on the frame (pixels, top-left origin); corners behind the eye make
+  // no outline to fit.
+  float x0 = w, y0 = h, x1 = 0, y1 = 0;
+  for (int c = 0; c < 8; ++c) {
+    const auto L = static_cast<float>(box);
+    const glm::vec3 p =
+        camera.to_pixels(glm::vec3((c & 1) ? L : 0.0f, (c & 2) ? L : 0.0f, (c & 4) ? L : 0.0f));
+    if (!(p.z > 0) || !std::isfinite(p.x) || !std::isfinite(p.y)) return camera;
+    x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
+  }
+  const float margin = 0.02f * h;
+  auto meets = [&](const std::array<float, 4>& b, float ax0, float ay0, float ax1, float ay1) {
+    return b[0] - margin < ax1 && ax0 < b[2] + margin && b[1] - margin < ay1 && ay0 < b[3] + margin;
+  };
+  if (std::none_of(panels.begin(), panels.end(),
+                   [&](const auto& b) { return meets(b, x0, y0, x1, y1); }))
+    return camera;
+  // The clear areas: between the panels on the left and those on the right (full height),
+  // and between those at the top and those at the bottom (full width).
+  float left = 0, right = w, top = 0, bottom = h;
+  for (const auto& b : panels) {
+    if (0.5f * (b[0] + b[2]) < 0.5f * w)
+      left = std::max(left, b[2]);
+    else
+      right = std::min(right, b[0]);
+    if (0.5f * (b[1] + b[3]) < 0.5f * h)
+      top = std::max(top, b[3]);
+    else
+      bottom = std::min(bottom, b[1]);
+  }
+  const std::array<std::array<float, 4>, 2> areas{
+      {{left + margin, margin, right - margin, h - margin},
+       {margin, top + margin, w - margin, bottom - margin}}};
+  const float bw = std::max(x1 - x0, 1.0f), bh = std::max(y1 - y0, 1.0f);
+  float best = 0;
+  std::array<float, 4> area{};
+  for (const auto& a : areas) {
+    const float s = std::min({1.0f, (a[2] - a[0]) / bw, (a[3] - a[1]) / bh});
+    if (s > best) best = s, area = a;
+  }
+  if (!(best > 0.05f)) return camera;  // no room: leave the view as it is
+  // Scale about the outline's centre, then move it as little as the area allows.
+  const float cx = 0.5f * (x0 + x1), cy = 0.5f * (y0 + y1);
+  const float hw = 0.5f * best * bw, hh = 0.5f * best * bh;
+  const float nx = std::clamp(cx, area[0] + hw, area[2] - hw);
+  const float ny = std::clamp(cy, area[1] + hh, area[3] - hh);
+  // In clip space: x_pixel' = nx + s (x_pixel - cx), the same for y (pixel y runs down,
+  // normalised device y up).
+  glm::mat4 move(1.0f);
+  move[0][0] = best;
+  move[1][1] = best;
+  move[3][0] = best - 1 + 2 * (nx - best * cx) / w;
+  move[3][1] = 1 - best - 2 * (ny - best * cy) / h;
+  Camera fitted = camera;
+  fitted.projection = move * camera.projection;
+  return fitted;
 }
 
 }  // namespace floc

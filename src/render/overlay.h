@@ -83,6 +83,17 @@ std::string overlay_font_path();
 void draw_text_rgba(std::vector<std::uint8_t>& rgba, int width, int height, const Font& font,
                     const std::string& text, float x, float y, const std::array<float, 3>& rgb);
 
+/// The boxes of the overlay's corner panels (plot, text block, legend, corner labels) at
+/// `frame` in pixels, top-left origin: {x0, y0, x1, y1} each.
+std::vector<std::array<float, 4>> overlay_panels(const FrameData& frame,
+                                                 const RenderSettings& settings, const Font& font);
+
+/// `camera` with its projection moved and scaled in the image plane (never enlarged) so
+/// that the cube's outline clears `panels` with a margin, keeping it as near its place as the
+/// clear area allows; unchanged when no panel meets the outline.
+Camera fit_clear_of(const Camera& camera, double box,
+                    const std::vector<std::array<float, 4>>& panels);
+
 /// True when `settings.overlay` draws anything at `frame_time` (s): a panel, or a label then.
 bool overlay_shown(const OverlaySettings& settings, double frame_time);
 

@@ -68,8 +68,13 @@ struct CameraKey {
 enum class KeyClock { kMovie, kSimulated };
 
 /// Camera looking at the centre of the cube (or, with keys, at their target).
+/// How the cube is framed: by the camera alone, or moved (and shrunk where needed) into the
+/// part of the frame the overlay's corner panels leave clear.
+enum class CameraFit { kFrame, kClear };
+
 struct CameraSettings {
   CameraFrame frame = CameraFrame::kLab;
+  CameraFit fit = CameraFit::kFrame;
   std::vector<CameraKey> keys;  ///< in time order; empty: the values below
   KeyClock key_clock = KeyClock::kMovie;
   Projection projection = Projection::kPerspective;

@@ -159,6 +159,8 @@ struct Renderer::Impl {
             std::size_t index);
   void draw_overlay(const FrameData& frame, const RenderSettings& settings, StreamSet& set,
                     const Camera& camera);
+  /// The overlay's font at the size `settings` asks for (rasterised again when it changes).
+  const Font& overlay_font(const RenderSettings& settings);
   void resolve_and_queue(std::size_t target);
   void copy_out(ReadbackSlot& slot);
   void copy_out_newest();
@@ -374,8 +376,11 @@ void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings
                           std::size_t index) {
   // With periodic images the farthest thing drawn is an image's far corner.
   const double reach = settings.images ? 0.9 + 0.35 * std::sqrt(3.0) : 0.9;
-  const Camera camera =
+  Camera camera =
       make_camera(settings.camera, frame.box, width, height, movie_time, frame.time, reach);
+  if (settings.camera.fit == CameraFit::kClear && overlay_shown(settings.overlay, frame.time))
+    camera =
+        fit_clear_of(camera, frame.box, overlay_panels(frame, settings, overlay_font(settings)));
   constexpr float kImageFade = 0.6f;  // how far images fade towards the background
   // Flipping y in clip space makes GL's bottom-up rows come out top-down: the readback is
   // then in image order with no copy. Triangle winding flips too; nothing here is culled.
@@ -560,10 +565,7 @@ void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings
   gl.BindVertexArray(0);
 }
 
-void Renderer::Impl::draw_overlay(const FrameData& frame, const RenderSettings& settings,
-                                  StreamSet& set, const Camera& camera) {
-  if (!overlay_shown(settings.overlay, frame.time)) return;
-  // build_overlay lays out for settings.width x height; the targets have that size already.
+const Font& Renderer::Impl::overlay_font(const RenderSettings& settings) {
   const float size = overlay_font_size(settings);
   if (!font || font->pixel_height() != size) {
     font = std::make_unique<Font>(asset_path("DejaVuSansMono.ttf"), size);
@@ -571,7 +573,15 @@ void Renderer::Impl::draw_overlay(const FrameData& frame, const RenderSettings& 
     gl.TexImage2D(GL_TEXTURE_2D, 0, GL_R8, font->atlas_width(), font->atlas_height(), 0, GL_RED,
                   GL_UNSIGNED_BYTE, font->atlas().data());
   }
-  const std::vector<OverlayVertex> vertices = build_overlay(frame, settings, *font, &camera);
+  return *font;
+}
+
+void Renderer::Impl::draw_overlay(const FrameData& frame, const RenderSettings& settings,
+                                  StreamSet& set, const Camera& camera) {
+  if (!overlay_shown(settings.overlay, frame.time)) return;
+  // build_overlay lays out for settings.width x height; the targets have that size already.
+  const Font& f = overlay_font(settings);
+  const std::vector<OverlayVertex> vertices = build_overlay(frame, settings, f, &camera);
   if (vertices.empty()) return;
   set.overlay.upload(gl, vertices.data(), vertices.size() * sizeof(OverlayVertex));
   for (const GlProgram* program : {&overlay_solid_program, &overlay_program}) {

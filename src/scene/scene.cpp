@@ -861,6 +861,12 @@ const std::vector<Key>& keys() {
         "lab: the cube as it is; flock: every position moved back by the flock's mean "
         "displacement since the first frame (and wrapped into the cube), trails too, so an "
         "ordered flock stands still and its inner structure shows"));
+    k.push_back(choice<CameraFit>(
+        "camera.fit", [](S& s) -> CameraFit& { return s.render.camera.fit; },
+        {{"frame", CameraFit::kFrame}, {"clear", CameraFit::kClear}},
+        "frame: the cube where the camera puts it; clear: the cube moved, and shrunk where "
+        "needed, into the part of the frame the overlay's corner panels leave clear, so that "
+        "no panel covers it"));
     k.push_back(choice<Projection>(
         "camera.projection", [](S& s) -> Projection& { return s.render.camera.projection; },
         {{"perspective", Projection::kPerspective}, {"orthographic", Projection::kOrthographic}},

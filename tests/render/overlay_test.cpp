@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <string>
+#include <vector>
 #include <fstream>
 #include <stdexcept>
 
@@ -284,6 +288,49 @@ TEST(Overlay, TimeAxesHandleAwkwardHistories) {
     EXPECT_GT(v.size(), 100u);
     expect_valid(v, s);
   }
+}
+
+// camera.fit = "clear": the cube's outline moved (and shrunk where needed) off the corner
+// panels, with a margin, and left alone when no panel meets it.
+TEST(FitClearOf, TheCubeClearsEveryPanelAndStaysOnTheFrame) {
+  for (double distance : {2.9, 2.2, 1.6}) {
+    SCOPED_TRACE("distance " + std::to_string(distance));
+    CameraSettings c;
+    c.distance = distance;
+    const Camera camera = make_camera(c, 50, 1280, 720, 0);
+    // The default overlay's boxes at 1280x720: text top left, legend top right, plot bottom
+    // right (as build_overlay lays them out).
+    const std::vector<std::array<float, 4>> panels = {
+        {16, 16, 143, 195}, {1104, 16, 1264, 175}, {855, 531, 1264, 704}};
+    const Camera fitted = fit_clear_of(camera, 50, panels);
+    const float margin = 0.02f * 720;
+    float x0 = 1e9f, x1 = -1e9f, y0 = 1e9f, y1 = -1e9f, before = 0, after = 0;
+    for (int k = 0; k < 8; ++k) {
+      const glm::vec3 corner((k & 1) ? 50.0f : 0.0f, (k & 2) ? 50.0f : 0.0f,
+                             (k & 4) ? 50.0f : 0.0f);
+      const glm::vec3 p = fitted.to_pixels(corner), q = camera.to_pixels(corner);
+      x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
+      EXPECT_GE(p.x, 0);
+      EXPECT_LE(p.x, 1280);
+      EXPECT_GE(p.y, 0);
+      EXPECT_LE(p.y, 720);
+      before = std::max(before, std::abs(q.x - camera.to_pixels(glm::vec3(25)).x));
+      after = std::max(after, std::abs(p.x - fitted.to_pixels(glm::vec3(25)).x));
+    }
+    for (const auto& b : panels) {
+      const bool apart = x1 <= b[0] - margin + 0.5f || x0 >= b[2] + margin - 0.5f ||
+                         y1 <= b[1] - margin + 0.5f || y0 >= b[3] + margin - 0.5f;
+      EXPECT_TRUE(apart) << "outline " << x0 << ".." << x1 << " x " << y0 << ".." << y1
+                         << " meets the panel at " << b[0] << ", " << b[1];
+    }
+    EXPECT_LE(after, before * 1.0001f) << "never enlarged";
+  }
+  // No panel in the way: the same camera.
+  CameraSettings far;
+  far.distance = 6;
+  const Camera small = make_camera(far, 50, 1280, 720, 0);
+  const Camera same = fit_clear_of(small, 50, {{16, 16, 143, 195}});
+  EXPECT_EQ(same.projection, small.projection);
 }
 
 }  // namespace
