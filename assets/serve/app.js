@@ -16,6 +16,8 @@ const SLIDERS = [
   ["model.cutoff", "cutoff R (m)", 0, 40, 0.5],
   ["model.repulsion", "repulsion c", 0.05, 20, 0.05],
   ["render.trail", "trail (s)", 0, 10, 0.1],
+  ["render.highlight_trail", "highlight trail (s)", 0, 60, 0.5],
+  ["render.others_alpha", "others' strength", 0, 1, 0.05],
   ["run.speed", "run speed (s/s)", 0.1, 1000, 0.01, "log"],
   ["camera.distance", "camera distance", 1.2, 8, 0.05],
 ];
@@ -55,6 +57,17 @@ function set(changes) {
   }, wait);
 }
 
+// The highlight field as a value of render.highlight: "3, 17" -> [3, 17], "random:5" as it
+// is, "" -> [] (none); null when it is neither (the server checks the indices).
+function highlightValue(text) {
+  const t = text.trim();
+  if (/^random:\d+$/.test(t)) return t;
+  if (t === "") return [];
+  const parts = t.split(/[\s,]+/).filter((p) => p !== "");
+  if (!parts.every((p) => /^\d+$/.test(p))) return null;
+  return parts.map(Number);
+}
+
 function buildSliders() {
   for (const [key, label, min, max, step, scale] of SLIDERS) {
     const row = document.createElement("label");
@@ -74,8 +87,13 @@ function buildSliders() {
     input.addEventListener("input", () => { out.textContent = value(); set({ [key]: value() }); });
     sliders[key] = { input, out, log };
   }
-  for (const sel of [$("color"), $("projection")])
+  for (const sel of document.querySelectorAll("aside select[data-key]"))
     sel.addEventListener("change", (e) => set({ [sel.dataset.key]: e.target.value }));
+  $("highlight").addEventListener("change", () => {
+    const v = highlightValue($("highlight").value);
+    if (v === null) showError("highlight: agent indices (3, 17) or random:K, e.g. random:5");
+    else set({ "render.highlight": v });
+  });
   for (const box of document.querySelectorAll(".toggles input"))
     box.addEventListener("change", () => set({ [box.dataset.key]: box.checked }));
 }
@@ -89,8 +107,13 @@ function showState(s) {
     sl.input.value = sl.log ? Math.log10(v) : v;
     sl.out.textContent = Number(Number(v).toPrecision(4));
   }
-  for (const sel of [$("color"), $("projection")])
+  for (const sel of document.querySelectorAll("aside select[data-key]"))
     if (document.activeElement !== sel && !recentlyTouched(sel.dataset.key)) sel.value = s.keys[sel.dataset.key];
+  const hl = $("highlight");
+  if (document.activeElement !== hl && !recentlyTouched(hl.dataset.key)) {
+    const v = s.keys["render.highlight"];
+    hl.value = Array.isArray(v) ? v.join(", ") : (v === undefined ? "" : String(v));
+  }
   for (const box of document.querySelectorAll(".toggles input"))
     if (!recentlyTouched(box.dataset.key)) box.checked = !!s.keys[box.dataset.key];
   $("pause").textContent = s.paused ? "resume" : "pause";

@@ -71,18 +71,19 @@ void FrameSink::start(const SourceInfo& info) {
     logs_ = StepSchedule(log_steps(dt_, total, scene_.run.log_per_decade));
 }
 
-double FrameSink::trail_of(int frame) const {
-  return trail_window(timeline_.at_time(frame_time_[static_cast<std::size_t>(frame)])).length;
+TrailWindow FrameSink::trail_of(int frame) const {
+  return trail_window(timeline_.at_time(frame_time_[static_cast<std::size_t>(frame)]));
 }
 
 std::vector<std::int64_t> FrameSink::sample_steps(int frame) const {
   return sample_steps(frame_step_[static_cast<std::size_t>(frame)], trail_of(frame));
 }
 
-std::vector<std::int64_t> FrameSink::sample_steps(std::int64_t frame_step, double trail) const {
+std::vector<std::int64_t> FrameSink::sample_steps(std::int64_t frame_step,
+                                                  const TrailWindow& trail) const {
   std::vector<std::int64_t> steps;
   for (double t :
-       trail_times(static_cast<double>(frame_step) * dt_, trail, trail_window(scene_).samples, 0.0))
+       trail_times(static_cast<double>(frame_step) * dt_, trail.length, trail.samples, 0.0))
     steps.push_back(std::min<std::int64_t>(frame_step, std::llround(t / dt_)));
   return steps;
 }
@@ -184,8 +185,8 @@ void FrameSink::emit_from_file(const Snapshot& now) {
     // The stored states in the trail window nearest to the wanted sample times.
     trail.clear();
     age.clear();
-    const TrailWindow f = trail_window(scene_);
-    const double trail_length = trail_of(next_frame_);
+    const TrailWindow f = trail_of(next_frame_);
+    const double trail_length = f.length;
     const double window_start = now.time - trail_length * (1 + 1e-9) - 1e-12;
     for (double t : trail_times(now.time, trail_length, f.samples, -1e300)) {
       const TrailSample* best = nullptr;

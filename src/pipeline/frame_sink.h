@@ -59,9 +59,9 @@ class FrameSink : public Sink {
  private:
   friend std::vector<std::int64_t> render_steps(const Scene& scene, double dt);
   // The steps of a trail of length `trail` ending at `frame_step`, oldest first.
-  std::vector<std::int64_t> sample_steps(std::int64_t frame_step, double trail) const;
+  std::vector<std::int64_t> sample_steps(std::int64_t frame_step, const TrailWindow& trail) const;
   std::vector<std::int64_t> sample_steps(int frame) const;
-  double trail_of(int frame) const;  // render.trail in force at frame `frame`
+  TrailWindow trail_of(int frame) const;  // the trail kept at frame `frame` (trail_window)
   void emit(const Snapshot& now, std::vector<const TrailSample*> trail, std::vector<float> age);
   void emit_live(const Snapshot& now);
   void emit_from_file(const Snapshot& now);

@@ -25,9 +25,17 @@ LiveFrames::LiveFrames(const Scene& scene)
              scene.sim.model.agents),
       logs_(log_schedule(scene)),
       builder_(scene.sim.model.agents, scene.sim.model.box),
+      seed_(scene.sim.start.seed),
+      highlight_key_(scene.render.highlight),
       highlight_(
           highlighted_agents(scene.render.highlight, scene.sim.model.agents, scene.sim.start.seed)),
       others_trail_(scene.frames.trail) {}
+
+void LiveFrames::set_trail(const Scene& scene) {
+  others_trail_ = scene.frames.trail;
+  const TrailWindow w = trail_window(scene);
+  trail_.set_window(w.length, w.samples);
+}
 
 void LiveFrames::reset(const Scene& scene) {
   *this = LiveFrames(scene);
@@ -60,6 +68,10 @@ FrameData LiveFrames::frame(const Simulation& sim, const EfficiencyHistory& curv
   in.parameters = parameter_text(sim.config());
   in.coloring = AgentColoring::of(render, sim.config().model.cutoff);
   in.view = render.camera.frame;
+  if (!(render.highlight == highlight_key_)) {
+    highlight_key_ = render.highlight;
+    highlight_ = highlighted_agents(render.highlight, st.position.size(), seed_);
+  }
   in.highlight = highlight_;
   in.others_trail = others_trail_;
   return builder_.build(in, curve);

@@ -38,11 +38,9 @@ class LiveFrames {
 
   const EfficiencyHistory& history() const { return history_; }
   RollingTrail& trail() { return trail_; }
-  /// render.trail changed while the view runs (the highlighted agents' trail stays).
-  void set_trail(const Scene& scene) {
-    others_trail_ = scene.frames.trail;
-    trail_.set_trail(trail_window(scene).length);
-  }
+  /// render.trail, render.highlight or render.highlight_trail changed while the view runs:
+  /// the kept states stay, a longer trail fills in from now on.
+  void set_trail(const Scene& scene);
   const RollingTrail& trail() const { return trail_; }
 
  private:
@@ -50,7 +48,9 @@ class LiveFrames {
   EfficiencyHistory history_;
   StepSchedule logs_;
   FrameBuilder builder_;
-  std::vector<int> highlight_;  // render.highlight, resolved at the start
+  std::uint64_t seed_;          // sim.start.seed, which picks render.highlight's random ones
+  Highlight highlight_key_;     // render.highlight as last resolved
+  std::vector<int> highlight_;  // ... and its agents
   double others_trail_ = 0;     // render.trail (the kept trail may be longer)
   std::vector<float> velocity_;
 };

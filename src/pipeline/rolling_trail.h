@@ -38,6 +38,12 @@ class RollingTrail {
   /// render.trail changed while the view goes on: the kept states stay, the spacing of new
   /// ones follows the new trail.
   void set_trail(double trail);
+  /// The trail and its sample count changed (render.trail, render.highlight_trail): as
+  /// set_trail. A longer trail fills in as the view goes on.
+  void set_window(double trail, int samples) {
+    samples_ = samples;
+    set_trail(trail);
+  }
 
  private:
   double dt_, trail_;

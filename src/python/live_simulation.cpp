@@ -135,12 +135,16 @@ std::int64_t LiveSimulation::step_of(double time) const {
 }
 
 void LiveSimulation::set(const std::string& key, const std::string& toml_value) {
-  const double trail = now_.frames.trail;
+  const TrailWindow before = trail_window(now_);
+  const double others = now_.frames.trail;
   Scene next = apply_changes(now_, {{key, toml_value}}, "Simulation.set", true);
   check_color_columns(next, nullptr, "");
   sim_->set_model(next.sim.model);
   now_ = std::move(next);
-  if (now_.frames.trail != trail) frames_->set_trail(now_);
+  const TrailWindow after = trail_window(now_);
+  if (after.length != before.length || after.samples != before.samples ||
+      now_.frames.trail != others)
+    frames_->set_trail(now_);
 }
 
 void LiveSimulation::set_positions(const Vec3Array& position) {

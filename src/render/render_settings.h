@@ -74,7 +74,7 @@ enum class CameraFit { kFrame, kClear };
 
 struct CameraSettings {
   CameraFrame frame = CameraFrame::kLab;
-  CameraFit fit = CameraFit::kFrame;
+  CameraFit fit = CameraFit::kClear;
   std::vector<CameraKey> keys;  ///< in time order; empty: the values below
   KeyClock key_clock = KeyClock::kMovie;
   Projection projection = Projection::kPerspective;

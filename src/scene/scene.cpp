@@ -1538,10 +1538,12 @@ std::string resolved_toml(const Scene& scene) {
 
 bool is_live_key(const std::string& key) {
   static const std::set<std::string> model{
-      "model.noise",       "model.delay",       "model.speed",     "model.cutoff",
-      "model.repulsion",   "render.trail",      "render.color",    "render.theme",
-      "render.background", "render.cube_color", "render.colormap", "render.color_range",
-      "render.images"};
+      "model.noise",        "model.delay",      "model.speed",
+      "model.cutoff",       "model.repulsion",  "render.trail",
+      "render.color",       "render.theme",     "render.background",
+      "render.cube_color",  "render.colormap",  "render.color_range",
+      "render.images",      "render.highlight", "render.highlight_trail",
+      "render.others_alpha"};
   return model.count(key) || key.rfind("camera.", 0) == 0 || key.rfind("overlay.", 0) == 0;
 }
 

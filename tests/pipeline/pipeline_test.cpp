@@ -14,6 +14,7 @@
 
 #include "pipeline/frame_builder.h"
 #include "pipeline/frame_sink.h"
+#include "pipeline/live_frames.h"
 #include "pipeline/live_source.h"
 #include "pipeline/pipeline.h"
 #include "pipeline/rolling_trail.h"
@@ -490,6 +491,96 @@ TEST(FrameSink, AsksForFramesAndTrailSamplesAndHandsOnEachFrame) {
   EXPECT_EQ(f.trail[6], 75);
   EXPECT_NEAR(f.trail_age[0], 0.2, 1e-6);
   EXPECT_EQ(f.trail_age[2], 0);
+}
+
+// Highlights by an event: frames from its time on pick the agent out and keep the longer
+// trail at the same spacing (render.highlight and render.highlight_trail are live keys).
+TEST(FrameSink, AnEventPicksAgentsOutWithTheirLongerTrail) {
+  Scene scene;
+  scene.run.duration = 1;
+  scene.frames.count = 3;
+  scene.frames.start = 0.5;
+  scene.frames.end = 1;
+  scene.frames.trail = 0.2;
+  scene.frames.trail_samples = 3;
+  scene.render.overlay.plot = false;
+  scene.events.push_back({0.7, {{"render.highlight", "[1]"}, {"render.highlight_trail", "0.4"}}});
+  EXPECT_TRUE(is_live_key("render.highlight"));
+  EXPECT_TRUE(is_live_key("render.highlight_trail"));
+  EXPECT_TRUE(is_live_key("render.others_alpha"));
+  const SceneTimeline timeline(scene, 0.01);
+  struct Collect : FrameConsumer {
+    std::vector<FrameData> frames;
+    void consume(FrameData&& f, const RenderSettings&) override { frames.push_back(std::move(f)); }
+  } out;
+  FrameSink sink(scene, timeline, out);
+  SourceInfo info;
+  info.dt = 0.01;
+  info.end_time = 1;
+  info.agents = 2;
+  info.box = 100;
+  info.live = true;
+  sink.start(info);
+  Vec3Array p, v;
+  p.x = {1, 2};
+  p.y = {1, 2};
+  p.z = {1, 2};
+  v = p;
+  for (std::int64_t from = 0;;) {
+    const std::int64_t step = sink.next_step(from);
+    if (step == kNoStep) break;
+    p.x[0] = p.x[1] = static_cast<double>(step) * 0.1;
+    sink.observe({step, static_cast<double>(step) * 0.01, &p, &v, {}});
+    from = step + 1;
+  }
+  sink.finish(JobEnd::kComplete);
+  ASSERT_EQ(out.frames.size(), 3u);
+  EXPECT_TRUE(out.frames[0].highlighted.empty());
+  EXPECT_EQ(out.frames[0].samples, 3);
+  for (int k : {1, 2}) {
+    const FrameData& f = out.frames[static_cast<std::size_t>(k)];
+    EXPECT_EQ(f.highlighted, (std::vector<std::uint8_t>{0, 1})) << k;
+    ASSERT_EQ(f.samples, 5) << k;  // 0.4 s at the 0.1 s spacing of 0.2 s in 3
+    EXPECT_NEAR(f.trail_age[0], 0.4, 1e-6) << k;
+    EXPECT_NEAR(f.trail_age[1], 0.3, 1e-6) << k;
+    EXPECT_NEAR(f.trail[0], 0.1 * (f.time * 100 - 40), 1e-4) << k;  // x is a tenth of the step
+    EXPECT_NEAR(f.others_trail, 0.2, 1e-6) << k;
+  }
+}
+
+// A live view (floc serve, the Python module) takes render.highlight from the settings of
+// each frame, and a longer highlight trail set while it runs fills in from then on.
+TEST(LiveFrames, HighlightsChangeWhileTheViewRuns) {
+  Scene scene;
+  scene.file = "live.toml";
+  scene.sim.model.agents = 6;
+  scene.sim.model.box = 30;
+  scene.sim.integrator.dt = 0.01;
+  scene.frames.trail = 0.2;
+  scene.frames.trail_samples = 3;
+  Simulation sim(scene.sim);
+  LiveFrames view(scene);
+  view.observe(sim);
+  auto run_to = [&](std::int64_t step) {
+    while (sim.step() < step) {
+      sim.advance(view.next_due(sim.step()) - sim.step());
+      view.observe(sim);
+    }
+  };
+  run_to(100);
+  EXPECT_TRUE(view.frame(sim, scene.render).highlighted.empty());
+  Scene picked = scene;
+  picked.render.highlight = {{2, 4}, 0};
+  picked.render.highlight_trail = 0.4;
+  view.set_trail(picked);
+  FrameData f = view.frame(sim, picked.render);
+  EXPECT_EQ(f.highlighted, (std::vector<std::uint8_t>{0, 0, 1, 0, 1, 0}));
+  EXPECT_NEAR(f.others_trail, 0.2, 1e-6);
+  run_to(200);
+  f = view.frame(sim, picked.render);
+  ASSERT_EQ(f.samples, 5);  // the longer trail, at the same spacing
+  EXPECT_NEAR(f.trail_age[0], 0.4, 1e-6);
+  EXPECT_TRUE(view.frame(sim, scene.render).highlighted.empty());
 }
 
 // A live view's trail: the frame sink's sample steps, exactly when the frame falls on the

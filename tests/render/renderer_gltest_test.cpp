@@ -867,20 +867,46 @@ TEST(RendererGLTest, GoldenColourByQuantityPerColormap) {
       {Colormap::kMagma, ColorMode::kSpeed, "color_speed_magma"},
       {Colormap::kCoolwarm, ColorMode::kNearest, "color_nearest_coolwarm"},
   }};
-  for (const auto& [map, mode, name] : cases) {
-    FrameData frame = test_frame();
-    frame.color_value.resize(static_cast<std::size_t>(frame.agents));
-    for (std::size_t i = 0; i < frame.color_value.size(); ++i)
-      frame.color_value[i] = static_cast<float>(i) / 11.0f * 8.0f - 1.0f;
-    frame.color_value[3] = NAN;
-    frame.color_scale = {"quantity (unit)", -1, 7, "range of this frame"};
-    RenderSettings s = small_settings();
-    s.color_mode = mode;
-    s.colormap = map;
-    s.overlay.text = false;
-    expect_matches_golden(name, render_one(context, frame, s), kWidth, kHeight, kMaxDifference,
-                          kMeanDifference);
-  }
+  // Each on both themes: the print theme's colour bar, ink and the maps' ends on white.
+  for (const Theme theme : {Theme::kDark, Theme::kPrint})
+    for (const auto& [map, mode, name] : cases) {
+      FrameData frame = test_frame();
+      frame.color_value.resize(static_cast<std::size_t>(frame.agents));
+      for (std::size_t i = 0; i < frame.color_value.size(); ++i)
+        frame.color_value[i] = static_cast<float>(i) / 11.0f * 8.0f - 1.0f;
+      frame.color_value[3] = NAN;
+      frame.color_scale = {"quantity (unit)", -1, 7, "range of this frame"};
+      RenderSettings s = small_settings();
+      s.theme = theme;
+      s.color_mode = mode;
+      s.colormap = map;
+      s.overlay.text = false;
+      expect_matches_golden(std::string(name) + (theme == Theme::kPrint ? "_print" : ""),
+                            render_one(context, frame, s), kWidth, kHeight, kMaxDifference,
+                            kMeanDifference);
+    }
+}
+
+// Highlighted agents and the one-colour palette, on both themes: agent 0 and 5 at full
+// strength with the whole trail, the others faded with a shorter one.
+TEST(RendererGLTest, GoldenHighlightsAndPalettePerTheme) {
+  EglContext context;
+  for (const Theme theme : {Theme::kDark, Theme::kPrint})
+    for (const bool palette : {false, true}) {
+      FrameData frame = test_frame();
+      frame.highlighted.assign(static_cast<std::size_t>(frame.agents), 0);
+      frame.highlighted[0] = frame.highlighted[5] = 1;
+      frame.others_trail = 0.5f;
+      RenderSettings s = small_settings();
+      s.theme = theme;
+      s.others_alpha = 0.3;
+      if (palette) s.color_mode = ColorMode::kPalette;
+      s.overlay.text = false;
+      const std::string name = std::string("highlight_") + (palette ? "palette" : "heading") +
+                               (theme == Theme::kPrint ? "_print" : "_dark");
+      expect_matches_golden(name, render_one(context, frame, s), kWidth, kHeight, kMaxDifference,
+                            kMeanDifference);
+    }
 }
 
 // render.images = 1: heads appear outside the cube, where without images there is only the

@@ -89,6 +89,35 @@ try {
   await until("the plot turned on", async () =>
     (await (await api("/api/state")).json()).keys["overlay.plot"] === true, 20);
 
+  // The selects and the highlight field reach the server: colormap, theme, frame, and two
+  // agents picked out (then none again).
+  const keyOf = async (key) => (await (await api("/api/state")).json()).keys[key];
+  for (const [id, key, value] of [["colormap", "render.colormap", "magma"],
+                                  ["theme", "render.theme", "print"],
+                                  ["view-frame", "camera.frame", "flock"]]) {
+    await page.selectOption("#" + id, value);
+    await until(`${key} = ${value} from the page`, async () => (await keyOf(key)) === value, 20);
+  }
+  await page.fill("#highlight", "3, 17");
+  await page.locator("#highlight").press("Enter");
+  await until("render.highlight = [3, 17] from the page", async () =>
+    JSON.stringify(await keyOf("render.highlight")) === "[3,17]", 20);
+  await page.locator('input[data-key="render.others_alpha"]').fill("0.3");
+  await until("render.others_alpha = 0.3 from the page", async () =>
+    Math.abs((await keyOf("render.others_alpha")) - 0.3) < 1e-9, 20);
+  await page.fill("#highlight", "3, x");
+  await page.locator("#highlight").press("Enter");
+  await until("a bad highlight is said on the page", async () =>
+    (await page.textContent("#error")).includes("random:K"), 20);
+  await page.fill("#highlight", "");
+  await page.locator("#highlight").press("Enter");
+  await until("render.highlight = [] from the page", async () =>
+    JSON.stringify(await keyOf("render.highlight")) === "[]", 20);
+  for (const [id, key, value] of [["theme", "render.theme", "dark"], ["view-frame", "camera.frame", "lab"]]) {
+    await page.selectOption("#" + id, value);
+    await until(`${key} = ${value} from the page`, async () => (await keyOf(key)) === value, 20);
+  }
+
   // Latency: a change posted through the API (by the page, which holds control now), seen
   // in a frame on the page.
   // Measured in the page: from the request to the first frame drawn with its seq (5 times,
