@@ -299,8 +299,9 @@ Command register_render(CLI::App& parent) {
                   "floc render needs a scene file, or --from TRAJ (see floc render --help)");
             if (st->from_dt > 0 && st->from.empty())
               throw SceneError("--dt applies only with --from TRAJ");
-            const Scene scene = a.scene_path.empty() ? parse_scene("", st->from, a.sets)
-                                                     : load_scene(a.scene_path, a.sets);
+            const bool film = !st->from.empty();
+            const Scene scene = a.scene_path.empty() ? parse_scene("", st->from, a.sets, film)
+                                                     : load_scene(a.scene_path, a.sets, film);
             return render_command(scene, RenderOptions{a.job, st->egl_device, st->from, st->from_dt,
                                                        a.scene_path, a.sets});
           },
@@ -346,8 +347,10 @@ Command register_snapshot(CLI::App& parent) {
             snap.render.job = a.job;
             snap.render.scene_path = a.scene_path;
             snap.render.sets = a.sets;
-            const Scene scene = a.scene_path.empty() ? parse_scene("", snap.render.from, a.sets)
-                                                     : load_scene(a.scene_path, a.sets);
+            const bool film = !snap.render.from.empty();
+            const Scene scene = a.scene_path.empty()
+                                    ? parse_scene("", snap.render.from, a.sets, film)
+                                    : load_scene(a.scene_path, a.sets, film);
             return snapshot_command(scene, snap);
           },
           true};

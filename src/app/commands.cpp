@@ -189,6 +189,7 @@ int render_job_of(Scene scene, const RenderOptions& options, const CheckpointSec
     scene.run.duration = file->info().end_time;
     file->fit_scene(scene);
     check_color_columns(scene, &file->info().columns, options.from);
+    if (file->info().agents > 0) check_agent_indices(scene, file->info().agents, options.from);
     source = std::move(file);
   }
   if (scene.render.overlay.plot_t_max <= 0) scene.render.overlay.plot_t_max = scene.run.duration;
@@ -257,6 +258,7 @@ int snapshot_command(const Scene& scene_in, const SnapshotOptions& o) {
     scene.run.duration = file->info().end_time;
     file->fit_scene(scene);
     check_color_columns(scene, &file->info().columns, options.from);
+    if (file->info().agents > 0) check_agent_indices(scene, file->info().agents, options.from);
     if (scene.render.overlay.plot_t_max <= 0) scene.render.overlay.plot_t_max = scene.run.duration;
     source = std::move(file);
   }

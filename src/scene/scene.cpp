@@ -951,7 +951,7 @@ const std::vector<Key>& keys() {
         [](S& s) -> std::vector<OverlayLabel>& { return s.render.overlay.labels; }, corners,
         "texts shown between two simulated times, in a corner (bottom-left unless given; "
         "stacked with the panels there) or next to an agent's head (agent = its index, as "
-        "render.highlight names agents); an agent past N is not drawn"));
+        "render.highlight names agents, 0 to N - 1)"));
     // output
     k.push_back(text(
         "output.movie", [](S& s) -> std::string& { return s.output.movie; },
@@ -1121,8 +1121,31 @@ const std::map<std::string, std::pair<double, double>>& camera_presets() {
 void toml_value(std::ostream& out, const toml::node& n);
 std::vector<SceneEvent> read_events(const toml::table& table, const std::string& origin);
 
+// The agents render.highlight and overlay.labels name against `agents` (`what` says where
+// that count is from): the key at fault and the one-line error, or nothing.
+std::optional<std::pair<std::string, std::string>> agent_index_problem(const RenderSettings& r,
+                                                                       int agents,
+                                                                       const std::string& what) {
+  const std::string allowed =
+      " (allowed: 0 to " + what + " - 1 = " + std::to_string(agents - 1) + ")";
+  if (!r.highlight.ids.empty() && r.highlight.ids.back() >= agents)
+    return std::pair{
+        std::string("render.highlight"),
+        "render.highlight names agent " + std::to_string(r.highlight.ids.back()) + allowed};
+  for (const OverlayLabel& label : r.overlay.labels)
+    if (label.agent >= agents)
+      return std::pair{std::string("overlay.labels"), "overlay.labels: the label \"" + label.text +
+                                                          "\" is pinned to agent " +
+                                                          std::to_string(label.agent) + allowed};
+  if (r.highlight.random > agents)
+    return std::pair{std::string("render.highlight"),
+                     "render.highlight = \"random:" + std::to_string(r.highlight.random) +
+                         "\" is more than " + what + " = " + std::to_string(agents)};
+  return std::nullopt;
+}
+
 Scene build(toml::table table, const std::string& origin, const std::vector<std::string>& overrides,
-            const std::string& set_label = "--set") {
+            const std::string& set_label = "--set", bool agents_from_file = false) {
   std::map<std::string, std::string> set_origin;
   // [[events]] are read once the rest of the scene is known (validated against it below).
   std::vector<SceneEvent> events;
@@ -1158,6 +1181,7 @@ Scene build(toml::table table, const std::string& origin, const std::vector<std:
 
   Scene s;
   s.file = origin;
+  s.agents_from_file = agents_from_file;
   s.name = std::filesystem::path(origin).stem().string();
   std::vector<std::pair<std::string, const toml::node*>> leaves;
   flatten(table, "", leaves);
@@ -1205,14 +1229,9 @@ Scene build(toml::table table, const std::string& origin, const std::vector<std:
     fail("output.structure",
          "output.structure = true needs model.agents >= 2 (the structure is "
          "of pairs and neighbours)");
-  if (!s.render.highlight.ids.empty() && s.render.highlight.ids.back() >= s.sim.model.agents)
-    fail("render.highlight",
-         "render.highlight names agent " + std::to_string(s.render.highlight.ids.back()) +
-             " (allowed: 0 to model.agents - 1 = " + std::to_string(s.sim.model.agents - 1) + ")");
-  if (s.render.highlight.random > s.sim.model.agents)
-    fail("render.highlight",
-         "render.highlight = \"random:" + std::to_string(s.render.highlight.random) +
-             "\" is more than " + "model.agents = " + std::to_string(s.sim.model.agents));
+  if (!agents_from_file)
+    if (const auto problem = agent_index_problem(s.render, s.sim.model.agents, "model.agents"))
+      fail(problem->first, problem->second);
   if (s.render.width % 2 || s.render.height % 2)
     fail(s.render.width % 2 ? "render.width" : "render.height",
          "render.width x render.height = " + std::to_string(s.render.width) + "x" +
@@ -1308,8 +1327,8 @@ toml::table parse_toml(const std::string* text, const std::string& origin) {
 }  // namespace
 
 Scene parse_scene(const std::string& text, const std::string& origin,
-                  const std::vector<std::string>& overrides) {
-  return build(parse_toml(&text, origin), origin, overrides);
+                  const std::vector<std::string>& overrides, bool agents_from_file) {
+  return build(parse_toml(&text, origin), origin, overrides, "--set", agents_from_file);
 }
 
 Scene load_scene_onto(const std::string& base_toml, const std::string& base_origin,
@@ -1403,13 +1422,24 @@ void check_fits_in_memory(const Scene& scene, bool renders) {
                    "), more than this machine's " + gib(have) + " of memory");
 }
 
-Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides,
+                 bool agents_from_file) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
     throw SceneError(path +
                      ": no such scene file (allowed: a TOML file, or the name of a shipped scene: "
                      "floc scenes lists them)");
-  return build(parse_toml(nullptr, path), path, overrides);
+  return build(parse_toml(nullptr, path), path, overrides, "--set", agents_from_file);
+}
+
+void check_agent_indices(const Scene& scene, int agents, const std::string& from) {
+  auto check = [&](const RenderSettings& r, const std::string& when) {
+    if (const auto problem = agent_index_problem(r, agents, from + "'s agents"))
+      throw SceneError(scene.file + when + ": " + problem->second);
+  };
+  check(scene.render, "");
+  for (const SceneEvent& e : scene.events)
+    check(scene_at(scene, e.time).render, " (event at t = " + format_number(e.time) + ")");
 }
 
 namespace {
@@ -1621,7 +1651,7 @@ Scene apply_changes(const Scene& scene, const std::vector<std::pair<std::string,
       }
     overrides.push_back(o);
   }
-  Scene next = build(std::move(table), scene.file, overrides, origin);
+  Scene next = build(std::move(table), scene.file, overrides, origin, scene.agents_from_file);
   next.file = scene.file;
   next.name = scene.name;
   next.given = scene.given;

@@ -90,6 +90,10 @@ struct Scene {
   std::vector<std::string> given;
   /// Scheduled changes, in time order (ties in file order).
   std::vector<SceneEvent> events;
+  /// Read for filming a trajectory (render --from): the agents render.highlight and
+  /// overlay.labels name are checked against the file's count (check_agent_indices), not
+  /// model.agents.
+  bool agents_from_file = false;
 };
 
 /// The trail the frames keep: render.trail with render.trail_samples, or, with highlighted
@@ -128,7 +132,12 @@ Scene scene_at(const Scene& scene, double t);
 
 /// Reads `path` and applies `overrides` ("key=value", value read as TOML, or as a string
 /// when it is not valid TOML). Throws SceneError.
-Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {});
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {},
+                 bool agents_from_file = false);
+
+/// Throws SceneError when render.highlight or overlay.labels (in the scene or an event) name
+/// an agent a trajectory of `agents` agents (`from` its path) does not have.
+void check_agent_indices(const Scene& scene, int agents, const std::string& from);
 
 /// Throws SceneError when render.color = "column:NAME" (in the scene or an event) names no
 /// per-agent column of the trajectory rendered: `file_columns` are its columns (`from` its
@@ -149,7 +158,7 @@ Scene load_scene_onto(const std::string& base_toml, const std::string& base_orig
 
 /// Parses scene text (for tests); `origin` is used as the file name in errors.
 Scene parse_scene(const std::string& text, const std::string& origin,
-                  const std::vector<std::string>& overrides = {});
+                  const std::vector<std::string>& overrides = {}, bool agents_from_file = false);
 
 /// The fully resolved scene, every key with its value, as a JSON object.
 std::string resolved_json(const Scene& scene);

@@ -186,11 +186,55 @@ TEST(RenderFromGLTest, ADumpsOwnColumnColoursItsAgents) {
                              " has no per-agent column pe (allowed: type, c_pe)"),
             std::string::npos)
       << missing.out;
-  const auto simulated =
-      floc("snapshot fig2 --at 0.02 --force -o " + png.string() + " --set render.color=\"column:c_pe\"");
+  const auto simulated = floc("snapshot fig2 --at 0.02 --force -o " + png.string() +
+                              " --set render.color=\"column:c_pe\"");
   EXPECT_EQ(simulated.code, 2);
   EXPECT_NE(simulated.out.find("it needs floc render --from FILE"), std::string::npos)
       << simulated.out;
+}
+
+// render.highlight and overlay.labels name agents of the file (here 300, more than the
+// scene's model.agents = 200): checked against the file's count, one line past it.
+TEST(RenderFromGLTest, HighlightsAndLabelsNameTheFilesAgents) {
+  const auto dir = test::scratch("from-many");
+  fs::create_directories(dir);
+  const fs::path dump = dir / "many.dump";
+  {
+    std::ofstream out(dump);
+    for (int k = 0; k < 2; ++k) {
+      out << "ITEM: TIMESTEP\n"
+          << 10 * k << "\nITEM: NUMBER OF ATOMS\n300\nITEM: BOX BOUNDS pp pp pp\n0 50\n0 50\n0 50\n"
+          << "ITEM: ATOMS id type x y z vx vy vz\n";
+      for (int i = 1; i <= 300; ++i)
+        out << i << " 1 " << std::fmod(i * 0.91, 50.0) << " " << std::fmod(i * 0.37, 50.0) << " "
+            << std::fmod(i * 0.53, 50.0) << " 1 0 0\n";
+    }
+  }
+  const fs::path png = dir / "many.png";
+  const std::string common = "snapshot --from " + dump.string() + " --dt 0.001 --at 0.01 -o " +
+                             png.string() + " --size 320x240 --force";
+  const auto r = floc(common +
+                      " --set render.highlight=[250] --set "
+                      "'overlay.labels=[{text=\"last\",agent=299}]'");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(fs::exists(png));
+  const auto past = floc(common + " --set render.highlight=[300]");
+  EXPECT_EQ(past.code, 2);
+  EXPECT_NE(past.out.find("render.highlight names agent 300 (allowed: 0 to " + dump.string() +
+                          "'s agents - 1 = 299)"),
+            std::string::npos)
+      << past.out;
+  const auto label = floc(common + " --set 'overlay.labels=[{text=\"x\",agent=300}]'");
+  EXPECT_EQ(label.code, 2);
+  EXPECT_NE(label.out.find("the label \"x\" is pinned to agent 300"), std::string::npos)
+      << label.out;
+  // A simulation: against model.agents, as the scene is read.
+  const auto sim = floc("snapshot fig2 --at 0.01 --size 320x240 --force -o " + png.string() +
+                        " --set 'overlay.labels=[{text=\"x\",agent=200}]'");
+  EXPECT_EQ(sim.code, 2);
+  EXPECT_NE(sim.out.find("pinned to agent 200 (allowed: 0 to model.agents - 1 = 199)"),
+            std::string::npos)
+      << sim.out;
 }
 
 // Broken files: one line naming the file, the frame and what is wrong; exit 2; nothing
