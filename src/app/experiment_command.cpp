@@ -14,8 +14,8 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <mutex>
@@ -147,11 +147,10 @@ fs::path claim_experiment_dir(const std::string& out_dir, const Scene& scene,
     const fs::path name = entry.path().filename();
     const std::string other = name.stem().string();
     if (name.extension() == ".spec" && other != kind)
-      throw OutputError(dir.string() + " holds " + (other.find_first_of("aeiou") == 0 ? "an " : "a ") +
-                        other + " experiment (" +
-                        entry.path().string() + "), not a " + kind +
-                        " one (allowed: a new or empty -o DIR, or one of this " + kind +
-                        " experiment)");
+      throw OutputError(
+          dir.string() + " holds " + (other.find_first_of("aeiou") == 0 ? "an " : "a ") + other +
+          " experiment (" + entry.path().string() + "), not a " + kind +
+          " one (allowed: a new or empty -o DIR, or one of this " + kind + " experiment)");
   }
   if (!fs::exists(spec_file)) {
     // Shards and ranks start together: each writes its own temporary file and links it to
@@ -514,7 +513,8 @@ int ensemble_command(const EnsembleOptions& options) {
     const fs::path ordering = dir / ("ordering" + suffix + ".tsv");
     std::vector<std::string> names;
     for (int k = 0; k < seeds; ++k)
-      names.push_back(specs[z * static_cast<std::size_t>(seeds) + static_cast<std::size_t>(k)].name);
+      names.push_back(
+          specs[z * static_cast<std::size_t>(seeds) + static_cast<std::size_t>(k)].name);
     write_file_atomic(table.string(), ensemble_tsv(stats.back(), sizes[z].agents));
     write_file_atomic(histogram.string(), histogram_tsv(stats.back()));
     write_file_atomic(ordering.string(), ordering_tsv(runs, names));
@@ -649,7 +649,7 @@ int noise_command(const NoiseOptions& options) {
   check_fits_in_memory(scene, false);
   Sweep sweep{"model.noise",
               "xi",
-              sweep_values(options.noise, {0, 25, 50, 75, 100, 150, 200}),
+              sweep_values(options.noise, {0, 50, 100, 150, 200, 250, 300, 400, 500, 1000}),
               options.seeds > 0 ? options.seeds
               : options.quick   ? 4
                                 : 30,
@@ -733,19 +733,18 @@ int delay_command(const DelayOptions& options) {
   // By default the ordered starts at 0, 10, 20 and 50 ms, the disordered ones also at the
   // caption's 1 and 2 ms (the slowing of ordering); --delays gives one list for both.
   const bool own = options.delays.empty();
-  const Sweep sweep{"model.delay",
-                    "td",
-                    sweep_values(options.delays, {0, 0.01, 0.02, 0.05}),
-                    options.seeds > 0 ? options.seeds
-                    : options.quick   ? 4
-                                      : 30,
-                    [](int) {
-                      return std::vector<std::pair<std::string, std::string>>{
-                          {"start.state", "ordered"}};
-                    },
-                    own ? std::vector<double>{0, 0.001, 0.002, 0.01, 0.02, 0.05}
-                        : std::vector<double>{},
-                    sorted_unique(options.programs)};
+  const Sweep sweep{
+      "model.delay",
+      "td",
+      sweep_values(options.delays, {0, 0.01, 0.02, 0.05}),
+      options.seeds > 0 ? options.seeds
+      : options.quick   ? 4
+                        : 30,
+      [](int) {
+        return std::vector<std::pair<std::string, std::string>>{{"start.state", "ordered"}};
+      },
+      own ? std::vector<double>{0, 0.001, 0.002, 0.01, 0.02, 0.05} : std::vector<double>{},
+      sorted_unique(options.programs)};
   for (const std::string& program : programs_of(sweep))
     for (double d : all_values(sweep)) {  // each must make a valid scene (whole steps)
       std::vector<std::string> with = sets;
@@ -756,7 +755,8 @@ int delay_command(const DelayOptions& options) {
   const fs::path dir = claim_experiment_dir(
       options.job.out_dir, scene, "delay",
       spec_text(options.scene_path,
-                "seeds = " + std::to_string(sweep.seeds) + "\ndelays =" + values_text(sweep.values) +
+                "seeds = " + std::to_string(sweep.seeds) +
+                    "\ndelays =" + values_text(sweep.values) +
                     (own ? "\ndisordered delays =" + values_text(sweep.disordered_values) : "") +
                     (sweep.programs.empty() ? "" : "\nprograms =" + names_text(sweep.programs)),
                 sets));
@@ -773,12 +773,12 @@ int delay_command(const DelayOptions& options) {
           const std::vector<EfficiencySeries>& series) {
         const EnsembleStats s = ensemble_stats(series);
         for (std::size_t i = 0; i < s.t.size(); ++i)
-          table << (named ? program + "\t" : "") << shortest_float_text(d) << '\t' << start
-                << '\t' << shortest_float_text(s.t[i]) << '\t' << s.runs << '\t'
+          table << (named ? program + "\t" : "") << shortest_float_text(d) << '\t' << start << '\t'
+                << shortest_float_text(s.t[i]) << '\t' << s.runs << '\t'
                 << shortest_float_text(s.mean[i]) << '\t' << shortest_float_text(s.stddev[i])
                 << '\n';
         char label[64];
-        std::snprintf(label, sizeof label, "t_d = %g ms, %s", d * 1000, start.c_str());
+        std::snprintf(label, sizeof label, "t_{d} = %g ms, %s", d * 1000, start.c_str());
         curves[program].push_back({label, s.t, s.mean, s.stddev, start == "disordered"});
       });
   if (code != kExitOk || curves.empty()) return code;  // a shard's part only

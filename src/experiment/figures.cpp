@@ -69,7 +69,7 @@ void encounter_figure(const std::vector<double>& ds, const std::vector<double>& 
   Figure f = base_figure(style);
   f.main.x = {"\u03c6 (degrees)", false, NAN, NAN};
   f.main.y = {"d (m)", false, NAN, NAN};
-  f.main.title = "Two-agent encounter: \u0394I; \u0394I = 0 (solid) and 1e-3 (dashed)";
+  f.main.title = "Two-agent encounter: \u0394I; \u0394I = 0 (solid) and 10\u207b\u00b3 (dashed)";
   PlotHeatMap h;
   h.x_edges = edges_of(phis, false);
   h.y_edges = edges_of(ds, false);
@@ -194,7 +194,7 @@ void delay_figure(const std::vector<LabelledSeries>& curves, const std::string& 
   // axis (points where E rounds to 1 left out); the inset the disordered starts' mean E.
   Figure f = base_figure(style);
   f.main.x = {"t (s)", true, NAN, NAN};
-  f.main.y = {"1 - mean E (ordered starts)", true, NAN, NAN};
+  f.main.y = {"1 \u2212 mean E (ordered starts)", true, NAN, NAN};
   f.main.title = "Delay of every force: mean E(t) per delay";
   f.main.legend_corner = PlotPanel::Corner::kBottomLeft;
   PlotPanel disordered;

@@ -80,11 +80,37 @@ class Painter {
   void color(const Rgb& c, double alpha = 1) {
     cairo_set_source_rgba(cr_, c[0], c[1], c[2], alpha);
   }
+  // Text may carry subscripts as "t_{d}": set smaller and lower, as a symbol is printed.
+  struct Run {
+    std::string text;
+    bool sub;
+  };
+  static std::vector<Run> runs(const std::string& s) {
+    std::vector<Run> out;
+    std::size_t at = 0;
+    while (at < s.size()) {
+      const std::size_t open = s.find("_{", at);
+      const std::size_t close = open == std::string::npos ? open : s.find('}', open + 2);
+      if (close == std::string::npos) {
+        out.push_back({s.substr(at), false});
+        break;
+      }
+      if (open > at) out.push_back({s.substr(at, open - at), false});
+      out.push_back({s.substr(open + 2, close - open - 2), true});
+      at = close + 1;
+    }
+    return out;
+  }
+  static constexpr double kSubScale = 0.72, kSubDrop = 0.22;
   double width(const std::string& s, double size) {
-    cairo_set_font_size(cr_, size);
-    cairo_text_extents_t e;
-    cairo_text_extents(cr_, s.c_str(), &e);
-    return e.x_advance;
+    double w = 0;
+    for (const Run& r : runs(s)) {
+      cairo_set_font_size(cr_, r.sub ? kSubScale * size : size);
+      cairo_text_extents_t e;
+      cairo_text_extents(cr_, r.text.c_str(), &e);
+      w += e.x_advance;
+    }
+    return w;
   }
   double ascent(double size) {
     cairo_set_font_size(cr_, size);
@@ -101,9 +127,14 @@ class Painter {
     const double w = width(s, size), h = ascent(size);
     cairo_translate(cr_, x, y);
     cairo_rotate(cr_, angle);
-    cairo_move_to(cr_, -ax * w, ay * h);
     color(c);
-    cairo_show_text(cr_, s.c_str());
+    double at = -ax * w;
+    for (const Run& r : runs(s)) {
+      cairo_set_font_size(cr_, r.sub ? kSubScale * size : size);
+      cairo_move_to(cr_, at, ay * h + (r.sub ? kSubDrop * size : 0));
+      cairo_show_text(cr_, r.text.c_str());
+      at += width(r.text, r.sub ? kSubScale * size : size);
+    }
     cairo_restore(cr_);
   }
   void line(double x0, double y0, double x1, double y1, double w, const Rgb& c) {
@@ -186,7 +217,8 @@ double heat_fraction(const PlotHeatMap& h, double v, double lo, double hi) {
 
 // The value at a fraction of the colour scale (heat_fraction's inverse).
 double heat_value(const PlotHeatMap& h, double f, double lo, double hi) {
-  if (h.diverging) return f < 0.5 ? std::min(lo, 0.0) * (1 - 2 * f) : std::max(hi, 0.0) * (2 * f - 1);
+  if (h.diverging)
+    return f < 0.5 ? std::min(lo, 0.0) * (1 - 2 * f) : std::max(hi, 0.0) * (2 * f - 1);
   return lo + f * (hi - lo);
 }
 
@@ -311,8 +343,7 @@ Area draw_panel(Painter& p, const PlotPanel& panel, Area box, double scale, Figu
   cairo_restore(cr);
 
   const std::vector<Tick> x_ticks = printed(fitted_ticks(
-      xs, a.w(), em,
-      [&](const std::string& s) { return p.width(printed_label(s), tick_font); }));
+      xs, a.w(), em, [&](const std::string& s) { return p.width(printed_label(s), tick_font); }));
   const std::vector<Tick> y_ticks = printed(fitted_ticks(
       ys, a.h(), em, [&](const std::string&) { return 1.2 * tick_font; }, 8));
 

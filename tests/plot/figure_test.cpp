@@ -142,6 +142,10 @@ TEST(Figure, WritesCompletePngSvgAndPdf) {
   EXPECT_EQ(svg.substr(svg.find_last_not_of("\n") - 5, 6), "</svg>");
   EXPECT_EQ(pdf.substr(0, 5), "%PDF-");
   EXPECT_NE(pdf.find("%%EOF"), std::string::npos);
+  // The PDF's text is text: an embedded font subset with a map back to Unicode (selectable
+  // and searchable); cairo's SVG draws glyph outlines instead.
+  EXPECT_NE(pdf.find("/ToUnicode"), std::string::npos);
+  EXPECT_NE(pdf.find("/FontFile"), std::string::npos);
   EXPECT_FALSE(fs::exists(dir / "fig.pdf.part"));
   // An unwritable place: an error naming the file, and nothing left behind.
   try {
