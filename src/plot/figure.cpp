@@ -74,7 +74,10 @@ const std::vector<Rgb> kRedBlue{{0.020f, 0.188f, 0.380f},
 
 class Painter {
  public:
-  Painter(cairo_t* cr, const std::string& font) : cr_(cr) {
+  /// With `svg_text`, text is written there as SVG <text> elements (kept as text, not
+  /// drawn as glyph outlines) instead of being drawn.
+  Painter(cairo_t* cr, const std::string& font, std::string* svg_text = nullptr)
+      : cr_(cr), svg_text_(svg_text) {
     cairo_set_font_face(cr_, font_face(font));
   }
   void color(const Rgb& c, double alpha = 1) {
@@ -122,6 +125,10 @@ class Painter {
   // 0.5 centred on the digits' height.
   void text(const std::string& s, double x, double y, double size, double ax, double ay,
             const Rgb& c = kInk, double angle = 0) {
+    if (svg_text_) {
+      svg(s, x, y, size, ax, ay, c, angle);
+      return;
+    }
     cairo_save(cr_);
     cairo_set_font_size(cr_, size);
     const double w = width(s, size), h = ascent(size);
@@ -147,7 +154,57 @@ class Painter {
   cairo_t* cr() { return cr_; }
 
  private:
+  // One <text>: anchored by the viewer (text-anchor, so another sans font still lines up),
+  // subscripts as smaller, lowered <tspan>s.
+  void svg(const std::string& s, double x, double y, double size, double ax, double ay,
+           const Rgb& c, double angle) {
+    auto escaped = [](const std::string& t) {
+      std::string out;
+      for (const char ch : t) {
+        if (ch == '&')
+          out += "&amp;";
+        else if (ch == '<')
+          out += "&lt;";
+        else if (ch == '>')
+          out += "&gt;";
+        else if (ch == '"')
+          out += "&quot;";
+        else
+          out += ch;
+      }
+      return out;
+    };
+    char head[512];
+    std::snprintf(head, sizeof head,
+                  "<text transform=\"translate(%.3f %.3f) rotate(%.3f)\" x=\"0\" y=\"%.3f\" "
+                  "font-family=\"DejaVu Sans, sans-serif\" font-size=\"%.3f\" "
+                  "fill=\"rgb(%d,%d,%d)\" text-anchor=\"%s\">",
+                  x, y, angle * 180 / M_PI, ay * ascent(size), size,
+                  static_cast<int>(std::lround(255 * c[0])),
+                  static_cast<int>(std::lround(255 * c[1])),
+                  static_cast<int>(std::lround(255 * c[2])),
+                  ax < 0.25   ? "start"
+                  : ax > 0.75 ? "end"
+                              : "middle");
+    *svg_text_ += head;
+    for (const Run& r : runs(s)) {
+      if (!r.sub) {
+        *svg_text_ += "<tspan>" + escaped(r.text) + "</tspan>";
+        continue;
+      }
+      char sub[160];
+      const double drop = kSubDrop * size;
+      std::snprintf(sub, sizeof sub, "<tspan font-size=\"%.3f\" dy=\"%.3f\">", kSubScale * size,
+                    drop);
+      *svg_text_ += sub + escaped(r.text) + "</tspan>";
+      std::snprintf(sub, sizeof sub, "<tspan dy=\"%.3f\"></tspan>", -drop);
+      *svg_text_ += sub;
+    }
+    *svg_text_ += "</text>\n";
+  }
+
   cairo_t* cr_;
+  std::string* svg_text_;
 };
 
 struct Area {
@@ -547,8 +604,9 @@ Area draw_panel(Painter& p, const PlotPanel& panel, Area box, double scale, Figu
   return a;
 }
 
-void draw(cairo_t* cr, const Figure& f, double scale, FigureLayout* layout) {
-  Painter p(cr, f.font_path);
+void draw(cairo_t* cr, const Figure& f, double scale, FigureLayout* layout,
+          std::string* svg_text = nullptr) {
+  Painter p(cr, f.font_path, svg_text);
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_paint(cr);
   const Area all{0, 0, f.width * scale, f.height * scale};
@@ -639,22 +697,34 @@ FigureLayout write_figure(const Figure& f, const std::string& base) {
   }
   for (const char* ext : {".svg", ".pdf"}) {
     const std::string path = base + ext, part = path + ".part";
+    const bool svg = ext[1] == 's';
     cairo_status_t status = CAIRO_STATUS_SUCCESS;
+    // The SVG is made in memory: its text goes in as <text> elements before it is written.
+    std::string svg_bytes, svg_text;
     try {
       const std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> surface(
-          ext[1] == 's' ? cairo_svg_surface_create(part.c_str(), f.width, f.height)
-                        : cairo_pdf_surface_create(part.c_str(), f.width, f.height),
+          svg ? cairo_svg_surface_create_for_stream(append, &svg_bytes, f.width, f.height)
+              : cairo_pdf_surface_create(part.c_str(), f.width, f.height),
           cairo_surface_destroy);
-      if (ext[1] == 'p')
-        cairo_pdf_surface_set_metadata(surface.get(), CAIRO_PDF_METADATA_CREATOR, "floc");
+      if (!svg) cairo_pdf_surface_set_metadata(surface.get(), CAIRO_PDF_METADATA_CREATOR, "floc");
       {
         const std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo_create(surface.get()),
                                                                     cairo_destroy);
-        draw(cr.get(), f, 1.0, nullptr);
+        draw(cr.get(), f, 1.0, nullptr, svg ? &svg_text : nullptr);
         status = cairo_status(cr.get());
       }
       cairo_surface_finish(surface.get());
       if (status == CAIRO_STATUS_SUCCESS) status = cairo_surface_status(surface.get());
+      if (svg && status == CAIRO_STATUS_SUCCESS) {
+        const std::size_t end = svg_bytes.rfind("</svg>");
+        if (end == std::string::npos) throw FigureError("cannot write " + path + ": no </svg>");
+        svg_bytes.insert(end, svg_text);
+        std::FILE* out = std::fopen(part.c_str(), "wb");
+        if (!out) throw FigureError("cannot write " + path + ": " + std::strerror(errno));
+        const bool ok = std::fwrite(svg_bytes.data(), 1, svg_bytes.size(), out) == svg_bytes.size();
+        if (std::fclose(out) != 0 || !ok)
+          throw FigureError("cannot write " + path + ": " + std::strerror(errno));
+      }
     } catch (...) {  // nothing half-written left behind
       std::remove(part.c_str());
       throw;

@@ -142,10 +142,13 @@ TEST(Figure, WritesCompletePngSvgAndPdf) {
   EXPECT_EQ(svg.substr(svg.find_last_not_of("\n") - 5, 6), "</svg>");
   EXPECT_EQ(pdf.substr(0, 5), "%PDF-");
   EXPECT_NE(pdf.find("%%EOF"), std::string::npos);
-  // The PDF's text is text: an embedded font subset with a map back to Unicode (selectable
-  // and searchable); cairo's SVG draws glyph outlines instead.
+  // Text stays text: the PDF's as an embedded font subset with a map back to Unicode, the
+  // SVG's as <text> elements (no glyph outlines), so both are selectable and searchable.
   EXPECT_NE(pdf.find("/ToUnicode"), std::string::npos);
   EXPECT_NE(pdf.find("/FontFile"), std::string::npos);
+  EXPECT_NE(svg.find("<tspan>t (s)</tspan></text>"), std::string::npos) << svg.substr(0, 2000);
+  EXPECT_NE(svg.find("<tspan>mean</tspan></text>"), std::string::npos);
+  EXPECT_EQ(svg.find("glyph"), std::string::npos);
   EXPECT_FALSE(fs::exists(dir / "fig.pdf.part"));
   // An unwritable place: an error naming the file, and nothing left behind.
   try {
