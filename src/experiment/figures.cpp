@@ -182,6 +182,12 @@ void noise_figure(const std::vector<LabelledSeries>& starts, const std::string& 
     PlotSeries s = line_of(starts[k], palette(k), 0.9);
     s.markers = true;  // with error bars of the spread
     s.line = false;    // no straight lines between values: they would read as a gradual decline
+    // Each start's markers moved sideways by 1% of the range, so where both starts end at
+    // the same E (strong noise) neither hides the other.
+    const double dodge =
+        (static_cast<double>(k) - 0.5 * static_cast<double>(starts.size() - 1)) * 0.01 * (hi - lo);
+    if (std::isfinite(dodge))
+      for (double& x : s.x) x += dodge;
     f.main.series.push_back(std::move(s));
   }
   write_styled(f, base, style);
@@ -196,11 +202,17 @@ void delay_figure(const std::vector<LabelledSeries>& curves, const std::string& 
   f.main.x = {"t (s)", true, NAN, NAN};
   f.main.y = {"1 \u2212 mean E (ordered starts)", true, NAN, NAN};
   f.main.title = "Delay of every force: mean E(t) per delay";
-  f.main.legend_corner = PlotPanel::Corner::kBottomLeft;
+  // Top left: the losses grow with t, so the curves start low on the left.
+  f.main.legend_corner = PlotPanel::Corner::kTopLeft;
   PlotPanel disordered;
   disordered.x = {"t (s)", true, NAN, NAN};
   disordered.y = {"mean E (disordered)", false, 0, NAN};
-  disordered.legend = false;
+  disordered.legend_corner = PlotPanel::Corner::kTopRight;
+  // The inset's legend names only the delays the main plot has not (the disordered starts'
+  // short ones): every colour on the figure is named once.
+  std::vector<std::string> in_main;
+  for (const LabelledSeries& c : curves)
+    if (!c.dashed) in_main.push_back(c.label.substr(0, c.label.find(',')));
   std::size_t colour = 0;
   for (std::size_t k = 0; k < curves.size(); ++k) {
     if (k > 0 && curves[k].label.substr(0, curves[k].label.find(',')) !=
@@ -210,6 +222,8 @@ void delay_figure(const std::vector<LabelledSeries>& curves, const std::string& 
     s.spread.clear();  // the mean only: bands of 8 curves would hide each other
     if (curves[k].dashed) {
       s.dashed = false;
+      const std::string delay = s.label.substr(0, s.label.find(','));
+      s.label = std::find(in_main.begin(), in_main.end(), delay) == in_main.end() ? delay : "";
       disordered.series.push_back(std::move(s));
       continue;
     }
