@@ -154,7 +154,7 @@ bool distribution_figure(const EnsembleStats& stats, const std::vector<BinderCur
     b.label = "N = " + std::to_string(binder[c].agents);
     inset.series.push_back(std::move(b));
   }
-  inset.legend_corner = PlotPanel::Corner::kBottomRight;
+  inset.legend_corner = PlotPanel::Corner::kBest;
   f.inset = inset;
   f.inset_box = {0.04, 0.06, 0.42, 0.42};
   write_styled(f, base, style);
@@ -202,12 +202,13 @@ void delay_figure(const std::vector<LabelledSeries>& curves, const std::string& 
   f.main.x = {"t (s)", true, NAN, NAN};
   f.main.y = {"1 \u2212 mean E (ordered starts)", true, NAN, NAN};
   f.main.title = "Delay of every force: mean E(t) per delay";
-  // Top left: the losses grow with t, so the curves start low on the left.
+  // Top left: the losses grow with t, so the curves start low there (and the inset sits
+  // bottom right).
   f.main.legend_corner = PlotPanel::Corner::kTopLeft;
   PlotPanel disordered;
   disordered.x = {"t (s)", true, NAN, NAN};
   disordered.y = {"mean E (disordered)", false, 0, NAN};
-  disordered.legend_corner = PlotPanel::Corner::kTopRight;
+  disordered.legend_corner = PlotPanel::Corner::kBest;
   // The inset's legend names only the delays the main plot has not (the disordered starts'
   // short ones): every colour on the figure is named once.
   std::vector<std::string> in_main;

@@ -565,14 +565,33 @@ Area draw_panel(Painter& p, const PlotPanel& panel, Area box, double scale, Figu
     const double lw = 0.6 * em + swatch + gap + w + 0.6 * em;
     const double lh = 0.4 * em + row * static_cast<double>(entries.size()) + 0.3 * em;
     using C = PlotPanel::Corner;
-    const bool left_corner =
-        panel.legend_corner == C::kTopLeft || panel.legend_corner == C::kBottomLeft;
-    const bool top = panel.legend_corner == C::kTopLeft || panel.legend_corner == C::kTopRight;
-    const bool left = left_corner || panel.legend_corner == C::kMiddleLeft;
-    const double lx = left ? a.x0 + 0.6 * em : a.x1 - 0.6 * em - lw;
-    const double ly = panel.legend_corner == C::kMiddleLeft ? 0.5 * (a.y0 + a.y1 - lh)
-                      : top                                 ? a.y0 + 0.6 * em
-                                                            : a.y1 - 0.6 * em - lh;
+    auto box_at = [&](C corner) {
+      const bool left_corner = corner == C::kTopLeft || corner == C::kBottomLeft;
+      const bool top = corner == C::kTopLeft || corner == C::kTopRight;
+      const bool left = left_corner || corner == C::kMiddleLeft;
+      const double x = left ? a.x0 + 0.6 * em : a.x1 - 0.6 * em - lw;
+      const double y = corner == C::kMiddleLeft ? 0.5 * (a.y0 + a.y1 - lh)
+                       : top                    ? a.y0 + 0.6 * em
+                                                : a.y1 - 0.6 * em - lh;
+      return std::array<double, 2>{x, y};
+    };
+    C corner = panel.legend_corner;
+    if (corner == C::kBest) {
+      // The corner covering the fewest points of the series (ties: the first in this order).
+      std::size_t fewest = SIZE_MAX;
+      for (const C c : {C::kTopRight, C::kTopLeft, C::kBottomRight, C::kBottomLeft}) {
+        const auto [bx, by] = box_at(c);
+        std::size_t covered = 0;
+        for (const PlotSeries& s : panel.series)
+          for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+            if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
+            const double px = X(s.x[i]), py = Y(s.y[i]);
+            covered += px >= bx && px <= bx + lw && py >= by && py <= by + lh;
+          }
+        if (covered < fewest) fewest = covered, corner = c;
+      }
+    }
+    const auto [lx, ly] = box_at(corner);
     cairo_rectangle(cr, lx, ly, lw, lh);
     cairo_set_source_rgba(cr, 1, 1, 1, 0.88);
     cairo_fill_preserve(cr);

@@ -42,7 +42,7 @@ struct PlotHeatMap {
   /// blue-white-red, white at 0 in the middle of the bar, each side scaled to its own
   /// extreme; else viridis
   bool diverging = false;
-  std::string label;          ///< colour bar label
+  std::string label;             ///< colour bar label
   std::vector<double> contours;  ///< levels: the first drawn solid, the others dashed
 };
 
@@ -57,7 +57,8 @@ struct PlotPanel {
     kTopRight,
     kBottomLeft,
     kBottomRight,
-    kMiddleLeft
+    kMiddleLeft,
+    kBest  ///< the corner whose legend box the fewest points of the series fall in
   } legend_corner = Corner::kTopLeft;
 };
 
