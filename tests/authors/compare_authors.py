@@ -2,7 +2,8 @@
 with integrator.program = "fij-floc-2016", from the same start: their initial state is
 dumped by a patched copy of their main (in a temporary folder; their code is never part
 of floc), floc starts from it (start.positions / start.velocities) and both run the same
-number of steps. Prints a TSV of the differences, floc's model as written beside it.
+number of steps, floc's E(t) compared with theirs at every time they print it. Prints a
+TSV of the differences, floc's model as written beside it.
 
     FLOC_AUTHORS_SRC=/path/to/fij-floc PYTHONPATH=build/ci/python \\
         /usr/bin/python3 tests/authors/compare_authors.py [OUT.tsv]
@@ -78,7 +79,10 @@ def case(exe, work, name, seed, start, delay_steps, steps, n=200, box=50.0, cuto
     # seed N start L R v0 tau noise warm-up dt lag draw magn max-time draw-interval saves sleep wall
     args = [str(seed), str(n), str(start), repr(box), repr(cutoff), repr(v0), "1.0", "0.0", "0.0",
             repr(dt), str(delay_steps), "0", "1.0", repr(steps * dt - dt / 2), "1", "30", "0", "-1"]
-    subprocess.run([str(exe)] + args, cwd=folder, capture_output=True)
+    run = subprocess.run([str(exe)] + args, cwd=folder, capture_output=True, text=True)
+    # Their E(t) as they print it (log-spaced times, E to 6 significant digits).
+    series = [tuple(map(float, line.split()[:2])) for line in run.stdout.splitlines()
+              if line.strip() and not line.startswith("#")]
     _, _, x0, v0s = read_dump(folder / "start.txt")
     updates, t_end, x1, v1 = read_dump(folder / "end.txt")
     rows = {}
@@ -91,11 +95,19 @@ def case(exe, work, name, seed, start, delay_steps, steps, n=200, box=50.0, cuto
                            ("start.positions", x0.tolist()), ("start.velocities", v0s.tolist())]:
             scene.set(key, value)
         sim = floc.Simulation(scene)
-        sim.step(updates)
+        # E along the run at each time they printed, then on to their last update.
+        done, worst_e = 0, 0.0
+        for t, e in series:
+            k = min(int(round(t / dt)), updates)
+            if k > done:
+                sim.step(k - done)
+                done = k
+            worst_e = max(worst_e, abs(sim.efficiency() - e))
+        sim.step(updates - done)
         d = sim.positions - x1
         d -= box * np.round(d / box)  # nearest image
         rows[program] = (float(np.abs(d).max()), float(np.abs(sim.velocities - v1).max()),
-                         abs(sim.efficiency() - efficiency(v1, v0)))
+                         abs(sim.efficiency() - efficiency(v1, v0)), worst_e)
     return (name, updates, efficiency(v1, v0)) + rows["fij-floc-2016"] + rows["floc"]
 
 
@@ -152,7 +164,7 @@ def main() -> int:
             case(exe, work, "ordered, 20 ms delay", 3, 1, 20, 10000),
         ]
     header = ("case\tsteps\tE_theirs\tpublished_max_dx\tpublished_max_dv\tpublished_dE"
-              "\tmodel_max_dx\tmodel_max_dv\tmodel_dE")
+              "\tpublished_max_dE_t\tmodel_max_dx\tmodel_max_dv\tmodel_dE\tmodel_max_dE_t")
     lines = [header] + ["\t".join(f"{v:.3g}" if isinstance(v, float) else str(v) for v in r)
                         for r in results]
     print("\n".join(lines))
@@ -163,8 +175,12 @@ def main() -> int:
         if not r[3] < 1e-10:  # round-off grown over 1e4 steps: 3e-14 to 3e-12 measured
             print(f"FAIL: {r[0]}: floc's published mode is {r[3]:.3g} m from their program")
             ok = False
-        if not r[6] > 1e-3:
-            print(f"FAIL: {r[0]}: the model as written is as close to theirs ({r[6]:.3g} m)")
+        # E(t) at every time they printed: within their print's precision (6 digits).
+        if not r[6] < 1e-6:
+            print(f"FAIL: {r[0]}: floc's published E(t) is {r[6]:.3g} from theirs along the run")
+            ok = False
+        if not r[7] > 1e-3:
+            print(f"FAIL: {r[0]}: the model as written is as close to theirs ({r[7]:.3g} m)")
             ok = False
     return 0 if ok else 1
 
