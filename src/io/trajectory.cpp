@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 
 namespace floc {
@@ -84,6 +85,11 @@ std::unique_ptr<TrajectoryReader> with_velocities(std::unique_ptr<TrajectoryRead
 }  // namespace
 
 std::unique_ptr<TrajectoryReader> open_trajectory(const std::string& path, double dt) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw TrajectoryError(path +
+                          ": is a directory, not a trajectory (allowed: an H5MD, extended XYZ or "
+                          "LAMMPS text dump file)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw TrajectoryError(path + ": cannot open trajectory: " + std::strerror(errno));
   char head[512] = {};

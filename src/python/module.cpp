@@ -179,6 +179,10 @@ Scene changed(const Scene& scene, const std::string& key, const py::handle& valu
 // A scene value as Python: looked up in the resolved scene's JSON.
 py::object scene_value(const Scene& scene, const std::string& key) {
   const auto names = scene_key_names();
+  if (key == "camera.preset")
+    throw SceneError(
+        "camera.preset is not kept: it sets camera.azimuth and camera.elevation "
+        "(get those)");
   if (std::find(names.begin(), names.end(), key) == names.end())
     throw SceneError("unknown key '" + key + "' (allowed: the keys of `floc keys`)");
   py::object value = py::module_::import("json").attr("loads")(resolved_json(scene));

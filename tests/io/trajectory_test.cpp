@@ -154,6 +154,21 @@ TEST(Trajectory, UnknownContentIsRefused) {
   }
 }
 
+TEST(Trajectory, ADirectoryOrAnEmptyFileIsNamedAsSuch) {
+  const fs::path dir = test::scratch_dir("io");
+  try {
+    open_trajectory(dir.string());
+    FAIL() << "accepted";
+  } catch (const TrajectoryError& e) {
+    EXPECT_EQ(std::string(e.what()), dir.string() +
+                                         ": is a directory, not a trajectory (allowed: an H5MD, "
+                                         "extended XYZ or LAMMPS text dump file)");
+  }
+  const std::string empty = (dir / "empty.xyz").string();
+  std::ofstream{empty};
+  EXPECT_THROW(open_trajectory(empty), TrajectoryError);
+}
+
 // A few kilobytes of HDF5 can declare any size: an efficiency log longer than floc reads is
 // refused at open, in one line, before anything of that size is allocated.
 TEST(Trajectory, H5mdEfficiencyLogBeyondTheLimitIsRefused) {

@@ -64,6 +64,9 @@ def test_set_validates_as_the_command_line_does():
     scene = floc.Scene()
     scene.set("model.noise", 50).set("camera.preset", "top")
     assert scene.get("model.noise") == 50.0
+    assert scene.get("camera.elevation") == 90.0  # what the preset set
+    with pytest.raises(floc.SceneError, match="sets camera.azimuth and camera.elevation"):
+        scene.get("camera.preset")
     with pytest.raises(floc.SceneError) as error:
         scene.set("model.noise", -1)
     assert isinstance(error.value, ValueError)
