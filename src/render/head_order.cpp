@@ -173,6 +173,15 @@ HeadOrder order_heads(std::vector<HeadInstance>& heads, const HeadView& v, bool 
     s.radix.swap(s.swap_radix);
     s.index.swap(s.swap_index);
   }
+  // The footprints in drawing order, gathered in one pass of independent loads: the
+  // near-to-far loop below then reads them in sequence (its scattered reads were a third of
+  // its time at 10^5 heads).
+  s.ordered.resize(n);
+  s.ordered_projects.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    s.ordered[k] = s.footprint[s.index[k]];
+    s.ordered_projects[k] = s.projects[s.index[k]];
+  }
   s.keep.assign(n, 1);
   HeadOrder result;
   result.points = v.max_point_size > 1;
@@ -180,9 +189,8 @@ HeadOrder order_heads(std::vector<HeadInstance>& heads, const HeadView& v, bool 
   const float w = static_cast<float>(v.width), h = static_cast<float>(v.height);
   // Near to far: a head is tested against the interiors of those drawn after it.
   for (std::size_t k = n; k-- > 0;) {
-    const std::uint32_t i = s.index[k];
-    const HeadFootprint& f = s.footprint[i];
-    if (!s.projects[i]) {
+    const HeadFootprint& f = s.ordered[k];
+    if (!s.ordered_projects[k]) {
       result.points = false;
       continue;
     }

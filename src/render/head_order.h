@@ -51,7 +51,8 @@ struct HeadOrderScratch {
   std::vector<float> key;
   std::vector<std::uint32_t> index, swap_index, radix, swap_radix;
   std::vector<std::uint8_t> keep, projects;
-  std::vector<HeadFootprint> footprint;
+  std::vector<HeadFootprint> footprint, ordered;  ///< in agent order; in drawing order
+  std::vector<std::uint8_t> ordered_projects;
   std::vector<std::uint64_t> covered;  ///< one bit per pixel, rows of whole words
   std::vector<HeadInstance> sorted;
 };
