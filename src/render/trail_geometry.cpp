@@ -206,6 +206,39 @@ void build_trail_segments(const FrameData& frame, float max_age, std::vector<Tra
   }
 }
 
+namespace {
+
+/// True when every joint (x, y relative to the piece's start, with its age) lies within
+/// sqrt(tolerance2) pixels of the piece 0 -> d and its age within age_tolerance of the age
+/// interpolated from age_a to age_b at its nearest point. Tests all joints without stopping
+/// at the first that fails: a loop without exits vectorises, and there are at most 16.
+bool joints_fit(const std::vector<float>& joint_x, const std::vector<float>& joint_y,
+                const std::vector<float>& joint_age, glm::vec2 d, float age_a, float age_b,
+                float tolerance2, float age_tolerance) {
+  const std::size_t n = joint_x.size();
+  const float* x = joint_x.data();
+  const float* y = joint_y.data();
+  const float* age = joint_age.data();
+  const float length2 = d.x * d.x + d.y * d.y;
+  const float span = age_b - age_a;
+  int bad = 0;
+  if (length2 > 0) {
+    for (std::size_t k = 0; k < n; ++k) {
+      const float t = std::min(std::max((x[k] * d.x + y[k] * d.y) / length2, 0.0f), 1.0f);
+      const float ox = x[k] - t * d.x, oy = y[k] - t * d.y;
+      bad |= static_cast<int>(!(ox * ox + oy * oy <= tolerance2)) |
+             static_cast<int>(!(std::abs(age_a + t * span - age[k]) <= age_tolerance));
+    }
+  } else {
+    for (std::size_t k = 0; k < n; ++k)
+      bad |= static_cast<int>(!(x[k] * x[k] + y[k] * y[k] <= tolerance2)) |
+             static_cast<int>(!(std::abs(age_a - age[k]) <= age_tolerance));
+  }
+  return bad == 0;
+}
+
+}  // namespace
+
 bool pieces_meet(const TrailSegment& p, const TrailSegment& q) {
   if (p.agent != q.agent) return false;
   const float tolerance = 1e-5f * (1.0f + std::abs(p.b[0]) + std::abs(p.b[1]) + std::abs(p.b[2]));
@@ -230,40 +263,39 @@ void merge_subpixel_pieces(std::vector<TrailSegment>& segments, const glm::mat4&
   };
   const float tolerance2 = tolerance_px * tolerance_px;
   const auto limit = static_cast<std::size_t>(max_merge);
-  // Screen points of the current candidate: joint k is the end of piece anchor + k.
-  std::vector<glm::vec2> joints;
-  joints.reserve(limit);
+  // The joints of the current candidate, on screen relative to its start, and their ages:
+  // joint k is the end of piece anchor + k. Kept as separate arrays so the test of every
+  // joint against a candidate is one loop the compiler turns into vector instructions.
+  std::vector<float> joint_x, joint_y, joint_age;
+  joint_x.reserve(limit);
+  joint_y.reserve(limit);
+  joint_age.reserve(limit);
   std::size_t write = 0, anchor = 0;
   while (anchor < count) {
     const TrailSegment first = segments[anchor];
     glm::vec2 a;
     std::size_t last = anchor;  // the last piece merged into this one
     if (to_screen(first.a, a)) {
-      joints.clear();
+      joint_x.clear();
+      joint_y.clear();
+      joint_age.clear();
       // The joint between `last` and `last + 1`, on screen; each merged piece's end becomes
       // the next joint, so every point is projected once.
       glm::vec2 b;
       const bool joint_visible = to_screen(segments[last].b, b);
       while (joint_visible && last + 1 < count && last + 1 - anchor < limit &&
              pieces_meet(segments[last], segments[last + 1])) {
-        joints.push_back(b);  // to be dropped
+        joint_x.push_back(b.x - a.x);  // to be dropped
+        joint_y.push_back(b.y - a.y);
+        joint_age.push_back(segments[last].age_b);
         const TrailSegment& next = segments[last + 1];
         glm::vec2 end;
         if (!to_screen(next.b, end)) break;
         // Every dropped joint must stay within tolerance of the piece anchor.a -> next.b,
         // in position and in age.
-        const glm::vec2 d = end - a;
-        const float length2 = glm::dot(d, d);
-        bool fits = true;
-        for (std::size_t k = 0; k < joints.size() && fits; ++k) {
-          const glm::vec2 q = joints[k] - a;
-          const float t = length2 > 0 ? std::clamp(glm::dot(q, d) / length2, 0.0f, 1.0f) : 0.0f;
-          const glm::vec2 off = q - t * d;
-          const float age = first.age_a + t * (next.age_b - first.age_a);
-          fits = glm::dot(off, off) <= tolerance2 &&
-                 std::abs(age - segments[anchor + k].age_b) <= age_tolerance;
-        }
-        if (!fits) break;
+        if (!joints_fit(joint_x, joint_y, joint_age, end - a, first.age_a, next.age_b, tolerance2,
+                        age_tolerance))
+          break;
         ++last;
         b = end;
       }
