@@ -525,7 +525,7 @@ void Renderer::Impl::draw(const FrameData& frame, const RenderSettings& settings
       // Trails a few pixels long need a few quads, not one per sample: on llvmpipe every
       // primitive costs its set-up whatever its size.
       merge_subpixel_pieces(segments, view_projection, width, height,
-                            static_cast<float>(settings.trail_tolerance), 0.02f * age);
+                            static_cast<float>(settings.trail_tolerance));
     }
     if (segments.empty()) return;
     build_trail_instances(segments, agent_rgb, age,

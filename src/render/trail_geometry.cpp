@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -206,39 +207,6 @@ void build_trail_segments(const FrameData& frame, float max_age, std::vector<Tra
   }
 }
 
-namespace {
-
-/// True when every joint (x, y relative to the piece's start, with its age) lies within
-/// sqrt(tolerance2) pixels of the piece 0 -> d and its age within age_tolerance of the age
-/// interpolated from age_a to age_b at its nearest point. Tests all joints without stopping
-/// at the first that fails: a loop without exits vectorises, and there are at most 16.
-bool joints_fit(const std::vector<float>& joint_x, const std::vector<float>& joint_y,
-                const std::vector<float>& joint_age, glm::vec2 d, float age_a, float age_b,
-                float tolerance2, float age_tolerance) {
-  const std::size_t n = joint_x.size();
-  const float* x = joint_x.data();
-  const float* y = joint_y.data();
-  const float* age = joint_age.data();
-  const float length2 = d.x * d.x + d.y * d.y;
-  const float span = age_b - age_a;
-  int bad = 0;
-  if (length2 > 0) {
-    for (std::size_t k = 0; k < n; ++k) {
-      const float t = std::min(std::max((x[k] * d.x + y[k] * d.y) / length2, 0.0f), 1.0f);
-      const float ox = x[k] - t * d.x, oy = y[k] - t * d.y;
-      bad |= static_cast<int>(!(ox * ox + oy * oy <= tolerance2)) |
-             static_cast<int>(!(std::abs(age_a + t * span - age[k]) <= age_tolerance));
-    }
-  } else {
-    for (std::size_t k = 0; k < n; ++k)
-      bad |= static_cast<int>(!(x[k] * x[k] + y[k] * y[k] <= tolerance2)) |
-             static_cast<int>(!(std::abs(age_a - age[k]) <= age_tolerance));
-  }
-  return bad == 0;
-}
-
-}  // namespace
-
 bool pieces_meet(const TrailSegment& p, const TrailSegment& q) {
   if (p.agent != q.agent) return false;
   const float tolerance = 1e-5f * (1.0f + std::abs(p.b[0]) + std::abs(p.b[1]) + std::abs(p.b[2]));
@@ -249,8 +217,7 @@ bool pieces_meet(const TrailSegment& p, const TrailSegment& q) {
 }
 
 void merge_subpixel_pieces(std::vector<TrailSegment>& segments, const glm::mat4& view_projection,
-                           int width, int height, float tolerance_px, float age_tolerance,
-                           int max_merge) {
+                           int width, int height, float tolerance_px, int max_merge) {
   const std::size_t count = segments.size();
   if (count < 2 || max_merge < 2) return;
   const float half_w = 0.5f * static_cast<float>(width), half_h = 0.5f * static_cast<float>(height);
@@ -261,41 +228,43 @@ void merge_subpixel_pieces(std::vector<TrailSegment>& segments, const glm::mat4&
     out = {half_w * (c.x / c.w), half_h * (c.y / c.w)};
     return true;
   };
-  const float tolerance2 = tolerance_px * tolerance_px;
+  const float tol = 0.5f * tolerance_px;  // per axis: the square of side tolerance_px
+  const float infinity = std::numeric_limits<float>::infinity();
   const auto limit = static_cast<std::size_t>(max_merge);
-  // The joints of the current candidate, on screen relative to its start, and their ages:
-  // joint k is the end of piece anchor + k. Kept as separate arrays so the test of every
-  // joint against a candidate is one loop the compiler turns into vector instructions.
-  std::vector<float> joint_x, joint_y, joint_age;
-  joint_x.reserve(limit);
-  joint_y.reserve(limit);
-  joint_age.reserve(limit);
   std::size_t write = 0, anchor = 0;
   while (anchor < count) {
     const TrailSegment first = segments[anchor];
     glm::vec2 a;
     std::size_t last = anchor;  // the last piece merged into this one
     if (to_screen(first.a, a)) {
-      joint_x.clear();
-      joint_y.clear();
-      joint_age.clear();
+      // The merged piece from a runs at the screen velocity u = (end - a) / (its age span).
+      // A joint q of age tau is dropped only if the piece passes within tol of it, per axis,
+      // at that age: |q - a - (tau - age_a) u| <= tol, a square of side tolerance_px centred
+      // on the piece's point (so at most 0.71 tolerance_px away). Each joint bounds u to a box;
+      // their intersection [lo, hi] is kept, so each candidate end is tested in constant time.
+      glm::vec2 lo(-infinity), hi(infinity);
       // The joint between `last` and `last + 1`, on screen; each merged piece's end becomes
       // the next joint, so every point is projected once.
       glm::vec2 b;
       const bool joint_visible = to_screen(segments[last].b, b);
       while (joint_visible && last + 1 < count && last + 1 - anchor < limit &&
              pieces_meet(segments[last], segments[last + 1])) {
-        joint_x.push_back(b.x - a.x);  // to be dropped
-        joint_y.push_back(b.y - a.y);
-        joint_age.push_back(segments[last].age_b);
+        const glm::vec2 q = b - a;  // the joint to be dropped
+        const float joint_span = segments[last].age_b - first.age_a;
+        if (joint_span != 0) {
+          const glm::vec2 u1 = (q - tol) / joint_span, u2 = (q + tol) / joint_span;
+          lo = glm::max(lo, glm::min(u1, u2));
+          hi = glm::min(hi, glm::max(u1, u2));
+        } else if (!(std::abs(q.x) <= tol && std::abs(q.y) <= tol)) {
+          break;
+        }
         const TrailSegment& next = segments[last + 1];
         glm::vec2 end;
         if (!to_screen(next.b, end)) break;
-        // Every dropped joint must stay within tolerance of the piece anchor.a -> next.b,
-        // in position and in age.
-        if (!joints_fit(joint_x, joint_y, joint_age, end - a, first.age_a, next.age_b, tolerance2,
-                        age_tolerance))
-          break;
+        const float span = next.age_b - first.age_a;
+        if (span == 0) break;
+        const glm::vec2 u = (end - a) / span;
+        if (!(u.x >= lo.x && u.x <= hi.x && u.y >= lo.y && u.y <= hi.y)) break;
         ++last;
         b = end;
       }

@@ -37,15 +37,17 @@ bool pieces_meet(const TrailSegment& p, const TrailSegment& q);
 
 /// Level of detail for a frame: merges consecutive pieces of one polyline into one straight
 /// piece where no one could see the difference, so a trail of 48 samples a few pixels long
-/// is drawn as a handful of quads. A run of pieces is merged while every dropped joint lies
-/// within `tolerance_px` pixels of the merged piece on screen and its age is within
-/// `age_tolerance` (seconds) of the age interpolated there (ages set the fade and the taper);
-/// at most `max_merge` pieces become one. Pieces with a point behind the eye are kept as they
-/// are. `view_projection` maps world points to clip space; the frame is `width` x `height`.
+/// is drawn as one quad. A run of pieces is merged while every dropped joint lies inside the
+/// square of side `tolerance_px` on screen centred where the merged piece is at that joint's
+/// age (so within 0.71 tolerance_px of it; ages are interpolated linearly along a piece and
+/// set the fade and the taper, so this keeps both the path and its fade); at most
+/// `max_merge` pieces become one.
+/// Each joint narrows a box of the merged piece's possible screen velocities, so a run of k
+/// pieces costs O(k). Pieces with a point behind the eye are kept as they are.
+/// `view_projection` maps world points to clip space; the frame is `width` x `height`.
 /// Rewrites `segments` in place; pieces keep their order, and merged ones keep the first
 /// piece's start and the last piece's end bit for bit.
 void merge_subpixel_pieces(std::vector<TrailSegment>& segments, const glm::mat4& view_projection,
-                           int width, int height, float tolerance_px, float age_tolerance,
-                           int max_merge = 16);
+                           int width, int height, float tolerance_px, int max_merge = 64);
 
 }  // namespace floc

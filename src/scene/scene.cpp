@@ -784,8 +784,9 @@ const std::vector<Key>& keys() {
     k.push_back(real(
         "render.trail_tolerance", [](S& s) -> double& { return s.render.trail_tolerance; }, 0, 4,
         false, false,
-        "trail level of detail: pieces merge while the dropped sample points stay within this "
-        "many pixels (and the fade within 2%); 0 = draw every sample"));
+        "trail level of detail: pieces merge while each dropped sample point stays within half "
+        "this many pixels, in x and in y, of where the merged piece is at the sample's age (so "
+        "path and fade both hold); 0 = draw every sample"));
     k.push_back(real(
         "render.head_size", [](S& s) -> double& { return s.render.head_size; }, 0, 0.5, false,
         false, "head radius (fraction of L)"));

@@ -624,7 +624,7 @@ TEST(RendererGLTest, TrailLevelOfDetailLooksTheSameWithFarFewerPieces) {
       "trail level of detail vs every piece: mean difference %.4f, max %d (of 255), "
       "%ld channels differ by more than 16\n",
       d.mean, d.max, visible);
-  // Measured: mean 0.005, one pixel (where a tight turn's joints moved) differs by up to 81.
+  // Measured: mean 0.011, max 22, 6 channels above 16 (480 pieces become 15).
   EXPECT_LT(d.mean, 0.05);
   EXPECT_LE(visible, 12);
   // And it does merge: the same segments, counted as the renderer builds them.
@@ -632,8 +632,7 @@ TEST(RendererGLTest, TrailLevelOfDetailLooksTheSameWithFarFewerPieces) {
   build_trail_segments(dense, 0.39f, segments);
   const std::size_t before = segments.size();
   const Camera camera = make_camera(s.camera, dense.box, s.width, s.height, 0);
-  merge_subpixel_pieces(segments, camera.projection * camera.view, s.width, s.height, 0.25f,
-                        0.02f * 0.39f);
+  merge_subpixel_pieces(segments, camera.projection * camera.view, s.width, s.height, 0.25f);
   std::printf("pieces: %zu -> %zu\n", before, segments.size());
   EXPECT_LT(segments.size() * 4, before);
 }

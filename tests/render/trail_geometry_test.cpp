@@ -301,7 +301,7 @@ TEST(TrailLevelOfDetail, StraightPiecesBecomeOneWithTheExactEnds) {
   for (int i = 0; i <= 10; ++i) points.push_back({0.01f * static_cast<float>(i), 0.02f, 0.3f});
   std::vector<TrailSegment> s = polyline(points);
   const TrailSegment first = s.front(), last = s.back();
-  merge_subpixel_pieces(s, flat_view(), 200, 200, 0.25f, 0.02f);
+  merge_subpixel_pieces(s, flat_view(), 200, 200, 0.25f);
   ASSERT_EQ(s.size(), 1u);
   EXPECT_EQ(s[0].a, first.a);
   EXPECT_EQ(s[0].b, last.b);
@@ -313,14 +313,14 @@ TEST(TrailLevelOfDetail, StraightPiecesBecomeOneWithTheExactEnds) {
 TEST(TrailLevelOfDetail, VisibleCornerIsKeptAndInvisibleOneDropped) {
   // A right-angle turn of 0.05 m = 5 px is kept; a 0.1 px kink is not.
   std::vector<TrailSegment> corner = polyline({{0, 0, 0}, {0.05f, 0, 0}, {0.05f, 0.05f, 0}});
-  merge_subpixel_pieces(corner, flat_view(), 200, 200, 0.25f, 1.0f);
+  merge_subpixel_pieces(corner, flat_view(), 200, 200, 0.25f);
   EXPECT_EQ(corner.size(), 2u);
   std::vector<TrailSegment> kink = polyline({{0, 0, 0}, {0.05f, 0.001f, 0}, {0.1f, 0, 0}});
-  merge_subpixel_pieces(kink, flat_view(), 200, 200, 0.25f, 1.0f);
+  merge_subpixel_pieces(kink, flat_view(), 200, 200, 0.25f);
   EXPECT_EQ(kink.size(), 1u);
   // The same kink is kept at a tighter tolerance.
   std::vector<TrailSegment> tight = polyline({{0, 0, 0}, {0.05f, 0.001f, 0}, {0.1f, 0, 0}});
-  merge_subpixel_pieces(tight, flat_view(), 200, 200, 0.05f, 1.0f);
+  merge_subpixel_pieces(tight, flat_view(), 200, 200, 0.05f);
   EXPECT_EQ(tight.size(), 2u);
 }
 
@@ -330,7 +330,7 @@ TEST(TrailLevelOfDetail, AgentsAndFaceCutsAreNeverJoined) {
   s.insert(s.end(), other.begin(), other.end());
   // A piece that starts elsewhere (the opposite face after a cut) but is collinear on screen.
   s.push_back({{0.04f, 0, 0}, {0.05f, 0, 0}, 0.2f, 0.1f, 1});
-  merge_subpixel_pieces(s, flat_view(), 200, 200, 0.25f, 1.0f);
+  merge_subpixel_pieces(s, flat_view(), 200, 200, 0.25f);
   ASSERT_EQ(s.size(), 3u);
   EXPECT_EQ(s[0].agent, 0);
   EXPECT_EQ(s[1].agent, 1);
@@ -342,7 +342,7 @@ TEST(TrailLevelOfDetail, FadeIsKeptWhereTheAgentPaused) {
   // age at the dropped joint would be interpolated 0.49 s wrong, so it stays.
   std::vector<TrailSegment> s = {{{0, 0, 0}, {0.001f, 0, 0}, 1.0f, 0.5f, 0},
                                  {{0.001f, 0, 0}, {0.1f, 0, 0}, 0.5f, 0.0f, 0}};
-  merge_subpixel_pieces(s, flat_view(), 200, 200, 0.25f, 0.02f);
+  merge_subpixel_pieces(s, flat_view(), 200, 200, 0.25f);
   EXPECT_EQ(s.size(), 2u);
 }
 
@@ -350,11 +350,38 @@ TEST(TrailLevelOfDetail, AtMostMaxMergePiecesBecomeOne) {
   std::vector<P> points;
   for (int i = 0; i <= 40; ++i) points.push_back({0.001f * static_cast<float>(i), 0, 0});
   std::vector<TrailSegment> s = polyline(points);
-  merge_subpixel_pieces(s, flat_view(), 200, 200, 0.25f, 0.02f, 16);
+  merge_subpixel_pieces(s, flat_view(), 200, 200, 0.25f, 16);
   ASSERT_EQ(s.size(), 3u);  // 16 + 16 + 8
   EXPECT_EQ(s[0].b, s[1].a);
   EXPECT_EQ(s[1].b, s[2].a);
   EXPECT_EQ(s[2].b, points.back());
+}
+
+TEST(TrailLevelOfDetail, ADefaultTrailOf48SamplesBecomesOnePiece) {
+  // 48 samples 0.1 px apart, the agent at constant speed: one quad, exact ends.
+  std::vector<P> points;
+  for (int i = 0; i <= 47; ++i) points.push_back({0.001f * static_cast<float>(i), 0.5f, 0});
+  std::vector<TrailSegment> s = polyline(points);
+  merge_subpixel_pieces(s, flat_view(), 200, 200, 0.25f);
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_EQ(s[0].a, points.front());
+  EXPECT_EQ(s[0].b, points.back());
+}
+
+TEST(TrailLevelOfDetail, AJointIsTestedPerAxisWhereThePieceIsAtItsAge) {
+  // The joint 0.2 px off in x and in y of where the merged piece is at its age (the middle):
+  // inside the 0.5 px square, so dropped; 0.3 px off in y, or in x, is kept.
+  std::vector<TrailSegment> near =
+      polyline({{0, 0, 0}, {0.052f, 0.002f, 0}, {0.1f, 0, 0}});  // 5.2 px, 0.2 px
+  merge_subpixel_pieces(near, flat_view(), 200, 200, 0.5f);
+  EXPECT_EQ(near.size(), 1u);
+  std::vector<TrailSegment> off_y = polyline({{0, 0, 0}, {0.05f, 0.003f, 0}, {0.1f, 0, 0}});
+  merge_subpixel_pieces(off_y, flat_view(), 200, 200, 0.5f);
+  EXPECT_EQ(off_y.size(), 2u);
+  // Collinear, but the joint is 0.3 px ahead of where its age puts the merged piece.
+  std::vector<TrailSegment> off_x = polyline({{0, 0, 0}, {0.053f, 0, 0}, {0.1f, 0, 0}});
+  merge_subpixel_pieces(off_x, flat_view(), 200, 200, 0.5f);
+  EXPECT_EQ(off_x.size(), 2u);
 }
 
 TEST(TrailLevelOfDetail, PiecesBehindTheEyeAreKept) {
@@ -363,16 +390,16 @@ TEST(TrailLevelOfDetail, PiecesBehindTheEyeAreKept) {
   view[2][3] = -1.0f;  // column 2 (z), row 3 (w)
   std::vector<TrailSegment> s =
       polyline({{0, 0, 0.5f}, {0.01f, 0, 1.5f}, {0.02f, 0, 2.5f}, {0.03f, 0, 3.5f}});
-  merge_subpixel_pieces(s, view, 200, 200, 0.25f, 1.0f);
+  merge_subpixel_pieces(s, view, 200, 200, 0.25f);
   EXPECT_EQ(s.size(), 3u);
 }
 
 TEST(TrailLevelOfDetail, ZeroMergeLimitOrSinglePieceChangesNothing) {
   std::vector<TrailSegment> s = polyline({{0, 0, 0}, {0.01f, 0, 0}, {0.02f, 0, 0}});
-  merge_subpixel_pieces(s, flat_view(), 200, 200, 0.25f, 1.0f, 1);
+  merge_subpixel_pieces(s, flat_view(), 200, 200, 0.25f, 1);
   EXPECT_EQ(s.size(), 2u);
   std::vector<TrailSegment> one = polyline({{0, 0, 0}, {0.01f, 0, 0}});
-  merge_subpixel_pieces(one, flat_view(), 200, 200, 0.25f, 1.0f);
+  merge_subpixel_pieces(one, flat_view(), 200, 200, 0.25f);
   EXPECT_EQ(one.size(), 1u);
 }
 
