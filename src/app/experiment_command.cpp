@@ -305,7 +305,8 @@ int run_pool(const fs::path& runs, const std::vector<RunSpec>& specs, int jobs_w
   auto last_look = begin - std::chrono::seconds(10);
   auto show_progress = [&] {
     const auto now = std::chrono::steady_clock::now();
-    if (quiet || now - last_look < std::chrono::seconds(1)) return;
+    // With -q too: Progress writes the --progress-file whether or not it prints.
+    if (now - last_look < std::chrono::seconds(1)) return;
     last_look = now;
     double units = done - done_before;
     std::string running_text;
@@ -401,6 +402,7 @@ int run_pool(const fs::path& runs, const std::vector<RunSpec>& specs, int jobs_w
               << " runs complete; the same command goes on from there\n";
     return kExitInterrupted;
   }
+  progress.done();
   return kExitOk;
 }
 

@@ -90,8 +90,15 @@ const std::string kEnsemble = "experiment ensemble " + test::scene_path("paper-n
 TEST(EnsembleCommand, EachRunIsTheRunAloneAndJobsDoNotMatter) {
   const auto one = test::scratch("ensemble-j1"), two = test::scratch("ensemble-j2");
   const auto alone = test::scratch("ensemble-alone");
-  ASSERT_EQ(test::floc(kEnsemble + " --jobs 1 -o " + one.string()).code, 0);
+  const fs::path progress = test::scratch("ensemble-progress.json");  // removed, not made
+  ASSERT_EQ(test::floc(kEnsemble + " --jobs 1 -o " + one.string() + " --progress-file " +
+                       progress.string())
+                .code,
+            0);
   ASSERT_EQ(test::floc(kEnsemble + " --jobs 2 -o " + two.string()).code, 0);
+  // -q prints nothing, but the progress file is kept, and says the runs are done.
+  const std::string said = test::read_bytes(progress);
+  EXPECT_NE(said.find("\"fraction\":1.0"), std::string::npos) << said;
   EXPECT_TRUE(files_of(one) == files_of(two));
   for (const char* f : {"fig4-ordering.png", "fig4-ordering.pdf", "fig5-distribution.svg"})
     EXPECT_GT(fs::file_size(one / f), 1000u) << f;
@@ -136,12 +143,12 @@ TEST(EnsembleCommand, MoreSeedsGoOnFromTheRunsThere) {
 
 TEST(EnsembleCommand, SeveralSizesAtTheSceneDensity) {
   const auto dir = test::scratch("ensemble-sizes");
-  const auto r = test::floc("experiment ensemble " + test::scene_path("paper-n200.toml") +
-                            " --agents 100,25 --seeds 2 --set run.duration=10 -q -o " +
-                            dir.string());
+  const auto r =
+      test::floc("experiment ensemble " + test::scene_path("paper-n200.toml") +
+                 " --agents 100,25 --seeds 2 --set run.duration=10 -q -o " + dir.string());
   ASSERT_EQ(r.code, 0) << r.out;
-  for (const char* f : {"ensemble-N-25.tsv", "ensemble-N-100.tsv", "histogram-N-25.tsv",
-                        "fig5-distribution.pdf"})
+  for (const char* f :
+       {"ensemble-N-25.tsv", "ensemble-N-100.tsv", "histogram-N-25.tsv", "fig5-distribution.pdf"})
     EXPECT_TRUE(fs::exists(dir / f)) << f;
   // N = 25 at the density of 200 in 50^3: L = 50 (25/200)^(1/3) = 25.
   const std::string json = test::read_text(dir / "runs" / "N-25-seed-2" / "run.json");
@@ -262,12 +269,12 @@ TEST(DelayCommand, TheDisorderedStartsAlsoRunTheCaptionsShortDelays) {
   std::istringstream table(test::read_text(dir / "delay.tsv"));
   std::string line;
   std::getline(table, line);
-  while (std::getline(table, line)) groups.insert(line.substr(0, line.find('\t', line.find('\t') + 1)));
+  while (std::getline(table, line))
+    groups.insert(line.substr(0, line.find('\t', line.find('\t') + 1)));
   EXPECT_EQ(groups, (std::set<std::string>{"0.0\tordered", "0.01\tordered", "0.02\tordered",
-                                           "0.05\tordered", "0.0\tdisordered",
-                                           "0.001\tdisordered", "0.002\tdisordered",
-                                           "0.01\tdisordered", "0.02\tdisordered",
-                                           "0.05\tdisordered"}));
+                                           "0.05\tordered", "0.0\tdisordered", "0.001\tdisordered",
+                                           "0.002\tdisordered", "0.01\tdisordered",
+                                           "0.02\tdisordered", "0.05\tdisordered"}));
 }
 
 // --programs: the whole sweep once per integrator.program, a program column, a figure each.
@@ -276,7 +283,8 @@ TEST(DelayCommand, ProgramsRunTheModelAndThePublishedUpdateSideBySide) {
   const std::string scene = test::scene_path("fig7-delay.toml");
   const auto r = test::floc("experiment delay " + scene +
                             " --delays 0.02 --seeds 1 --programs floc,fij-floc-2016"
-                            " --set run.duration=5 -q -o " + dir.string());
+                            " --set run.duration=5 -q -o " +
+                            dir.string());
   ASSERT_EQ(r.code, 0) << r.out;
   const std::string table = test::read_text(dir / "delay.tsv");
   EXPECT_EQ(table.substr(0, table.find('\n')), "program\tt_d\tstart\tt\truns\tmean_E\tstd_E");
@@ -284,8 +292,9 @@ TEST(DelayCommand, ProgramsRunTheModelAndThePublishedUpdateSideBySide) {
   EXPECT_NE(table.find("\nfij-floc-2016\t0.02\tdisordered\t"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir / "fig7-delay-floc.png"));
   EXPECT_TRUE(fs::exists(dir / "fig7-delay-fij-floc-2016.png"));
-  EXPECT_FALSE(test::read_bytes(dir / "runs" / "floc-td-0.02-ordered-1" / "efficiency.tsv") ==
-               test::read_bytes(dir / "runs" / "fij-floc-2016-td-0.02-ordered-1" / "efficiency.tsv"));
+  EXPECT_FALSE(
+      test::read_bytes(dir / "runs" / "floc-td-0.02-ordered-1" / "efficiency.tsv") ==
+      test::read_bytes(dir / "runs" / "fij-floc-2016-td-0.02-ordered-1" / "efficiency.tsv"));
   const auto bad = test::floc("experiment delay " + scene + " --programs floc,fortran -q -o " +
                               test::scratch("delay-bad-program").string());
   EXPECT_EQ(bad.code, 2);
@@ -337,8 +346,7 @@ TEST(QuickOption, CapsButKeepsSmallerValues) {
   const std::string ordered = test::read_text(dir / "runs" / "xi-0.0-ordered-1" / "run.json");
   EXPECT_NE(ordered.find("\"simulated_time\": 2.0"), std::string::npos) << ordered;
   const std::string equilibrated = test::read_text(dir / "equilibrated-1" / "run.json");
-  EXPECT_NE(equilibrated.find("\"equilibration_steps\": 3000,"), std::string::npos)
-      << equilibrated;
+  EXPECT_NE(equilibrated.find("\"equilibration_steps\": 3000,"), std::string::npos) << equilibrated;
   const std::string spec = test::read_text(dir / "noise.spec");
   EXPECT_EQ(spec.find("run.duration=1000"), std::string::npos) << spec;
 }
@@ -397,13 +405,16 @@ namespace {
 // --figure-size, --dpi, --title: every experiment's figures as a journal wants them.
 TEST(ExperimentFigures, SizeResolutionAndTitleFromTheCommandLine) {
   const auto dir = test::scratch("figure-style");
-  const auto r = test::floc("experiment encounter --quick --d 1 --phi 90 --figure-size 300x200"
-                            " --dpi 144 --title 'Fig. 3 (a)' -q -o " + dir.string());
+  const auto r = test::floc(
+      "experiment encounter --quick --d 1 --phi 90 --figure-size 300x200"
+      " --dpi 144 --title 'Fig. 3 (a)' -q -o " +
+      dir.string());
   ASSERT_EQ(r.code, 0) << r.out;
   const std::string png = test::read_text(dir / "fig3-encounter.png");
   ASSERT_GT(png.size(), 24u);
   auto be32 = [&](std::size_t at) {
-    return (static_cast<unsigned char>(png[at]) << 24) | (static_cast<unsigned char>(png[at + 1]) << 16) |
+    return (static_cast<unsigned char>(png[at]) << 24) |
+           (static_cast<unsigned char>(png[at + 1]) << 16) |
            (static_cast<unsigned char>(png[at + 2]) << 8) | static_cast<unsigned char>(png[at + 3]);
   };
   EXPECT_EQ(be32(16), 600u);  // 300 pt at 144 dpi
@@ -411,7 +422,9 @@ TEST(ExperimentFigures, SizeResolutionAndTitleFromTheCommandLine) {
   // The title is drawn: the same figure under its own title differs.
   const auto own = test::scratch("figure-style-own");
   ASSERT_EQ(test::floc("experiment encounter --quick --d 1 --phi 90 --figure-size 300x200"
-                       " --dpi 144 -q -o " + own.string()).code,
+                       " --dpi 144 -q -o " +
+                       own.string())
+                .code,
             0);
   EXPECT_NE(test::read_text(own / "fig3-encounter.png"), png);
   const auto bad = test::floc("experiment encounter --quick --figure-size 10x10 -q -o " +
