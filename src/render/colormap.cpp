@@ -124,10 +124,19 @@ float srgb_decode(float c) {
 
 }  // namespace
 
-Rgb colormap_color(Colormap map, float t) {
+Rgb colormap_color(Colormap map, float t, Theme theme) {
   const Table& tab = table(map);
   if (!std::isfinite(t)) return {0.35f, 0.35f, 0.35f};
-  const float x = std::clamp(t, 0.0f, 1.0f) * static_cast<float>(tab.size() - 1);
+  // The part of the map kept clear of the background (the header says why).
+  constexpr float kKept = 0.85f;
+  float lo = 0, hi = 1;
+  if (map != Colormap::kCoolwarm) {
+    if (theme == Theme::kDark)
+      lo = 1 - kKept;  // the darkest end left out
+    else
+      hi = kKept;  // the lightest
+  }
+  const float x = (lo + std::clamp(t, 0.0f, 1.0f) * (hi - lo)) * static_cast<float>(tab.size() - 1);
   const auto i = std::min(static_cast<std::size_t>(x), tab.size() - 2);
   const float f = x - static_cast<float>(i);
   Rgb out{};

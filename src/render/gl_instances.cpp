@@ -52,7 +52,7 @@ std::vector<Rgb> agent_colors(const FrameData& frame, const RenderSettings& sett
     for (std::size_t i = 0; i < n; ++i) {
       const float v = i < frame.color_value.size() ? frame.color_value[i] : NAN;
       const float t = span != 0 ? static_cast<float>((v - scale.lo) / span) : 0.5f;
-      colors[i] = colormap_color(settings.colormap, std::isfinite(v) ? t : NAN);
+      colors[i] = colormap_color(settings.colormap, std::isfinite(v) ? t : NAN, settings.theme);
     }
     return colors;
   }

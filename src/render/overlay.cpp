@@ -721,7 +721,8 @@ void draw_color_bar(Painter& p, CornerLayout& layout, const FrameData& frame,
   constexpr int kSteps = 48;
   for (int k = 0; k < kSteps; ++k) {
     const float t0 = static_cast<float>(k) / kSteps, t1 = static_cast<float>(k + 1) / kSteps;
-    const Rgb a = colormap_color(settings.colormap, t0), b = colormap_color(settings.colormap, t1);
+    const Rgb a = colormap_color(settings.colormap, t0, settings.theme),
+              b = colormap_color(settings.colormap, t1, settings.theme);
     const Rgba ca{a[0], a[1], a[2], 1}, cb{b[0], b[1], b[2], 1};
     const float xa = x0 + t0 * bar_w, xb = x0 + t1 * bar_w;
     p.quad({xa, top}, {xb, top}, {xb, bottom}, {xa, bottom}, ca, cb, cb, ca);

@@ -811,7 +811,9 @@ const std::vector<Key>& keys() {
          {"magma", Colormap::kMagma},
          {"coolwarm", Colormap::kCoolwarm}},
         "the map of a quantity's colours: perceptually uniform viridis, cividis (also for "
-        "red-green colour blindness) and magma, or the diverging coolwarm"));
+        "red-green colour blindness) and magma, or the diverging coolwarm; the sequential "
+        "maps leave out the 15% that would vanish into the theme's background (the darkest "
+        "on dark, the lightest on print)"));
     k.push_back(color_range(
         "render.color_range", [](S& s) -> ColorRange& { return s.render.color_range; },
         "the values the colormap spans: auto (0..L for z, 0..1 for order, 0..most for "
