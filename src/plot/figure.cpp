@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -213,8 +214,8 @@ struct Area {
   double h() const { return y1 - y0; }
 };
 
-// The data range of one axis: the spec's where given, else the data's (padded on a linear
-// value axis), made valid for its scale.
+// The data range of one axis: the spec's where given, else the data's (padded on a value
+// axis), made valid for its scale.
 AxisScale resolve_axis(const PlotAxisSpec& spec, const PlotPanel& panel, bool is_x) {
   double lo = HUGE_VAL, hi = -HUGE_VAL;
   auto take = [&](double v) {
@@ -237,10 +238,17 @@ AxisScale resolve_axis(const PlotAxisSpec& spec, const PlotPanel& panel, bool is
     for (double v : edges) take(v);
   }
   if (!(lo <= hi)) lo = spec.log ? 1 : 0, hi = spec.log ? 10 : 1;
-  if (!is_x && !panel.heat && !spec.log) {
-    const double pad = 0.04 * (hi - lo);
-    lo -= pad;
-    hi += pad;
+  if (!is_x && !panel.heat) {
+    // A value axis keeps its extreme points off the frame: 4% of its length either side.
+    if (!spec.log) {
+      const double pad = 0.04 * (hi - lo);
+      lo -= pad;
+      hi += pad;
+    } else if (hi > lo) {
+      const double pad = std::pow(hi / lo, 0.04);
+      lo /= pad;
+      hi *= pad;
+    }
   }
   if (std::isfinite(spec.lo)) lo = spec.lo;
   if (std::isfinite(spec.hi)) hi = spec.hi;
