@@ -585,17 +585,43 @@ Area draw_panel(Painter& p, const PlotPanel& panel, Area box, double scale, Figu
     };
     C corner = panel.legend_corner;
     if (corner == C::kBest) {
-      // The corner covering the fewest points of the series (ties: the first in this order).
+      // The corner covering the least of the series: their points, and their lines sampled
+      // every 2 px between points (a line of few points can cross a corner none lies in);
+      // the left edge's middle too, for two curves that run along the top and the bottom.
+      // Ties: the first in this order.
       std::size_t fewest = SIZE_MAX;
-      for (const C c : {C::kTopRight, C::kTopLeft, C::kBottomRight, C::kBottomLeft}) {
+      const double step = 2 * scale;
+      for (const C c :
+           {C::kTopRight, C::kTopLeft, C::kBottomRight, C::kBottomLeft, C::kMiddleLeft}) {
         const auto [bx, by] = box_at(c);
+        auto inside = [&](double px, double py) {
+          return px >= bx && px <= bx + lw && py >= by && py <= by + lh;
+        };
         std::size_t covered = 0;
-        for (const PlotSeries& s : panel.series)
+        for (const PlotSeries& s : panel.series) {
+          bool have_last = false;
+          double lx0 = 0, ly0 = 0;
           for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
-            if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
             const double px = X(s.x[i]), py = Y(s.y[i]);
-            covered += px >= bx && px <= bx + lw && py >= by && py <= by + lh;
+            if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || !std::isfinite(px) ||
+                !std::isfinite(py)) {
+              have_last = false;
+              continue;
+            }
+            covered += inside(px, py);
+            if (s.line && have_last) {
+              const double length = std::hypot(px - lx0, py - ly0);
+              const int samples = static_cast<int>(std::min(1000.0, length / step));
+              for (int k = 1; k < samples; ++k) {
+                const double t = static_cast<double>(k) / samples;
+                covered += inside(lx0 + t * (px - lx0), ly0 + t * (py - ly0));
+              }
+            }
+            have_last = true;
+            lx0 = px;
+            ly0 = py;
           }
+        }
         if (covered < fewest) fewest = covered, corner = c;
       }
     }
