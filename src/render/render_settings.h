@@ -130,8 +130,9 @@ struct RenderSettings {
   int height = 720;
   int samples = 4;           ///< MSAA samples (1 = off)
   double trail_width = 3.0;  ///< pixels at 1080p; scaled with height
-  /// Level of detail: consecutive trail pieces are drawn as one where the dropped joints stay
-  /// within this many pixels of it (and the fade within 2%); 0 draws every sample.
+  /// Level of detail: consecutive trail pieces are drawn as one where each dropped joint stays
+  /// within half this many pixels, in x and y, of where the merged piece is at the joint's
+  /// age (merge_subpixel_pieces); 0 draws every sample.
   double trail_tolerance = 0.25;
   double head_size = 0.007;  ///< head radius as a fraction of L
   HeadShape head_shape = HeadShape::kSphere;
