@@ -419,13 +419,23 @@ Area draw_panel(Painter& p, const PlotPanel& panel, Area box, double scale, Figu
   if (panel.heat) {
     const PlotHeatMap& h = *panel.heat;
     const std::size_t nx = h.x_edges.size() - 1, ny = h.y_edges.size() - 1;
-    cairo_set_antialias(cr, CAIRO_ANTIALIAS_NONE);  // no seams between cells
+    // Without antialiasing, and each cell reaching one device pixel into its right and upper
+    // neighbours (drawn after it, over it): an edge on a pixel's centre would otherwise be
+    // left to neither cell, a white seam.
+    cairo_set_antialias(cr, CAIRO_ANTIALIAS_NONE);
+    double px = 1, py = 1;
+    cairo_device_to_user_distance(cr, &px, &py);
+    px = std::abs(px);
+    py = std::abs(py);
     for (std::size_t j = 0; j < ny; ++j)
       for (std::size_t i = 0; i < nx; ++i) {
         const double v = h.values[j * nx + i];
         if (!std::isfinite(v)) continue;
-        const double x0 = X(h.x_edges[i]), x1 = X(h.x_edges[i + 1]);
-        const double y0 = Y(h.y_edges[j + 1]), y1 = Y(h.y_edges[j]);
+        // Only into a neighbour that is drawn (an empty cell stays empty).
+        const bool right = i + 1 < nx && std::isfinite(h.values[j * nx + i + 1]);
+        const bool up = j + 1 < ny && std::isfinite(h.values[(j + 1) * nx + i]);
+        const double x0 = X(h.x_edges[i]), x1 = X(h.x_edges[i + 1]) + (right ? px : 0);
+        const double y0 = Y(h.y_edges[j + 1]) - (up ? py : 0), y1 = Y(h.y_edges[j]);
         cairo_rectangle(cr, x0, y0, x1 - x0, y1 - y0);
         p.color(heat_color(h, v, heat_lo, heat_hi));
         cairo_fill(cr);
