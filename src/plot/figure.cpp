@@ -603,7 +603,8 @@ Area draw_panel(Painter& p, const PlotPanel& panel, Area box, double scale, Figu
       const double step = 2 * scale;
       for (const C c :
            {C::kTopRight, C::kTopLeft, C::kBottomRight, C::kBottomLeft, C::kMiddleLeft}) {
-        const auto [bx, by] = box_at(c);
+        const std::array<double, 2> at = box_at(c);  // not a structured binding: a lambda uses it
+        const double bx = at[0], by = at[1];
         auto inside = [&](double px, double py) {
           return px >= bx && px <= bx + lw && py >= by && py <= by + lh;
         };
